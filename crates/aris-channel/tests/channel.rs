@@ -1,0 +1,387 @@
+//! Channel statistics, structure, determinism and bad input.
+
+use approx::assert_relative_eq;
+use aris_channel::*;
+use aris_dynamics::{EulerAngles, Vec3};
+use nalgebra::DMatrix;
+
+fn users() -> Vec<Vec3> {
+    vec![
+        Vec3::new(10.0, 20.0, 0.0),
+        Vec3::new(140.0, 30.0, 0.0),
+        Vec3::new(75.0, 75.0, 0.0),
+        Vec3::new(20.0, 130.0, 0.0),
+    ]
+}
+
+fn pose(x: f64, y: f64, att: EulerAngles) -> ArisPose {
+    ArisPose {
+        position_m: Vec3::new(x, y, 100.0),
+        attitude: att,
+    }
+}
+
+#[test]
+fn complex_normal_has_unit_variance_and_zero_mean() {
+    let mut rng = channel_rng(2019);
+    let mut z = vec![Complex64::default(); 200_000];
+    fill_complex_normal(&mut rng, &mut z);
+    let n = z.len() as f64;
+    let mean: Complex64 = z.iter().sum::<Complex64>() / n;
+    let power: f64 = z.iter().map(|x| x.norm_sqr()).sum::<f64>() / n;
+    let pseudo: Complex64 = z.iter().map(|x| x * x).sum::<Complex64>() / n;
+    let re_var: f64 = z.iter().map(|x| x.re * x.re).sum::<f64>() / n;
+    assert!(mean.norm() < 0.01, "mean {mean}");
+    assert_relative_eq!(power, 1.0, epsilon = 0.01);
+    assert_relative_eq!(re_var, 0.5, epsilon = 0.01); // circular: power split evenly
+    assert!(pseudo.norm() < 0.01, "pseudo-covariance {pseudo}");
+}
+
+#[test]
+fn los_entries_have_unit_modulus() {
+    // A huge Rician factor leaves only the LoS part: |G| = |h| = path-loss amplitude.
+    let params = ChannelParams {
+        rician_bs_ris: 1e14,
+        rician_ris_gu: 1e14,
+        ..Default::default()
+    };
+    let model = ChannelModel::new(params).unwrap();
+    let mut ws = ChannelWorkspace::new(&model, 4, 1);
+    let p = pose(60.0, 40.0, EulerAngles::new(0.1, -0.2, 1.0));
+    ws.realize(
+        &model,
+        &[p],
+        &users(),
+        RisMount::Tilted,
+        &mut channel_rng(1),
+    )
+    .unwrap();
+    let ch = ws.channel().clone();
+    let amp_b = (model.rho0() / ch.distance_bs_m[0].powi(2)).sqrt();
+    for z in ws.bs_ris(0).unwrap().iter() {
+        assert_relative_eq!(z.norm() / amp_b, 1.0, epsilon = 1e-6);
+    }
+    let h = ws.ris_gu(0).unwrap();
+    for (k, col) in h.column_iter().enumerate() {
+        let amp = (model.rho0() / ch.distance_gu_m[k].powi(2)).sqrt();
+        for z in col.iter() {
+            assert_relative_eq!(z.norm() / amp, 1.0, epsilon = 1e-6);
+        }
+    }
+}
+
+#[test]
+fn path_loss_scales_with_distance() {
+    // Pure Rayleigh (K = 0): E|G_nm|² = ρ0 d^-α1. Compare two ARIS heights.
+    let params = ChannelParams {
+        rician_bs_ris: 0.0,
+        rician_ris_gu: 0.0,
+        ..Default::default()
+    };
+    let model = ChannelModel::new(params).unwrap();
+    let mut ws = ChannelWorkspace::new(&model, 1, 1);
+    let mut rng = channel_rng(7);
+    let user = [Vec3::new(100.0, 100.0, 0.0)];
+    let mut mean_power = |height: f64| -> (f64, f64) {
+        let p = ArisPose {
+            position_m: Vec3::new(100.0, 100.0, height),
+            attitude: EulerAngles::LEVEL,
+        };
+        let mut acc = 0.0;
+        let draws = 400;
+        for _ in 0..draws {
+            ws.realize(&model, &[p], &user, RisMount::Tilted, &mut rng)
+                .unwrap();
+            acc += ws
+                .bs_ris(0)
+                .unwrap()
+                .iter()
+                .map(|z| z.norm_sqr())
+                .sum::<f64>();
+        }
+        (acc / (draws * 320) as f64, ws.channel().distance_bs_m[0])
+    };
+    let (p1, d1) = mean_power(50.0);
+    let (p2, d2) = mean_power(200.0);
+    assert_relative_eq!(p1, 1e-3 / (d1 * d1), max_relative = 0.02);
+    assert_relative_eq!(p2, 1e-3 / (d2 * d2), max_relative = 0.02);
+    assert_relative_eq!(p1 / p2, (d2 / d1).powi(2), max_relative = 0.03);
+}
+
+/// v_k = Σ_i g_ik h_ikᴴ Θ_i G_i, computed with nalgebra from the stored draws.
+fn reference_v(
+    ws: &ChannelWorkspace,
+    model: &ChannelModel,
+    phases: &[f64],
+    n_aris: usize,
+    k: usize,
+) -> DMatrix<Complex64> {
+    let p = model.params();
+    let n_sub = p.n_subsurfaces();
+    let mut v = ws.direct().clone();
+    for i in 0..n_aris {
+        let theta = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(p.n_elements, |r, _| {
+            Complex64::from_polar(1.0, phases[i * n_sub + r / p.elements_per_subsurface])
+        }));
+        let hv = ws.ris_gu(i).unwrap().adjoint() * theta * ws.bs_ris(i).unwrap();
+        for j in 0..k {
+            let g = ws.channel().gains[i * k + j];
+            for c in 0..p.m_antennas {
+                v[(j, c)] += hv[(j, c)] * g;
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn cascade_matches_matrix_formula_for_one_and_two_aris() {
+    for direct in [DirectLink::Blocked, DirectLink::RAYLEIGH_BLOCKED] {
+        let model = ChannelModel::new(ChannelParams {
+            direct_link: direct,
+            ..Default::default()
+        })
+        .unwrap();
+        let aris = [
+            pose(50.0, 60.0, EulerAngles::new(0.2, -0.1, 0.7)),
+            pose(90.0, 30.0, EulerAngles::new(-0.3, 0.25, 4.0)),
+        ];
+        let phases = [0.1, 1.2, 2.3, 3.4, 4.5, 5.6, 0.7, 1.8];
+        for n_aris in 1..=2 {
+            let mut ws = ChannelWorkspace::new(&model, 4, n_aris);
+            let v = ws
+                .draw(
+                    &model,
+                    &aris[..n_aris],
+                    &users(),
+                    &phases[..4 * n_aris],
+                    RisMount::Tilted,
+                    &mut channel_rng(3),
+                )
+                .unwrap()
+                .v
+                .clone();
+            let r = reference_v(&ws, &model, &phases, n_aris, 4);
+            let scale = r.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let err = (v - &r).iter().map(|z| z.norm()).fold(0.0, f64::max);
+            assert!(
+                scale > 0.0 && err <= 1e-12 * scale,
+                "n_aris {n_aris}: error {err} of {scale}"
+            );
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_bits_other_seed_differs() {
+    let model = ChannelModel::new(ChannelParams::default()).unwrap();
+    let p = [pose(60.0, 60.0, EulerAngles::new(0.1, 0.1, 0.3))];
+    let ph = [0.5; 4];
+    let a = cascaded_channel(
+        &model,
+        &p,
+        &users(),
+        &ph,
+        RisMount::Tilted,
+        &mut channel_rng(11),
+    )
+    .unwrap();
+    let b = cascaded_channel(
+        &model,
+        &p,
+        &users(),
+        &ph,
+        RisMount::Tilted,
+        &mut channel_rng(11),
+    )
+    .unwrap();
+    let c = cascaded_channel(
+        &model,
+        &p,
+        &users(),
+        &ph,
+        RisMount::Tilted,
+        &mut channel_rng(12),
+    )
+    .unwrap();
+    assert!(
+        a.v.iter()
+            .zip(b.v.iter())
+            .all(|(x, y)| x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits())
+    );
+    assert!(a.v != c.v);
+    assert_eq!(a.gains, c.gains); // geometry does not depend on the fading
+}
+
+#[test]
+fn level_mount_ignores_attitude() {
+    let model = ChannelModel::new(ChannelParams::default()).unwrap();
+    let tilted = [pose(60.0, 60.0, EulerAngles::new(0.5, -0.4, 2.0))];
+    let level = [pose(60.0, 60.0, EulerAngles::LEVEL)];
+    let a = cascaded_channel(
+        &model,
+        &tilted,
+        &users(),
+        &[0.0; 4],
+        RisMount::Level,
+        &mut channel_rng(5),
+    )
+    .unwrap();
+    let b = cascaded_channel(
+        &model,
+        &level,
+        &users(),
+        &[0.0; 4],
+        RisMount::Tilted,
+        &mut channel_rng(5),
+    )
+    .unwrap();
+    assert_eq!(a, b);
+    // A level RIS: g_k = D_m² sin β_B sin β_k with D_m = 4 (z = 1).
+    let q = level[0].position_m;
+    let sin_b = (q.z - 10.0) / (q - Vec3::new(100.0, 100.0, 10.0)).norm();
+    for (k, u) in users().iter().enumerate() {
+        let sin_k = q.z / (q - u).norm();
+        assert_relative_eq!(a.gains[k], 16.0 * sin_b * sin_k, epsilon = 1e-12);
+    }
+}
+
+#[test]
+fn users_behind_the_surface_get_nothing() {
+    let model = ChannelModel::new(ChannelParams::default()).unwrap();
+    // Strong pitch at yaw 0 turns the face towards +x... the users to the far -x are behind it.
+    let p = [pose(140.0, 75.0, EulerAngles::new(0.0, -1.4, 0.0))];
+    let us = [Vec3::new(0.0, 75.0, 0.0), Vec3::new(5.0, 70.0, 0.0)];
+    let ch = cascaded_channel(
+        &model,
+        &p,
+        &us,
+        &[0.0; 4],
+        RisMount::Tilted,
+        &mut channel_rng(5),
+    )
+    .unwrap();
+    for k in 0..2 {
+        if ch.cos_gu[k] <= 0.0 || ch.cos_bs[0] <= 0.0 {
+            assert_eq!(ch.gains[k], 0.0);
+            assert!(!ch.covered[k]);
+            assert!(ch.v.row(k).iter().all(|z| *z == Complex64::default()));
+        }
+    }
+    assert!(
+        ch.covered.iter().any(|c| !c),
+        "the test geometry must put a user behind the RIS: {:?}",
+        ch.cos_gu
+    );
+    // The whole slot blocked: zero forcing gives sum-rate 0, not NaN.
+    let sol = aris_beamforming::zf_water_filling(&ch.v, &ch.covered, 1e-12, 20.0).unwrap();
+    assert!(sol.sum_rate.is_finite());
+}
+
+#[test]
+fn bad_input_is_named() {
+    let err = |p: ChannelParams| ChannelModel::new(p).unwrap_err().to_string();
+    assert_eq!(
+        err(ChannelParams {
+            n_elements: 37,
+            ..Default::default()
+        }),
+        "`n_elements` (37) must be a multiple of `elements_per_subsurface` (10)"
+    );
+    assert_eq!(
+        err(ChannelParams {
+            rician_bs_ris: -1.0,
+            ..Default::default()
+        }),
+        "`rician_bs_ris` (-1) must not be negative"
+    );
+    assert_eq!(
+        err(ChannelParams {
+            path_loss_1m_db: f64::NAN,
+            ..Default::default()
+        }),
+        "`path_loss_1m_db` (NaN) must be finite"
+    );
+    assert_eq!(
+        err(ChannelParams {
+            m_antennas: 0,
+            ..Default::default()
+        }),
+        "`m_antennas` (0) must be at least 1"
+    );
+
+    let model = ChannelModel::new(ChannelParams::default()).unwrap();
+    let mut ws = ChannelWorkspace::new(&model, 4, 1);
+    let mut rng = channel_rng(0);
+    let good = [pose(60.0, 60.0, EulerAngles::LEVEL)];
+    let e = ws
+        .draw(
+            &model,
+            &good,
+            &users(),
+            &[0.0; 3],
+            RisMount::Tilted,
+            &mut rng,
+        )
+        .unwrap_err();
+    assert_eq!(e.to_string(), "`phases_rad` has length 3, expected 4");
+    let e = ws
+        .draw(
+            &model,
+            &good,
+            &users(),
+            &[0.0, f64::INFINITY, 0.0, 0.0],
+            RisMount::Tilted,
+            &mut rng,
+        )
+        .unwrap_err();
+    assert_eq!(e.to_string(), "`phases_rad` (inf) must be finite");
+    let mut us = users();
+    us[2].y = f64::NAN;
+    let e = ws
+        .draw(&model, &good, &us, &[0.0; 4], RisMount::Tilted, &mut rng)
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`users_m[2]` has a coordinate NaN; positions must be finite"
+    );
+    let on_top = [Vec3::new(60.0, 60.0, 100.0)];
+    let e = ws
+        .draw(
+            &model,
+            &good,
+            &on_top,
+            &[0.0; 4],
+            RisMount::Tilted,
+            &mut rng,
+        )
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`users_m[0]` is at distance 0 from the ARIS; directions are undefined"
+    );
+    let bad = [pose(60.0, 60.0, EulerAngles::new(0.0, f64::NAN, 0.0))];
+    assert_eq!(
+        ws.draw(
+            &model,
+            &bad,
+            &users(),
+            &[0.0; 4],
+            RisMount::Tilted,
+            &mut rng
+        )
+        .unwrap_err()
+        .to_string(),
+        "`pitch_rad` (NaN) must be finite"
+    );
+    assert!(
+        ws.draw(&model, &[], &users(), &[], RisMount::Tilted, &mut rng)
+            .is_err()
+    );
+    assert!(
+        ws.draw(&model, &good, &[], &[0.0; 4], RisMount::Tilted, &mut rng)
+            .is_err()
+    );
+    let mut fresh = ChannelWorkspace::new(&model, 4, 1);
+    assert!(fresh.cascade(&model, &[0.0; 4]).is_err());
+}
