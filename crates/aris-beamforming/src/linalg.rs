@@ -49,21 +49,25 @@ pub(crate) fn cholesky_inverse(l: &[C], n: usize, x: &mut [C], inv: &mut [C]) {
             x[i * n + j] = -s / l[i * n + i].re;
         }
     }
+    // The inverse is Hermitian: compute the upper triangle and mirror it.
     for i in 0..n {
-        for j in 0..n {
+        for j in i..n {
             let mut s = C::new(0.0, 0.0);
-            for k in i.max(j)..n {
+            for k in j..n {
                 s += x[k * n + i].conj() * x[k * n + j];
             }
             inv[i * n + j] = s;
+            inv[j * n + i] = s.conj();
         }
     }
 }
 
 /// The matrix 1-norm (largest column sum of moduli) of an n×n row-major matrix.
 pub(crate) fn norm1(a: &[C], n: usize) -> f64 {
+    // |z| as sqrt(re² + im²): `Complex::norm` calls `hypot`, several times slower, and the
+    // entries here (Gram matrices and their inverses) neither overflow nor underflow in f64.
     (0..n)
-        .map(|j| (0..n).map(|i| a[i * n + j].norm()).sum::<f64>())
+        .map(|j| (0..n).map(|i| a[i * n + j].norm_sqr().sqrt()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 

@@ -218,12 +218,13 @@ impl ZfWorkspace {
         ] {
             buf.resize(n * n, C::new(0.0, 0.0));
         }
-        let m = v.ncols();
+        let (k, m) = v.shape();
+        let vs = v.as_slice(); // column-major: v[(r, c)] = vs[r + c·K]
         for (i, &ri) in self.active.iter().enumerate() {
             for (j, &rj) in self.active.iter().enumerate().skip(i) {
                 let mut s = C::new(0.0, 0.0);
                 for c in 0..m {
-                    s += v[(ri, c)] * v[(rj, c)].conj();
+                    s += vs[ri + c * k] * vs[rj + c * k].conj();
                 }
                 self.gram[i * n + j] = s;
                 self.gram[j * n + i] = s.conj();
@@ -255,7 +256,8 @@ impl ZfWorkspace {
                     .expect("inputs validated in solve")
             }
         }
-        let m = v.ncols();
+        let (k, m) = v.shape();
+        let vs = v.as_slice();
         let sol = &mut self.solution;
         for (i, &ri) in self.active.iter().enumerate() {
             let nu = self.inv[i * n + i].re;
@@ -267,12 +269,13 @@ impl ZfWorkspace {
             sol.rates[ri] = (1.0 + p / noise).log2();
             if amp > 0.0 {
                 // Column ri of W: Σ_j conj(v_j) [A⁻¹]_{j,i} sqrt(p_i).
-                for c in 0..m {
-                    let mut s = C::new(0.0, 0.0);
-                    for (j, &rj) in self.active.iter().enumerate() {
-                        s += v[(rj, c)].conj() * self.inv[j * n + i];
+                // Antennas in the inner loop: independent sums, no latency-bound reduction.
+                let w_col = &mut sol.w.as_mut_slice()[ri * m..(ri + 1) * m];
+                for (j, &rj) in self.active.iter().enumerate() {
+                    let t = self.inv[j * n + i] * amp;
+                    for (c, w) in w_col.iter_mut().enumerate() {
+                        *w += vs[rj + c * k].conj() * t;
                     }
-                    sol.w[(c, ri)] = s * amp;
                 }
             }
         }

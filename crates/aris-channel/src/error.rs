@@ -61,6 +61,12 @@ pub enum ChannelError {
         /// The offending coordinate.
         value: f64,
     },
+    /// `cascade` was called before any successful `realize`.
+    #[error("no channel has been realized yet: call `realize` before `cascade`")]
+    NotRealized,
+    /// `cascade` was given a model with other array sizes than the one `realize` used.
+    #[error("the model passed to `cascade` has other array sizes than the one passed to `realize`")]
+    ModelMismatch,
     /// An attitude is invalid.
     #[error(transparent)]
     Dynamics(#[from] aris_dynamics::DynamicsError),

@@ -32,6 +32,7 @@ mod error;
 mod gain;
 mod geometry;
 mod model;
+mod normal;
 
 pub use arrays::{ula_response, upa_response};
 pub use error::ChannelError;

@@ -4,12 +4,12 @@ use crate::arrays::{ula_response, upa_response};
 use crate::error::{ChannelError, check_finite, check_non_negative, check_positive, check_vec3};
 use crate::gain::ris_gain;
 use crate::geometry::unit_direction;
+use crate::normal::{Tables, standard_normal, tables};
 use aris_dynamics::{AngleRole, EulerAngles, FlightState, Rot3, Vec3};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use std::f64::consts::FRAC_1_SQRT_2;
 
 /// The random generator of the fading: ChaCha with 8 rounds, seeded, portable and
@@ -262,16 +262,22 @@ impl CascadedChannel {
 pub struct ChannelWorkspace {
     k: usize,
     i: usize,
-    /// G_i ∈ C^{N×M}, per ARIS (22).
-    g: Vec<DMatrix<C>>,
+    /// G_i ∈ C^{N×M}, per ARIS (22), row-major (entry (n, m) at n·M + m), so that the
+    /// partial products B run over the antennas with independent sums.
+    g: Vec<Vec<C>>,
     /// Column k holds h_{i,k} ∈ C^N, per ARIS (23).
     h: Vec<DMatrix<C>>,
+    /// Per ARIS, the phase-free partial products B_{i,k}[s, :] = Σ_{n in sub-surface s}
+    /// conj(h_{i,k,n}) G_i[n, :], at index `(k·N̄ + s)·M + m`. Because the Ñ elements of a
+    /// sub-surface share one phase, V = Σ_i Σ_s g_{i,k} θ_{i,s} B_{i,k}[s, :] (27), so
+    /// [`ChannelWorkspace::cascade`] costs K·N̄·M instead of K·N·M (a phase search re-uses B).
+    b: Vec<Vec<C>>,
     /// Row k holds h_BS,kᴴ (zero when blocked).
     direct: DMatrix<C>,
     a_b: Vec<C>,
     a_r: Vec<C>,
     theta: Vec<C>,
-    u: Vec<C>,
+    acc: Vec<C>,
     out: CascadedChannel,
     realized: bool,
 }
@@ -285,11 +291,12 @@ impl ChannelWorkspace {
             i: 0,
             g: Vec::new(),
             h: Vec::new(),
+            b: Vec::new(),
             direct: DMatrix::zeros(0, 0),
             a_b: vec![C::default(); p.m_antennas],
             a_r: vec![C::default(); p.n_elements],
             theta: vec![C::default(); p.n_subsurfaces()],
-            u: vec![C::default(); p.n_elements],
+            acc: vec![C::default(); p.m_antennas],
             out: CascadedChannel::empty(),
             realized: false,
         };
@@ -303,10 +310,11 @@ impl ChannelWorkspace {
         if self.a_b.len() != m || self.a_r.len() != n || self.theta.len() != n_sub {
             self.a_b.resize(m, C::default());
             self.a_r.resize(n, C::default());
-            self.u.resize(n, C::default());
+            self.acc.resize(m, C::default());
             self.theta.resize(n_sub, C::default());
             self.g.clear();
             self.h.clear();
+            self.b.clear();
             self.k = usize::MAX;
         }
         if self.k == k && self.i == i {
@@ -314,12 +322,16 @@ impl ChannelWorkspace {
         }
         self.k = k;
         self.i = i;
-        self.g.resize_with(i, || DMatrix::zeros(n, m));
+        self.g.resize_with(i, || vec![C::default(); n * m]);
         self.h.resize_with(i, || DMatrix::zeros(n, k));
         for h in &mut self.h {
             if h.shape() != (n, k) {
                 *h = DMatrix::zeros(n, k);
             }
+        }
+        self.b.resize_with(i, Vec::new);
+        for b in &mut self.b {
+            b.resize(k * n_sub * m, C::default());
         }
         self.direct = DMatrix::zeros(k, m);
         let o = &mut self.out;
@@ -375,6 +387,7 @@ impl ChannelWorkspace {
         let (n, m) = (p.n_elements, p.m_antennas);
         let (rows, cols) = (p.n_subsurfaces(), p.elements_per_subsurface);
         let d_m = model.d_m;
+        let zig = tables();
 
         for (i, pose) in aris.iter().enumerate() {
             let rot = match mount {
@@ -398,11 +411,11 @@ impl ChannelWorkspace {
             upa_response(&(to_body * (-e_b)), rows, cols, &mut self.a_r);
             let amp = (model.rho0 * d_b.powf(-p.alpha_bs_ris)).sqrt();
             let (los, nlos) = (amp * model.los_bs, amp * model.nlos_bs);
-            let g = self.g[i].as_mut_slice();
+            let g = &mut self.g[i];
             for c in 0..m {
                 let ab = self.a_b[c].conj() * los;
                 for r in 0..n {
-                    g[c * n + r] = self.a_r[r] * ab + complex_normal(rng) * nlos;
+                    g[r * m + c] = self.a_r[r] * ab + complex_normal(zig, rng) * nlos;
                 }
             }
 
@@ -421,8 +434,25 @@ impl ChannelWorkspace {
                 upa_response(&(to_body * (-e_k)), rows, cols, &mut self.a_r);
                 let amp = (model.rho0 * d_k.powf(-p.alpha_ris_gu)).sqrt();
                 let (los, nlos) = (amp * model.los_gu, amp * model.nlos_gu);
-                for (r, slot) in h[j * n..(j + 1) * n].iter_mut().enumerate() {
-                    *slot = self.a_r[r] * los + complex_normal(rng) * nlos;
+                let hk = &mut h[j * n..(j + 1) * n];
+                for (r, slot) in hk.iter_mut().enumerate() {
+                    *slot = self.a_r[r] * los + complex_normal(zig, rng) * nlos;
+                }
+                if self.out.gains[idx] == 0.0 {
+                    continue; // no contribution to V; B is not needed (the draw order stays fixed)
+                }
+                // B_{i,k}[s, :] = Σ_{n in s} conj(h_kn) G[n, :]: one accumulator per antenna,
+                // so the antennas' sums are independent and the loop is not latency-bound.
+                let g = &self.g[i];
+                let b = &mut self.b[i][j * rows * m..(j + 1) * rows * m];
+                for (sub, acc) in b.chunks_exact_mut(m).enumerate() {
+                    acc.fill(C::default());
+                    for r in sub * cols..(sub + 1) * cols {
+                        let u = hk[r].conj();
+                        for (a, gg) in acc.iter_mut().zip(&g[r * m..(r + 1) * m]) {
+                            *a += u * gg;
+                        }
+                    }
                 }
             }
         }
@@ -441,7 +471,7 @@ impl ChannelWorkspace {
                     .sqrt();
                     for c in 0..m {
                         // CN(0,1) is circularly symmetric, so this is also a draw of h_BS,kᴴ.
-                        self.direct[(j, c)] = complex_normal(rng) * amp;
+                        self.direct[(j, c)] = complex_normal(zig, rng) * amp;
                     }
                 }
             }
@@ -466,25 +496,12 @@ impl ChannelWorkspace {
         phases_rad: &[f64],
     ) -> Result<&CascadedChannel, ChannelError> {
         if !self.realized {
-            return Err(ChannelError::InvalidCount {
-                field: "realized",
-                value: 0,
-                rule: "call `realize` before `cascade`",
-            });
+            return Err(ChannelError::NotRealized);
         }
         let p = &model.params;
-        let (n, m, n_sub, cols) = (
-            p.n_elements,
-            p.m_antennas,
-            p.n_subsurfaces(),
-            p.elements_per_subsurface,
-        );
+        let (n, m, n_sub) = (p.n_elements, p.m_antennas, p.n_subsurfaces());
         if self.a_r.len() != n || self.a_b.len() != m {
-            return Err(ChannelError::InvalidCount {
-                field: "model",
-                value: n,
-                rule: "differs from the model of `realize`",
-            });
+            return Err(ChannelError::ModelMismatch);
         }
         let expected = self.i * n_sub;
         if phases_rad.len() != expected {
@@ -508,24 +525,26 @@ impl ChannelWorkspace {
             {
                 *t = C::from_polar(1.0, ph);
             }
-            let g = self.g[i].as_slice();
-            let h = self.h[i].as_slice();
+            let b = &self.b[i];
             for j in 0..k {
                 let gain = self.out.gains[i * k + j];
                 if gain == 0.0 {
                     continue; // behind the surface: this ARIS adds nothing for user j (26)
                 }
-                // u = g_k · conj(h_k) ⊙ (θ ⊗ 1_Ñ), so that v_k += uᵀ G (27).
-                for (r, u) in self.u.iter_mut().enumerate() {
-                    *u = h[j * n + r].conj() * self.theta[r / cols] * gain;
-                }
-                for c in 0..m {
-                    let col = &g[c * n..(c + 1) * n];
-                    let mut s = C::default();
-                    for (u, gg) in self.u.iter().zip(col) {
-                        s += u * gg;
+                // v_k += g_k Σ_s θ_s B_k[s, :]  (27)
+                self.acc.fill(C::default());
+                for (theta, row) in self
+                    .theta
+                    .iter()
+                    .zip(b[j * n_sub * m..(j + 1) * n_sub * m].chunks_exact(m))
+                {
+                    let t = theta * gain;
+                    for (a, bb) in self.acc.iter_mut().zip(row) {
+                        *a += t * bb;
                     }
-                    v[(j, c)] += s;
+                }
+                for (c, a) in self.acc.iter().enumerate() {
+                    v[(j, c)] += a;
                 }
             }
         }
@@ -551,9 +570,13 @@ impl ChannelWorkspace {
         &self.out
     }
 
-    /// G_i ∈ C^{N×M} of ARIS `i` from the last draw (22).
-    pub fn bs_ris(&self, i: usize) -> Option<&DMatrix<C>> {
-        self.g.get(i).filter(|_| self.realized)
+    /// G_i ∈ C^{N×M} of ARIS `i` from the last draw (22), as a new matrix (for inspection;
+    /// the workspace stores it row-major).
+    pub fn bs_ris(&self, i: usize) -> Option<DMatrix<C>> {
+        let m = self.a_b.len();
+        let n = self.a_r.len();
+        (self.realized && i < self.g.len())
+            .then(|| DMatrix::from_fn(n, m, |r, c| self.g[i][r * m + c]))
     }
 
     /// The RIS-user channels of ARIS `i` from the last draw, N×K, column k = h_{i,k} (23).
@@ -583,14 +606,15 @@ pub fn cascaded_channel<R: Rng + ?Sized>(
 
 /// Fills `out` with i.i.d. CN(0, 1) samples (real and imaginary parts N(0, 1/2)).
 pub fn fill_complex_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [C]) {
+    let zig = tables();
     for o in out {
-        *o = complex_normal(rng);
+        *o = complex_normal(zig, rng);
     }
 }
 
-#[inline]
-fn complex_normal<R: Rng + ?Sized>(rng: &mut R) -> C {
-    let re: f64 = rng.sample(StandardNormal);
-    let im: f64 = rng.sample(StandardNormal);
+#[inline(always)]
+fn complex_normal<R: Rng + ?Sized>(t: &Tables, rng: &mut R) -> C {
+    let re = standard_normal(t, rng);
+    let im = standard_normal(t, rng);
     C::new(re * FRAC_1_SQRT_2, im * FRAC_1_SQRT_2)
 }
