@@ -1,1 +1,196 @@
-fn main() {}
+//! Project automation for aris, in the style of matklad's cargo-xtask: `cargo xtask <task>`.
+//!
+//! xtask only parses arguments and orchestrates; the work lives in the library crates and
+//! `cargo test` stays the single source of truth for correctness. Bare `cargo xtask` lists
+//! the tasks. Tasks that later issues add (train, eval, figures) appear here when they work.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// (name, one-line description) of every task.
+const TASKS: &[(&str, &str)] = &[
+    (
+        "bench",
+        "run the physics benchmarks (criterion) and print their medians; --quick for a short run",
+    ),
+    (
+        "ci",
+        "what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
+    ),
+];
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        None | Some("help" | "-h" | "--help") => {
+            print_tasks();
+            ExitCode::SUCCESS
+        }
+        Some("bench") => bench(&args[1..]),
+        Some("ci") => ci(),
+        Some(other) => {
+            eprintln!("error: unknown task `{other}`\n");
+            print_tasks();
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_tasks() {
+    println!("Usage: cargo xtask <task> [options]\n\nTasks:");
+    for (name, what) in TASKS {
+        println!("  {name:<8} {what}");
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+fn cargo(args: &[&str]) -> bool {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    eprintln!("$ cargo {}", args.join(" "));
+    Command::new(cargo)
+        .args(args)
+        .current_dir(root())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
+}
+
+fn ci() -> ExitCode {
+    let ok = cargo(&["fmt", "--all", "--", "--check"])
+        && cargo(&[
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ])
+        && cargo(&["test", "--workspace"]);
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+/// The criterion benchmarks of the physics crates, then a table of their medians read back from
+/// criterion's `estimates.json` files.
+fn bench(args: &[String]) -> ExitCode {
+    let mut timing: Vec<&str> = Vec::new();
+    for a in args {
+        match a.as_str() {
+            "--quick" => timing.extend(["--warm-up-time", "1", "--measurement-time", "2"]),
+            other => {
+                eprintln!("error: unknown option `{other}` for `bench` (known: --quick)");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let mut cmd = vec![
+        "bench",
+        "-p",
+        "aris-channel",
+        "-p",
+        "aris-beamforming",
+        "--",
+    ];
+    cmd.extend(timing);
+    if !cargo(&cmd) {
+        return ExitCode::FAILURE;
+    }
+    let dir = root().join("target").join("criterion");
+    let mut rows = Vec::new();
+    collect_medians(&dir, &mut rows);
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
+    println!("\n{:<45} {:>12}", "benchmark", "median");
+    for (name, ns) in rows {
+        println!("{name:<45} {:>12}", human(ns));
+    }
+    ExitCode::SUCCESS
+}
+
+fn collect_medians(dir: &Path, rows: &mut Vec<(String, f64)>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            let est = p.join("new").join("estimates.json");
+            if let (Ok(text), Ok(bench_json)) = (
+                std::fs::read_to_string(&est),
+                std::fs::read_to_string(p.join("new").join("benchmark.json")),
+            ) {
+                if let (Some(ns), Some(id)) = (
+                    json_number_after(&text, "\"median\"", "\"point_estimate\":"),
+                    json_string(&bench_json, "\"full_id\":"),
+                ) {
+                    rows.push((id, ns));
+                }
+            } else if p.file_name().is_some_and(|n| n != "report") {
+                collect_medians(&p, rows);
+            }
+        }
+    }
+}
+
+/// The first number after `key` that follows `section` in a JSON text (criterion's files are
+/// small and regular; a full JSON parser is not worth a dependency here).
+fn json_number_after(text: &str, section: &str, key: &str) -> Option<f64> {
+    let rest = &text[text.find(section)?..];
+    let rest = &rest[rest.find(key)? + key.len()..];
+    let end = rest.find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))?;
+    rest[..end].trim().parse().ok()
+}
+
+fn json_string(text: &str, key: &str) -> Option<String> {
+    let rest = &text[text.find(key)? + key.len()..];
+    let start = rest.find('"')? + 1;
+    let end = start + rest[start..].find('"')?;
+    Some(rest[start..end].to_string())
+}
+
+fn human(ns: f64) -> String {
+    if ns < 1e3 {
+        format!("{ns:.1} ns")
+    } else if ns < 1e6 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{:.2} ms", ns / 1e6)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_criterion_estimates() {
+        let est = r#"{"mean":{"point_estimate":10.0},"median":{"confidence_interval":{"lower_bound":1.0},"point_estimate":12345.5,"standard_error":3.0}}"#;
+        assert_eq!(
+            json_number_after(est, "\"median\"", "\"point_estimate\":"),
+            Some(12345.5)
+        );
+        assert_eq!(
+            json_string(r#"{"group_id":"g","full_id":"slot/x/N40"}"#, "\"full_id\":").as_deref(),
+            Some("slot/x/N40")
+        );
+        assert_eq!(human(12345.5), "12.35 µs");
+    }
+
+    #[test]
+    fn every_task_is_dispatched() {
+        for (name, _) in TASKS {
+            assert!(
+                ["bench", "ci"].contains(name),
+                "task {name} listed but not dispatched"
+            );
+        }
+    }
+}

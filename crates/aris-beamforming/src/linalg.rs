@@ -11,7 +11,8 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
     let max_diag = (0..n).map(|i| a[i * n + i].re).fold(0.0f64, f64::max);
     // A pivot this small relative to the largest diagonal entry means rank loss.
     let tiny = max_diag * 1e-15;
-    if !(max_diag > 0.0) {
+    // Written so that NaN also fails the test.
+    if max_diag.is_nan() || max_diag <= 0.0 {
         return false;
     }
     l[..n * n].fill(C::new(0.0, 0.0));
@@ -20,7 +21,7 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
         for k in 0..j {
             d -= l[j * n + k].norm_sqr();
         }
-        if !(d > tiny) {
+        if d.is_nan() || d <= tiny {
             return false;
         }
         let ljj = d.sqrt();

@@ -123,7 +123,7 @@ impl ChannelParams {
                 rule: "must be at least 1",
             });
         }
-        if self.n_elements == 0 || self.n_elements % self.elements_per_subsurface != 0 {
+        if self.n_elements == 0 || !self.n_elements.is_multiple_of(self.elements_per_subsurface) {
             return Err(ChannelError::Subsurfaces {
                 n_elements: self.n_elements,
                 per_subsurface: self.elements_per_subsurface,

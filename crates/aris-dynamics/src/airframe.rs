@@ -94,7 +94,7 @@ mod tests {
         /// Without drag the horizontal acceleration is the horizontal part of the thrust
         /// vector F_tot · R · e_z divided by m (4), given the vertical part cancels gravity.
         #[test]
-        fn acceleration_is_thrust_direction(r in -0.78f64..0.78, p in -0.78f64..0.78, y in 0.0f64..6.28) {
+        fn acceleration_is_thrust_direction(r in -0.78f64..0.78, p in -0.78f64..0.78, y in 0.0f64..std::f64::consts::TAU) {
             let air = Airframe::default();
             let att = EulerAngles::new(r, p, y);
             let thrust = att.rotation() * Vec3::z() * air.hover_thrust_n(&att) / air.mass_kg;

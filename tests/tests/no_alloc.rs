@@ -1,0 +1,104 @@
+//! The hot path of a slot (channel draw, cascade, zero forcing, water-filling) allocates
+//! nothing after warm-up. A counting global allocator checks it; counts are per thread so that
+//! the test harness's own threads do not interfere.
+
+// A global allocator is an `unsafe` trait; this test file is the one place that needs it.
+#![allow(unsafe_code)]
+
+use aris_beamforming::{ZfOptions, ZfWorkspace};
+use aris_channel::{
+    ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, DirectLink, RisMount, channel_rng,
+};
+use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec3};
+use aris_energy::{EnergyBudget, PowerModel};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+#[test]
+fn a_slot_allocates_nothing_after_warm_up() {
+    for (n_aris, direct) in [(1, DirectLink::Blocked), (2, DirectLink::RAYLEIGH_BLOCKED)] {
+        let model = ChannelModel::new(ChannelParams {
+            direct_link: direct,
+            ..Default::default()
+        })
+        .unwrap();
+        let dynamics = SlotDynamics::paper_default();
+        let power = PowerModel::paper_default();
+        let mut budget = EnergyBudget::new(9000.0).unwrap();
+        let users: Vec<Vec3> = (0..8)
+            .map(|k| Vec3::new(15.0 * k as f64 + 5.0, 140.0 - 16.0 * k as f64, 0.0))
+            .collect();
+        let mut states: Vec<FlightState> = (0..n_aris)
+            .map(|i| FlightState::at_rest(Vec3::new(20.0 + 30.0 * i as f64, 20.0, 100.0)))
+            .collect();
+        let mut poses = vec![
+            ArisPose {
+                position_m: Vec3::zeros(),
+                attitude: EulerAngles::LEVEL
+            };
+            n_aris
+        ];
+        let phases: Vec<f64> = (0..4 * n_aris).map(|i| i as f64).collect();
+        let mut ws = ChannelWorkspace::new(&model, users.len(), n_aris);
+        let mut zf = ZfWorkspace::new(ZfOptions::default());
+        let mut rng = channel_rng(1);
+        let mut total = 0.0;
+        let mut slot = |states: &mut Vec<FlightState>, l: usize| {
+            for (s, pose) in states.iter_mut().zip(poses.iter_mut()) {
+                let delta =
+                    EulerAngles::new(0.05 * (l as f64).sin(), 0.1 * (l as f64 * 0.3).cos(), 0.05);
+                let out = dynamics.step(s, &delta).unwrap();
+                *s = out.state;
+                budget
+                    .consume(
+                        power.flight_power_w(&s.attitude).unwrap(),
+                        dynamics.slot_s(),
+                    )
+                    .unwrap();
+                *pose = ArisPose::from(&*s);
+            }
+            let ch = ws
+                .draw(&model, &poses, &users, &phases, RisMount::Tilted, &mut rng)
+                .unwrap();
+            total += zf.solve(&ch.v, &ch.covered, 1e-12, 20.0).unwrap().sum_rate;
+        };
+        slot(&mut states, 0); // warm-up: buffers are sized here
+        let before = allocations();
+        for l in 1..60 {
+            slot(&mut states, l);
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{n_aris} ARIS: the slot loop allocated"
+        );
+        assert!(total.is_finite() && total > 0.0);
+    }
+}
