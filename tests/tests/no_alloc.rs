@@ -6,9 +6,7 @@
 #![allow(unsafe_code)]
 
 use aris_beamforming::{ZfOptions, ZfWorkspace};
-use aris_channel::{
-    ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, DirectLink, RisMount, channel_rng,
-};
+use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, DirectLink, RisMount, channel_rng};
 use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec3};
 use aris_energy::{EnergyBudget, PowerModel};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -72,15 +70,11 @@ fn a_slot_allocates_nothing_after_warm_up() {
         let mut total = 0.0;
         let mut slot = |states: &mut Vec<FlightState>, l: usize| {
             for (s, pose) in states.iter_mut().zip(poses.iter_mut()) {
-                let delta =
-                    EulerAngles::new(0.05 * (l as f64).sin(), 0.1 * (l as f64 * 0.3).cos(), 0.05);
+                let delta = EulerAngles::new(0.05 * (l as f64).sin(), 0.1 * (l as f64 * 0.3).cos(), 0.05);
                 let out = dynamics.step(s, &delta).unwrap();
                 *s = out.state;
                 budget
-                    .consume(
-                        power.flight_power_w(&s.attitude).unwrap(),
-                        dynamics.slot_s(),
-                    )
+                    .consume(power.flight_power_w(&s.attitude).unwrap(), dynamics.slot_s())
                     .unwrap();
                 *pose = ArisPose::from(&*s);
             }
@@ -94,11 +88,7 @@ fn a_slot_allocates_nothing_after_warm_up() {
         for l in 1..60 {
             slot(&mut states, l);
         }
-        assert_eq!(
-            allocations() - before,
-            0,
-            "{n_aris} ARIS: the slot loop allocated"
-        );
+        assert_eq!(allocations() - before, 0, "{n_aris} ARIS: the slot loop allocated");
         assert!(total.is_finite() && total > 0.0);
     }
 }

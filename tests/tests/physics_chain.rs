@@ -3,9 +3,7 @@
 
 use approx::assert_relative_eq;
 use aris_beamforming::{ZfOptions, ZfWorkspace, sum_rate};
-use aris_channel::{
-    ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng,
-};
+use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng};
 use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec3};
 use aris_energy::{EnergyBudget, PowerModel};
 
@@ -37,10 +35,7 @@ fn fly(delta: EulerAngles, mount: RisMount, seed: u64) -> (f64, f64, Vec<f64>) {
     for _ in 0..60 {
         state = dynamics.step(&state, &delta).unwrap().state;
         budget
-            .consume(
-                power.flight_power_w(&state.attitude).unwrap(),
-                dynamics.slot_s(),
-            )
+            .consume(power.flight_power_w(&state.attitude).unwrap(), dynamics.slot_s())
             .unwrap();
         let ch = ws
             .draw(
@@ -106,10 +101,7 @@ fn a_fully_blocked_slot_has_zero_sum_rate() {
             &mut channel_rng(3),
         )
         .unwrap();
-    assert!(
-        ch.cos_bs[0] <= 0.0,
-        "the geometry must put the BS behind the RIS"
-    );
+    assert!(ch.cos_bs[0] <= 0.0, "the geometry must put the BS behind the RIS");
     assert!(ch.covered.iter().all(|c| !c));
     let sol = aris_beamforming::zf_water_filling(&ch.v, &ch.covered, 1e-12, 20.0).unwrap();
     assert_eq!(sol.sum_rate, 0.0);

@@ -24,10 +24,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 fn workspace_files() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf();
     let mut files = Vec::new();
     for dir in ["crates", "xtask", "tests"] {
         rust_files(&root.join(dir), &mut files);
@@ -40,17 +37,9 @@ fn workspace_files() -> Vec<PathBuf> {
 fn every_source_file_starts_with_a_module_doc() {
     let missing: Vec<_> = workspace_files()
         .into_iter()
-        .filter(|p| {
-            !std::fs::read_to_string(p)
-                .unwrap()
-                .trim_start()
-                .starts_with("//!")
-        })
+        .filter(|p| !std::fs::read_to_string(p).unwrap().trim_start().starts_with("//!"))
         .collect();
-    assert!(
-        missing.is_empty(),
-        "files without a leading `//!` doc: {missing:#?}"
-    );
+    assert!(missing.is_empty(), "files without a leading `//!` doc: {missing:#?}");
 }
 
 #[test]

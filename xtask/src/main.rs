@@ -63,20 +63,9 @@ fn cargo(args: &[&str]) -> bool {
 
 fn ci() -> ExitCode {
     let ok = cargo(&["fmt", "--all", "--", "--check"])
-        && cargo(&[
-            "clippy",
-            "--workspace",
-            "--all-targets",
-            "--",
-            "-D",
-            "warnings",
-        ])
+        && cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
         && cargo(&["test", "--workspace"]);
-    if ok {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    }
+    if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
 
 /// The criterion benchmarks of the physics crates, then a table of their medians read back from
@@ -92,21 +81,15 @@ fn bench(args: &[String]) -> ExitCode {
             }
         }
     }
-    let mut cmd = vec![
-        "bench",
-        "-p",
-        "aris-channel",
-        "-p",
-        "aris-beamforming",
-        "--",
-    ];
+    let mut cmd = vec!["bench", "-p", "aris-channel", "-p", "aris-beamforming", "--"];
     cmd.extend(timing);
+    let started = std::time::SystemTime::now();
     if !cargo(&cmd) {
         return ExitCode::FAILURE;
     }
     let dir = root().join("target").join("criterion");
     let mut rows = Vec::new();
-    collect_medians(&dir, &mut rows);
+    collect_medians(&dir, started, &mut rows);
     rows.sort_by(|a, b| a.0.cmp(&b.0));
     println!("\n{:<45} {:>12}", "benchmark", "median");
     for (name, ns) in rows {
@@ -115,7 +98,8 @@ fn bench(args: &[String]) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn collect_medians(dir: &Path, rows: &mut Vec<(String, f64)>) {
+/// Medians of the benchmarks that ran since `since` (criterion keeps results of older runs).
+fn collect_medians(dir: &Path, since: std::time::SystemTime, rows: &mut Vec<(String, f64)>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
@@ -123,6 +107,12 @@ fn collect_medians(dir: &Path, rows: &mut Vec<(String, f64)>) {
         let p = e.path();
         if p.is_dir() {
             let est = p.join("new").join("estimates.json");
+            let fresh = std::fs::metadata(&est)
+                .and_then(|m| m.modified())
+                .is_ok_and(|t| t >= since);
+            if !fresh && est.exists() {
+                continue;
+            }
             if let (Ok(text), Ok(bench_json)) = (
                 std::fs::read_to_string(&est),
                 std::fs::read_to_string(p.join("new").join("benchmark.json")),
@@ -134,7 +124,7 @@ fn collect_medians(dir: &Path, rows: &mut Vec<(String, f64)>) {
                     rows.push((id, ns));
                 }
             } else if p.file_name().is_some_and(|n| n != "report") {
-                collect_medians(&p, rows);
+                collect_medians(&p, since, rows);
             }
         }
     }
@@ -187,10 +177,7 @@ mod tests {
     #[test]
     fn every_task_is_dispatched() {
         for (name, _) in TASKS {
-            assert!(
-                ["bench", "ci"].contains(name),
-                "task {name} listed but not dispatched"
-            );
+            assert!(["bench", "ci"].contains(name), "task {name} listed but not dispatched");
         }
     }
 }

@@ -1,8 +1,6 @@
 //! Criterion benchmarks of zero forcing with water-filling, and of the water-filling solvers.
 
-use aris_beamforming::{
-    PowerSolver, ZfOptions, ZfWorkspace, water_filling, water_filling_bisection,
-};
+use aris_beamforming::{PowerSolver, ZfOptions, ZfWorkspace, water_filling, water_filling_bisection};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;

@@ -80,12 +80,7 @@ mod tests {
     #[test]
     fn inverse_of_known_matrix() {
         // A = [[4, 1+i], [1-i, 3]] is Hermitian positive definite, det = 12 - 2 = 10.
-        let a = [
-            C::new(4.0, 0.0),
-            C::new(1.0, 1.0),
-            C::new(1.0, -1.0),
-            C::new(3.0, 0.0),
-        ];
+        let a = [C::new(4.0, 0.0), C::new(1.0, 1.0), C::new(1.0, -1.0), C::new(3.0, 0.0)];
         let mut l = [C::default(); 4];
         let mut x = [C::default(); 4];
         let mut inv = [C::default(); 4];
@@ -106,12 +101,7 @@ mod tests {
 
     #[test]
     fn singular_is_detected() {
-        let a = [
-            C::new(1.0, 0.0),
-            C::new(1.0, 0.0),
-            C::new(1.0, 0.0),
-            C::new(1.0, 0.0),
-        ];
+        let a = [C::new(1.0, 0.0), C::new(1.0, 0.0), C::new(1.0, 0.0), C::new(1.0, 0.0)];
         let mut l = [C::default(); 4];
         assert!(!cholesky(&a, 2, &mut l));
         assert!(!cholesky(&[C::default(); 4], 2, &mut l));

@@ -70,31 +70,17 @@ mod tests {
         let v = DMatrix::from_row_slice(
             2,
             2,
-            &[
-                C::new(1.0, 0.0),
-                C::new(0.0, 0.0),
-                C::new(0.5, 0.0),
-                C::new(1.0, 0.0),
-            ],
+            &[C::new(1.0, 0.0), C::new(0.0, 0.0), C::new(0.5, 0.0), C::new(1.0, 0.0)],
         );
         let w = DMatrix::from_row_slice(
             2,
             2,
-            &[
-                C::new(1.0, 0.0),
-                C::new(0.0, 0.0),
-                C::new(0.0, 0.0),
-                C::new(1.0, 0.0),
-            ],
+            &[C::new(1.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(1.0, 0.0)],
         );
         let r = rates(&v, &w, 0.25).unwrap();
         assert_relative_eq!(r[0], (1.0f64 + 1.0 / 0.25).log2(), epsilon = 1e-12);
         assert_relative_eq!(r[1], (1.0f64 + 1.0 / (0.25 + 0.25)).log2(), epsilon = 1e-12);
-        assert_relative_eq!(
-            sum_rate(&v, &w, 0.25).unwrap(),
-            r[0] + r[1],
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(sum_rate(&v, &w, 0.25).unwrap(), r[0] + r[1], epsilon = 1e-12);
     }
 
     #[test]

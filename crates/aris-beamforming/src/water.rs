@@ -27,11 +27,7 @@ pub fn water_filling(floors: &[f64], power: f64) -> Result<Vec<f64>, Beamforming
 /// Water-filling by bisection on the water level, Algorithm 1 of the paper with every user
 /// eligible. Stops when the bracket is narrower than `tol` relative to the level (or after
 /// 200 halvings). Kept beside [`water_filling`] for fidelity to the paper and as a check.
-pub fn water_filling_bisection(
-    floors: &[f64],
-    power: f64,
-    tol: f64,
-) -> Result<Vec<f64>, BeamformingError> {
+pub fn water_filling_bisection(floors: &[f64], power: f64, tol: f64) -> Result<Vec<f64>, BeamformingError> {
     check_floors(floors)?;
     let mut out = vec![0.0; floors.len()];
     bisect_into(floors, None, power, tol, &mut out)?;
@@ -246,10 +242,7 @@ mod tests {
 
     #[test]
     fn hand_cases() {
-        assert_eq!(
-            water_filling(&[1.0, 2.0, 10.0], 3.0).unwrap(),
-            vec![2.0, 1.0, 0.0]
-        );
+        assert_eq!(water_filling(&[1.0, 2.0, 10.0], 3.0).unwrap(), vec![2.0, 1.0, 0.0]);
         assert_eq!(water_filling(&[1.0, 1.0], 0.0).unwrap(), vec![0.0, 0.0]);
         // All active: level = (12 + 3) / 3 = 5.
         let q = water_filling(&[1.0, 2.0, 0.0], 12.0).unwrap();
@@ -263,9 +256,7 @@ mod tests {
 
     #[test]
     fn guard_excludes_uncovered_users() {
-        let q =
-            water_filling_bisection_guarded(&[1.0, 0.5, 2.0], &[1.0, 0.0, 1.0], 1e-4, 3.0, 1e-14)
-                .unwrap();
+        let q = water_filling_bisection_guarded(&[1.0, 0.5, 2.0], &[1.0, 0.0, 1.0], 1e-4, 3.0, 1e-14).unwrap();
         assert_eq!(q[1], 0.0);
         assert_relative_eq!(q[0], 2.0, epsilon = 1e-10);
         assert_relative_eq!(q[2], 1.0, epsilon = 1e-10);

@@ -146,10 +146,7 @@ impl ZfWorkspace {
             return Err(BeamformingError::Empty { field: "v" });
         }
         if k > m {
-            return Err(BeamformingError::TooManyUsers {
-                users: k,
-                antennas: m,
-            });
+            return Err(BeamformingError::TooManyUsers { users: k, antennas: m });
         }
         if covered.len() != k {
             return Err(BeamformingError::ShapeMismatch {
@@ -185,9 +182,7 @@ impl ZfWorkspace {
             }
             // Singular or ill-conditioned: drop the weakest served user and retry.
             let weakest = (0..self.active.len())
-                .min_by(|&a, &b| {
-                    self.row_energy[self.active[a]].total_cmp(&self.row_energy[self.active[b]])
-                })
+                .min_by(|&a, &b| self.row_energy[self.active[a]].total_cmp(&self.row_energy[self.active[b]]))
                 .expect("active is not empty");
             self.active.remove(weakest);
         }
@@ -210,12 +205,7 @@ impl ZfWorkspace {
     /// Builds `A = V_C V_Cᴴ`, factors and inverts it; `false` if singular or ill-conditioned.
     fn factor(&mut self, v: &DMatrix<C>) -> bool {
         let n = self.active.len();
-        for buf in [
-            &mut self.gram,
-            &mut self.chol,
-            &mut self.scratch,
-            &mut self.inv,
-        ] {
+        for buf in [&mut self.gram, &mut self.chol, &mut self.scratch, &mut self.inv] {
             buf.resize(n * n, C::new(0.0, 0.0));
         }
         let (k, m) = v.shape();
@@ -243,17 +233,13 @@ impl ZfWorkspace {
         let n = self.active.len();
         self.floors.clear();
         // ν_k = [A⁻¹]_kk, the power the precoder spends per unit received power (32).
-        self.floors
-            .extend((0..n).map(|i| self.inv[i * n + i].re * noise));
+        self.floors.extend((0..n).map(|i| self.inv[i * n + i].re * noise));
         self.alloc.resize(n, 0.0);
         self.order.resize(n, 0);
         match self.options.solver {
-            PowerSolver::Exact => {
-                water_fill_into(&self.floors, power, &mut self.order, &mut self.alloc)
-            } // (33), (34)
+            PowerSolver::Exact => water_fill_into(&self.floors, power, &mut self.order, &mut self.alloc), // (33), (34)
             PowerSolver::Bisection { tol } => {
-                bisect_into(&self.floors, None, power, tol, &mut self.alloc)
-                    .expect("inputs validated in solve")
+                bisect_into(&self.floors, None, power, tol, &mut self.alloc).expect("inputs validated in solve")
             }
         }
         let (k, m) = v.shape();
@@ -299,11 +285,7 @@ mod tests {
                 )
                     .prop_map(move |(e, log_scale)| {
                         let s = 10f64.powf(log_scale);
-                        DMatrix::from_iterator(
-                            k,
-                            m,
-                            e.into_iter().map(|(a, b)| C::new(a * s, b * s)),
-                        )
+                        DMatrix::from_iterator(k, m, e.into_iter().map(|(a, b)| C::new(a * s, b * s)))
                     })
             })
         })
@@ -356,12 +338,7 @@ mod tests {
         let v = DMatrix::from_row_slice(
             2,
             2,
-            &[
-                C::new(1.0, 0.0),
-                C::new(0.0, 0.0),
-                C::new(0.0, 0.0),
-                C::new(1.0, 0.0),
-            ],
+            &[C::new(1.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(1.0, 0.0)],
         );
         let sol = zf_water_filling(&v, &[true, false], 0.1, 1.0).unwrap();
         assert_eq!(sol.rates[1], 0.0);
@@ -424,9 +401,8 @@ mod tests {
     #[test]
     fn rejects_bad_input() {
         let v = DMatrix::from_element(2, 3, C::new(1.0, 0.0));
-        let err = |v: &DMatrix<C>, cov: &[bool], n: f64, p: f64| {
-            zf_water_filling(v, cov, n, p).unwrap_err().to_string()
-        };
+        let err =
+            |v: &DMatrix<C>, cov: &[bool], n: f64, p: f64| zf_water_filling(v, cov, n, p).unwrap_err().to_string();
         assert_eq!(
             err(&v, &[true], 1.0, 1.0),
             "`covered` has shape (1, 1), expected (2, 1)"
@@ -453,9 +429,6 @@ mod tests {
         );
         let mut bad = v.clone();
         bad[(1, 2)] = C::new(0.0, f64::NAN);
-        assert_eq!(
-            err(&bad, &[true, true], 1.0, 1.0),
-            "`v[5]` (NaN) must be finite"
-        );
+        assert_eq!(err(&bad, &[true, true], 1.0, 1.0), "`v[5]` (NaN) must be finite");
     }
 }

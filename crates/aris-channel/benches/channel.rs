@@ -2,9 +2,7 @@
 //! (draw + V + zero forcing + water-filling) as the environment runs it.
 
 use aris_beamforming::{ZfOptions, ZfWorkspace};
-use aris_channel::{
-    ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng,
-};
+use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng};
 use aris_dynamics::{EulerAngles, Vec3};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::Rng;
@@ -18,21 +16,13 @@ fn scenario(n: usize, k: usize) -> (ChannelModel, Vec<Vec3>, [ArisPose; 1], Vec<
     .unwrap();
     let mut rng = channel_rng(2019);
     let users = (0..k)
-        .map(|_| {
-            Vec3::new(
-                rng.random_range(0.0..150.0),
-                rng.random_range(0.0..150.0),
-                0.0,
-            )
-        })
+        .map(|_| Vec3::new(rng.random_range(0.0..150.0), rng.random_range(0.0..150.0), 0.0))
         .collect();
     let pose = [ArisPose {
         position_m: Vec3::new(60.0, 70.0, 100.0),
         attitude: EulerAngles::new(0.1, -0.15, 0.8),
     }];
-    let phases = (0..model.params().n_subsurfaces())
-        .map(|i| i as f64 * 0.7)
-        .collect();
+    let phases = (0..model.params().n_subsurfaces()).map(|i| i as f64 * 0.7).collect();
     (model, users, pose, phases)
 }
 
@@ -98,14 +88,7 @@ fn bench(c: &mut Criterion) {
 
     let mut zf = ZfWorkspace::new(ZfOptions::default());
     let ch = ws
-        .draw(
-            &model,
-            &pose,
-            &users,
-            &phases,
-            RisMount::Tilted,
-            &mut channel_rng(9),
-        )
+        .draw(&model, &pose, &users, &phases, RisMount::Tilted, &mut channel_rng(9))
         .unwrap()
         .clone();
     c.bench_function("slot/zf_wf_only/N40_M8_K8", |b| {

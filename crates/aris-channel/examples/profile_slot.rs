@@ -17,13 +17,7 @@ fn main() {
     let model = ChannelModel::new(ChannelParams::default()).expect("paper defaults are valid");
     let mut rng = channel_rng(2019);
     let users: Vec<Vec3> = (0..8)
-        .map(|_| {
-            Vec3::new(
-                rng.random_range(0.0..150.0),
-                rng.random_range(0.0..150.0),
-                0.0,
-            )
-        })
+        .map(|_| Vec3::new(rng.random_range(0.0..150.0), rng.random_range(0.0..150.0), 0.0))
         .collect();
     let pose = [ArisPose {
         position_m: Vec3::new(60.0, 70.0, 100.0),
@@ -49,14 +43,7 @@ fn main() {
             }
             "slot" => {
                 let ch = ws
-                    .draw(
-                        &model,
-                        &pose,
-                        &users,
-                        &[0.0, 1.0, 2.0, 3.0],
-                        RisMount::Tilted,
-                        &mut rng,
-                    )
+                    .draw(&model, &pose, &users, &[0.0, 1.0, 2.0, 3.0], RisMount::Tilted, &mut rng)
                     .unwrap();
                 acc += zf.solve(&ch.v, &ch.covered, 1e-12, 20.0).unwrap().sum_rate;
             }

@@ -24,9 +24,7 @@ pub enum ChannelError {
         rule: &'static str,
     },
     /// N is not a multiple of Ñ.
-    #[error(
-        "`n_elements` ({n_elements}) must be a multiple of `elements_per_subsurface` ({per_subsurface})"
-    )]
+    #[error("`n_elements` ({n_elements}) must be a multiple of `elements_per_subsurface` ({per_subsurface})")]
     Subsurfaces {
         /// N, RIS elements.
         n_elements: usize,
@@ -110,17 +108,9 @@ pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<f64, Cha
     }
 }
 
-pub(crate) fn check_vec3(
-    field: &'static str,
-    index: usize,
-    p: &aris_dynamics::Vec3,
-) -> Result<(), ChannelError> {
+pub(crate) fn check_vec3(field: &'static str, index: usize, p: &aris_dynamics::Vec3) -> Result<(), ChannelError> {
     match p.iter().find(|v| !v.is_finite()) {
-        Some(&value) => Err(ChannelError::InvalidPosition {
-            field,
-            index,
-            value,
-        }),
+        Some(&value) => Err(ChannelError::InvalidPosition { field, index, value }),
         None => Ok(()),
     }
 }

@@ -36,11 +36,7 @@ pub fn cos_incidence(normal: &Vec3, ris_position_m: &Vec3, node_position_m: &Vec
 /// ```text
 /// cos γ = cφ sθ cβ cos(α - ψ) + sφ cβ sin(ψ - α) + sβ cφ cθ
 /// ```
-pub fn cos_incidence_closed_form(
-    attitude: &EulerAngles,
-    azimuth_rad: f64,
-    elevation_rad: f64,
-) -> f64 {
+pub fn cos_incidence_closed_form(attitude: &EulerAngles, azimuth_rad: f64, elevation_rad: f64) -> f64 {
     let (sr, cr) = attitude.roll.sin_cos();
     let (sp, cp) = attitude.pitch.sin_cos();
     let (sb, cb) = elevation_rad.sin_cos();
@@ -56,8 +52,7 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     fn point() -> impl Strategy<Value = Vec3> {
-        (-200.0f64..200.0, -200.0f64..200.0, -50.0f64..50.0)
-            .prop_map(|(x, y, z)| Vec3::new(x, y, z))
+        (-200.0f64..200.0, -200.0f64..200.0, -50.0f64..50.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
     }
 
     proptest! {
@@ -87,27 +82,14 @@ mod tests {
     fn node_behind_the_surface() {
         let ris = Vec3::new(0.0, 0.0, 100.0);
         // A node above a level RIS is behind it.
-        assert!(
-            cos_incidence(
-                &EulerAngles::LEVEL.ris_normal(),
-                &ris,
-                &Vec3::new(10.0, 0.0, 150.0)
-            ) < 0.0
-        );
+        assert!(cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &Vec3::new(10.0, 0.0, 150.0)) < 0.0);
         // Pitched by 80°, the normal points almost along -x (at yaw 0): a node far along +x at
         // the RIS's height is behind the surface.
         let tilted = EulerAngles::new(0.0, 80f64.to_radians(), 0.0);
         assert!(cos_incidence(&tilted.ris_normal(), &ris, &Vec3::new(500.0, 0.0, 100.0)) < 0.0);
-        assert_eq!(
-            cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &ris),
-            0.0
-        );
+        assert_eq!(cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &ris), 0.0);
         assert_relative_eq!(
-            cos_incidence(
-                &EulerAngles::LEVEL.ris_normal(),
-                &ris,
-                &Vec3::new(0.0, 0.0, 0.0)
-            ),
+            cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &Vec3::new(0.0, 0.0, 0.0)),
             1.0,
             epsilon = 1e-15
         );

@@ -178,9 +178,7 @@ impl ChannelModel {
         let (los_gu, nlos_gu) = rician(params.rician_ris_gu);
         Ok(Self {
             rho0: 10f64.powf(params.path_loss_1m_db / 10.0),
-            d_m: params
-                .max_directivity
-                .unwrap_or(2.0 * (params.lambert_z + 1.0)),
+            d_m: params.max_directivity.unwrap_or(2.0 * (params.lambert_z + 1.0)),
             los_bs,
             nlos_bs,
             los_gu,
@@ -396,11 +394,10 @@ impl ChannelWorkspace {
             };
             let normal = rot * Vec3::new(0.0, 0.0, -1.0); // (19)
             let q = pose.position_m;
-            let (e_b, d_b) =
-                unit_direction(&p.bs_position_m, &q).ok_or(ChannelError::Coincident {
-                    field: "bs_position_m",
-                    index: 0,
-                })?;
+            let (e_b, d_b) = unit_direction(&p.bs_position_m, &q).ok_or(ChannelError::Coincident {
+                field: "bs_position_m",
+                index: 0,
+            })?;
             let cos_b = -normal.dot(&e_b); // (21)
             self.out.cos_bs[i] = cos_b;
             self.out.distance_bs_m[i] = d_b;
@@ -465,10 +462,7 @@ impl ChannelWorkspace {
             } => {
                 for (j, user) in users_m.iter().enumerate() {
                     let d = (user - p.bs_position_m).norm().max(1.0);
-                    let amp = (model.rho0
-                        * d.powf(-path_loss_exponent)
-                        * 10f64.powf(-extra_loss_db / 10.0))
-                    .sqrt();
+                    let amp = (model.rho0 * d.powf(-path_loss_exponent) * 10f64.powf(-extra_loss_db / 10.0)).sqrt();
                     for c in 0..m {
                         // CN(0,1) is circularly symmetric, so this is also a draw of h_BS,kᴴ.
                         self.direct[(j, c)] = complex_normal(zig, rng) * amp;
@@ -479,8 +473,7 @@ impl ChannelWorkspace {
 
         let direct = p.direct_link != DirectLink::Blocked;
         for j in 0..k {
-            self.out.covered[j] =
-                direct || (0..n_aris).any(|i| self.out.gains[i * k + j] > p.kappa_min);
+            self.out.covered[j] = direct || (0..n_aris).any(|i| self.out.gains[i * k + j] > p.kappa_min);
         }
         self.realized = true;
         Ok(())
@@ -490,11 +483,7 @@ impl ChannelWorkspace {
     ///
     /// `phases_rad` holds N̄ phases per ARIS, ARIS by ARIS (index `i·N̄ + n̄`); sub-surface n̄
     /// covers elements `n̄·Ñ .. (n̄+1)·Ñ`, so Θ_i = diag(θ_i ⊗ 1_Ñ).
-    pub fn cascade(
-        &mut self,
-        model: &ChannelModel,
-        phases_rad: &[f64],
-    ) -> Result<&CascadedChannel, ChannelError> {
+    pub fn cascade(&mut self, model: &ChannelModel, phases_rad: &[f64]) -> Result<&CascadedChannel, ChannelError> {
         if !self.realized {
             return Err(ChannelError::NotRealized);
         }
@@ -518,11 +507,7 @@ impl ChannelWorkspace {
         let v = &mut self.out.v;
         v.copy_from(&self.direct);
         for i in 0..self.i {
-            for (t, &ph) in self
-                .theta
-                .iter_mut()
-                .zip(&phases_rad[i * n_sub..(i + 1) * n_sub])
-            {
+            for (t, &ph) in self.theta.iter_mut().zip(&phases_rad[i * n_sub..(i + 1) * n_sub]) {
                 *t = C::from_polar(1.0, ph);
             }
             let b = &self.b[i];
@@ -575,8 +560,7 @@ impl ChannelWorkspace {
     pub fn bs_ris(&self, i: usize) -> Option<DMatrix<C>> {
         let m = self.a_b.len();
         let n = self.a_r.len();
-        (self.realized && i < self.g.len())
-            .then(|| DMatrix::from_fn(n, m, |r, c| self.g[i][r * m + c]))
+        (self.realized && i < self.g.len()).then(|| DMatrix::from_fn(n, m, |r, c| self.g[i][r * m + c]))
     }
 
     /// The RIS-user channels of ARIS `i` from the last draw, N×K, column k = h_{i,k} (23).

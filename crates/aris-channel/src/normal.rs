@@ -103,16 +103,10 @@ mod tests {
     fn phi(x: f64) -> f64 {
         let z = x.abs() / std::f64::consts::SQRT_2;
         let t = 1.0 / (1.0 + 0.327_591_1 * z);
-        let poly = t
-            * (0.254_829_592
-                + t * (-0.284_496_736
-                    + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+        let poly =
+            t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
         let erfc = poly * (-z * z).exp();
-        if x >= 0.0 {
-            1.0 - 0.5 * erfc
-        } else {
-            0.5 * erfc
-        }
+        if x >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
     }
 
     #[test]
@@ -144,21 +138,12 @@ mod tests {
         assert!((var - 1.0).abs() < 0.01, "variance {var}");
         assert!((kurt - 3.0).abs() < 0.05, "kurtosis {kurt}");
         // Empirical CDF at several points, tails included (binomial sd < 0.0008 here).
-        for x in [
-            -4.0, -3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0, 3.5, 4.0,
-        ] {
+        for x in [-4.0, -3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0, 3.5, 4.0] {
             let emp = xs.iter().filter(|&&v| v <= x).count() as f64 / n as f64;
-            assert!(
-                (emp - phi(x)).abs() < 0.0035,
-                "CDF at {x}: {emp} vs {}",
-                phi(x)
-            );
+            assert!((emp - phi(x)).abs() < 0.0035, "CDF at {x}: {emp} vs {}", phi(x));
         }
         // The tail beyond r is reached and has the right mass (2 (1 - Φ(r)) ≈ 5.76e-4).
         let tail = xs.iter().filter(|v| v.abs() > R).count() as f64 / n as f64;
-        assert!(
-            (tail - 2.0 * (1.0 - phi(R))).abs() < 1.7e-4,
-            "tail mass {tail}"
-        );
+        assert!((tail - 2.0 * (1.0 - phi(R))).abs() < 1.7e-4, "tail mass {tail}");
     }
 }

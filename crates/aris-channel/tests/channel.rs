@@ -48,14 +48,8 @@ fn los_entries_have_unit_modulus() {
     let model = ChannelModel::new(params).unwrap();
     let mut ws = ChannelWorkspace::new(&model, 4, 1);
     let p = pose(60.0, 40.0, EulerAngles::new(0.1, -0.2, 1.0));
-    ws.realize(
-        &model,
-        &[p],
-        &users(),
-        RisMount::Tilted,
-        &mut channel_rng(1),
-    )
-    .unwrap();
+    ws.realize(&model, &[p], &users(), RisMount::Tilted, &mut channel_rng(1))
+        .unwrap();
     let ch = ws.channel().clone();
     let amp_b = (model.rho0() / ch.distance_bs_m[0].powi(2)).sqrt();
     for z in ws.bs_ris(0).unwrap().iter() {
@@ -90,14 +84,8 @@ fn path_loss_scales_with_distance() {
         let mut acc = 0.0;
         let draws = 400;
         for _ in 0..draws {
-            ws.realize(&model, &[p], &user, RisMount::Tilted, &mut rng)
-                .unwrap();
-            acc += ws
-                .bs_ris(0)
-                .unwrap()
-                .iter()
-                .map(|z| z.norm_sqr())
-                .sum::<f64>();
+            ws.realize(&model, &[p], &user, RisMount::Tilted, &mut rng).unwrap();
+            acc += ws.bs_ris(0).unwrap().iter().map(|z| z.norm_sqr()).sum::<f64>();
         }
         (acc / (draws * 320) as f64, ws.channel().distance_bs_m[0])
     };
@@ -177,33 +165,9 @@ fn same_seed_same_bits_other_seed_differs() {
     let model = ChannelModel::new(ChannelParams::default()).unwrap();
     let p = [pose(60.0, 60.0, EulerAngles::new(0.1, 0.1, 0.3))];
     let ph = [0.5; 4];
-    let a = cascaded_channel(
-        &model,
-        &p,
-        &users(),
-        &ph,
-        RisMount::Tilted,
-        &mut channel_rng(11),
-    )
-    .unwrap();
-    let b = cascaded_channel(
-        &model,
-        &p,
-        &users(),
-        &ph,
-        RisMount::Tilted,
-        &mut channel_rng(11),
-    )
-    .unwrap();
-    let c = cascaded_channel(
-        &model,
-        &p,
-        &users(),
-        &ph,
-        RisMount::Tilted,
-        &mut channel_rng(12),
-    )
-    .unwrap();
+    let a = cascaded_channel(&model, &p, &users(), &ph, RisMount::Tilted, &mut channel_rng(11)).unwrap();
+    let b = cascaded_channel(&model, &p, &users(), &ph, RisMount::Tilted, &mut channel_rng(11)).unwrap();
+    let c = cascaded_channel(&model, &p, &users(), &ph, RisMount::Tilted, &mut channel_rng(12)).unwrap();
     assert!(
         a.v.iter()
             .zip(b.v.iter())
@@ -252,15 +216,7 @@ fn users_behind_the_surface_get_nothing() {
     // Strong pitch at yaw 0 turns the face towards +x... the users to the far -x are behind it.
     let p = [pose(140.0, 75.0, EulerAngles::new(0.0, -1.4, 0.0))];
     let us = [Vec3::new(0.0, 75.0, 0.0), Vec3::new(5.0, 70.0, 0.0)];
-    let ch = cascaded_channel(
-        &model,
-        &p,
-        &us,
-        &[0.0; 4],
-        RisMount::Tilted,
-        &mut channel_rng(5),
-    )
-    .unwrap();
+    let ch = cascaded_channel(&model, &p, &us, &[0.0; 4], RisMount::Tilted, &mut channel_rng(5)).unwrap();
     for k in 0..2 {
         if ch.cos_gu[k] <= 0.0 || ch.cos_bs[0] <= 0.0 {
             assert_eq!(ch.gains[k], 0.0);
@@ -315,14 +271,7 @@ fn bad_input_is_named() {
     let mut rng = channel_rng(0);
     let good = [pose(60.0, 60.0, EulerAngles::LEVEL)];
     let e = ws
-        .draw(
-            &model,
-            &good,
-            &users(),
-            &[0.0; 3],
-            RisMount::Tilted,
-            &mut rng,
-        )
+        .draw(&model, &good, &users(), &[0.0; 3], RisMount::Tilted, &mut rng)
         .unwrap_err();
     assert_eq!(e.to_string(), "`phases_rad` has length 3, expected 4");
     let e = ws
@@ -347,14 +296,7 @@ fn bad_input_is_named() {
     );
     let on_top = [Vec3::new(60.0, 60.0, 100.0)];
     let e = ws
-        .draw(
-            &model,
-            &good,
-            &on_top,
-            &[0.0; 4],
-            RisMount::Tilted,
-            &mut rng,
-        )
+        .draw(&model, &good, &on_top, &[0.0; 4], RisMount::Tilted, &mut rng)
         .unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -362,22 +304,12 @@ fn bad_input_is_named() {
     );
     let bad = [pose(60.0, 60.0, EulerAngles::new(0.0, f64::NAN, 0.0))];
     assert_eq!(
-        ws.draw(
-            &model,
-            &bad,
-            &users(),
-            &[0.0; 4],
-            RisMount::Tilted,
-            &mut rng
-        )
-        .unwrap_err()
-        .to_string(),
+        ws.draw(&model, &bad, &users(), &[0.0; 4], RisMount::Tilted, &mut rng)
+            .unwrap_err()
+            .to_string(),
         "`pitch_rad` (NaN) must be finite"
     );
-    assert!(
-        ws.draw(&model, &[], &users(), &[], RisMount::Tilted, &mut rng)
-            .is_err()
-    );
+    assert!(ws.draw(&model, &[], &users(), &[], RisMount::Tilted, &mut rng).is_err());
     assert!(
         ws.draw(&model, &good, &[], &[0.0; 4], RisMount::Tilted, &mut rng)
             .is_err()

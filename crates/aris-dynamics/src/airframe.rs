@@ -75,10 +75,8 @@ impl Airframe {
         let tan_r_over_cp = attitude.roll.tan() / attitude.pitch.cos();
         let m = self.mass_kg;
         Vec2::new(
-            g * (cy * tan_p + sy * tan_r_over_cp)
-                - self.drag_x * velocity_mps.x * velocity_mps.x.abs() / m, // (7)
-            g * (sy * tan_p - cy * tan_r_over_cp)
-                - self.drag_y * velocity_mps.y * velocity_mps.y.abs() / m, // (8)
+            g * (cy * tan_p + sy * tan_r_over_cp) - self.drag_x * velocity_mps.x * velocity_mps.x.abs() / m, // (7)
+            g * (sy * tan_p - cy * tan_r_over_cp) - self.drag_y * velocity_mps.y * velocity_mps.y.abs() / m, // (8)
         )
     }
 }
@@ -117,24 +115,13 @@ mod tests {
     fn hand_values() {
         let air = Airframe::default();
         // Pitch π/12 at yaw 0: a_x = g tan(π/12) = 2.6286 m/s².
-        let a = air.horizontal_acceleration(
-            &EulerAngles::new(0.0, std::f64::consts::PI / 12.0, 0.0),
-            Vec2::zeros(),
-        );
-        assert_relative_eq!(
-            a.x,
-            9.81 * (std::f64::consts::PI / 12.0).tan(),
-            epsilon = 1e-12
-        );
+        let a = air.horizontal_acceleration(&EulerAngles::new(0.0, std::f64::consts::PI / 12.0, 0.0), Vec2::zeros());
+        assert_relative_eq!(a.x, 9.81 * (std::f64::consts::PI / 12.0).tan(), epsilon = 1e-12);
         assert_relative_eq!(a.y, 0.0, epsilon = 1e-12);
         // Level at 10 m/s along x: drag 0.11 · 100 / 3 = 3.6667 m/s².
         let a = air.horizontal_acceleration(&EulerAngles::LEVEL, Vec2::new(10.0, 0.0));
         assert_relative_eq!(a.x, -0.11 * 100.0 / 3.0, epsilon = 1e-12);
-        assert_relative_eq!(
-            air.hover_thrust_n(&EulerAngles::LEVEL),
-            29.43,
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(air.hover_thrust_n(&EulerAngles::LEVEL), 29.43, epsilon = 1e-12);
     }
 
     #[test]

@@ -151,15 +151,9 @@ impl AttitudeLimits {
     /// Clips a requested change to its per-slot limits (30g).
     pub fn clip_change(&self, delta: &EulerAngles) -> EulerAngles {
         EulerAngles {
-            roll: delta
-                .roll
-                .clamp(-self.max_delta_roll_rad, self.max_delta_roll_rad),
-            pitch: delta
-                .pitch
-                .clamp(-self.max_delta_pitch_rad, self.max_delta_pitch_rad),
-            yaw: delta
-                .yaw
-                .clamp(-self.max_delta_yaw_rad, self.max_delta_yaw_rad),
+            roll: delta.roll.clamp(-self.max_delta_roll_rad, self.max_delta_roll_rad),
+            pitch: delta.pitch.clamp(-self.max_delta_pitch_rad, self.max_delta_pitch_rad),
+            yaw: delta.yaw.clamp(-self.max_delta_yaw_rad, self.max_delta_yaw_rad),
         }
     }
 
@@ -196,8 +190,7 @@ mod tests {
     }
 
     fn angles() -> impl Strategy<Value = EulerAngles> {
-        (-PI..PI, -FRAC_PI_2..FRAC_PI_2, 0.0..std::f64::consts::TAU)
-            .prop_map(|(r, p, y)| EulerAngles::new(r, p, y))
+        (-PI..PI, -FRAC_PI_2..FRAC_PI_2, 0.0..std::f64::consts::TAU).prop_map(|(r, p, y)| EulerAngles::new(r, p, y))
     }
 
     proptest! {
@@ -262,12 +255,7 @@ mod tests {
             max_delta_pitch_rad: f64::NAN,
             ..Default::default()
         };
-        assert!(
-            bad.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("max_delta_pitch_rad")
-        );
+        assert!(bad.validate().unwrap_err().to_string().contains("max_delta_pitch_rad"));
         let bad = AttitudeLimits {
             max_delta_yaw_rad: -0.1,
             ..Default::default()

@@ -120,17 +120,11 @@ impl SlotDynamics {
     ///
     /// then projects q[l+1] back into the region (zeroing the velocity normal to a crossed
     /// boundary). Errors only on a non-finite state or change.
-    pub fn step(
-        &self,
-        state: &FlightState,
-        delta: &EulerAngles,
-    ) -> Result<SlotOutcome, DynamicsError> {
+    pub fn step(&self, state: &FlightState, delta: &EulerAngles) -> Result<SlotOutcome, DynamicsError> {
         state.validate()?;
         delta.validate(AngleRole::Change)?;
         let attitude = self.limits.apply(&state.attitude, delta); // (36)
-        let a = self
-            .airframe
-            .horizontal_acceleration(&attitude, state.velocity_mps); // (7), (8)
+        let a = self.airframe.horizontal_acceleration(&attitude, state.velocity_mps); // (7), (8)
         let dt = self.slot_s;
         let p = state.position_m.xy() + state.velocity_mps * dt + a * (0.5 * dt * dt); // (37)
         let v = state.velocity_mps + a * dt; // (38)
@@ -164,11 +158,7 @@ mod tests {
         let a = 9.81 * (PI / 12.0).tan();
         assert_relative_eq!(out.state.attitude.pitch, PI / 12.0, epsilon = 1e-15);
         assert_relative_eq!(out.acceleration_mps2.x, a, epsilon = 1e-12);
-        assert_relative_eq!(
-            out.state.position_m.x,
-            20.0 + 0.5 * a * 0.25,
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(out.state.position_m.x, 20.0 + 0.5 * a * 0.25, epsilon = 1e-12);
         assert_relative_eq!(out.state.velocity_mps.x, a * 0.5, epsilon = 1e-12);
         assert_eq!(out.state.position_m.y, 20.0);
         assert_eq!(out.state.position_m.z, 100.0);
@@ -193,9 +183,7 @@ mod tests {
     fn rejects_non_finite_input() {
         let d = SlotDynamics::paper_default();
         let s0 = FlightState::at_rest(Vec3::new(20.0, 20.0, 100.0));
-        let e = d
-            .step(&s0, &EulerAngles::new(f64::NAN, 0.0, 0.0))
-            .unwrap_err();
+        let e = d.step(&s0, &EulerAngles::new(f64::NAN, 0.0, 0.0)).unwrap_err();
         assert_eq!(e.to_string(), "`delta_roll_rad` (NaN) must be finite");
         let bad = FlightState {
             velocity_mps: Vec2::new(0.0, f64::INFINITY),
@@ -205,13 +193,7 @@ mod tests {
             d.step(&bad, &EulerAngles::LEVEL).unwrap_err().to_string(),
             "`velocity_y_mps` (inf) must be finite"
         );
-        let e = SlotDynamics::new(
-            Airframe::default(),
-            AttitudeLimits::default(),
-            Region::default(),
-            0.0,
-        )
-        .unwrap_err();
+        let e = SlotDynamics::new(Airframe::default(), AttitudeLimits::default(), Region::default(), 0.0).unwrap_err();
         assert_eq!(e.to_string(), "`slot_s` (0) must be positive");
     }
 

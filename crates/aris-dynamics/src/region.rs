@@ -59,8 +59,7 @@ impl Region {
 
     /// Whether a horizontal position lies inside the region (boundary included).
     pub fn contains(&self, position_m: Vec2) -> bool {
-        (self.min_m.x..=self.max_m.x).contains(&position_m.x)
-            && (self.min_m.y..=self.max_m.y).contains(&position_m.y)
+        (self.min_m.x..=self.max_m.x).contains(&position_m.x) && (self.min_m.y..=self.max_m.y).contains(&position_m.y)
     }
 
     /// Projects a position onto the region. On each axis where the position lies outside, it

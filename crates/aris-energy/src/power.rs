@@ -139,8 +139,7 @@ impl PowerModel {
 
     /// The paper's airframe and motor.
     pub fn paper_default() -> Self {
-        Self::new(&Airframe::default(), MotorParams::default())
-            .expect("the paper defaults are valid")
+        Self::new(&Airframe::default(), MotorParams::default()).expect("the paper defaults are valid")
     }
 
     /// The coefficients c0..c4 (12).
@@ -186,8 +185,7 @@ impl PowerModel {
         let c = &self.coefficients;
         let omega = (x / 4.0).sqrt(); // (9)
         let rpm = 30.0 * omega / PI;
-        let current =
-            self.motor.torque_coefficient / c.k_t * omega * omega + self.motor.no_load_current_a; // (10)
+        let current = self.motor.torque_coefficient / c.k_t * omega * omega + self.motor.no_load_current_a; // (10)
         let voltage = c.k_e * rpm + current * self.motor.resistance_ohm; // (11)
         Ok(RotorState {
             omega_rad_s: omega,
@@ -259,22 +257,16 @@ mod tests {
     #[test]
     fn rejects_bad_input() {
         let m = PowerModel::paper_default();
-        let e = m
-            .flight_power_w(&EulerAngles::new(f64::NAN, 0.0, 0.0))
-            .unwrap_err();
+        let e = m.flight_power_w(&EulerAngles::new(f64::NAN, 0.0, 0.0)).unwrap_err();
         assert_eq!(e.to_string(), "`roll_rad` (NaN) must be finite");
-        let e = m
-            .flight_power_w(&EulerAngles::new(2.0, 0.0, 0.0))
-            .unwrap_err();
+        let e = m.flight_power_w(&EulerAngles::new(2.0, 0.0, 0.0)).unwrap_err();
         assert!(e.to_string().starts_with("`tilt_cosine`"));
         let bad = MotorParams {
             kv_rpm_per_v: 0.0,
             ..Default::default()
         };
         assert_eq!(
-            PowerModel::new(&Airframe::default(), bad)
-                .unwrap_err()
-                .to_string(),
+            PowerModel::new(&Airframe::default(), bad).unwrap_err().to_string(),
             "`kv_rpm_per_v` (0) must be positive"
         );
         let bad = MotorParams {
@@ -292,9 +284,7 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(
-            PowerModel::new(&bad, MotorParams::default())
-                .unwrap_err()
-                .to_string(),
+            PowerModel::new(&bad, MotorParams::default()).unwrap_err().to_string(),
             "`mass_kg` (NaN) must be finite"
         );
         assert!(m.slot_energy_j(&EulerAngles::LEVEL, -1.0).is_err());
