@@ -11,6 +11,9 @@
 //! ill-conditioned set of users sheds its weakest user instead of returning NaN; the reusable
 //! [`ZfWorkspace`] holds every buffer so that repeated solves allocate nothing.
 //!
+//! Dependencies: `nalgebra` (the channel and precoder matrices), `num-complex` and
+//! `thiserror`; nothing else, so depending on this crate alone pulls in no RL, serde or burn.
+//!
 //! ```
 //! use aris_beamforming::{zf_water_filling, sum_rate};
 //! use nalgebra::DMatrix;

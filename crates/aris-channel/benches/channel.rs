@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
     // Where the draw's time goes: the ~1300 normals of one slot's fading (N = 40, M = K = 8).
     let mut buf = vec![aris_channel::Complex64::default(); 640];
     let mut rng = channel_rng(3);
-    c.bench_function("channel/complex_normals_640", |b| {
+    c.bench_function("channel/normals_1280/ziggurat", |b| {
         b.iter(|| {
             aris_channel::fill_complex_normal(&mut rng, &mut buf);
             black_box(buf[0])
@@ -75,7 +75,7 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    c.bench_function("channel/rand_distr_normals_1280", |b| {
+    c.bench_function("channel/normals_1280/rand_distr", |b| {
         b.iter(|| {
             for z in buf.iter_mut() {
                 let re: f64 = rng.sample(rand_distr::StandardNormal);

@@ -11,6 +11,12 @@
 //! [`ChannelWorkspace::cascade`] combines it with phase shifts into `V` (cheap, repeatable:
 //! phase search re-uses one draw). After the first call neither allocates.
 //!
+//! Dependencies: `nalgebra` and `num-complex` (matrices of complex gains), `rand` and
+//! `rand_chacha` (the seeded fading stream), `thiserror`, and `aris-dynamics` for attitudes.
+//! Normals come from this crate's own ziggurat rather than `rand_distr`: the per-slot draw of
+//! about 1300 normals dominates a slot's cost and the ziggurat measured faster (see
+//! `docs/benchmarks.md`).
+//!
 //! ```
 //! use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng};
 //! use aris_dynamics::{EulerAngles, Vec3};

@@ -489,7 +489,7 @@ impl ChannelWorkspace {
         }
         let p = &model.params;
         let (n, m, n_sub) = (p.n_elements, p.m_antennas, p.n_subsurfaces());
-        if self.a_r.len() != n || self.a_b.len() != m {
+        if self.a_r.len() != n || self.a_b.len() != m || self.theta.len() != n_sub {
             return Err(ChannelError::ModelMismatch);
         }
         let expected = self.i * n_sub;

@@ -5,8 +5,8 @@
 //! Tsang (J. Stat. Softw. 5(8), 2000) in the formulation of Doornik ("An improved ziggurat
 //! method to generate normal random samples", 2005): 128 layers, one 64-bit word per attempt
 //! (7 bits pick the layer, the top 53 bits give the uniform), the tail by Marsaglia's
-//! exponential method. The `channel/complex_normals_640` benchmark measures it against
-//! `rand_distr` (`channel/rand_distr_normals_1280`) in the same run.
+//! exponential method. The `channel/normals_1280/ziggurat` benchmark measures it against
+//! `rand_distr` (`channel/normals_1280/rand_distr`) in the same run.
 
 use rand::Rng;
 use std::sync::OnceLock;

@@ -315,5 +315,22 @@ fn bad_input_is_named() {
             .is_err()
     );
     let mut fresh = ChannelWorkspace::new(&model, 4, 1);
-    assert!(fresh.cascade(&model, &[0.0; 4]).is_err());
+    assert_eq!(
+        fresh.cascade(&model, &[0.0; 4]).unwrap_err().to_string(),
+        "no channel has been realized yet: call `realize` before `cascade`"
+    );
+    // A model with other sub-surfaces than the realized one is refused, not indexed out of range.
+    let other = ChannelModel::new(ChannelParams {
+        elements_per_subsurface: 5,
+        ..Default::default()
+    })
+    .unwrap();
+    ws.realize(&model, &good, &users(), RisMount::Tilted, &mut rng).unwrap();
+    assert!(matches!(
+        ws.cascade(&other, &[0.0; 8]),
+        Err(ChannelError::ModelMismatch)
+    ));
+    // Re-realizing with the other model resizes the workspace and then works.
+    ws.realize(&other, &good, &users(), RisMount::Tilted, &mut rng).unwrap();
+    assert_eq!(ws.cascade(&other, &[0.0; 8]).unwrap().v.shape(), (4, 8));
 }

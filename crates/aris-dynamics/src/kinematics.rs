@@ -43,7 +43,7 @@ impl FlightState {
 pub struct SlotOutcome {
     /// The state at the start of the next slot (position projected into the region).
     pub state: FlightState,
-    /// The acceleration a[l] applied during the slot, m/s².
+    /// The acceleration `a[l]` applied during the slot, m/s².
     pub acceleration_mps2: Vec2,
     /// The velocity v[l+1] before the region projection zeroed any component, m/s; the speed
     /// constraint ‖v‖ <= v_max is judged on it.

@@ -10,6 +10,8 @@
 //! a small `Copy` [`FlightState`] that the hot path advances without allocating or
 //! re-validating. The crate knows nothing of channels, energy, learning or files.
 //!
+//! Dependencies: `nalgebra` (vectors and rotations, re-exported from [`math`]) and `thiserror`.
+//!
 //! ```
 //! use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec2, Vec3};
 //!

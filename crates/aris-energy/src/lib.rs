@@ -9,6 +9,8 @@
 //! c0..c4 once (12), so the per-slot power (13) is a handful of multiplications; the per-rotor
 //! path ([`PowerModel::rotor`]) is kept beside it as an independent check.
 //!
+//! Dependencies: `aris-dynamics` (attitude and airframe) and `thiserror`.
+//!
 //! ```
 //! use aris_dynamics::EulerAngles;
 //! use aris_energy::{EnergyBudget, PowerModel, flight_power};
