@@ -3,16 +3,6 @@
 /// Invalid channel parameters or inputs, naming the field and the value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ChannelError {
-    /// A number is NaN, infinite or outside its range.
-    #[error("`{field}` ({value}) {rule}")]
-    InvalidParameter {
-        /// Name of the field or argument.
-        field: &'static str,
-        /// The value given.
-        value: f64,
-        /// The rule, phrased to follow the value.
-        rule: &'static str,
-    },
     /// A count is outside its range.
     #[error("`{field}` ({value}) {rule}")]
     InvalidCount {
@@ -65,48 +55,15 @@ pub enum ChannelError {
     /// `cascade` was given a model with other array sizes than the one `realize` used.
     #[error("the model passed to `cascade` has other array sizes than the one passed to `realize`")]
     ModelMismatch,
-    /// An attitude is invalid.
+    /// A number or an attitude breaks its rule (NaN, infinite, out of range); the message
+    /// names the field and the value.
     #[error(transparent)]
-    Dynamics(#[from] aris_dynamics::DynamicsError),
+    Invalid(#[from] aris_dynamics::DynamicsError),
 }
 
-pub(crate) fn check_finite(field: &'static str, value: f64) -> Result<f64, ChannelError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(ChannelError::InvalidParameter {
-            field,
-            value,
-            rule: "must be finite",
-        })
-    }
-}
-
-pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<f64, ChannelError> {
-    check_finite(field, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(ChannelError::InvalidParameter {
-            field,
-            value,
-            rule: "must not be negative",
-        })
-    }
-}
-
-pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<f64, ChannelError> {
-    check_finite(field, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(ChannelError::InvalidParameter {
-            field,
-            value,
-            rule: "must be positive",
-        })
-    }
-}
+pub(crate) use aris_dynamics::check::{
+    finite as check_finite, non_negative as check_non_negative, positive as check_positive,
+};
 
 pub(crate) fn check_vec3(field: &'static str, index: usize, p: &aris_dynamics::Vec3) -> Result<(), ChannelError> {
     match p.iter().find(|v| !v.is_finite()) {

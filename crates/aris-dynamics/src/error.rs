@@ -1,4 +1,4 @@
-//! The error type of `aris-dynamics`.
+//! The error type of `aris-dynamics` and the scalar checks that every physics crate shares.
 
 /// An invalid parameter or input, naming the field, its value and the rule it breaks.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -24,7 +24,7 @@ pub enum DynamicsError {
 }
 
 /// Checks that `value` is finite.
-pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+pub fn finite(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -33,7 +33,7 @@ pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, DynamicsErr
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+pub fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
     finite(field, value)?;
     if value > 0.0 {
         Ok(value)
@@ -47,7 +47,7 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, DynamicsE
 }
 
 /// Checks that `value` is finite and not negative.
-pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
+pub fn non_negative(field: &'static str, value: f64) -> Result<f64, DynamicsError> {
     finite(field, value)?;
     if value >= 0.0 {
         Ok(value)

@@ -36,6 +36,12 @@ mod region;
 pub use airframe::Airframe;
 pub use attitude::{AngleRole, AttitudeLimits, EulerAngles};
 pub use error::DynamicsError;
+
+/// Scalar checks shared by the physics crates: each returns the value or a [`DynamicsError`]
+/// that names the field, the value and the rule.
+pub mod check {
+    pub use crate::error::{finite, non_negative, positive};
+}
 pub use kinematics::{FlightState, SlotDynamics, SlotOutcome};
 pub use math::{Real, Rot3, Vec2, Vec3};
 pub use region::{Projection, Region};

@@ -1,61 +1,18 @@
 //! The error type of `aris-energy`.
 
+use aris_dynamics::DynamicsError;
+
 /// An invalid parameter or input, naming the field, its value and the rule it breaks.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnergyError {
-    /// A number that must be finite is NaN or infinite.
-    #[error("`{field}` ({value}) must be finite")]
-    NonFinite {
-        /// Name of the offending field or argument.
-        field: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// A number breaks a range rule.
-    #[error("`{field}` ({value}) {rule}")]
-    OutOfRange {
-        /// Name of the offending field or argument.
-        field: &'static str,
-        /// The value given.
-        value: f64,
-        /// The rule, phrased to follow the value.
-        rule: &'static str,
-    },
-    /// The airframe parameters are invalid.
+    /// A value breaks its rule (NaN, infinite, out of range); the message names the field.
     #[error(transparent)]
-    Airframe(#[from] aris_dynamics::DynamicsError),
+    Invalid(#[from] DynamicsError),
 }
 
-pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, EnergyError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(EnergyError::NonFinite { field, value })
-    }
-}
+pub(crate) use aris_dynamics::check::{non_negative, positive};
 
-pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, EnergyError> {
-    finite(field, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(EnergyError::OutOfRange {
-            field,
-            value,
-            rule: "must be positive",
-        })
-    }
-}
-
-pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, EnergyError> {
-    finite(field, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(EnergyError::OutOfRange {
-            field,
-            value,
-            rule: "must not be negative",
-        })
-    }
+/// An error for a value that breaks a rule specific to this crate.
+pub(crate) fn rule(field: &'static str, value: f64, rule: &'static str) -> EnergyError {
+    EnergyError::Invalid(DynamicsError::OutOfRange { field, value, rule })
 }

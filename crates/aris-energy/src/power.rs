@@ -1,6 +1,6 @@
 //! Motor constants, power coefficients and the flight power (9)-(13).
 
-use crate::error::{EnergyError, non_negative, positive};
+use crate::error::{EnergyError, non_negative, positive, rule};
 use aris_dynamics::{Airframe, AngleRole, EulerAngles};
 use std::f64::consts::PI;
 
@@ -47,11 +47,11 @@ impl MotorParams {
         non_negative("resistance_ohm", self.resistance_ohm)?;
         positive("kv_rpm_per_v", self.kv_rpm_per_v)?;
         if self.no_load_voltage_v <= self.no_load_current_a * self.resistance_ohm {
-            return Err(EnergyError::OutOfRange {
-                field: "no_load_voltage_v",
-                value: self.no_load_voltage_v,
-                rule: "must exceed no_load_current_a * resistance_ohm",
-            });
+            return Err(rule(
+                "no_load_voltage_v",
+                self.no_load_voltage_v,
+                "must exceed no_load_current_a * resistance_ohm",
+            ));
         }
         Ok(())
     }
@@ -157,11 +157,11 @@ impl PowerModel {
         attitude.validate(AngleRole::Attitude)?;
         let tilt = attitude.tilt_cosine();
         if tilt <= 0.0 {
-            return Err(EnergyError::OutOfRange {
-                field: "tilt_cosine",
-                value: tilt,
-                rule: "(cos roll * cos pitch) must be positive: the ARIS cannot hold its height",
-            });
+            return Err(rule(
+                "tilt_cosine",
+                tilt,
+                "(cos roll * cos pitch) must be positive: the ARIS cannot hold its height",
+            ));
         }
         Ok(self.weight_over_ct / tilt)
     }
