@@ -46,7 +46,7 @@ pub use gain::ris_gain;
 pub use geometry::{azimuth_elevation, cos_incidence, cos_incidence_closed_form, unit_direction};
 pub use model::{
     ArisPose, CascadedChannel, ChannelModel, ChannelParams, ChannelRng, ChannelWorkspace, DirectLink, RisMount,
-    cascaded_channel, channel_rng, fill_complex_normal,
+    cascaded_channel, channel_rng, fill_complex_normal, sample_standard_normal,
 };
 
 /// Complex scalar type of channels.

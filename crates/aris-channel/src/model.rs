@@ -588,6 +588,11 @@ pub fn cascaded_channel<R: Rng + ?Sized>(
     Ok(ws.out)
 }
 
+/// One N(0, 1) sample from this crate's ziggurat (the sampler behind the fading).
+pub fn sample_standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    standard_normal(tables(), rng)
+}
+
 /// Fills `out` with i.i.d. CN(0, 1) samples (real and imaginary parts N(0, 1/2)).
 pub fn fill_complex_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [C]) {
     let zig = tables();

@@ -1,0 +1,750 @@
+//! The environment: reset, step, observation, info (spec section 9).
+
+use crate::config::EnvConfig;
+use crate::error::{ConfigError, EnvError};
+use crate::scheme::{EnvPhase, Scheme};
+use aris_beamforming::{ZfOptions, ZfWorkspace};
+use aris_channel::{ArisPose, ChannelModel, ChannelWorkspace, RisMount, sample_standard_normal};
+use aris_dynamics::math::wrap_two_pi;
+use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec2, Vec3};
+use aris_energy::PowerModel;
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::{PI, TAU};
+
+/// Observation entries per ARIS. The layout of one ARIS's block (all roughly in [-1, 1]):
+///
+/// | index | entry |
+/// |---|---|
+/// | 0, 1 | sin ψ, cos ψ |
+/// | 2, 3 | φ / φ_max, θ / θ_max |
+/// | 4, 5 | x, y mapped to [-1, 1] over the region |
+/// | 6, 7 | v_x / v_max, v_y / v_max |
+/// | 8 | R_cum / (L · `reward.rate_scale_bps_hz`), R_cum the sum-rate of the slots flown |
+/// | 9 | E_rem / E_max of this ARIS (negative once over budget) |
+/// | 10 | l / L, slots flown over slots per episode |
+///
+/// With I ARIS the observation concatenates I such blocks (entries 8 and 10 repeat).
+pub const OBS_PER_ARIS: usize = 11;
+
+/// Which attitude entries an action carries per ARIS.
+pub const ATTITUDE_ACTIONS: usize = 3;
+
+/// How phases are chosen in `step`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PhaseMode {
+    /// From the action (or uniform at random under `random-phase`).
+    #[default]
+    FromAction,
+    /// The `phase-optimized` reference: per slot, coordinate descent over a grid of the N̄
+    /// phases of every ARIS, starting from the action's phases, maximizing the slot's sum-rate
+    /// with zero forcing and water-filling. Overrides the action's (and random) phases.
+    Optimized(PhaseSearch),
+}
+
+/// Settings of the phase coordinate descent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhaseSearch {
+    /// Grid points per phase over [0, 2π).
+    pub levels: usize,
+    /// Passes over all sub-surfaces.
+    pub sweeps: usize,
+}
+
+impl Default for PhaseSearch {
+    /// 16 levels (22.5° apart), 2 sweeps: about 130 evaluations of a slot per ARIS with N̄ = 4.
+    fn default() -> Self {
+        Self { levels: 16, sweeps: 2 }
+    }
+}
+
+/// The reward's terms: `reward = sum_rate - region - speed - accel - energy - separation`.
+/// Every penalty is the (non-negative) amount subtracted.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RewardTerms {
+    /// R̄[l], the slot's sum-rate, bits/s/Hz.
+    pub sum_rate: f64,
+    /// P_1 × ARIS that left the region.
+    pub region: f64,
+    /// P_2 × ARIS faster than v_max.
+    pub speed: f64,
+    /// P_3 × ARIS accelerating harder than a_max.
+    pub accel: f64,
+    /// -ω Σ_i E_rem,i over the ARIS with E_rem < 0, before the last slot.
+    pub energy: f64,
+    /// P_4 × pairs of ARIS closer than d_min.
+    pub separation: f64,
+}
+
+impl RewardTerms {
+    /// The reward these terms make.
+    pub fn reward(&self) -> f64 {
+        self.sum_rate - self.region - self.speed - self.accel - self.energy - self.separation
+    }
+}
+
+/// Per-ARIS part of the info.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArisInfo {
+    /// True position q, metres.
+    pub position_m: Vec3,
+    /// Position the channel was computed at, q̂ = q + Δq (equals q when ε_0 = 0), metres.
+    pub channel_position_m: Vec3,
+    /// Velocity, m/s.
+    pub velocity_mps: Vec2,
+    /// Attitude.
+    pub attitude: EulerAngles,
+    /// Acceleration applied in the slot, m/s².
+    pub acceleration_mps2: Vec2,
+    /// Flight power of the slot, watts.
+    pub flight_power_w: f64,
+    /// Energy used since reset, joules.
+    pub energy_used_j: f64,
+    /// E_rem = E_max - used, joules (negative once over budget).
+    pub energy_left_j: f64,
+    /// Left the region in this slot (P_1).
+    pub left_region: bool,
+    /// ‖v‖ > v_max in this slot (P_2).
+    pub over_speed: bool,
+    /// ‖a‖ > a_max in this slot (P_3).
+    pub over_accel: bool,
+}
+
+/// Everything a step reports beside observation and reward. Buffers are reused between steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepInfo {
+    /// Slots flown since reset (0 after `reset`, L after the last step).
+    pub slot: usize,
+    /// The reward's terms.
+    pub terms: RewardTerms,
+    /// R_k of each user in this slot, bits/s/Hz.
+    pub rates_bps_hz: Vec<f64>,
+    /// Whether each user was covered (κ > κ_min for some ARIS).
+    pub covered: Vec<bool>,
+    /// RIS gain κ_{i,k} (26) of ARIS i for user k, at index `i·K + k`.
+    pub gains: Vec<f64>,
+    /// The phases used in this slot, N̄ per ARIS, radians.
+    pub phases_rad: Vec<f64>,
+    /// Per ARIS.
+    pub aris: Vec<ArisInfo>,
+    /// Pairs of ARIS closer than d_min in this slot (P_4).
+    pub separation_violations: usize,
+    /// Σ of the sum-rates of the slots flown, bits/s/Hz.
+    pub cumulative_sum_rate: f64,
+    /// The seed of the current episode's random streams.
+    pub episode_seed: u64,
+}
+
+/// The result of a step, borrowing the environment's buffers (no allocation).
+#[derive(Debug, Clone, Copy)]
+pub struct Step<'a> {
+    /// The next observation.
+    pub observation: &'a [f64],
+    /// The reward (35).
+    pub reward: f64,
+    /// Always false: the MDP has no terminal state before L.
+    pub terminated: bool,
+    /// True after the L-th slot.
+    pub truncated: bool,
+    /// The reward's terms and the state.
+    pub info: &'a StepInfo,
+}
+
+/// The aerial-RIS environment, Gymnasium-shaped.
+///
+/// ```
+/// use aris_env::{ArisEnv, EnvConfig};
+///
+/// let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+/// let (obs, _info) = env.reset(Some(7));
+/// assert_eq!(obs.len(), env.observation_dim());
+/// let action = vec![0.0; env.action_dim()]; // hover level, all phases π
+/// let mut total = 0.0;
+/// loop {
+///     let step = env.step(&action).unwrap();
+///     total += step.info.terms.sum_rate;
+///     if step.truncated { break; }
+/// }
+/// assert!(total > 0.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct ArisEnv {
+    config: EnvConfig,
+    phase: EnvPhase,
+    mount: RisMount,
+    phase_mode: PhaseMode,
+    dynamics: SlotDynamics,
+    power: PowerModel,
+    channel: ChannelModel,
+    users: Vec<Vec3>,
+    noise_w: f64,
+    n_aris: usize,
+    n_sub: usize,
+    per_aris_action: usize,
+    states: Vec<FlightState>,
+    energy_used: Vec<f64>,
+    slot: usize,
+    r_cum: f64,
+    started: bool,
+    master: ChaCha8Rng,
+    master_seeded: bool,
+    fading: ChaCha8Rng,
+    extra: ChaCha8Rng,
+    episode_seed: u64,
+    poses: Vec<ArisPose>,
+    phases: Vec<f64>,
+    trial: Vec<f64>,
+    ws: ChannelWorkspace,
+    zf: ZfWorkspace,
+    obs: Vec<f64>,
+    info: StepInfo,
+}
+
+impl ArisEnv {
+    /// Validates the configuration and builds the environment in its training physics.
+    pub fn new(config: EnvConfig) -> Result<Self, ConfigError> {
+        Self::with_phase(config, EnvPhase::Train)
+    }
+
+    /// Builds the environment for training or for evaluation (only `ignore-tilt` differs).
+    pub fn with_phase(config: EnvConfig, phase: EnvPhase) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let dynamics = config.dynamics()?;
+        let power = config.power_model()?;
+        let channel = ChannelModel::new(config.channel_params()).map_err(|e| ConfigError::Physics {
+            section: "channel",
+            message: e.to_string(),
+        })?;
+        let users = user_positions(&config);
+        let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
+        let scheme = config.scheme.name;
+        let per_aris_action = if scheme.controls_attitude() {
+            ATTITUDE_ACTIONS
+        } else {
+            0
+        } + if scheme.controls_phases() { n_sub } else { 0 };
+        let blank = ArisInfo {
+            position_m: Vec3::zeros(),
+            channel_position_m: Vec3::zeros(),
+            velocity_mps: Vec2::zeros(),
+            attitude: EulerAngles::LEVEL,
+            acceleration_mps2: Vec2::zeros(),
+            flight_power_w: 0.0,
+            energy_used_j: 0.0,
+            energy_left_j: config.uav.energy_budget_j,
+            left_region: false,
+            over_speed: false,
+            over_accel: false,
+        };
+        let mut env = Self {
+            phase,
+            mount: scheme.mount(phase),
+            phase_mode: PhaseMode::FromAction,
+            noise_w: config.noise_w(),
+            ws: ChannelWorkspace::new(&channel, k, n_aris),
+            zf: ZfWorkspace::new(ZfOptions::default()),
+            dynamics,
+            power,
+            channel,
+            users,
+            n_aris,
+            n_sub,
+            per_aris_action,
+            states: vec![FlightState::at_rest(Vec3::zeros()); n_aris],
+            energy_used: vec![0.0; n_aris],
+            slot: 0,
+            r_cum: 0.0,
+            started: false,
+            master: ChaCha8Rng::seed_from_u64(config.seeds.episode),
+            master_seeded: false,
+            fading: ChaCha8Rng::seed_from_u64(0),
+            extra: ChaCha8Rng::seed_from_u64(0),
+            episode_seed: 0,
+            poses: vec![
+                ArisPose {
+                    position_m: Vec3::zeros(),
+                    attitude: EulerAngles::LEVEL
+                };
+                n_aris
+            ],
+            phases: vec![0.0; n_aris * n_sub],
+            trial: vec![0.0; n_aris * n_sub],
+            obs: vec![0.0; n_aris * OBS_PER_ARIS],
+            info: StepInfo {
+                slot: 0,
+                terms: RewardTerms::default(),
+                rates_bps_hz: vec![0.0; k],
+                covered: vec![false; k],
+                gains: vec![0.0; n_aris * k],
+                phases_rad: vec![0.0; n_aris * n_sub],
+                aris: vec![blank; n_aris],
+                separation_violations: 0,
+                cumulative_sum_rate: 0.0,
+                episode_seed: 0,
+            },
+            config,
+        };
+        env.place_at_start();
+        Ok(env)
+    }
+
+    /// The validated configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+    /// Training or evaluation physics.
+    pub fn phase(&self) -> EnvPhase {
+        self.phase
+    }
+    /// The RIS mount in use.
+    pub fn mount(&self) -> RisMount {
+        self.mount
+    }
+    /// The scheme.
+    pub fn scheme(&self) -> Scheme {
+        self.config.scheme.name
+    }
+    /// Length of the observation: 11 per ARIS (see [`OBS_PER_ARIS`]).
+    pub fn observation_dim(&self) -> usize {
+        self.n_aris * OBS_PER_ARIS
+    }
+    /// Length of the action, all entries in [-1, 1]. Per ARIS, concatenated: `[Δφ, Δθ, Δψ]`
+    /// (scaled by the per-slot limits) unless the scheme is `fixed`, then the N̄ phases
+    /// (`φ = π (a + 1)`) unless the scheme is `random-phase`. Proposed: 3 + N̄ = 7 by default.
+    pub fn action_dim(&self) -> usize {
+        self.n_aris * self.per_aris_action
+    }
+    /// Entries per ARIS in the action.
+    pub fn action_dim_per_aris(&self) -> usize {
+        self.per_aris_action
+    }
+    /// Number of ARIS.
+    pub fn n_aris(&self) -> usize {
+        self.n_aris
+    }
+    /// N̄, phases per ARIS.
+    pub fn n_subsurfaces(&self) -> usize {
+        self.n_sub
+    }
+    /// L, slots per episode.
+    pub fn episode_slots(&self) -> usize {
+        self.config.scenario.slots
+    }
+    /// Ground-user positions, metres (fixed by the scenario seed).
+    pub fn users(&self) -> &[Vec3] {
+        &self.users
+    }
+    /// The flight states of the ARIS (true positions).
+    pub fn flight_states(&self) -> &[FlightState] {
+        &self.states
+    }
+    /// The current observation.
+    pub fn observation(&self) -> &[f64] {
+        &self.obs
+    }
+    /// The last info.
+    pub fn info(&self) -> &StepInfo {
+        &self.info
+    }
+    /// Slots flown since reset.
+    pub fn slot(&self) -> usize {
+        self.slot
+    }
+    /// The slot dynamics in use.
+    pub fn dynamics(&self) -> &SlotDynamics {
+        &self.dynamics
+    }
+    /// How phases are chosen.
+    pub fn phase_mode(&self) -> PhaseMode {
+        self.phase_mode
+    }
+    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor).
+    pub fn set_phase_mode(&mut self, mode: PhaseMode) {
+        self.phase_mode = mode;
+    }
+
+    /// Starts an episode. With `Some(seed)` the episode's random streams (fading; random
+    /// phases and position errors) restart from that seed and later `reset(None)` calls
+    /// continue from it; with `None` the next episode seed is drawn from the environment's own
+    /// stream (seeded by `seeds.episode` of the config). Returns the observation and the info.
+    pub fn reset(&mut self, seed: Option<u64>) -> (&[f64], &StepInfo) {
+        let episode_seed = match seed {
+            Some(s) => {
+                self.master = ChaCha8Rng::seed_from_u64(s);
+                self.master.set_stream(3);
+                self.master_seeded = true;
+                s
+            }
+            None => {
+                if !self.master_seeded {
+                    self.master = ChaCha8Rng::seed_from_u64(self.config.seeds.episode);
+                    self.master.set_stream(3);
+                    self.master_seeded = true;
+                }
+                self.master.next_u64()
+            }
+        };
+        self.episode_seed = episode_seed;
+        // Independent streams of one seed: the fading never depends on the scheme's own draws.
+        self.fading = ChaCha8Rng::seed_from_u64(episode_seed);
+        self.extra = ChaCha8Rng::seed_from_u64(episode_seed);
+        self.extra.set_stream(1);
+        self.place_at_start();
+        self.started = true;
+        (&self.obs, &self.info)
+    }
+
+    fn place_at_start(&mut self) {
+        let h = self.config.scenario.height_m;
+        for (i, s) in self.states.iter_mut().enumerate() {
+            let xy = if self.config.scheme.name == Scheme::Fixed {
+                self.config.scheme.fixed_position_m
+            } else {
+                self.config.scenario.start_positions_m[i]
+            };
+            *s = FlightState::at_rest(Vec3::new(xy[0], xy[1], h));
+        }
+        self.energy_used.fill(0.0);
+        self.slot = 0;
+        self.r_cum = 0.0;
+        let budget = self.config.uav.energy_budget_j;
+        let info = &mut self.info;
+        info.slot = 0;
+        info.terms = RewardTerms::default();
+        info.rates_bps_hz.fill(0.0);
+        info.covered.fill(false);
+        info.gains.fill(0.0);
+        info.phases_rad.fill(0.0);
+        info.separation_violations = 0;
+        info.cumulative_sum_rate = 0.0;
+        info.episode_seed = self.episode_seed;
+        for (a, s) in info.aris.iter_mut().zip(&self.states) {
+            *a = ArisInfo {
+                position_m: s.position_m,
+                channel_position_m: s.position_m,
+                velocity_mps: s.velocity_mps,
+                attitude: s.attitude,
+                acceleration_mps2: Vec2::zeros(),
+                flight_power_w: 0.0,
+                energy_used_j: 0.0,
+                energy_left_j: budget,
+                left_region: false,
+                over_speed: false,
+                over_accel: false,
+            };
+        }
+        self.write_observation();
+    }
+
+    /// Advances one slot (spec section 9): attitude and position by (36)-(38), energy by (13),
+    /// channel, zero forcing and water-filling, reward (35). Allocates nothing.
+    pub fn step(&mut self, action: &[f64]) -> Result<Step<'_>, EnvError> {
+        if !self.started || self.slot >= self.config.scenario.slots {
+            return Err(EnvError::NeedsReset);
+        }
+        if action.len() != self.action_dim() {
+            return Err(EnvError::ActionLength {
+                found: action.len(),
+                expected: self.action_dim(),
+            });
+        }
+        if let Some((index, &value)) = action
+            .iter()
+            .enumerate()
+            .find(|(_, a)| !(a.is_finite() && a.abs() <= 1.0))
+        {
+            return Err(EnvError::ActionRange { index, value });
+        }
+        let scheme = self.config.scheme.name;
+        let (lim, u, r) = (self.config.limits(), &self.config.uav, &self.config.reward);
+        let slot_s = self.dynamics.slot_s();
+        let eps = self.config.scheme.position_error_std_m;
+        let mut terms = RewardTerms::default();
+
+        // Flight and energy, ARIS by ARIS.
+        for i in 0..self.n_aris {
+            let a = &action[i * self.per_aris_action..(i + 1) * self.per_aris_action];
+            let (state, accel, v_check, left) = if scheme.controls_attitude() {
+                let delta = EulerAngles::new(
+                    a[0] * lim.max_delta_roll_rad,
+                    a[1] * lim.max_delta_pitch_rad,
+                    a[2] * lim.max_delta_yaw_rad,
+                );
+                let out = self
+                    .dynamics
+                    .step(&self.states[i], &delta)
+                    .map_err(|e| EnvError::Physics(e.to_string()))?;
+                (
+                    out.state,
+                    out.acceleration_mps2,
+                    out.unprojected_velocity_mps,
+                    out.left_region,
+                )
+            } else {
+                (self.states[i], Vec2::zeros(), Vec2::zeros(), false) // the fixed RIS hovers level
+            };
+            self.states[i] = state;
+            let p_fly = self
+                .power
+                .flight_power_w(&state.attitude)
+                .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
+            self.energy_used[i] += p_fly * slot_s;
+            let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
+            if scheme.controls_phases() {
+                let off = if scheme.controls_attitude() {
+                    ATTITUDE_ACTIONS
+                } else {
+                    0
+                };
+                for (ph, &x) in phases.iter_mut().zip(&a[off..]) {
+                    *ph = PI * (x + 1.0);
+                }
+            } else {
+                for ph in phases.iter_mut() {
+                    *ph = self.extra.random_range(0.0..TAU);
+                }
+            }
+            // Position uncertainty (54, 55): the channel sees q̂ = q + Δq, Δq ~ N(0, ε0² I).
+            let mut q_hat = state.position_m;
+            if eps > 0.0 {
+                for c in q_hat.iter_mut() {
+                    *c += eps * sample_standard_normal(&mut self.extra);
+                }
+            }
+            self.poses[i] = ArisPose {
+                position_m: q_hat,
+                attitude: state.attitude,
+            };
+            let left_budget = u.energy_budget_j - self.energy_used[i];
+            let over_speed = v_check.norm() > u.max_speed_mps;
+            let over_accel = accel.norm() > u.max_accel_mps2;
+            terms.region += if left { r.penalty_region } else { 0.0 };
+            terms.speed += if over_speed { r.penalty_speed } else { 0.0 };
+            terms.accel += if over_accel { r.penalty_accel } else { 0.0 };
+            if left_budget < 0.0 && self.slot + 1 < self.config.scenario.slots {
+                terms.energy -= r.energy_weight_per_j * left_budget;
+            }
+            self.info.aris[i] = ArisInfo {
+                position_m: state.position_m,
+                channel_position_m: q_hat,
+                velocity_mps: state.velocity_mps,
+                attitude: state.attitude,
+                acceleration_mps2: accel,
+                flight_power_w: p_fly,
+                energy_used_j: self.energy_used[i],
+                energy_left_j: left_budget,
+                left_region: left,
+                over_speed,
+                over_accel,
+            };
+        }
+        let mut pairs = 0;
+        for i in 0..self.n_aris {
+            for j in i + 1..self.n_aris {
+                if (self.states[i].position_m - self.states[j].position_m).norm() < self.config.scheme.min_separation_m
+                {
+                    pairs += 1;
+                }
+            }
+        }
+        terms.separation = pairs as f64 * r.penalty_separation;
+
+        // Channel, beamforming, rate.
+        self.ws
+            .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
+            .map_err(|e| EnvError::Physics(e.to_string()))?;
+        let p_max = self.config.channel.bs_power_w;
+        let sum_rate = match self.phase_mode {
+            PhaseMode::FromAction => slot_rate(
+                &mut self.ws,
+                &mut self.zf,
+                &self.channel,
+                &self.phases,
+                self.noise_w,
+                p_max,
+            )?,
+            PhaseMode::Optimized(search) => search_phases(
+                &mut self.ws,
+                &mut self.zf,
+                &self.channel,
+                &mut self.phases,
+                &mut self.trial,
+                search,
+                self.noise_w,
+                p_max,
+            )?,
+        };
+        terms.sum_rate = sum_rate;
+        self.info.rates_bps_hz.copy_from_slice(&self.zf.solution().rates);
+        self.info.covered.copy_from_slice(&self.ws.channel().covered);
+        self.info.gains.copy_from_slice(&self.ws.channel().gains);
+        self.info.phases_rad.copy_from_slice(&self.phases);
+        self.info.separation_violations = pairs;
+        self.info.terms = terms;
+        self.r_cum += sum_rate;
+        self.slot += 1;
+        self.info.slot = self.slot;
+        self.info.cumulative_sum_rate = self.r_cum;
+        self.write_observation();
+        let truncated = self.slot >= self.config.scenario.slots;
+        Ok(Step {
+            observation: &self.obs,
+            reward: terms.reward(),
+            terminated: false,
+            truncated,
+            info: &self.info,
+        })
+    }
+
+    fn write_observation(&mut self) {
+        let (u, s) = (&self.config.uav, &self.config.scenario);
+        let region = self.dynamics.region();
+        let cum = self.r_cum / (s.slots as f64 * self.config.reward.rate_scale_bps_hz);
+        let progress = self.slot as f64 / s.slots as f64;
+        for (i, st) in self.states.iter().enumerate() {
+            let o = &mut self.obs[i * OBS_PER_ARIS..(i + 1) * OBS_PER_ARIS];
+            let (sy, cy) = st.attitude.yaw.sin_cos();
+            let xy = region.normalize(st.position_m.xy());
+            o[0] = sy;
+            o[1] = cy;
+            o[2] = st.attitude.roll / u.max_roll_rad;
+            o[3] = st.attitude.pitch / u.max_pitch_rad;
+            o[4] = xy.x;
+            o[5] = xy.y;
+            o[6] = st.velocity_mps.x / u.max_speed_mps;
+            o[7] = st.velocity_mps.y / u.max_speed_mps;
+            o[8] = cum;
+            o[9] = (u.energy_budget_j - self.energy_used[i]) / u.energy_budget_j;
+            o[10] = progress;
+        }
+    }
+
+    /// Expected sum-rate of ARIS hovering level at `positions_xy` (height H), averaged over
+    /// `draws` fading draws from `seed`, with phases from `search` (the phase-optimized
+    /// reference). Used by the `go-to-best` reference; does not touch the episode state.
+    pub fn hover_sum_rate(
+        &mut self,
+        positions_xy: &[Vec2],
+        draws: usize,
+        search: PhaseSearch,
+        seed: u64,
+    ) -> Result<f64, EnvError> {
+        if positions_xy.len() != self.n_aris {
+            return Err(EnvError::Physics(format!(
+                "`positions_xy` has {} entries, expected {}",
+                positions_xy.len(),
+                self.n_aris
+            )));
+        }
+        let h = self.config.scenario.height_m;
+        let mut poses = self.poses.clone();
+        for (p, xy) in poses.iter_mut().zip(positions_xy) {
+            *p = ArisPose {
+                position_m: Vec3::new(xy.x, xy.y, h),
+                attitude: EulerAngles::LEVEL,
+            };
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut phases = vec![0.0; self.phases.len()];
+        let mut trial = phases.clone();
+        let mut total = 0.0;
+        for _ in 0..draws.max(1) {
+            self.ws
+                .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)
+                .map_err(|e| EnvError::Physics(e.to_string()))?;
+            phases.fill(0.0);
+            total += search_phases(
+                &mut self.ws,
+                &mut self.zf,
+                &self.channel,
+                &mut phases,
+                &mut trial,
+                search,
+                self.noise_w,
+                self.config.channel.bs_power_w,
+            )?;
+        }
+        Ok(total / draws.max(1) as f64)
+    }
+}
+
+/// Sum-rate of the realized channel with the given phases.
+fn slot_rate(
+    ws: &mut ChannelWorkspace,
+    zf: &mut ZfWorkspace,
+    model: &ChannelModel,
+    phases: &[f64],
+    noise_w: f64,
+    p_max: f64,
+) -> Result<f64, EnvError> {
+    let ch = ws
+        .cascade(model, phases)
+        .map_err(|e| EnvError::Physics(e.to_string()))?;
+    Ok(zf
+        .solve(&ch.v, &ch.covered, noise_w, p_max)
+        .map_err(|e| EnvError::Physics(e.to_string()))?
+        .sum_rate)
+}
+
+/// Coordinate descent over a grid of phases; leaves the best phases in `phases` and the
+/// workspaces holding their solution. Only improvements are accepted, so the result is never
+/// worse than the starting phases.
+#[allow(clippy::too_many_arguments)]
+fn search_phases(
+    ws: &mut ChannelWorkspace,
+    zf: &mut ZfWorkspace,
+    model: &ChannelModel,
+    phases: &mut [f64],
+    trial: &mut [f64],
+    search: PhaseSearch,
+    noise_w: f64,
+    p_max: f64,
+) -> Result<f64, EnvError> {
+    let levels = search.levels.max(1);
+    let mut best = slot_rate(ws, zf, model, phases, noise_w, p_max)?;
+    trial.copy_from_slice(phases);
+    for _ in 0..search.sweeps {
+        let mut improved = false;
+        for idx in 0..phases.len() {
+            for g in 0..levels {
+                trial[idx] = TAU * g as f64 / levels as f64;
+                let r = slot_rate(ws, zf, model, trial, noise_w, p_max)?;
+                if r > best {
+                    best = r;
+                    phases[idx] = trial[idx];
+                    improved = true;
+                }
+            }
+            trial[idx] = phases[idx];
+        }
+        if !improved {
+            break;
+        }
+    }
+    // Leave the workspaces holding the chosen phases' solution.
+    slot_rate(ws, zf, model, phases, noise_w, p_max)
+}
+
+/// The ground users: from the config, or uniform in the region from the scenario seed.
+fn user_positions(config: &EnvConfig) -> Vec<Vec3> {
+    let s = &config.scenario;
+    if !s.user_positions_m.is_empty() {
+        return s.user_positions_m.iter().map(|p| Vec3::new(p[0], p[1], 0.0)).collect();
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seeds.scenario);
+    (0..s.k_users)
+        .map(|_| {
+            Vec3::new(
+                rng.random_range(s.region_min_m[0]..=s.region_max_m[0]),
+                rng.random_range(s.region_min_m[1]..=s.region_max_m[1]),
+                0.0,
+            )
+        })
+        .collect()
+}
+
+/// Wraps an angle to (-π, π].
+pub(crate) fn wrap_pi(a: f64) -> f64 {
+    let w = wrap_two_pi(a);
+    if w > PI { w - TAU } else { w }
+}

@@ -1,0 +1,105 @@
+//! The schemes of the paper (spec section 10) and which physics each uses.
+
+use aris_channel::RisMount;
+
+/// A scheme: which physics the RIS sees and what the agent controls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Scheme {
+    /// Tilt-aware: the true tilted normal and body-frame steering; controls ΔΦ and phases.
+    #[default]
+    Proposed,
+    /// "ARIS without tilting": the RIS is held level (R = I for gain and steering); the
+    /// dynamics are unchanged; controls ΔΦ and phases.
+    NoTilt,
+    /// Trained in the no-tilt physics, evaluated in the true tilted physics.
+    IgnoreTilt,
+    /// The ARIS hovers level at `scheme.fixed_position_m`; controls the phases only.
+    Fixed,
+    /// True physics with phases uniform in [0, 2π) each slot; controls ΔΦ only.
+    RandomPhase,
+}
+
+/// Whether the environment is used for training or for evaluation. Only `ignore-tilt` tells
+/// them apart: it trains in the level-RIS physics and is evaluated in the tilted one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EnvPhase {
+    /// Training physics.
+    #[default]
+    Train,
+    /// Evaluation physics.
+    Evaluate,
+}
+
+impl Scheme {
+    /// Every scheme, in the order of the paper's comparisons.
+    pub const ALL: [Scheme; 5] = [
+        Scheme::Proposed,
+        Scheme::NoTilt,
+        Scheme::IgnoreTilt,
+        Scheme::Fixed,
+        Scheme::RandomPhase,
+    ];
+
+    /// The name used in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Proposed => "proposed",
+            Scheme::NoTilt => "no-tilt",
+            Scheme::IgnoreTilt => "ignore-tilt",
+            Scheme::Fixed => "fixed",
+            Scheme::RandomPhase => "random-phase",
+        }
+    }
+
+    /// How the RIS is mounted in the physics of `phase`.
+    pub fn mount(self, phase: EnvPhase) -> RisMount {
+        match (self, phase) {
+            (Scheme::NoTilt, _) | (Scheme::IgnoreTilt, EnvPhase::Train) => RisMount::Level,
+            _ => RisMount::Tilted,
+        }
+    }
+
+    /// Whether the action carries attitude changes ΔΦ.
+    pub fn controls_attitude(self) -> bool {
+        self != Scheme::Fixed
+    }
+
+    /// Whether the action carries the phase shifts.
+    pub fn controls_phases(self) -> bool {
+        self != Scheme::RandomPhase
+    }
+}
+
+impl std::fmt::Display for Scheme {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Scheme {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Scheme::ALL.into_iter().find(|x| x.name() == s).ok_or_else(|| {
+            let names: Vec<_> = Scheme::ALL.iter().map(|x| x.name()).collect();
+            format!("unknown scheme `{s}` (known: {})", names.join(", "))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for s in Scheme::ALL {
+            assert_eq!(s.name().parse::<Scheme>().unwrap(), s);
+        }
+        assert!("tilted".parse::<Scheme>().unwrap_err().contains("known: proposed"));
+        assert_eq!(Scheme::IgnoreTilt.mount(EnvPhase::Train), RisMount::Level);
+        assert_eq!(Scheme::IgnoreTilt.mount(EnvPhase::Evaluate), RisMount::Tilted);
+        assert_eq!(Scheme::NoTilt.mount(EnvPhase::Evaluate), RisMount::Level);
+    }
+}

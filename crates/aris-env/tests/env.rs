@@ -1,0 +1,530 @@
+//! The environment: determinism, invariants under random actions and configs, schemes,
+//! check values, and bad input.
+
+use aris_env::references::{Hover, run_episode};
+use aris_env::*;
+use proptest::prelude::*;
+
+fn episode_bits(env: &mut ArisEnv, seed: u64, actions: &dyn Fn(usize, &mut [f64])) -> Vec<u64> {
+    let mut bits = Vec::new();
+    let (obs, _) = env.reset(Some(seed));
+    bits.extend(obs.iter().map(|x| x.to_bits()));
+    let mut a = vec![0.0; env.action_dim()];
+    for l in 0.. {
+        actions(l, &mut a);
+        let s = env.step(&a).unwrap();
+        bits.extend(s.observation.iter().map(|x| x.to_bits()));
+        bits.push(s.reward.to_bits());
+        bits.extend(s.info.rates_bps_hz.iter().map(|x| x.to_bits()));
+        bits.extend(s.info.aris.iter().flat_map(|a| {
+            [
+                a.energy_left_j.to_bits(),
+                a.position_m.x.to_bits(),
+                a.position_m.y.to_bits(),
+            ]
+        }));
+        if s.truncated {
+            break;
+        }
+    }
+    bits
+}
+
+fn wiggle(l: usize, a: &mut [f64]) {
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = ((l * 7 + i * 3) as f64 * 0.37).sin() * 0.9;
+    }
+}
+
+#[test]
+fn same_seed_same_bits_other_seed_differs() {
+    for scheme in Scheme::ALL {
+        let mut cfg = EnvConfig::default();
+        cfg.scheme.name = scheme;
+        cfg.scheme.position_error_std_m = 1.0;
+        let mut env = ArisEnv::new(cfg.clone()).unwrap();
+        let a = episode_bits(&mut env, 5, &wiggle);
+        let b = episode_bits(&mut env, 5, &wiggle);
+        let mut fresh = ArisEnv::new(cfg).unwrap();
+        let c = episode_bits(&mut fresh, 5, &wiggle);
+        let d = episode_bits(&mut env, 6, &wiggle);
+        assert_eq!(a, b, "{scheme}: same env, same seed");
+        assert_eq!(a, c, "{scheme}: fresh env, same seed");
+        assert_ne!(a, d, "{scheme}: another seed must change the fading");
+    }
+}
+
+#[test]
+fn reset_without_seed_continues_a_seeded_stream() {
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    env.reset(Some(3));
+    env.reset(None);
+    let s1 = env.info().episode_seed;
+    env.reset(Some(3));
+    env.reset(None);
+    assert_eq!(env.info().episode_seed, s1);
+    env.reset(None);
+    assert_ne!(env.info().episode_seed, s1);
+}
+
+#[test]
+fn scenario_seed_fixes_users_episode_seed_the_fading() {
+    let env_a = ArisEnv::new(EnvConfig::default()).unwrap();
+    let mut cfg = EnvConfig::default();
+    cfg.seeds.scenario = 2020;
+    let env_b = ArisEnv::new(cfg).unwrap();
+    assert_ne!(env_a.users(), env_b.users());
+    let mut env_c = ArisEnv::new(EnvConfig::default()).unwrap();
+    env_c.reset(Some(99));
+    assert_eq!(env_a.users(), env_c.users());
+    for u in env_a.users() {
+        assert!((0.0..=150.0).contains(&u.x) && (0.0..=150.0).contains(&u.y) && u.z == 0.0);
+    }
+}
+
+#[test]
+fn hover_episode_uses_the_check_value_energy() {
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    let st = run_episode(&mut env, &mut Hover, 1, None).unwrap();
+    assert!((st.energy_j - 8234.0).abs() < 1.0, "{}", st.energy_j);
+    assert_eq!(st.violations, 0);
+    let info = env.info();
+    assert_eq!(info.slot, 60);
+    assert!((info.aris[0].energy_left_j - (9000.0 - 8234.0)).abs() < 1.0);
+    assert_eq!(info.aris[0].position_m, aris_dynamics::Vec3::new(20.0, 20.0, 100.0));
+}
+
+fn any_config() -> impl Strategy<Value = EnvConfig> {
+    (
+        prop::sample::select(Scheme::ALL.to_vec()),
+        1usize..=2,
+        1usize..=4,
+        prop::sample::select(vec![(20usize, 10usize), (40, 10), (12, 4)]),
+        0.0f64..3.0,
+        prop::sample::select(vec![8000.0f64, 9000.0]),
+        any::<u64>(),
+    )
+        .prop_map(|(scheme, n_aris, k, (n, nt), eps, budget, seed)| {
+            let mut c = EnvConfig::default();
+            c.scheme.name = scheme;
+            c.scheme.n_aris = n_aris;
+            c.scenario.k_users = k;
+            c.scenario.m_antennas = 4;
+            c.scenario.n_elements = n;
+            c.scenario.elements_per_subsurface = nt;
+            c.scenario.slots = 20;
+            c.scenario.flight_time_s = 10.0;
+            c.scheme.position_error_std_m = eps;
+            c.uav.energy_budget_j = budget;
+            c.seeds.scenario = seed;
+            c
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn invariants_hold_after_every_step(cfg in any_config(), raw in prop::collection::vec(-1.0f64..=1.0, 20 * 2 * 13), seed in any::<u64>()) {
+        let mut env = ArisEnv::new(cfg.clone()).unwrap();
+        env.reset(Some(seed));
+        let lim = cfg.limits();
+        let region = cfg.region();
+        let dim = env.action_dim();
+        let mut prev: Vec<_> = env.flight_states().to_vec();
+        let mut energy = vec![0.0; cfg.scheme.n_aris];
+        for l in 0..cfg.scenario.slots {
+            let a: Vec<f64> = (0..dim).map(|j| raw[(l * dim + j) % raw.len()]).collect();
+            let s = env.step(&a).unwrap();
+            let t = s.info.terms;
+            prop_assert!((s.reward - (t.sum_rate - t.region - t.speed - t.accel - t.energy - t.separation)).abs() <= 1e-9 * (1.0 + s.reward.abs()));
+            prop_assert!(s.reward.is_finite() && t.sum_rate >= 0.0);
+            prop_assert!(t.region >= 0.0 && t.speed >= 0.0 && t.accel >= 0.0 && t.energy >= 0.0 && t.separation >= 0.0);
+            prop_assert!(s.observation.iter().all(|x| x.is_finite()));
+            prop_assert!(s.info.rates_bps_hz.iter().all(|x| x.is_finite() && *x >= 0.0));
+            prop_assert!((s.info.rates_bps_hz.iter().sum::<f64>() - t.sum_rate).abs() <= 1e-9 * (1.0 + t.sum_rate));
+            for (i, a) in s.info.aris.iter().enumerate() {
+                let att = a.attitude;
+                prop_assert!(att.roll.abs() <= lim.max_roll_rad && att.pitch.abs() <= lim.max_pitch_rad);
+                prop_assert!((att.roll - prev[i].attitude.roll).abs() <= lim.max_delta_roll_rad + 1e-12);
+                prop_assert!((att.pitch - prev[i].attitude.pitch).abs() <= lim.max_delta_pitch_rad + 1e-12);
+                prop_assert!((0.0..std::f64::consts::TAU).contains(&att.yaw));
+                prop_assert!(region.contains(a.position_m.xy()));
+                prop_assert!(a.position_m.z == cfg.scenario.height_m);
+                energy[i] += a.flight_power_w * cfg.slot_s();
+                prop_assert!((a.energy_used_j - energy[i]).abs() <= 1e-9 * energy[i]);
+                prop_assert!((a.energy_left_j - (cfg.uav.energy_budget_j - energy[i])).abs() <= 1e-6);
+                prop_assert!(a.velocity_mps.iter().chain(a.acceleration_mps2.iter()).all(|x| x.is_finite()));
+            }
+            prop_assert_eq!(s.truncated, l + 1 == cfg.scenario.slots);
+            prop_assert!(!s.terminated);
+            prev = env.flight_states().to_vec();
+        }
+        prop_assert!(matches!(env.step(&vec![0.0; dim]), Err(EnvError::NeedsReset)));
+    }
+}
+
+#[test]
+fn fixed_ris_never_moves() {
+    let mut cfg = EnvConfig::default();
+    cfg.scheme.name = Scheme::Fixed;
+    let mut env = ArisEnv::new(cfg).unwrap();
+    assert_eq!(env.action_dim(), 4);
+    env.reset(Some(1));
+    for l in 0..60 {
+        let a: Vec<f64> = (0..4).map(|i| ((l + i) as f64).sin()).collect();
+        let s = env.step(&a).unwrap();
+        let info = &s.info.aris[0];
+        assert_eq!(info.position_m, aris_dynamics::Vec3::new(60.0, 60.0, 100.0));
+        assert_eq!(info.attitude, aris_dynamics::EulerAngles::LEVEL);
+        assert_eq!(info.velocity_mps, aris_dynamics::Vec2::zeros());
+    }
+}
+
+#[test]
+fn random_phase_ignores_phase_actions() {
+    let mut cfg = EnvConfig::default();
+    cfg.scheme.name = Scheme::RandomPhase;
+    let mut env = ArisEnv::new(cfg).unwrap();
+    assert_eq!(env.action_dim(), 3);
+    env.reset(Some(4));
+    let s = env.step(&[0.0, 0.0, 0.0]).unwrap();
+    let phases = s.info.phases_rad.clone();
+    assert!(phases.iter().all(|p| (0.0..std::f64::consts::TAU).contains(p)));
+    let s = env.step(&[0.0, 0.0, 0.0]).unwrap();
+    assert_ne!(phases, s.info.phases_rad, "fresh random phases each slot");
+    // The same seed gives the same random phases and the same fading as the proposed scheme
+    // flying the same attitudes with those phases.
+    let mut cfg2 = EnvConfig::default();
+    cfg2.scheme.name = Scheme::Proposed;
+    let mut prop_env = ArisEnv::new(cfg2).unwrap();
+    env.reset(Some(4));
+    prop_env.reset(Some(4));
+    for _ in 0..5 {
+        let r = env.step(&[0.1, -0.2, 0.0]).unwrap();
+        let (rate, phases) = (r.info.terms.sum_rate, r.info.phases_rad.clone());
+        let mut a = vec![0.1, -0.2, 0.0];
+        a.extend(phases.iter().map(|p| p / std::f64::consts::PI - 1.0));
+        let p = prop_env.step(&a).unwrap();
+        assert!((p.info.terms.sum_rate - rate).abs() <= 1e-9 * rate.max(1.0));
+    }
+}
+
+#[test]
+fn no_tilt_gain_ignores_attitude_and_ignore_tilt_switches_physics() {
+    for scheme in [Scheme::NoTilt, Scheme::IgnoreTilt] {
+        let mut cfg = EnvConfig::default();
+        cfg.scheme.name = scheme;
+        let mut train = ArisEnv::with_phase(cfg.clone(), EnvPhase::Train).unwrap();
+        let mut eval = ArisEnv::with_phase(cfg, EnvPhase::Evaluate).unwrap();
+        let mut level = EnvConfig::default();
+        level.scheme.name = Scheme::Proposed;
+        // Fly a tilted flight, then compare with the level-RIS physics at the same positions.
+        train.reset(Some(2));
+        eval.reset(Some(2));
+        let mut max_diff = 0.0f64;
+        for l in 0..20 {
+            let mut a = vec![0.0; 7];
+            a[0] = if l < 3 { 1.0 } else { 0.0 };
+            a[1] = if l < 3 { -1.0 } else { 0.0 };
+            let t = train.step(&a).unwrap().info.terms.sum_rate;
+            let e = eval.step(&a).unwrap().info.terms.sum_rate;
+            max_diff = max_diff.max((t - e).abs());
+        }
+        match scheme {
+            Scheme::NoTilt => assert_eq!(max_diff, 0.0, "no-tilt uses the level RIS in both phases"),
+            _ => assert!(
+                max_diff > 0.0,
+                "ignore-tilt must train and evaluate in different physics"
+            ),
+        }
+        assert_eq!(train.mount(), aris_channel::RisMount::Level);
+    }
+    // Under no-tilt the gain is the level-RIS gain D_m² sin β_B sin β_k whatever the attitude.
+    let mut cfg = EnvConfig::default();
+    cfg.scheme.name = Scheme::NoTilt;
+    let mut env = ArisEnv::new(cfg).unwrap();
+    env.reset(Some(5));
+    let users = env.users().to_vec();
+    let bs = aris_dynamics::Vec3::new(100.0, 100.0, 10.0);
+    let mut tilted = false;
+    for l in 0..12 {
+        let a = [
+            if l < 3 { 1.0 } else { 0.0 },
+            if l < 4 { -1.0 } else { 0.0 },
+            0.5,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
+        let s = env.step(&a).unwrap();
+        let q = s.info.aris[0].position_m;
+        tilted |= s.info.aris[0].attitude.roll.abs() > 0.5;
+        let sin_b = (q.z - bs.z) / (q - bs).norm();
+        for (k, u) in users.iter().enumerate() {
+            let expected = 16.0 * sin_b * (q.z - u.z) / (q - u).norm();
+            assert!((s.info.gains[k] - expected).abs() < 1e-12, "slot {l} user {k}");
+        }
+    }
+    assert!(tilted, "the test flight must tilt");
+}
+
+#[test]
+fn one_aris_of_multi_equals_single_aris_bit_for_bit() {
+    let single = EnvConfig::default();
+    let mut multi = EnvConfig::default();
+    multi.scheme.n_aris = 1;
+    multi.scenario.start_positions_m = vec![[20.0, 20.0], [100.0, 100.0], [1.0, 1.0]];
+    let mut a = ArisEnv::new(single).unwrap();
+    let mut b = ArisEnv::new(multi).unwrap();
+    assert_eq!(episode_bits(&mut a, 8, &wiggle), episode_bits(&mut b, 8, &wiggle));
+}
+
+#[test]
+fn two_aris_concatenate_and_pay_for_separation() {
+    let mut cfg = EnvConfig::default();
+    cfg.scheme.n_aris = 2;
+    cfg.scenario.start_positions_m = vec![[20.0, 20.0], [25.0, 20.0]];
+    let mut env = ArisEnv::new(cfg).unwrap();
+    assert_eq!(env.observation_dim(), 22);
+    assert_eq!(env.action_dim(), 14);
+    env.reset(Some(1));
+    let s = env.step(&[0.0; 14]).unwrap();
+    assert_eq!(s.info.separation_violations, 1);
+    assert_eq!(s.info.terms.separation, 20.0);
+    assert_eq!(s.info.phases_rad.len(), 8);
+}
+
+#[test]
+fn phase_optimized_is_never_worse_than_the_policys_phases() {
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    let plain = run_episode(&mut env, &mut Hover, 3, None).unwrap();
+    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let opt = run_episode(&mut env, &mut Hover, 3, None).unwrap();
+    assert!(opt.sum_rate >= plain.sum_rate, "{} < {}", opt.sum_rate, plain.sum_rate);
+    assert!(
+        opt.sum_rate > 1.2 * plain.sum_rate,
+        "the search should find much better phases than all-π"
+    );
+}
+
+#[test]
+fn bad_actions_are_refused_not_clamped() {
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    assert!(matches!(env.step(&[0.0; 7]), Err(EnvError::NeedsReset)));
+    env.reset(Some(1));
+    assert_eq!(
+        env.step(&[0.0; 6]).unwrap_err().to_string(),
+        "`action` has length 6, expected 7 for this scheme"
+    );
+    let mut a = [0.0; 7];
+    a[4] = 1.5;
+    assert_eq!(
+        env.step(&a).unwrap_err().to_string(),
+        "`action[4]` (1.5) must be finite and lie in [-1, 1]"
+    );
+    a[4] = f64::NAN;
+    assert!(env.step(&a).is_err());
+    assert_eq!(env.slot(), 0, "a refused action does not advance the episode");
+}
+
+#[test]
+fn each_invalid_field_has_its_own_error() {
+    type Edit = fn(&mut EnvConfig);
+    let cases: &[(&str, Edit, &str)] = &[
+        (
+            "k_users > m",
+            |c| c.scenario.k_users = 9,
+            "`scenario.k_users` (9) must not exceed `scenario.m_antennas` (8): zero forcing needs K <= M",
+        ),
+        (
+            "k_users 0",
+            |c| c.scenario.k_users = 0,
+            "`scenario.k_users` (0) must be at least 1",
+        ),
+        (
+            "m 0",
+            |c| c.scenario.m_antennas = 0,
+            "`scenario.m_antennas` (0) must be at least 1",
+        ),
+        (
+            "N multiple",
+            |c| c.scenario.n_elements = 37,
+            "`scenario.n_elements` (37) must be a positive multiple of `scenario.elements_per_subsurface` (10)",
+        ),
+        (
+            "Ñ 0",
+            |c| c.scenario.elements_per_subsurface = 0,
+            "`scenario.elements_per_subsurface` (0) must be at least 1",
+        ),
+        (
+            "T",
+            |c| c.scenario.flight_time_s = -30.0,
+            "`scenario.flight_time_s` (-30) must be finite and positive",
+        ),
+        ("L", |c| c.scenario.slots = 0, "`scenario.slots` (0) must be at least 1"),
+        (
+            "H",
+            |c| c.scenario.height_m = 0.0,
+            "`scenario.height_m` (0) must be finite and positive",
+        ),
+        (
+            "bs",
+            |c| c.scenario.bs_position_m[1] = f64::NAN,
+            "`scenario.bs_position_m` (NaN) must be finite",
+        ),
+        (
+            "region",
+            |c| c.scenario.region_max_m[0] = -1.0,
+            "in [scenario]: `region_max_x_m` (-1) must exceed region_min_x_m",
+        ),
+        (
+            "start outside",
+            |c| c.scenario.start_positions_m[0] = [200.0, 20.0],
+            "`scenario.start_positions_m` ([200, 20]) must lie inside the region",
+        ),
+        (
+            "starts missing",
+            |c| c.scheme.n_aris = 3,
+            "`scenario.start_positions_m` (2 entries) must hold a start position for each of the `scheme.n_aris` (3) ARIS",
+        ),
+        (
+            "users count",
+            |c| c.scenario.user_positions_m = vec![[1.0, 1.0]],
+            "`scenario.user_positions_m` (1 entries) must be empty or hold `scenario.k_users` (8) positions",
+        ),
+        (
+            "mass",
+            |c| c.uav.mass_kg = -3.0,
+            "in [uav]: `mass_kg` (-3) must be positive",
+        ),
+        (
+            "max roll",
+            |c| c.uav.max_roll_rad = 2.0,
+            "in [uav]: `max_roll_rad` (2) must be below pi/2",
+        ),
+        (
+            "kv",
+            |c| c.uav.kv_rpm_per_v = 0.0,
+            "in [uav]: `kv_rpm_per_v` (0) must be positive",
+        ),
+        (
+            "v max",
+            |c| c.uav.max_speed_mps = 0.0,
+            "`uav.max_speed_mps` (0) must be finite and positive",
+        ),
+        (
+            "a max",
+            |c| c.uav.max_accel_mps2 = f64::INFINITY,
+            "`uav.max_accel_mps2` (inf) must be finite and positive",
+        ),
+        (
+            "E max",
+            |c| c.uav.energy_budget_j = -1.0,
+            "`uav.energy_budget_j` (-1) must be finite and positive",
+        ),
+        (
+            "power",
+            |c| c.channel.bs_power_w = -20.0,
+            "`channel.bs_power_w` (-20) must be finite and not negative",
+        ),
+        (
+            "noise",
+            |c| c.channel.noise_dbm = f64::NAN,
+            "`channel.noise_dbm` (NaN) must be finite",
+        ),
+        (
+            "rician",
+            |c| c.channel.rician_bs_ris = -1.0,
+            "in [channel]: `rician_bs_ris` (-1) must not be negative",
+        ),
+        (
+            "P1",
+            |c| c.reward.penalty_region = -1.0,
+            "`reward.penalty_region` (-1) must be finite and not negative",
+        ),
+        (
+            "omega",
+            |c| c.reward.energy_weight_per_j = f64::NAN,
+            "`reward.energy_weight_per_j` (NaN) must be finite and not negative",
+        ),
+        (
+            "rate scale",
+            |c| c.reward.rate_scale_bps_hz = 0.0,
+            "`reward.rate_scale_bps_hz` (0) must be finite and positive",
+        ),
+        (
+            "n_aris",
+            |c| c.scheme.n_aris = 0,
+            "`scheme.n_aris` (0) must be at least 1",
+        ),
+        (
+            "d_min",
+            |c| c.scheme.min_separation_m = -1.0,
+            "`scheme.min_separation_m` (-1) must be finite and not negative",
+        ),
+        (
+            "eps",
+            |c| c.scheme.position_error_std_m = -0.5,
+            "`scheme.position_error_std_m` (-0.5) must be finite and not negative",
+        ),
+        (
+            "fixed",
+            |c| c.scheme.fixed_position_m = [60.0, 151.0],
+            "`scheme.fixed_position_m` ([60, 151]) must lie inside the region",
+        ),
+    ];
+    for (name, edit, message) in cases {
+        let mut c = EnvConfig::default();
+        edit(&mut c);
+        let err = ArisEnv::new(c).unwrap_err().to_string();
+        assert_eq!(&err, message, "case {name}");
+    }
+    assert!(EnvConfig::default().validate().is_ok());
+}
+
+#[cfg(feature = "serde")]
+mod toml_files {
+    use super::*;
+
+    fn paper_toml() -> String {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap()
+    }
+
+    #[test]
+    fn paper_toml_is_the_built_in_default() {
+        assert_eq!(EnvConfig::from_toml_str(&paper_toml()).unwrap(), EnvConfig::default());
+    }
+
+    #[test]
+    fn a_subset_overrides_and_the_rest_stays_default() {
+        let c = EnvConfig::from_toml_str("[scenario]\nn_elements = 200\n[scheme]\nname = \"no-tilt\"\n").unwrap();
+        assert_eq!(c.scenario.n_elements, 200);
+        assert_eq!(c.scheme.name, Scheme::NoTilt);
+        assert_eq!(c.uav, UavConfig::default());
+        let round = EnvConfig::from_toml_str(&c.to_toml_string()).unwrap();
+        assert_eq!(round, c);
+    }
+
+    #[test]
+    fn unknown_fields_and_bad_values_are_named() {
+        let e = EnvConfig::from_toml_str("[scenario]\nn_elemnts = 200\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `n_elemnts`"), "{e}");
+        let e = EnvConfig::from_toml_str("[scheme]\nname = \"tilted\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("tilted"), "{e}");
+        let e = EnvConfig::from_toml_str("[scenario]\nk_users = 9\n")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "`scenario.k_users` (9) must not exceed `scenario.m_antennas` (8): zero forcing needs K <= M"
+        );
+        let e = EnvConfig::from_toml_str("[bogus]\n").unwrap_err().to_string();
+        assert!(e.contains("bogus"), "{e}");
+    }
+}
