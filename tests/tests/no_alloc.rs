@@ -40,6 +40,41 @@ fn allocations() -> usize {
 }
 
 #[test]
+fn an_environment_step_allocates_nothing() {
+    use aris_env::{ArisEnv, EnvConfig, PhaseMode, PhaseSearch, Scheme};
+    for (scheme, n_aris, eps, optimized) in [
+        (Scheme::Proposed, 1, 0.0, false),
+        (Scheme::RandomPhase, 2, 2.0, false),
+        (Scheme::Proposed, 1, 0.0, true),
+    ] {
+        let mut cfg = EnvConfig::default();
+        cfg.scheme.name = scheme;
+        cfg.scheme.n_aris = n_aris;
+        cfg.scheme.position_error_std_m = eps;
+        let mut env = ArisEnv::new(cfg).unwrap();
+        if optimized {
+            env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+        }
+        let action = vec![0.3; env.action_dim()];
+        env.reset(Some(1));
+        env.step(&action).unwrap(); // warm-up
+        let before = allocations();
+        let mut total = 0.0;
+        for _ in 1..60 {
+            total += env.step(&action).unwrap().reward;
+        }
+        env.reset(None);
+        total += env.step(&action).unwrap().reward;
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{scheme} with {n_aris} ARIS: step or reset allocated"
+        );
+        assert!(total.is_finite());
+    }
+}
+
+#[test]
 fn a_slot_allocates_nothing_after_warm_up() {
     for (n_aris, direct) in [(1, DirectLink::Blocked), (2, DirectLink::RAYLEIGH_BLOCKED)] {
         let model = ChannelModel::new(ChannelParams {

@@ -17,6 +17,10 @@ const TASKS: &[(&str, &str)] = &[
         "ci",
         "what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
     ),
+    (
+        "references",
+        "evaluate hover, phase-optimized, go-to-best, CEM planner [--config F] [--scheme S] [--episodes N]",
+    ),
 ];
 
 fn main() -> ExitCode {
@@ -28,6 +32,7 @@ fn main() -> ExitCode {
         }
         Some("bench") => bench(&args[1..]),
         Some("ci") => ci(),
+        Some("references") => references(&args[1..]),
         Some(other) => {
             eprintln!("error: unknown task `{other}`\n");
             print_tasks();
@@ -61,6 +66,73 @@ fn cargo(args: &[&str]) -> bool {
         .unwrap_or(false)
 }
 
+/// The non-learning references on a scenario, as a table.
+fn references(args: &[String]) -> ExitCode {
+    use aris_env::references::{CemOptions, reference_table};
+    use aris_env::{ArisEnv, EnvConfig, EnvPhase, Scheme};
+    let mut config = EnvConfig::default();
+    let mut scheme: Option<Scheme> = None;
+    let mut episodes = 10usize;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = |name: &str| match it.next() {
+            Some(v) => Ok(v.clone()),
+            None => Err(format!("`{name}` needs a value")),
+        };
+        let r = match a.as_str() {
+            "--config" => value("--config")
+                .and_then(|p| EnvConfig::from_toml_file(&p).map_err(|e| e.to_string()))
+                .map(|c| config = c),
+            "--scheme" => value("--scheme")
+                .and_then(|s| s.parse::<Scheme>())
+                .map(|s| scheme = Some(s)),
+            "--episodes" => value("--episodes").and_then(|n| match n.parse::<usize>() {
+                Ok(n) if n > 0 => {
+                    episodes = n;
+                    Ok(())
+                }
+                _ => Err(format!("`--episodes` ({n}) must be a positive integer")),
+            }),
+            other => Err(format!("unknown option `{other}` for `references`")),
+        };
+        if let Err(e) = r {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    if let Some(s) = scheme {
+        config.scheme.name = s;
+    }
+    let scheme_name = config.scheme.name;
+    let mut env = match ArisEnv::with_phase(config, EnvPhase::Evaluate) {
+        Ok(env) => env,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let seeds: Vec<u64> = (1..=episodes as u64).collect();
+    eprintln!("evaluating references on scheme {scheme_name}, {episodes} fading seeds ...");
+    match reference_table(&mut env, &seeds, &CemOptions::default()) {
+        Ok(rows) => {
+            println!("| reference | sum-rate (bit/s/Hz, L slots) | std | energy (J) | violations | time (s) |");
+            println!("|---|---|---|---|---|---|");
+            for r in rows {
+                let e = r.evaluation;
+                println!(
+                    "| {} | {:.1} | {:.1} | {:.0} | {:.1} | {:.2} |",
+                    r.name, e.mean_sum_rate, e.std_sum_rate, e.mean_energy_j, e.mean_violations, r.seconds
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn ci() -> ExitCode {
     let ok = cargo(&["fmt", "--all", "--", "--check"])
         && cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
@@ -81,7 +153,16 @@ fn bench(args: &[String]) -> ExitCode {
             }
         }
     }
-    let mut cmd = vec!["bench", "-p", "aris-channel", "-p", "aris-beamforming", "--"];
+    let mut cmd = vec![
+        "bench",
+        "-p",
+        "aris-channel",
+        "-p",
+        "aris-beamforming",
+        "-p",
+        "aris-env",
+        "--",
+    ];
     cmd.extend(timing);
     let started = std::time::SystemTime::now();
     if !cargo(&cmd) {
@@ -177,7 +258,10 @@ mod tests {
     #[test]
     fn every_task_is_dispatched() {
         for (name, _) in TASKS {
-            assert!(["bench", "ci"].contains(name), "task {name} listed but not dispatched");
+            assert!(
+                ["bench", "ci", "references"].contains(name),
+                "task {name} listed but not dispatched"
+            );
         }
     }
 }

@@ -192,7 +192,7 @@ impl Default for GoToBestOptions {
             grid: 16,
             draws: 3,
             search: PhaseSearch { levels: 8, sweeps: 1 },
-            seed: 0x60_70_be57,
+            seed: 0x6070_be57,
             accel_fraction: 0.8,
         }
     }
@@ -499,4 +499,51 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
         sum_rate: best.1,
         evaluations,
     })
+}
+
+/// One row of [`reference_table`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceRow {
+    /// Which reference.
+    pub name: String,
+    /// Its evaluation on the given seeds.
+    pub evaluation: Evaluation,
+    /// Wall time of the search (go-to-best, planner) and the evaluation, seconds.
+    pub seconds: f64,
+}
+
+/// Evaluates every reference on `env`'s scenario and the same fading seeds: hover (phases of
+/// action 0), hover with phase-optimized phases, go-to-best and the CEM plan (both
+/// phase-optimized). The environment is left in `PhaseMode::FromAction`.
+pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<Vec<ReferenceRow>, EnvError> {
+    use std::time::Instant;
+    let mut rows = Vec::new();
+    let mut timed = |name: String, t: Instant, e: Evaluation| {
+        rows.push(ReferenceRow {
+            name,
+            evaluation: e,
+            seconds: t.elapsed().as_secs_f64(),
+        })
+    };
+    env.set_phase_mode(PhaseMode::FromAction);
+    let t = Instant::now();
+    timed("hover".into(), t, evaluate(env, &mut Hover, seeds)?);
+    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let t = Instant::now();
+    timed("hover + phase-optimized".into(), t, evaluate(env, &mut Hover, seeds)?);
+    let t = Instant::now();
+    let mut g = GoToBest::search(env, GoToBestOptions::default())?;
+    let e = evaluate(env, &mut g, seeds)?;
+    let targets: Vec<String> = g
+        .targets()
+        .iter()
+        .map(|p| format!("({:.0}, {:.0})", p.x, p.y))
+        .collect();
+    timed(format!("go-to-best {}", targets.join(" ")), t, e);
+    let t = Instant::now();
+    let plan = plan_cem(env, cem)?;
+    let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions), seeds)?;
+    timed(format!("planned (CEM, {} episodes)", plan.evaluations), t, e);
+    env.set_phase_mode(PhaseMode::FromAction);
+    Ok(rows)
 }
