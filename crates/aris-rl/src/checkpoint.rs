@@ -1,0 +1,263 @@
+//! Checkpoint files: a small, versioned binary container written atomically (temp file, fsync,
+//! rename), so that a kill during a save never leaves a corrupt checkpoint.
+//!
+//! Module parameters are stored with their burn `ParamId`s, so that optimizer states (keyed by
+//! those ids) line up again after a load; optimizer states use burn's own `OptimizerRecord`
+//! byte format; everything else (replay, counters, generator states) is written field by field.
+
+use crate::error::RlError;
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
+use burn::tensor::{Device, Tensor, TensorData};
+use std::io::Write;
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"ARISCKPT";
+const VERSION: u32 = 1;
+
+/// A growing byte buffer with typed writers.
+#[derive(Debug, Default)]
+pub struct Writer {
+    buf: Vec<u8>,
+}
+
+impl Writer {
+    /// A buffer starting with the file header.
+    pub fn new() -> Self {
+        let mut w = Self { buf: Vec::new() };
+        w.buf.extend_from_slice(MAGIC);
+        w.u32(VERSION);
+        w
+    }
+    /// Writes a u32.
+    pub fn u32(&mut self, v: u32) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Writes a u64.
+    pub fn u64(&mut self, v: u64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Writes a u128.
+    pub fn u128(&mut self, v: u128) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Writes an f64.
+    pub fn f64(&mut self, v: f64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Writes a length-prefixed byte string.
+    pub fn bytes(&mut self, v: &[u8]) {
+        self.u64(v.len() as u64);
+        self.buf.extend_from_slice(v);
+    }
+    /// Writes a length-prefixed f32 slice.
+    pub fn f32s(&mut self, v: &[f32]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.buf.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    /// Writes a length-prefixed f64 slice.
+    pub fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.buf.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    /// Writes a ChaCha8 generator's full state (seed, stream, position).
+    pub fn rng(&mut self, r: &rand_chacha::ChaCha8Rng) {
+        self.buf.extend_from_slice(&r.get_seed());
+        self.u64(r.get_stream());
+        self.u128(r.get_word_pos());
+    }
+    /// Writes a module's float parameters (id, shape, values) in visiting order.
+    pub fn module<M: Module>(&mut self, m: &M) {
+        let mut v = Collect { out: Vec::new() };
+        m.visit(&mut v);
+        self.u64(v.out.len() as u64);
+        for (id, shape, data) in v.out {
+            self.u64(id);
+            self.u64(shape.len() as u64);
+            for s in shape {
+                self.u64(s as u64);
+            }
+            self.f32s(&data);
+        }
+    }
+
+    /// Writes the buffer to `path` atomically: a temporary file beside it, fsync, rename.
+    pub fn save(self, path: &Path) -> Result<(), RlError> {
+        let err = |e: std::io::Error| RlError::Checkpoint {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(err)?;
+        }
+        let tmp = path.with_extension("tmp");
+        {
+            let mut f = std::fs::File::create(&tmp).map_err(err)?;
+            f.write_all(&self.buf).map_err(err)?;
+            f.sync_all().map_err(err)?;
+        }
+        std::fs::rename(&tmp, path).map_err(err)
+    }
+}
+
+/// A cursor over a checkpoint's bytes with typed readers.
+#[derive(Debug)]
+pub struct Reader {
+    buf: Vec<u8>,
+    pos: usize,
+    path: String,
+}
+
+impl Reader {
+    /// Reads and checks the header of a checkpoint file.
+    pub fn open(path: &Path) -> Result<Self, RlError> {
+        let buf = std::fs::read(path).map_err(|e| RlError::Checkpoint {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let mut r = Self {
+            buf,
+            pos: 0,
+            path: path.display().to_string(),
+        };
+        if r.take(8)? != MAGIC {
+            return Err(r.fail("not an aris checkpoint (bad magic)"));
+        }
+        let v = r.u32()?;
+        if v != VERSION {
+            return Err(r.fail(&format!("format version {v}, this build reads {VERSION}")));
+        }
+        Ok(r)
+    }
+    fn fail(&self, m: &str) -> RlError {
+        RlError::Checkpoint {
+            path: self.path.clone(),
+            message: m.to_string(),
+        }
+    }
+    fn take(&mut self, n: usize) -> Result<&[u8], RlError> {
+        if self.pos + n > self.buf.len() {
+            return Err(self.fail("truncated file"));
+        }
+        let s = &self.buf[self.pos..self.pos + n];
+        self.pos += n;
+        Ok(s)
+    }
+    /// Reads a u32.
+    pub fn u32(&mut self) -> Result<u32, RlError> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+    }
+    /// Reads a u64.
+    pub fn u64(&mut self) -> Result<u64, RlError> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+    /// Reads a u128.
+    pub fn u128(&mut self) -> Result<u128, RlError> {
+        Ok(u128::from_le_bytes(self.take(16)?.try_into().expect("16 bytes")))
+    }
+    /// Reads an f64.
+    pub fn f64(&mut self) -> Result<f64, RlError> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+    /// Reads a length-prefixed byte string.
+    pub fn bytes(&mut self) -> Result<Vec<u8>, RlError> {
+        let n = self.u64()? as usize;
+        Ok(self.take(n)?.to_vec())
+    }
+    /// Reads a length-prefixed f32 slice.
+    pub fn f32s(&mut self) -> Result<Vec<f32>, RlError> {
+        let n = self.u64()? as usize;
+        Ok(self
+            .take(4 * n)?
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect())
+    }
+    /// Reads a length-prefixed f64 slice.
+    pub fn f64s(&mut self) -> Result<Vec<f64>, RlError> {
+        let n = self.u64()? as usize;
+        Ok(self
+            .take(8 * n)?
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect())
+    }
+    /// Reads a ChaCha8 generator state.
+    pub fn rng(&mut self) -> Result<rand_chacha::ChaCha8Rng, RlError> {
+        use rand::SeedableRng;
+        let seed: [u8; 32] = self.take(32)?.try_into().expect("32 bytes");
+        let stream = self.u64()?;
+        let pos = self.u128()?;
+        let mut r = rand_chacha::ChaCha8Rng::from_seed(seed);
+        r.set_stream(stream);
+        r.set_word_pos(pos);
+        Ok(r)
+    }
+    /// Loads float parameters written by [`Writer::module`] into `m` (same architecture),
+    /// restoring their ids; tensors are created on `device`.
+    pub fn module<M: Module>(&mut self, m: M, device: &Device) -> Result<M, RlError> {
+        let n = self.u64()? as usize;
+        let mut params = Vec::with_capacity(n);
+        for _ in 0..n {
+            let id = self.u64()?;
+            let rank = self.u64()? as usize;
+            let mut shape = Vec::with_capacity(rank);
+            for _ in 0..rank {
+                shape.push(self.u64()? as usize);
+            }
+            params.push((id, shape, self.f32s()?));
+        }
+        let mut count = Collect { out: Vec::new() };
+        m.visit(&mut count);
+        if count.out.len() != params.len() || count.out.iter().zip(&params).any(|(a, b)| a.1 != b.1) {
+            return Err(self.fail("the networks in the checkpoint have another architecture"));
+        }
+        let mut loader = Load {
+            params: params.into_iter(),
+            device: device.clone(),
+        };
+        Ok(m.map(&mut loader))
+    }
+}
+
+/// Every float parameter value of a module, flattened in visiting order (no ids: for
+/// comparing the parameters of two runs).
+pub fn param_values<M: Module>(m: &M) -> Vec<f32> {
+    let mut v = Collect { out: Vec::new() };
+    m.visit(&mut v);
+    v.out.into_iter().flat_map(|(_, _, d)| d).collect()
+}
+
+struct Collect {
+    out: Vec<(u64, Vec<usize>, Vec<f32>)>,
+}
+
+impl ModuleVisitor for Collect {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let t = param.val();
+        let shape = t.shape().dims::<D>().to_vec();
+        let data = t.into_data().convert::<f32>();
+        self.out.push((
+            param.id.val(),
+            shape,
+            data.as_slice::<f32>().expect("f32 data").to_vec(),
+        ));
+    }
+}
+
+struct Load {
+    params: std::vec::IntoIter<(u64, Vec<usize>, Vec<f32>)>,
+    device: Device,
+}
+
+impl ModuleMapper for Load {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, shape, data) = self.params.next().expect("parameter count checked");
+        let dims: [usize; D] = shape.try_into().expect("rank checked");
+        let t = Tensor::<D>::from_data(TensorData::new(data, dims), &self.device);
+        param.transform_for_load(t, ParamId::from(id))
+    }
+}

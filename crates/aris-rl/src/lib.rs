@@ -1,0 +1,31 @@
+//! Deep reinforcement learning for the aerial-RIS environment on `burn` (CPU): the paper's
+//! SAC with prioritized experience replay and the baselines it is compared with.
+//!
+//! The agents work on any [`ContinuousEnv`] (continuous observations, actions in [-1, 1]);
+//! [`ArisTask`] adapts `aris_env::ArisEnv`, [`PointTarget`] is a small task with a known best
+//! return for tests. The prioritized buffer sits on this crate's own [`SumTree`].
+//!
+//! Main design decision: one [`Agent`] trait (`act`, `observe`, `update`) and one [`learn`]
+//! loop serve every algorithm; SAC and SAC-PER are the same [`Sac`] with a different
+//! [`Replay`]. All randomness the agent uses (exploration, minibatches, reparameterization
+//! noise) comes from its own ChaCha8 generator, not burn's global one, so a run is reproducible
+//! from its seed.
+#![deny(missing_docs)]
+
+mod backend;
+pub mod checkpoint;
+mod error;
+pub mod nets;
+mod replay;
+mod sac;
+mod sumtree;
+mod task;
+mod train;
+
+pub use backend::Backend;
+pub use error::RlError;
+pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
+pub use sac::{ReplayKind, Sac, SacConfig};
+pub use sumtree::SumTree;
+pub use task::{ArisTask, ContinuousEnv, PointTarget, StepOutcome};
+pub use train::{Agent, EpisodeMetrics, Evaluation, UpdateMetrics, evaluate, learn};

@@ -1,0 +1,176 @@
+//! The training loop shared by every agent, its metrics, and evaluation.
+
+use crate::error::RlError;
+use crate::task::ContinuousEnv;
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// Losses and temperature of one gradient update.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UpdateMetrics {
+    /// `train/critic_loss`: the critics' (or value function's) loss.
+    pub critic_loss: f64,
+    /// `train/actor_loss`: the policy loss.
+    pub actor_loss: f64,
+    /// `train/ent_coef`: SAC's temperature α (0 for other agents).
+    pub ent_coef: f64,
+    /// `train/ent_coef_loss`: the temperature loss (0 for other agents).
+    pub ent_coef_loss: f64,
+}
+
+/// What an agent must do for [`learn`].
+pub trait Agent {
+    /// Writes an action for `obs`: sampled (exploring) or the policy's mode (`deterministic`).
+    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
+    /// Records a transition.
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    );
+    /// Learns after a step if it is time to; the metrics of the last update, if any.
+    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError>;
+    /// Environment steps observed so far.
+    fn steps(&self) -> u64;
+    /// Episodes finished so far (the loop seeds episode e with `seed + e`).
+    fn episodes(&self) -> u64;
+    /// Called by the loop when an episode ends.
+    fn end_episode(&mut self);
+}
+
+/// Metrics reported at the end of every episode, with the names SB3 and CleanRL users know.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EpisodeMetrics {
+    /// `time/total_timesteps`: environment steps so far.
+    pub step: u64,
+    /// `time/episodes`: episodes finished so far.
+    pub episode: u64,
+    /// `rollout/ep_rew`: the return of this episode.
+    pub episode_return: f64,
+    /// `rollout/ep_rew_mean`: the mean return of the last 10 episodes.
+    pub ep_rew_mean: f64,
+    /// `rollout/sum_rate`: Σ of the slots' sum-rates of this episode (ARIS env; else 0).
+    pub sum_rate: f64,
+    /// `rollout/ep_len`: steps in this episode.
+    pub length: u64,
+    /// `time/fps`: environment steps per second since `learn` started.
+    pub fps: f64,
+    /// The last update's metrics (`train/*`).
+    pub train: UpdateMetrics,
+}
+
+/// Trains `agent` on `env` for `total_steps` environment steps. `on_episode` sees the metrics
+/// after each episode and may stop training early with `ControlFlow::Break`.
+///
+/// Episode e (counted over the agent's life, so across resumed runs) starts from
+/// `env.reset(Some(seed + e))`: a run saved at an episode end and resumed continues exactly as
+/// if it had never stopped.
+pub fn learn(
+    agent: &mut dyn Agent,
+    env: &mut dyn ContinuousEnv,
+    total_steps: u64,
+    seed: u64,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics) -> ControlFlow<()>,
+) -> Result<(), RlError> {
+    let (od, ad) = (env.observation_dim(), env.action_dim());
+    let mut obs = vec![0.0f32; od];
+    let mut next = vec![0.0f32; od];
+    let mut action = vec![0.0f32; ad];
+    env.reset(Some(seed.wrapping_add(agent.episodes())), &mut obs);
+    let start = Instant::now();
+    let start_steps = agent.steps();
+    let mut m = EpisodeMetrics::default();
+    let mut recent: Vec<f64> = Vec::new();
+    let (mut ret, mut rate, mut len) = (0.0, 0.0, 0u64);
+    for _ in 0..total_steps {
+        agent.act(&obs, false, &mut action);
+        let s = env.step(&action, &mut next)?;
+        agent.observe(&obs, &action, s.reward, &next, s.terminated, s.truncated);
+        if let Some(u) = agent.update()? {
+            m.train = u;
+        }
+        ret += s.reward;
+        rate += s.sum_rate.unwrap_or(0.0);
+        len += 1;
+        std::mem::swap(&mut obs, &mut next);
+        if s.terminated || s.truncated {
+            agent.end_episode();
+            m.episode = agent.episodes();
+            m.step = agent.steps();
+            m.episode_return = ret;
+            m.sum_rate = rate;
+            m.length = len;
+            recent.push(ret);
+            if recent.len() > 10 {
+                recent.remove(0);
+            }
+            m.ep_rew_mean = recent.iter().sum::<f64>() / recent.len() as f64;
+            m.fps = (agent.steps() - start_steps) as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            (ret, rate, len) = (0.0, 0.0, 0);
+            env.reset(Some(seed.wrapping_add(agent.episodes())), &mut obs);
+            if on_episode(&m).is_break() {
+                break;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Mean and spread of deterministic evaluation episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evaluation {
+    /// Mean return.
+    pub mean_return: f64,
+    /// Standard deviation of the return.
+    pub std_return: f64,
+    /// Mean Σ sum-rate (ARIS env).
+    pub mean_sum_rate: f64,
+    /// Standard deviation of the Σ sum-rate.
+    pub std_sum_rate: f64,
+}
+
+/// Runs `n_episodes` deterministic episodes from seeds `seed, seed+1, ...`.
+pub fn evaluate(
+    agent: &mut dyn Agent,
+    env: &mut dyn ContinuousEnv,
+    n_episodes: usize,
+    seed: u64,
+) -> Result<Evaluation, RlError> {
+    let (od, ad) = (env.observation_dim(), env.action_dim());
+    let (mut obs, mut next, mut action) = (vec![0.0f32; od], vec![0.0f32; od], vec![0.0f32; ad]);
+    let mut returns = Vec::new();
+    let mut rates = Vec::new();
+    for e in 0..n_episodes {
+        env.reset(Some(seed + e as u64), &mut obs);
+        let (mut ret, mut rate) = (0.0, 0.0);
+        loop {
+            agent.act(&obs, true, &mut action);
+            let s = env.step(&action, &mut next)?;
+            ret += s.reward;
+            rate += s.sum_rate.unwrap_or(0.0);
+            std::mem::swap(&mut obs, &mut next);
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        returns.push(ret);
+        rates.push(rate);
+    }
+    let stats = |v: &[f64]| {
+        let n = v.len().max(1) as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        (mean, (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt())
+    };
+    let (mean_return, std_return) = stats(&returns);
+    let (mean_sum_rate, std_sum_rate) = stats(&rates);
+    Ok(Evaluation {
+        mean_return,
+        std_return,
+        mean_sum_rate,
+        std_sum_rate,
+    })
+}

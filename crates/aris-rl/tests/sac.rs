@@ -1,0 +1,216 @@
+//! SAC and SAC-PER: learning on a task with a known best return, on the ARIS environment,
+//! exact resume from a checkpoint, and the NaN guard.
+
+use aris_rl::*;
+use std::ops::ControlFlow;
+
+fn small(replay: ReplayKind, seed: u64) -> SacConfig {
+    SacConfig {
+        hidden: vec![64, 64],
+        batch_size: 64,
+        buffer_size: 20_000,
+        learning_starts: 200,
+        lr_actor: 3e-3,
+        lr_critic: 3e-3,
+        lr_alpha: 3e-3,
+        gamma: 0.9,
+        tau: 0.02,
+        replay,
+        seed,
+        ..SacConfig::default()
+    }
+}
+
+/// The normalized score (R - R_random) / (R_best - R_random) of a deterministic policy on 20
+/// evaluation episodes of the point task.
+fn point_score(agent: &mut dyn Agent) -> f64 {
+    let mut env = PointTarget::new(0);
+    let (mut best, mut random, mut got) = (0.0, 0.0, 0.0);
+    let mut obs = [0.0f32; 2];
+    for e in 0..20u64 {
+        env.reset(Some(10_000 + e), &mut obs);
+        best += PointTarget::best_return(env.position());
+        // A uniform random policy's expected return, estimated on the same start.
+        let mut probe = env.clone();
+        let mut rng_obs = obs;
+        for k in 0..10 {
+            let a = [
+                ((k * 37 + e as usize * 11) as f32 * 0.61).sin(),
+                ((k * 53 + e as usize * 7) as f32 * 0.37).cos(),
+            ];
+            random += probe.step(&a, &mut rng_obs).unwrap().reward;
+        }
+        let mut action = [0.0f32; 2];
+        loop {
+            agent.act(&obs, true, &mut action);
+            let s = env.step(&action, &mut obs).unwrap();
+            got += s.reward;
+            if s.truncated {
+                break;
+            }
+        }
+    }
+    (got - random) / (best - random)
+}
+
+#[test]
+fn sac_and_sac_per_learn_to_steer_a_point() {
+    for replay in [ReplayKind::Uniform, ReplayKind::Prioritized(PerConfig::default())] {
+        let mut agent = Sac::new(2, 2, small(replay, 1), Backend::default_cpu()).unwrap();
+        let mut env = PointTarget::new(1);
+        learn(&mut agent, &mut env, 3000, 5, &mut |_| ControlFlow::Continue(())).unwrap();
+        let score = point_score(&mut agent);
+        eprintln!("{replay:?}: normalized score {score:.3} after 3000 steps");
+        assert!(
+            score >= 0.8,
+            "{replay:?}: normalized score {score:.3} after 3000 steps (need 0.8)"
+        );
+    }
+}
+
+#[test]
+fn resume_from_a_checkpoint_equals_training_straight() {
+    let dir = std::env::temp_dir().join(format!("aris-rl-resume-{}", std::process::id()));
+    let path = dir.join("sac.ckpt");
+    let cfg = small(ReplayKind::Prioritized(PerConfig::default()), 3);
+    let backend = Backend::default_cpu();
+    let go = |agent: &mut Sac, steps: u64| {
+        let mut env = PointTarget::new(99);
+        learn(agent, &mut env, steps, 7, &mut |_| ControlFlow::Continue(())).unwrap();
+    };
+    let mut straight = Sac::new(2, 2, cfg.clone(), backend).unwrap();
+    go(&mut straight, 600);
+    let mut first = Sac::new(2, 2, cfg, backend).unwrap();
+    go(&mut first, 300);
+    first.save(&path).unwrap();
+    drop(first);
+    let mut resumed = Sac::load(&path, backend).unwrap();
+    assert_eq!(resumed.steps(), 300);
+    go(&mut resumed, 300);
+    assert_eq!(resumed.updates(), straight.updates());
+    let (a, b) = (straight.parameters(), resumed.parameters());
+    assert_eq!(a.len(), b.len());
+    let same = a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(same, "resumed parameters differ from the straight run");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A task whose rewards turn NaN after a while.
+struct Poisoned(PointTarget, u64);
+
+impl ContinuousEnv for Poisoned {
+    fn observation_dim(&self) -> usize {
+        2
+    }
+    fn action_dim(&self) -> usize {
+        2
+    }
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        self.0.reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
+        self.1 += 1;
+        let mut s = self.0.step(action, obs)?;
+        if self.1 > 400 {
+            s.reward = f64::NAN;
+        }
+        Ok(s)
+    }
+}
+
+#[test]
+fn a_nan_loss_stops_training_with_a_clear_error() {
+    let mut agent = Sac::new(2, 2, small(ReplayKind::Uniform, 4), Backend::default_cpu()).unwrap();
+    let mut env = Poisoned(PointTarget::new(1), 0);
+    let err = learn(&mut agent, &mut env, 5000, 1, &mut |_| ControlFlow::Continue(())).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RlError::NonFinite {
+                what: "train/critic_loss",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("training stopped"));
+    assert!(
+        agent.parameters().iter().all(|x| x.is_finite()),
+        "no NaN reached the networks"
+    );
+}
+
+#[test]
+fn bad_hyperparameters_are_named() {
+    let e = Sac::new(
+        2,
+        2,
+        SacConfig {
+            gamma: 1.5,
+            ..SacConfig::default()
+        },
+        Backend::default_cpu(),
+    )
+    .unwrap_err();
+    assert_eq!(e.to_string(), "`gamma` (1.5) must lie in [0, 1]");
+    let e = Sac::new(
+        2,
+        2,
+        SacConfig {
+            batch_size: 0,
+            ..SacConfig::default()
+        },
+        Backend::default_cpu(),
+    )
+    .unwrap_err();
+    assert_eq!(e.to_string(), "`batch_size` (0) must be at least 1");
+}
+
+#[test]
+fn short_sac_per_run_beats_random_on_the_aris_env() {
+    use aris_env::{ArisEnv, EnvConfig};
+    let make = || ArisTask::new(ArisEnv::new(EnvConfig::default()).unwrap());
+    // The random policy's mean sum-rate over 5 episodes.
+    let mut env = make();
+    let mut random = Sac::new(
+        11,
+        7,
+        SacConfig {
+            learning_starts: u64::MAX,
+            ..small(ReplayKind::Uniform, 9)
+        },
+        Backend::default_cpu(),
+    )
+    .unwrap();
+    let mut obs = vec![0.0f32; 11];
+    let mut a = vec![0.0f32; 7];
+    let mut random_rate = 0.0;
+    for e in 0..5 {
+        env.reset(Some(500 + e), &mut obs);
+        loop {
+            random.act(&obs, false, &mut a);
+            let s = env.step(&a, &mut obs).unwrap();
+            random_rate += s.sum_rate.unwrap();
+            if s.truncated {
+                break;
+            }
+        }
+    }
+    random_rate /= 5.0;
+    let cfg = SacConfig {
+        learning_starts: 600,
+        gamma: 0.95,
+        ..small(ReplayKind::Prioritized(PerConfig::default()), 9)
+    };
+    let mut agent = Sac::new(11, 7, cfg, Backend::default_cpu()).unwrap();
+    let mut env = make();
+    learn(&mut agent, &mut env, 6000, 1, &mut |_| ControlFlow::Continue(())).unwrap();
+    let eval = evaluate(&mut agent, &mut make(), 5, 500).unwrap();
+    eprintln!("SAC-PER {:.1} vs random {:.1}", eval.mean_sum_rate, random_rate);
+    assert!(
+        eval.mean_sum_rate > random_rate,
+        "SAC-PER after 6000 steps: {:.1} vs random {:.1}",
+        eval.mean_sum_rate,
+        random_rate
+    );
+}
