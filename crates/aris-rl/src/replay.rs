@@ -232,15 +232,11 @@ impl Replay {
                 let beta2 = c.beta2_start + frac * (c.beta2_end - c.beta2_start);
                 p.steps += 1;
                 let (total, n) = (p.tree.total(), p.storage.len() as f64);
-                let mut max_w = 0.0f64;
+                // Two passes, both in f64, so that the largest weight is exactly 1.
+                let weight = |i: usize| (n * (p.tree.get(i) / total).max(f64::MIN_POSITIVE)).powf(-beta2);
+                let max_w = batch.indices.iter().map(|&i| weight(i)).fold(0.0f64, f64::max);
                 for (w, &i) in batch.weights.iter_mut().zip(&batch.indices) {
-                    let prob = (p.tree.get(i) / total).max(f64::MIN_POSITIVE);
-                    let x = (n * prob).powf(-beta2);
-                    *w = x as f32;
-                    max_w = max_w.max(x);
-                }
-                for w in batch.weights.iter_mut() {
-                    *w = (*w as f64 / max_w) as f32;
+                    *w = (weight(i) / max_w) as f32;
                 }
                 p.storage.gather(batch);
             }
