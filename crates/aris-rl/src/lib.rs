@@ -14,8 +14,10 @@
 
 mod backend;
 pub mod checkpoint;
+mod ddpg;
 mod error;
 pub mod nets;
+mod ppo;
 mod replay;
 mod sac;
 mod sumtree;
@@ -23,7 +25,9 @@ mod task;
 mod train;
 
 pub use backend::Backend;
+pub use ddpg::{Ddpg, DdpgConfig};
 pub use error::RlError;
+pub use ppo::{Ppo, PpoConfig};
 pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
 pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;

@@ -1,0 +1,77 @@
+//! Criterion benchmarks of learning: one SAC-PER update with the reference shapes (obs 11,
+//! action 7, 256x256 actor and twin critics, batch 256, Adam) per backend; one training-loop
+//! step on the ARIS environment (act + env step + store + update); PER sample + priority
+//! update of 256 from a full 5e5 buffer.
+
+use aris_env::{ArisEnv, EnvConfig};
+use aris_rl::*;
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{Rng, SeedableRng};
+use std::hint::black_box;
+
+fn filled_agent(backend: Backend) -> Sac {
+    let cfg = SacConfig {
+        learning_starts: 0,
+        buffer_size: 50_000,
+        ..SacConfig::default()
+    };
+    let mut agent = Sac::new(11, 7, cfg, backend).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for _ in 0..5_000 {
+        let o: Vec<f32> = (0..11).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let n: Vec<f32> = (0..11).map(|_| rng.random_range(-1.0..1.0)).collect();
+        agent.observe(&o, &a, rng.random_range(0.0..30.0), &n, false, false);
+    }
+    agent
+}
+
+fn bench(c: &mut Criterion) {
+    for backend in Backend::available() {
+        let mut agent = filled_agent(backend);
+        c.bench_function(&format!("rl/sac_per_update/{}", backend.name()), |b| {
+            b.iter(|| black_box(agent.train_step().unwrap().critic_loss))
+        });
+    }
+    for backend in Backend::available() {
+        let mut agent = filled_agent(backend);
+        let mut env = ArisTask::new(ArisEnv::new(EnvConfig::default()).unwrap());
+        let mut obs = vec![0.0f32; 11];
+        let mut next = vec![0.0f32; 11];
+        let mut act = vec![0.0f32; 7];
+        env.reset(Some(1), &mut obs);
+        c.bench_function(&format!("rl/train_loop_step/{}", backend.name()), |b| {
+            b.iter(|| {
+                agent.act(&obs, false, &mut act);
+                let s = env.step(&act, &mut next).unwrap();
+                agent.observe(&obs, &act, s.reward, &next, s.terminated, s.truncated);
+                let m = agent.update().unwrap();
+                std::mem::swap(&mut obs, &mut next);
+                if s.truncated {
+                    env.reset(None, &mut obs);
+                }
+                black_box(m)
+            })
+        });
+    }
+    let mut replay = Replay::prioritized(500_000, 11, 7, PerConfig::default());
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    let (o, a) = ([0.1f32; 11], [0.2f32; 7]);
+    for i in 0..500_000 {
+        replay.push(&o, &a, i as f32, &o, false);
+    }
+    let mut batch = Batch::default();
+    let td: Vec<f32> = (0..256).map(|i| (i as f32 * 0.1).sin().abs()).collect();
+    c.bench_function("rl/per_sample_and_update/256_of_500k", |b| {
+        b.iter(|| {
+            replay.sample(256, &mut rng, &mut batch);
+            let idx = std::mem::take(&mut batch.indices);
+            replay.update_priorities(&idx, &td);
+            batch.indices = idx;
+            black_box(batch.rewards[0])
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

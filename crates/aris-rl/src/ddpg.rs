@@ -1,0 +1,254 @@
+//! DDPG (Lillicrap et al. 2016): a deterministic tanh actor, one Q critic, target copies of
+//! both with Polyak averaging, Gaussian exploration noise.
+
+use crate::error::RlError;
+use crate::nets::{Mlp, host, scalar, soft_update_mlp, tensor2};
+use crate::replay::{Batch, Replay};
+use crate::{Agent, Backend, UpdateMetrics};
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// DDPG hyperparameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DdpgConfig {
+    /// Actor learning rate.
+    pub lr_actor: f64,
+    /// Critic learning rate.
+    pub lr_critic: f64,
+    /// Discount γ.
+    pub gamma: f64,
+    /// Polyak τ.
+    pub tau: f64,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Replay capacity (uniform replay).
+    pub buffer_size: usize,
+    /// Hidden widths.
+    pub hidden: Vec<usize>,
+    /// Random steps before learning.
+    pub learning_starts: u64,
+    /// Standard deviation of the Gaussian exploration noise (action units).
+    pub noise_std: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for DdpgConfig {
+    fn default() -> Self {
+        Self {
+            lr_actor: 5e-4,
+            lr_critic: 5e-4,
+            gamma: 0.99,
+            tau: 0.005,
+            batch_size: 256,
+            buffer_size: 500_000,
+            hidden: vec![256, 256],
+            learning_starts: 1000,
+            noise_std: 0.1,
+            seed: 0,
+        }
+    }
+}
+
+/// The DDPG agent.
+pub struct Ddpg {
+    config: DdpgConfig,
+    device: Device,
+    inner: Device,
+    obs_dim: usize,
+    act_dim: usize,
+    actor: Mlp,
+    critic: Mlp,
+    target_actor: Mlp,
+    target_critic: Mlp,
+    opt_actor: ModuleOptimizer,
+    opt_critic: ModuleOptimizer,
+    replay: Replay,
+    rng: ChaCha8Rng,
+    batch: Batch,
+    steps: u64,
+    episodes: u64,
+}
+
+impl std::fmt::Debug for Ddpg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ddpg")
+            .field("config", &self.config)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
+    let mut s = vec![input];
+    s.extend_from_slice(hidden);
+    s.push(output);
+    s
+}
+
+impl Ddpg {
+    /// A fresh agent.
+    pub fn new(obs_dim: usize, act_dim: usize, config: DdpgConfig, backend: Backend) -> Result<Self, RlError> {
+        if config.batch_size == 0 || config.buffer_size < config.batch_size || config.hidden.is_empty() {
+            return Err(RlError::Config {
+                field: "batch_size",
+                value: config.batch_size.to_string(),
+                rule: "must be positive and at most buffer_size, with at least one hidden layer",
+            });
+        }
+        if !(config.noise_std.is_finite() && config.noise_std >= 0.0) {
+            return Err(RlError::Config {
+                field: "noise_std",
+                value: config.noise_std.to_string(),
+                rule: "must be finite and not negative",
+            });
+        }
+        let inner = backend.device();
+        let device = inner.clone().autodiff();
+        device.seed(config.seed);
+        let actor = Mlp::new(&sizes(obs_dim, &config.hidden, act_dim), &device);
+        let critic = Mlp::new(&sizes(obs_dim + act_dim, &config.hidden, 1), &device);
+        Ok(Self {
+            target_actor: actor.valid(),
+            target_critic: critic.valid(),
+            replay: Replay::uniform(config.buffer_size, obs_dim, act_dim),
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            opt_actor: AdamConfig::new().init(),
+            opt_critic: AdamConfig::new().init(),
+            batch: Batch::default(),
+            steps: 0,
+            episodes: 0,
+            actor,
+            critic,
+            config,
+            device,
+            inner,
+            obs_dim,
+            act_dim,
+        })
+    }
+
+    /// One gradient step of critic and actor.
+    pub fn train_step(&mut self) -> Result<UpdateMetrics, RlError> {
+        let (b, o, a) = (self.config.batch_size, self.obs_dim, self.act_dim);
+        let mut batch = std::mem::take(&mut self.batch);
+        self.replay.sample(b, &mut self.rng, &mut batch);
+        let next_obs = tensor2(&batch.next_obs, b, o, &self.inner);
+        let next_a = self.target_actor.forward(next_obs.clone()).tanh();
+        let tq = self.target_critic.forward(Tensor::cat(vec![next_obs, next_a], 1));
+        let not_done = tensor2(&batch.dones, b, 1, &self.inner).neg().add_scalar(1.0);
+        let y = tensor2(&batch.rewards, b, 1, &self.inner) + (not_done * tq).mul_scalar(self.config.gamma);
+        let y = Tensor::from_inner(y);
+        let obs = tensor2(&batch.obs, b, o, &self.device);
+        let act = tensor2(&batch.actions, b, a, &self.device);
+        let q = self.critic.forward(Tensor::cat(vec![obs.clone(), act], 1));
+        let critic_loss = (q - y).square().mean();
+        let cl = scalar(critic_loss.clone().inner());
+        if !cl.is_finite() {
+            return Err(RlError::NonFinite {
+                what: "train/critic_loss",
+                value: cl,
+                step: self.steps,
+            });
+        }
+        let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critic);
+        self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
+
+        let pi = self.actor.forward(obs.clone()).tanh();
+        let actor_loss = self
+            .critic
+            .clone()
+            .no_grad()
+            .forward(Tensor::cat(vec![obs, pi], 1))
+            .mean()
+            .neg();
+        let al = scalar(actor_loss.clone().inner());
+        if !al.is_finite() {
+            return Err(RlError::NonFinite {
+                what: "train/actor_loss",
+                value: al,
+                step: self.steps,
+            });
+        }
+        let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
+        self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
+
+        let tau = self.config.tau;
+        self.target_actor = soft_update_mlp(self.target_actor.clone(), &self.actor, tau);
+        self.target_critic = soft_update_mlp(self.target_critic.clone(), &self.critic, tau);
+        self.batch = batch;
+        Ok(UpdateMetrics {
+            critic_loss: cl,
+            actor_loss: al,
+            ent_coef: 0.0,
+            ent_coef_loss: 0.0,
+        })
+    }
+
+    /// All parameter values (actor, critic, targets), flattened.
+    pub fn parameters(&self) -> Vec<f32> {
+        let mut v = crate::checkpoint::param_values(&self.actor);
+        v.extend(crate::checkpoint::param_values(&self.critic));
+        v.extend(crate::checkpoint::param_values(&self.target_actor));
+        v.extend(crate::checkpoint::param_values(&self.target_critic));
+        v
+    }
+}
+
+impl Agent for Ddpg {
+    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        if !deterministic && self.steps < self.config.learning_starts {
+            for x in out.iter_mut() {
+                *x = self.rng.random_range(-1.0f32..=1.0);
+            }
+            return;
+        }
+        let a = host(
+            self.actor
+                .valid()
+                .forward(tensor2(obs, 1, self.obs_dim, &self.inner))
+                .tanh(),
+        );
+        for (d, s) in out.iter_mut().zip(a) {
+            let noise = if deterministic {
+                0.0
+            } else {
+                self.config.noise_std as f32 * aris_channel::sample_standard_normal(&mut self.rng) as f32
+            };
+            *d = (s + noise).clamp(-1.0, 1.0);
+        }
+    }
+
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+        _truncated: bool,
+    ) {
+        self.replay.push(obs, action, reward as f32, next_obs, terminated);
+        self.steps += 1;
+    }
+
+    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
+        if self.steps < self.config.learning_starts || self.replay.len() < self.config.batch_size {
+            return Ok(None);
+        }
+        self.train_step().map(Some)
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn episodes(&self) -> u64 {
+        self.episodes
+    }
+    fn end_episode(&mut self) {
+        self.episodes += 1;
+    }
+}

@@ -1,0 +1,325 @@
+//! PPO (Schulman et al. 2017): a Gaussian policy and a value network trained on on-policy
+//! rollouts with the clipped surrogate objective and generalized advantage estimation.
+
+use crate::error::RlError;
+use crate::nets::{GaussianActor, Mlp, host, scalar, tensor2};
+use crate::{Agent, Backend, UpdateMetrics};
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::Device;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+
+/// PPO hyperparameters (Stable-Baselines3's defaults).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PpoConfig {
+    /// Learning rate of policy and value networks.
+    pub lr: f64,
+    /// Discount γ.
+    pub gamma: f64,
+    /// GAE λ.
+    pub gae_lambda: f64,
+    /// Clip range ε of the probability ratio.
+    pub clip: f64,
+    /// Steps per rollout.
+    pub n_steps: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Passes over each rollout.
+    pub n_epochs: usize,
+    /// Weight of the value loss.
+    pub vf_coef: f64,
+    /// Weight of the entropy bonus.
+    pub ent_coef: f64,
+    /// Hidden widths.
+    pub hidden: Vec<usize>,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            lr: 3e-4,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip: 0.2,
+            n_steps: 2048,
+            batch_size: 64,
+            n_epochs: 10,
+            vf_coef: 0.5,
+            ent_coef: 0.0,
+            hidden: vec![256, 256],
+            seed: 0,
+        }
+    }
+}
+
+/// Policy and value networks, optimized together.
+#[derive(Module, Debug)]
+pub struct PpoNets {
+    actor: GaussianActor,
+    value: Mlp,
+}
+
+/// The PPO agent.
+pub struct Ppo {
+    config: PpoConfig,
+    device: Device,
+    inner: Device,
+    obs_dim: usize,
+    act_dim: usize,
+    nets: PpoNets,
+    opt: ModuleOptimizer,
+    rng: ChaCha8Rng,
+    // The rollout.
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    logp: Vec<f32>,
+    values: Vec<f32>,
+    rewards: Vec<f32>,
+    dones: Vec<f32>,
+    last_next_obs: Vec<f32>,
+    pending: (Vec<f32>, f32, f32),
+    steps: u64,
+    episodes: u64,
+}
+
+impl std::fmt::Debug for Ppo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ppo")
+            .field("config", &self.config)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Ppo {
+    /// A fresh agent.
+    pub fn new(obs_dim: usize, act_dim: usize, config: PpoConfig, backend: Backend) -> Result<Self, RlError> {
+        if config.n_steps == 0 || config.batch_size == 0 || config.batch_size > config.n_steps {
+            return Err(RlError::Config {
+                field: "batch_size",
+                value: config.batch_size.to_string(),
+                rule: "must be positive and at most n_steps",
+            });
+        }
+        let inner = backend.device();
+        let device = inner.clone().autodiff();
+        device.seed(config.seed);
+        let mut vs = vec![obs_dim];
+        vs.extend_from_slice(&config.hidden);
+        vs.push(1);
+        let nets = PpoNets {
+            actor: GaussianActor::new(obs_dim, act_dim, &config.hidden, (-5.0, 1.0), &device),
+            value: Mlp::new(&vs, &device),
+        };
+        Ok(Self {
+            opt: AdamConfig::new().init(),
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            obs: Vec::new(),
+            actions: Vec::new(),
+            logp: Vec::new(),
+            values: Vec::new(),
+            rewards: Vec::new(),
+            dones: Vec::new(),
+            last_next_obs: vec![0.0; obs_dim],
+            pending: (vec![0.0; act_dim], 0.0, 0.0),
+            steps: 0,
+            episodes: 0,
+            nets,
+            config,
+            device,
+            inner,
+            obs_dim,
+            act_dim,
+        })
+    }
+
+    fn value_of(&self, obs: &[f32]) -> f32 {
+        host(
+            self.nets
+                .value
+                .valid()
+                .forward(tensor2(obs, 1, self.obs_dim, &self.inner)),
+        )[0]
+    }
+
+    /// Gaussian log-density of `a` under (mean, log_std), summed over dimensions, `[b, 1]`.
+    fn log_prob(
+        mean: burn::tensor::Tensor<2>,
+        log_std: burn::tensor::Tensor<2>,
+        a: burn::tensor::Tensor<2>,
+    ) -> burn::tensor::Tensor<2> {
+        let z = (a - mean) / log_std.clone().exp();
+        let d = log_std.dims()[1] as f64;
+        (z.square().mul_scalar(-0.5) - log_std)
+            .sum_dim(1)
+            .add_scalar(-0.5 * d * (2.0 * std::f64::consts::PI).ln())
+    }
+
+    /// PPO epochs over the collected rollout; clears it.
+    fn train_rollout(&mut self) -> Result<UpdateMetrics, RlError> {
+        let n = self.rewards.len();
+        let (o, a) = (self.obs_dim, self.act_dim);
+        // GAE (λ) with bootstrapping from the value of the observation after the rollout.
+        let mut adv = vec![0.0f32; n];
+        let mut next_value = self.value_of(&self.last_next_obs.clone());
+        let mut gae = 0.0f32;
+        let (g, l) = (self.config.gamma as f32, self.config.gae_lambda as f32);
+        for t in (0..n).rev() {
+            let nonterminal = 1.0 - self.dones[t];
+            let delta = self.rewards[t] + g * next_value * nonterminal - self.values[t];
+            gae = delta + g * l * nonterminal * gae;
+            adv[t] = gae;
+            next_value = self.values[t];
+        }
+        let returns: Vec<f32> = adv.iter().zip(&self.values).map(|(a, v)| a + v).collect();
+        let mut idx: Vec<usize> = (0..n).collect();
+        let bs = self.config.batch_size;
+        let mut last = UpdateMetrics::default();
+        let (mut ob, mut ab, mut lb, mut advb, mut rb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..self.config.n_epochs {
+            idx.shuffle(&mut self.rng);
+            for chunk in idx.chunks(bs) {
+                let m = chunk.len();
+                ob.clear();
+                ab.clear();
+                lb.clear();
+                advb.clear();
+                rb.clear();
+                for &i in chunk {
+                    ob.extend_from_slice(&self.obs[i * o..(i + 1) * o]);
+                    ab.extend_from_slice(&self.actions[i * a..(i + 1) * a]);
+                    lb.push(self.logp[i]);
+                    advb.push(adv[i]);
+                    rb.push(returns[i]);
+                }
+                let mean = advb.iter().sum::<f32>() / m as f32;
+                let std = (advb.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / m as f32).sqrt() + 1e-8;
+                for x in advb.iter_mut() {
+                    *x = (*x - mean) / std;
+                }
+                let obs_t = tensor2(&ob, m, o, &self.device);
+                let (mu, log_std) = self.nets.actor.distribution(obs_t.clone());
+                let new_logp = Self::log_prob(mu, log_std.clone(), tensor2(&ab, m, a, &self.device));
+                let ratio = (new_logp - tensor2(&lb, m, 1, &self.device)).exp();
+                let adv_t = tensor2(&advb, m, 1, &self.device);
+                let clip = self.config.clip;
+                let surrogate = (ratio.clone() * adv_t.clone()).min_pair(ratio.clamp(1.0 - clip, 1.0 + clip) * adv_t);
+                let policy_loss = surrogate.mean().neg();
+                let value_loss = (self.nets.value.forward(obs_t) - tensor2(&rb, m, 1, &self.device))
+                    .square()
+                    .mean();
+                let entropy = log_std
+                    .sum_dim(1)
+                    .mean()
+                    .add_scalar(0.5 * a as f64 * (1.0 + (2.0 * std::f64::consts::PI).ln()));
+                let loss = policy_loss.clone() + value_loss.clone().mul_scalar(self.config.vf_coef)
+                    - entropy.mul_scalar(self.config.ent_coef);
+                let pl = scalar(policy_loss.inner());
+                let vl = scalar(value_loss.inner());
+                if !(pl.is_finite() && vl.is_finite()) {
+                    return Err(RlError::NonFinite {
+                        what: "train/loss",
+                        value: pl + vl,
+                        step: self.steps,
+                    });
+                }
+                let grads = GradientsParams::from_grads(loss.backward(), &self.nets);
+                self.nets = self.opt.step(self.config.lr, self.nets.clone(), grads);
+                last = UpdateMetrics {
+                    critic_loss: vl,
+                    actor_loss: pl,
+                    ent_coef: 0.0,
+                    ent_coef_loss: 0.0,
+                };
+            }
+        }
+        for v in [
+            &mut self.obs,
+            &mut self.actions,
+            &mut self.logp,
+            &mut self.values,
+            &mut self.rewards,
+            &mut self.dones,
+        ] {
+            v.clear();
+        }
+        Ok(last)
+    }
+
+    /// All parameter values, flattened.
+    pub fn parameters(&self) -> Vec<f32> {
+        crate::checkpoint::param_values(&self.nets)
+    }
+}
+
+impl Agent for Ppo {
+    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let nets = self.nets.valid();
+        let o = tensor2(obs, 1, self.obs_dim, &self.inner);
+        let (mu, log_std) = nets.actor.distribution(o);
+        if deterministic {
+            for (d, m) in out.iter_mut().zip(host(mu)) {
+                *d = m.clamp(-1.0, 1.0);
+            }
+            return;
+        }
+        let (mu, log_std) = (host(mu), host(log_std));
+        let mut raw = vec![0.0f32; self.act_dim];
+        let mut logp = 0.0f64;
+        for i in 0..self.act_dim {
+            let e = aris_channel::sample_standard_normal(&mut self.rng);
+            raw[i] = mu[i] + (log_std[i] as f64).exp() as f32 * e as f32;
+            logp += -0.5 * e * e - log_std[i] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
+            out[i] = raw[i].clamp(-1.0, 1.0);
+        }
+        let v = self.value_of(obs);
+        self.pending = (raw, logp as f32, v);
+    }
+
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        _action: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) {
+        let (raw, logp, value) = std::mem::take(&mut self.pending);
+        let mut r = reward as f32;
+        // A time limit is not a terminal state: bootstrap it into the reward (as SB3 does).
+        if truncated && !terminated {
+            r += self.config.gamma as f32 * self.value_of(next_obs);
+        }
+        self.obs.extend_from_slice(obs);
+        self.actions.extend_from_slice(&raw);
+        self.logp.push(logp);
+        self.values.push(value);
+        self.rewards.push(r);
+        self.dones.push(if terminated || truncated { 1.0 } else { 0.0 });
+        self.last_next_obs.copy_from_slice(next_obs);
+        self.steps += 1;
+        self.pending = (vec![0.0; self.act_dim], 0.0, 0.0);
+    }
+
+    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
+        if self.rewards.len() < self.config.n_steps {
+            return Ok(None);
+        }
+        self.train_rollout().map(Some)
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn episodes(&self) -> u64 {
+        self.episodes
+    }
+    fn end_episode(&mut self) {
+        self.episodes += 1;
+    }
+}
