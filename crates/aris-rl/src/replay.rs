@@ -158,6 +158,8 @@ pub struct Prioritized {
     pub config: PerConfig,
     /// Sampling steps taken (drives the β_2 schedule).
     pub steps: u64,
+    /// Reused per-row weights of the last sample.
+    pub(crate) scratch: Vec<f64>,
 }
 
 impl Replay {
@@ -176,6 +178,7 @@ impl Replay {
             max_priority: 1.0,
             config,
             steps: 0,
+            scratch: Vec::new(),
         })
     }
 
@@ -232,11 +235,16 @@ impl Replay {
                 let beta2 = c.beta2_start + frac * (c.beta2_end - c.beta2_start);
                 p.steps += 1;
                 let (total, n) = (p.tree.total(), p.storage.len() as f64);
-                // Two passes, both in f64, so that the largest weight is exactly 1.
-                let weight = |i: usize| (n * (p.tree.get(i) / total).max(f64::MIN_POSITIVE)).powf(-beta2);
-                let max_w = batch.indices.iter().map(|&i| weight(i)).fold(0.0f64, f64::max);
-                for (w, &i) in batch.weights.iter_mut().zip(&batch.indices) {
-                    *w = (weight(i) / max_w) as f32;
+                // (N P(i))^{-β2} once per row in f64, then normalized by the batch's largest, so
+                // that the largest weight is exactly 1.
+                p.scratch.resize(size, 0.0);
+                let mut max_w = 0.0f64;
+                for (x, &i) in p.scratch.iter_mut().zip(&batch.indices) {
+                    *x = (n * (p.tree.get(i) / total).max(f64::MIN_POSITIVE)).powf(-beta2);
+                    max_w = max_w.max(*x);
+                }
+                for (w, x) in batch.weights.iter_mut().zip(&p.scratch) {
+                    *w = (x / max_w) as f32;
                 }
                 p.storage.gather(batch);
             }
@@ -355,6 +363,7 @@ impl Replay {
                     max_priority,
                     config,
                     steps,
+                    scratch: Vec::new(),
                 }))
             }
         }
