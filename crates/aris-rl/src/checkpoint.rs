@@ -132,7 +132,7 @@ impl Reader {
         }
         Ok(r)
     }
-    fn fail(&self, m: &str) -> RlError {
+    pub(crate) fn fail(&self, m: &str) -> RlError {
         RlError::Checkpoint {
             path: self.path.clone(),
             message: m.to_string(),
@@ -260,4 +260,22 @@ impl ModuleMapper for Load {
         let t = Tensor::<D>::from_data(TensorData::new(data, dims), &self.device);
         param.transform_for_load(t, ParamId::from(id))
     }
+}
+
+/// Writes an optimizer's state (burn's `OptimizerRecord` bytes).
+pub fn write_optimizer(w: &mut Writer, opt: &burn::optim::ModuleOptimizer, path: &Path) -> Result<(), RlError> {
+    let bytes = opt.to_record().into_bytes().map_err(|e| RlError::Checkpoint {
+        path: path.display().to_string(),
+        message: format!("optimizer state: {e:?}"),
+    })?;
+    w.bytes(&bytes);
+    Ok(())
+}
+
+/// Reads an Adam optimizer's state written by [`write_optimizer`].
+pub fn read_adam(r: &mut Reader) -> Result<burn::optim::ModuleOptimizer, RlError> {
+    let bytes = burn::tensor::Bytes::from_bytes_vec(r.bytes()?);
+    let rec =
+        burn::optim::OptimizerRecord::from_bytes(bytes).map_err(|e| r.fail(&format!("optimizer state: {e:?}")))?;
+    Ok(burn::optim::AdamConfig::new().init().load_record(rec))
 }

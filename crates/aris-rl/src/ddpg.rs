@@ -1,8 +1,9 @@
 //! DDPG (Lillicrap et al. 2016): a deterministic tanh actor, one Q critic, target copies of
 //! both with Polyak averaging, Gaussian exploration noise.
 
+use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
-use crate::nets::{Mlp, host, scalar, soft_update_mlp, tensor2};
+use crate::nets::{Mlp, host, init_rng, scalar, soft_update_mlp, tensor2};
 use crate::replay::{Batch, Replay};
 use crate::{Agent, Backend, UpdateMetrics};
 use burn::module::Module;
@@ -108,9 +109,9 @@ impl Ddpg {
         }
         let inner = backend.device();
         let device = inner.clone().autodiff();
-        device.seed(config.seed);
-        let actor = Mlp::new(&sizes(obs_dim, &config.hidden, act_dim), &device);
-        let critic = Mlp::new(&sizes(obs_dim + act_dim, &config.hidden, 1), &device);
+        let mut init = init_rng(config.seed);
+        let actor = Mlp::new(&sizes(obs_dim, &config.hidden, act_dim), &device, &mut init);
+        let critic = Mlp::new(&sizes(obs_dim + act_dim, &config.hidden, 1), &device, &mut init);
         Ok(Self {
             target_actor: actor.valid(),
             target_critic: critic.valid(),
@@ -186,6 +187,87 @@ impl Ddpg {
             ent_coef: 0.0,
             ent_coef_loss: 0.0,
         })
+    }
+
+    /// Writes everything needed to resume exactly (networks, targets, optimizer states, replay,
+    /// generator, counters, configuration), atomically.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+        let mut w = Writer::new();
+        w.bytes(b"ddpg");
+        let c = &self.config;
+        for v in [c.lr_actor, c.lr_critic, c.gamma, c.tau, c.noise_std] {
+            w.f64(v);
+        }
+        for v in [
+            c.batch_size as u64,
+            c.buffer_size as u64,
+            c.learning_starts,
+            c.seed,
+            self.obs_dim as u64,
+            self.act_dim as u64,
+        ] {
+            w.u64(v);
+        }
+        w.u64(c.hidden.len() as u64);
+        for &h in &c.hidden {
+            w.u64(h as u64);
+        }
+        w.u64(self.steps);
+        w.u64(self.episodes);
+        w.rng(&self.rng);
+        w.module(&self.actor);
+        w.module(&self.critic);
+        w.module(&self.target_actor);
+        w.module(&self.target_critic);
+        write_optimizer(&mut w, &self.opt_actor, path)?;
+        write_optimizer(&mut w, &self.opt_critic, path)?;
+        self.replay.write(&mut w);
+        w.save(path)
+    }
+
+    /// Restores an agent saved by [`Ddpg::save`].
+    pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let mut r = Reader::open(path)?;
+        if r.bytes()? != b"ddpg" {
+            return Err(r.fail("not a DDPG checkpoint"));
+        }
+        let mut f = [0.0f64; 5];
+        for x in f.iter_mut() {
+            *x = r.f64()?;
+        }
+        let mut u = [0u64; 6];
+        for x in u.iter_mut() {
+            *x = r.u64()?;
+        }
+        let n = r.u64()? as usize;
+        let mut hidden = Vec::with_capacity(n);
+        for _ in 0..n {
+            hidden.push(r.u64()? as usize);
+        }
+        let config = DdpgConfig {
+            lr_actor: f[0],
+            lr_critic: f[1],
+            gamma: f[2],
+            tau: f[3],
+            noise_std: f[4],
+            batch_size: u[0] as usize,
+            buffer_size: u[1] as usize,
+            learning_starts: u[2],
+            seed: u[3],
+            hidden,
+        };
+        let mut agent = Ddpg::new(u[4] as usize, u[5] as usize, config, backend)?;
+        agent.steps = r.u64()?;
+        agent.episodes = r.u64()?;
+        agent.rng = r.rng()?;
+        agent.actor = r.module(agent.actor, &agent.device)?;
+        agent.critic = r.module(agent.critic, &agent.device)?;
+        agent.target_actor = r.module(agent.target_actor, &agent.inner)?;
+        agent.target_critic = r.module(agent.target_critic, &agent.inner)?;
+        agent.opt_actor = read_adam(&mut r)?;
+        agent.opt_critic = read_adam(&mut r)?;
+        agent.replay = Replay::read(&mut r)?;
+        Ok(agent)
     }
 
     /// All parameter values (actor, critic, targets), flattened.

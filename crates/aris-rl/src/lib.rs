@@ -13,6 +13,8 @@
 #![deny(missing_docs)]
 
 mod backend;
+#[cfg(feature = "burn-rl")]
+mod burn_env;
 pub mod checkpoint;
 mod ddpg;
 mod error;
@@ -25,6 +27,8 @@ mod task;
 mod train;
 
 pub use backend::Backend;
+#[cfg(feature = "burn-rl")]
+pub use burn_env::BurnArisEnv;
 pub use ddpg::{Ddpg, DdpgConfig};
 pub use error::RlError;
 pub use ppo::{Ppo, PpoConfig};

@@ -3,9 +3,20 @@
 //! Polyak target update and host <-> tensor helpers.
 
 use burn::module::{Module, Param};
-use burn::nn::{Linear, LinearConfig};
+use burn::nn::Linear;
 use burn::tensor::activation::{relu, softplus};
 use burn::tensor::{Device, Tensor, TensorData};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// The generator that initializes an agent's networks: its seed on a stream of its own, so
+/// that initialization does not shift the agent's exploration and sampling stream.
+pub fn init_rng(seed: u64) -> ChaCha8Rng {
+    use rand::SeedableRng;
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(7);
+    r
+}
 
 /// A multilayer perceptron: Linear layers with ReLU between them (none after the last).
 #[derive(Module, Debug)]
@@ -14,11 +25,25 @@ pub struct Mlp {
 }
 
 impl Mlp {
-    /// `sizes = [input, hidden..., output]`.
-    pub fn new(sizes: &[usize], device: &Device) -> Self {
+    /// `sizes = [input, hidden..., output]`. Weights and biases are drawn from `rng`,
+    /// uniform in ±1/sqrt(fan_in) (burn's and PyTorch's default for linear layers), not from
+    /// burn's global generator: two agents built from one seed are identical even when other
+    /// threads use burn at the same time.
+    pub fn new(sizes: &[usize], device: &Device, rng: &mut ChaCha8Rng) -> Self {
         let layers = sizes
             .windows(2)
-            .map(|w| LinearConfig::new(w[0], w[1]).init(device))
+            .map(|w| {
+                let (fan_in, fan_out) = (w[0], w[1]);
+                let bound = 1.0 / (fan_in as f32).sqrt();
+                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
+                // burn's Linear computes x·W with W of shape [d_input, d_output].
+                let weight = Tensor::<2>::from_data(TensorData::new(draw(fan_in * fan_out), [fan_in, fan_out]), device);
+                let bias = Tensor::<1>::from_data(TensorData::new(draw(fan_out), [fan_out]), device);
+                Linear {
+                    weight: Param::from_tensor(weight),
+                    bias: Some(Param::from_tensor(bias)),
+                }
+            })
             .collect();
         Self { layers }
     }
@@ -49,12 +74,19 @@ pub struct GaussianActor {
 
 impl GaussianActor {
     /// An actor `obs → hidden... → 2·act`.
-    pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], log_std: (f64, f64), device: &Device) -> Self {
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        hidden: &[usize],
+        log_std: (f64, f64),
+        device: &Device,
+        rng: &mut ChaCha8Rng,
+    ) -> Self {
         let mut sizes = vec![obs_dim];
         sizes.extend_from_slice(hidden);
         sizes.push(2 * act_dim);
         Self {
-            net: Mlp::new(&sizes, device),
+            net: Mlp::new(&sizes, device, rng),
             act_dim,
             log_std_min: log_std.0,
             log_std_max: log_std.1,
@@ -103,13 +135,13 @@ pub struct TwinCritic {
 
 impl TwinCritic {
     /// Two critics `obs + act → hidden... → 1`.
-    pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], device: &Device) -> Self {
+    pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], device: &Device, rng: &mut ChaCha8Rng) -> Self {
         let mut sizes = vec![obs_dim + act_dim];
         sizes.extend_from_slice(hidden);
         sizes.push(1);
         Self {
-            q1: Mlp::new(&sizes, device),
-            q2: Mlp::new(&sizes, device),
+            q1: Mlp::new(&sizes, device, rng),
+            q2: Mlp::new(&sizes, device, rng),
         }
     }
 

@@ -1,8 +1,9 @@
 //! PPO (Schulman et al. 2017): a Gaussian policy and a value network trained on on-policy
 //! rollouts with the clipped surrogate objective and generalized advantage estimation.
 
+use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
-use crate::nets::{GaussianActor, Mlp, host, scalar, tensor2};
+use crate::nets::{GaussianActor, Mlp, host, init_rng, scalar, tensor2};
 use crate::{Agent, Backend, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -107,13 +108,13 @@ impl Ppo {
         }
         let inner = backend.device();
         let device = inner.clone().autodiff();
-        device.seed(config.seed);
+        let mut init = init_rng(config.seed);
         let mut vs = vec![obs_dim];
         vs.extend_from_slice(&config.hidden);
         vs.push(1);
         let nets = PpoNets {
-            actor: GaussianActor::new(obs_dim, act_dim, &config.hidden, (-5.0, 1.0), &device),
-            value: Mlp::new(&vs, &device),
+            actor: GaussianActor::new(obs_dim, act_dim, &config.hidden, (-5.0, 1.0), &device, &mut init),
+            value: Mlp::new(&vs, &device, &mut init),
         };
         Ok(Self {
             opt: AdamConfig::new().init(),
@@ -248,6 +249,91 @@ impl Ppo {
             v.clear();
         }
         Ok(last)
+    }
+
+    /// Writes everything needed to resume exactly (networks, optimizer state, the rollout
+    /// collected so far, generator, counters, configuration), atomically.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+        let mut w = Writer::new();
+        w.bytes(b"ppo");
+        let c = &self.config;
+        for v in [c.lr, c.gamma, c.gae_lambda, c.clip, c.vf_coef, c.ent_coef] {
+            w.f64(v);
+        }
+        for v in [c.n_steps, c.batch_size, c.n_epochs, self.obs_dim, self.act_dim] {
+            w.u64(v as u64);
+        }
+        w.u64(c.seed);
+        w.u64(c.hidden.len() as u64);
+        for &h in &c.hidden {
+            w.u64(h as u64);
+        }
+        w.u64(self.steps);
+        w.u64(self.episodes);
+        w.rng(&self.rng);
+        w.module(&self.nets);
+        write_optimizer(&mut w, &self.opt, path)?;
+        for v in [
+            &self.obs,
+            &self.actions,
+            &self.logp,
+            &self.values,
+            &self.rewards,
+            &self.dones,
+            &self.last_next_obs,
+        ] {
+            w.f32s(v);
+        }
+        w.save(path)
+    }
+
+    /// Restores an agent saved by [`Ppo::save`].
+    pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let mut r = Reader::open(path)?;
+        if r.bytes()? != b"ppo" {
+            return Err(r.fail("not a PPO checkpoint"));
+        }
+        let mut f = [0.0f64; 6];
+        for x in f.iter_mut() {
+            *x = r.f64()?;
+        }
+        let mut u = [0usize; 5];
+        for x in u.iter_mut() {
+            *x = r.u64()? as usize;
+        }
+        let seed = r.u64()?;
+        let n = r.u64()? as usize;
+        let mut hidden = Vec::with_capacity(n);
+        for _ in 0..n {
+            hidden.push(r.u64()? as usize);
+        }
+        let config = PpoConfig {
+            lr: f[0],
+            gamma: f[1],
+            gae_lambda: f[2],
+            clip: f[3],
+            vf_coef: f[4],
+            ent_coef: f[5],
+            n_steps: u[0],
+            batch_size: u[1],
+            n_epochs: u[2],
+            hidden,
+            seed,
+        };
+        let mut agent = Ppo::new(u[3], u[4], config, backend)?;
+        agent.steps = r.u64()?;
+        agent.episodes = r.u64()?;
+        agent.rng = r.rng()?;
+        agent.nets = r.module(agent.nets, &agent.device)?;
+        agent.opt = read_adam(&mut r)?;
+        agent.obs = r.f32s()?;
+        agent.actions = r.f32s()?;
+        agent.logp = r.f32s()?;
+        agent.values = r.f32s()?;
+        agent.rewards = r.f32s()?;
+        agent.dones = r.f32s()?;
+        agent.last_next_obs = r.f32s()?;
+        Ok(agent)
     }
 
     /// All parameter values, flattened.

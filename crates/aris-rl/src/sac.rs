@@ -2,9 +2,9 @@
 //! prioritized replay buffer: SAC and the paper's SAC-PER are this one agent with a different
 //! [`Replay`].
 
-use crate::checkpoint::{Reader, Writer};
+use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
-use crate::nets::{GaussianActor, Scalar, TwinCritic, host, scalar, soft_update_twin, tensor2};
+use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
 use crate::replay::{Batch, PerConfig, Replay};
 use crate::{Agent, Backend, UpdateMetrics};
 use burn::module::Module;
@@ -163,9 +163,16 @@ impl Sac {
         config.validate()?;
         let inner = backend.device();
         let device = inner.clone().autodiff();
-        device.seed(config.seed);
-        let actor = GaussianActor::new(obs_dim, act_dim, &config.hidden, config.log_std_range, &device);
-        let critic = TwinCritic::new(obs_dim, act_dim, &config.hidden, &device);
+        let mut init = init_rng(config.seed);
+        let actor = GaussianActor::new(
+            obs_dim,
+            act_dim,
+            &config.hidden,
+            config.log_std_range,
+            &device,
+            &mut init,
+        );
+        let critic = TwinCritic::new(obs_dim, act_dim, &config.hidden, &device, &mut init);
         let target = critic.valid();
         let log_alpha = Scalar::new(config.init_alpha.ln() as f32, &device);
         let replay = match config.replay {
@@ -331,11 +338,7 @@ impl Sac {
         w.module(&self.target);
         w.module(&self.log_alpha);
         for opt in [&self.opt_actor, &self.opt_critic, &self.opt_alpha] {
-            let bytes = opt.to_record().into_bytes().map_err(|e| RlError::Checkpoint {
-                path: path.display().to_string(),
-                message: format!("optimizer state: {e:?}"),
-            })?;
-            w.bytes(&bytes);
+            write_optimizer(&mut w, opt, path)?;
         }
         self.replay.write(&mut w);
         w.save(path)
@@ -389,18 +392,9 @@ impl Sac {
         agent.critic = r.module(agent.critic, &agent.device)?;
         agent.target = r.module(agent.target, &agent.inner)?;
         agent.log_alpha = r.module(agent.log_alpha, &agent.device)?;
-        let mut opts = Vec::new();
-        for _ in 0..3 {
-            let bytes = burn::tensor::Bytes::from_bytes_vec(r.bytes()?);
-            let rec = burn::optim::OptimizerRecord::from_bytes(bytes).map_err(|e| RlError::Checkpoint {
-                path: path.display().to_string(),
-                message: format!("optimizer state: {e:?}"),
-            })?;
-            opts.push(AdamConfig::new().init().load_record(rec));
-        }
-        agent.opt_alpha = opts.pop().expect("three optimizers");
-        agent.opt_critic = opts.pop().expect("three optimizers");
-        agent.opt_actor = opts.pop().expect("three optimizers");
+        agent.opt_actor = read_adam(&mut r)?;
+        agent.opt_critic = read_adam(&mut r)?;
+        agent.opt_alpha = read_adam(&mut r)?;
         agent.replay = Replay::read(&mut r)?;
         if let Replay::Prioritized(p) = &agent.replay {
             config.replay = ReplayKind::Prioritized(p.config);

@@ -57,3 +57,69 @@ fn ppo_learns_to_steer_a_point() {
         "PPO: normalized score {score:.3} after 20000 steps (need 0.8)"
     );
 }
+
+fn resume_matches<A: Agent>(
+    make: &dyn Fn() -> A,
+    save: &dyn Fn(&A, &std::path::Path),
+    load: &dyn Fn(&std::path::Path) -> A,
+    params: &dyn Fn(&A) -> Vec<f32>,
+    name: &str,
+) {
+    let path = std::env::temp_dir().join(format!("aris-rl-{name}-{}.ckpt", std::process::id()));
+    let go = |agent: &mut A, steps: u64| {
+        learn(agent, &mut PointTarget::new(5), steps, 21, &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+    };
+    let mut straight = make();
+    go(&mut straight, 700);
+    let mut first = make();
+    go(&mut first, 350);
+    save(&first, &path);
+    let mut resumed = load(&path);
+    assert_eq!(resumed.steps(), 350);
+    go(&mut resumed, 350);
+    let (a, b) = (params(&straight), params(&resumed));
+    assert!(
+        a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "{name}: resumed run differs"
+    );
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn ddpg_and_ppo_resume_exactly() {
+    let backend = Backend::default_cpu();
+    let dcfg = DdpgConfig {
+        hidden: vec![32, 32],
+        batch_size: 32,
+        buffer_size: 5000,
+        learning_starts: 100,
+        seed: 8,
+        ..DdpgConfig::default()
+    };
+    resume_matches(
+        &|| Ddpg::new(2, 2, dcfg.clone(), backend).unwrap(),
+        &|a, p| a.save(p).unwrap(),
+        &|p| Ddpg::load(p, backend).unwrap(),
+        &|a| a.parameters(),
+        "ddpg",
+    );
+    // 350 steps leave PPO mid-rollout (rollouts of 200): the rollout is saved too.
+    let pcfg = PpoConfig {
+        hidden: vec![32, 32],
+        n_steps: 200,
+        batch_size: 50,
+        n_epochs: 2,
+        seed: 9,
+        ..PpoConfig::default()
+    };
+    resume_matches(
+        &|| Ppo::new(2, 2, pcfg.clone(), backend).unwrap(),
+        &|a, p| a.save(p).unwrap(),
+        &|p| Ppo::load(p, backend).unwrap(),
+        &|a| a.parameters(),
+        "ppo",
+    );
+}
