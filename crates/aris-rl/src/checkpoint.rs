@@ -63,6 +63,13 @@ impl Writer {
             self.buf.extend_from_slice(&x.to_le_bytes());
         }
     }
+    /// Writes a length-prefixed list of sizes (e.g. hidden widths).
+    pub fn usizes(&mut self, v: &[usize]) {
+        self.u64(v.len() as u64);
+        for &x in v {
+            self.u64(x as u64);
+        }
+    }
     /// Writes a ChaCha8 generator's full state (seed, stream, position).
     pub fn rng(&mut self, r: &rand_chacha::ChaCha8Rng) {
         self.buf.extend_from_slice(&r.get_seed());
@@ -184,6 +191,27 @@ impl Reader {
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect())
+    }
+    /// Reads `N` f64 values.
+    pub fn f64_array<const N: usize>(&mut self) -> Result<[f64; N], RlError> {
+        let mut out = [0.0; N];
+        for x in out.iter_mut() {
+            *x = self.f64()?;
+        }
+        Ok(out)
+    }
+    /// Reads `N` u64 values.
+    pub fn u64_array<const N: usize>(&mut self) -> Result<[u64; N], RlError> {
+        let mut out = [0; N];
+        for x in out.iter_mut() {
+            *x = self.u64()?;
+        }
+        Ok(out)
+    }
+    /// Reads a list written by [`Writer::usizes`].
+    pub fn usizes(&mut self) -> Result<Vec<usize>, RlError> {
+        let n = self.u64()? as usize;
+        (0..n).map(|_| self.u64().map(|x| x as usize)).collect()
     }
     /// Reads a ChaCha8 generator state.
     pub fn rng(&mut self) -> Result<rand_chacha::ChaCha8Rng, RlError> {

@@ -208,10 +208,7 @@ impl Ddpg {
         ] {
             w.u64(v);
         }
-        w.u64(c.hidden.len() as u64);
-        for &h in &c.hidden {
-            w.u64(h as u64);
-        }
+        w.usizes(&c.hidden);
         w.u64(self.steps);
         w.u64(self.episodes);
         w.rng(&self.rng);
@@ -231,19 +228,9 @@ impl Ddpg {
         if r.bytes()? != b"ddpg" {
             return Err(r.fail("not a DDPG checkpoint"));
         }
-        let mut f = [0.0f64; 5];
-        for x in f.iter_mut() {
-            *x = r.f64()?;
-        }
-        let mut u = [0u64; 6];
-        for x in u.iter_mut() {
-            *x = r.u64()?;
-        }
-        let n = r.u64()? as usize;
-        let mut hidden = Vec::with_capacity(n);
-        for _ in 0..n {
-            hidden.push(r.u64()? as usize);
-        }
+        let f = r.f64_array::<5>()?;
+        let u = r.u64_array::<6>()?;
+        let hidden = r.usizes()?;
         let config = DdpgConfig {
             lr_actor: f[0],
             lr_critic: f[1],

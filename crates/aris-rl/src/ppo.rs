@@ -264,10 +264,7 @@ impl Ppo {
             w.u64(v as u64);
         }
         w.u64(c.seed);
-        w.u64(c.hidden.len() as u64);
-        for &h in &c.hidden {
-            w.u64(h as u64);
-        }
+        w.usizes(&c.hidden);
         w.u64(self.steps);
         w.u64(self.episodes);
         w.rng(&self.rng);
@@ -293,20 +290,10 @@ impl Ppo {
         if r.bytes()? != b"ppo" {
             return Err(r.fail("not a PPO checkpoint"));
         }
-        let mut f = [0.0f64; 6];
-        for x in f.iter_mut() {
-            *x = r.f64()?;
-        }
-        let mut u = [0usize; 5];
-        for x in u.iter_mut() {
-            *x = r.u64()? as usize;
-        }
+        let f = r.f64_array::<6>()?;
+        let u = r.u64_array::<5>()?.map(|x| x as usize);
         let seed = r.u64()?;
-        let n = r.u64()? as usize;
-        let mut hidden = Vec::with_capacity(n);
-        for _ in 0..n {
-            hidden.push(r.u64()? as usize);
-        }
+        let hidden = r.usizes()?;
         let config = PpoConfig {
             lr: f[0],
             gamma: f[1],

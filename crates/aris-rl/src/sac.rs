@@ -325,10 +325,7 @@ impl Sac {
         ] {
             w.u64(v);
         }
-        w.u64(c.hidden.len() as u64);
-        for &h in &c.hidden {
-            w.u64(h as u64);
-        }
+        w.usizes(&c.hidden);
         w.u64(self.steps);
         w.u64(self.episodes);
         w.u64(self.updates);
@@ -353,19 +350,9 @@ impl Sac {
                 message: "not a SAC checkpoint".into(),
             });
         }
-        let mut f = [0.0f64; 9];
-        for x in f.iter_mut() {
-            *x = r.f64()?;
-        }
-        let mut u = [0u64; 6];
-        for x in u.iter_mut() {
-            *x = r.u64()?;
-        }
-        let n_hidden = r.u64()? as usize;
-        let mut hidden = Vec::with_capacity(n_hidden);
-        for _ in 0..n_hidden {
-            hidden.push(r.u64()? as usize);
-        }
+        let f = r.f64_array::<9>()?;
+        let u = r.u64_array::<6>()?;
+        let hidden = r.usizes()?;
         let steps = r.u64()?;
         let episodes = r.u64()?;
         let updates = r.u64()?;
