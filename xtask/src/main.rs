@@ -44,7 +44,7 @@ fn main() -> ExitCode {
 fn print_tasks() {
     println!("Usage: cargo xtask <task> [options]\n\nTasks:");
     for (name, what) in TASKS {
-        println!("  {name:<8} {what}");
+        println!("  {name:<11} {what}");
     }
 }
 
