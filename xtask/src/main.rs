@@ -11,7 +11,7 @@ use std::process::{Command, ExitCode};
 const TASKS: &[(&str, &str)] = &[
     (
         "bench",
-        "run the physics benchmarks (criterion) and print their medians; --quick for a short run",
+        "run the physics, env and learning benchmarks (criterion), print medians; --quick: short run",
     ),
     (
         "ci",
@@ -161,6 +161,8 @@ fn bench(args: &[String]) -> ExitCode {
         "aris-beamforming",
         "-p",
         "aris-env",
+        "-p",
+        "aris-rl",
         "--",
     ];
     cmd.extend(timing);
