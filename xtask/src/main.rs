@@ -163,6 +163,10 @@ fn bench(args: &[String]) -> ExitCode {
         "aris-env",
         "-p",
         "aris-rl",
+        // Only the criterion targets (`--benches` would include the libs, whose libtest harness
+        // rejects criterion's options).
+        "--bench",
+        "*",
         "--",
     ];
     cmd.extend(timing);
