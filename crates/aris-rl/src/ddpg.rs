@@ -5,11 +5,12 @@ use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
 use crate::nets::{Mlp, host, init_rng, scalar, soft_update_mlp, tensor2};
 use crate::replay::{Batch, Replay};
+use crate::train::uniform_action;
 use crate::{Agent, Backend, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// DDPG hyperparameters.
@@ -270,10 +271,7 @@ impl Ddpg {
 impl Agent for Ddpg {
     fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         if !deterministic && self.steps < self.config.learning_starts {
-            for x in out.iter_mut() {
-                *x = self.rng.random_range(-1.0f32..=1.0);
-            }
-            return;
+            return uniform_action(&mut self.rng, out);
         }
         let a = host(
             self.actor

@@ -6,11 +6,12 @@ use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
 use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
 use crate::replay::{Batch, PerConfig, Replay};
+use crate::train::uniform_action;
 use crate::{Agent, Backend, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// Which replay SAC draws from.
@@ -151,7 +152,6 @@ pub struct Sac {
     replay: Replay,
     rng: ChaCha8Rng,
     batch: Batch,
-    eps: Vec<f32>,
     steps: u64,
     episodes: u64,
     updates: u64,
@@ -186,7 +186,6 @@ impl Sac {
             opt_critic: AdamConfig::new().init(),
             opt_alpha: AdamConfig::new().init(),
             batch: Batch::default(),
-            eps: Vec::new(),
             steps: 0,
             episodes: 0,
             updates: 0,
@@ -219,12 +218,9 @@ impl Sac {
     }
 
     fn normals(&mut self, n: usize) -> Vec<f32> {
-        self.eps.clear();
-        for _ in 0..n {
-            self.eps
-                .push(aris_channel::sample_standard_normal(&mut self.rng) as f32);
-        }
-        self.eps.clone()
+        (0..n)
+            .map(|_| aris_channel::sample_standard_normal(&mut self.rng) as f32)
+            .collect()
     }
 
     /// One gradient step on critics, actor and temperature from a sampled minibatch.
@@ -434,10 +430,7 @@ impl std::fmt::Debug for Sac {
 impl Agent for Sac {
     fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         if !deterministic && self.steps < self.config.learning_starts {
-            for x in out.iter_mut() {
-                *x = self.rng.random_range(-1.0f32..=1.0);
-            }
-            return;
+            return uniform_action(&mut self.rng, out);
         }
         let actor = self.actor.valid();
         let o = tensor2(obs, 1, self.obs_dim, &self.inner);

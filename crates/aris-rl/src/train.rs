@@ -42,6 +42,14 @@ pub trait Agent {
     fn end_episode(&mut self);
 }
 
+/// The warm-up action of the off-policy agents: every entry uniform in [-1, 1].
+pub(crate) fn uniform_action(rng: &mut rand_chacha::ChaCha8Rng, out: &mut [f32]) {
+    use rand::Rng;
+    for x in out.iter_mut() {
+        *x = rng.random_range(-1.0f32..=1.0);
+    }
+}
+
 /// Metrics reported at the end of every episode, with the names SB3 and CleanRL users know.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeMetrics {
