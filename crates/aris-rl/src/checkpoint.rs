@@ -119,6 +119,11 @@ pub struct Reader {
 }
 
 impl Reader {
+    /// The file being read (for error messages).
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
     /// Reads and checks the header of a checkpoint file.
     pub fn open(path: &Path) -> Result<Self, RlError> {
         let buf = std::fs::read(path).map_err(|e| RlError::Checkpoint {

@@ -29,7 +29,9 @@ pub struct Batch {
     pub indices: Vec<usize>,
 }
 
-/// Ring storage of transitions.
+/// Ring storage of transitions, one contiguous row per transition
+/// (`obs | action | reward | next_obs | done`), so that gathering a random row touches two or
+/// three cache lines instead of one per field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Storage {
     capacity: usize,
@@ -37,11 +39,7 @@ pub struct Storage {
     act_dim: usize,
     len: usize,
     next: usize,
-    obs: Vec<f32>,
-    actions: Vec<f32>,
-    rewards: Vec<f32>,
-    next_obs: Vec<f32>,
-    dones: Vec<f32>,
+    rows: Vec<f32>,
 }
 
 impl Storage {
@@ -54,23 +52,25 @@ impl Storage {
             act_dim,
             len: 0,
             next: 0,
-            obs: vec![0.0; capacity * obs_dim],
-            actions: vec![0.0; capacity * act_dim],
-            rewards: vec![0.0; capacity],
-            next_obs: vec![0.0; capacity * obs_dim],
-            dones: vec![0.0; capacity],
+            rows: vec![0.0; capacity * Self::stride_of(obs_dim, act_dim)],
         }
+    }
+
+    fn stride_of(obs_dim: usize, act_dim: usize) -> usize {
+        2 * obs_dim + act_dim + 2
     }
 
     /// Stores a transition, overwriting the oldest when full; returns its index.
     pub fn push(&mut self, obs: &[f32], action: &[f32], reward: f32, next_obs: &[f32], terminated: bool) -> usize {
         let i = self.next;
         let (o, a) = (self.obs_dim, self.act_dim);
-        self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
-        self.actions[i * a..(i + 1) * a].copy_from_slice(action);
-        self.rewards[i] = reward;
-        self.next_obs[i * o..(i + 1) * o].copy_from_slice(next_obs);
-        self.dones[i] = if terminated { 1.0 } else { 0.0 };
+        let stride = Self::stride_of(o, a);
+        let row = &mut self.rows[i * stride..(i + 1) * stride];
+        row[..o].copy_from_slice(obs);
+        row[o..o + a].copy_from_slice(action);
+        row[o + a] = reward;
+        row[o + a + 1..2 * o + a + 1].copy_from_slice(next_obs);
+        row[2 * o + a + 1] = if terminated { 1.0 } else { 0.0 };
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
         i
@@ -99,12 +99,14 @@ impl Storage {
         batch.rewards.resize(n, 0.0);
         batch.next_obs.resize(n * o, 0.0);
         batch.dones.resize(n, 0.0);
+        let stride = Self::stride_of(o, a);
         for (r, &i) in batch.indices.iter().enumerate() {
-            batch.obs[r * o..(r + 1) * o].copy_from_slice(&self.obs[i * o..(i + 1) * o]);
-            batch.actions[r * a..(r + 1) * a].copy_from_slice(&self.actions[i * a..(i + 1) * a]);
-            batch.rewards[r] = self.rewards[i];
-            batch.next_obs[r * o..(r + 1) * o].copy_from_slice(&self.next_obs[i * o..(i + 1) * o]);
-            batch.dones[r] = self.dones[i];
+            let row = &self.rows[i * stride..(i + 1) * stride];
+            batch.obs[r * o..(r + 1) * o].copy_from_slice(&row[..o]);
+            batch.actions[r * a..(r + 1) * a].copy_from_slice(&row[o..o + a]);
+            batch.rewards[r] = row[o + a];
+            batch.next_obs[r * o..(r + 1) * o].copy_from_slice(&row[o + a + 1..2 * o + a + 1]);
+            batch.dones[r] = row[2 * o + a + 1];
         }
     }
 }
@@ -285,11 +287,7 @@ impl Storage {
         for v in [self.capacity, self.obs_dim, self.act_dim, self.len, self.next] {
             w.u64(v as u64);
         }
-        w.f32s(&self.obs);
-        w.f32s(&self.actions);
-        w.f32s(&self.rewards);
-        w.f32s(&self.next_obs);
-        w.f32s(&self.dones);
+        w.f32s(&self.rows);
     }
 
     pub(crate) fn read(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::RlError> {
@@ -298,17 +296,27 @@ impl Storage {
             *x = r.u64()? as usize;
         }
         let [capacity, obs_dim, act_dim, len, next] = h;
+        let rows = r.f32s()?;
+        if capacity == 0
+            || len > capacity
+            || next >= capacity
+            || rows.len() != capacity * Self::stride_of(obs_dim, act_dim)
+        {
+            return Err(crate::RlError::Checkpoint {
+                path: r.path().to_string(),
+                message: format!(
+                    "replay storage of {} values does not match capacity {capacity}, length {len}, next {next}",
+                    rows.len()
+                ),
+            });
+        }
         Ok(Self {
             capacity,
             obs_dim,
             act_dim,
             len,
             next,
-            obs: r.f32s()?,
-            actions: r.f32s()?,
-            rewards: r.f32s()?,
-            next_obs: r.f32s()?,
-            dones: r.f32s()?,
+            rows,
         })
     }
 }
