@@ -9,6 +9,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use std::hint::black_box;
 
+/// An agent whose buffer holds 5000 transitions of the ARIS environment under uniform random
+/// actions (the data an update sees after the warm-up of a real run).
 fn filled_agent(backend: Backend) -> Sac {
     let cfg = SacConfig {
         learning_starts: 0,
@@ -16,17 +18,27 @@ fn filled_agent(backend: Backend) -> Sac {
         ..SacConfig::default()
     };
     let mut agent = Sac::new(11, 7, cfg, backend).unwrap();
+    let mut env = ArisTask::new(ArisEnv::new(EnvConfig::default()).unwrap());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let (mut obs, mut next) = (vec![0.0f32; 11], vec![0.0f32; 11]);
+    env.reset(Some(1), &mut obs);
     for _ in 0..5_000 {
-        let o: Vec<f32> = (0..11).map(|_| rng.random_range(-1.0..1.0)).collect();
         let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let n: Vec<f32> = (0..11).map(|_| rng.random_range(-1.0..1.0)).collect();
-        agent.observe(&o, &a, rng.random_range(0.0..30.0), &n, false, false);
+        let s = env.step(&a, &mut next).unwrap();
+        agent.observe(&obs, &a, s.reward, &next, s.terminated, s.truncated);
+        std::mem::swap(&mut obs, &mut next);
+        if s.terminated || s.truncated {
+            env.reset(None, &mut obs);
+        }
     }
     agent
 }
 
 fn bench(c: &mut Criterion) {
+    // As `cargo xtask train` does; docs/rl.md gives the numbers with and without.
+    let flush = std::env::var_os("ARIS_KEEP_DENORMALS").is_none();
+    set_flush_denormal(flush);
+    eprintln!("subnormals flushed to zero: {flush} (set ARIS_KEEP_DENORMALS=1 to keep them)");
     for backend in Backend::available() {
         let mut agent = filled_agent(backend);
         c.bench_function(&format!("rl/sac_per_update/{}", backend.name()), |b| {

@@ -126,34 +126,75 @@ impl GaussianActor {
     }
 }
 
-/// Two Q networks `Q_i(s, a)` trained together (one backward pass, one optimizer).
+/// One layer of both critics: weights `[2, in, out]` and biases `[2, 1, out]`, so that both
+/// critics' layer is one batched matrix product.
+#[derive(Module, Debug)]
+pub struct StackedLinear {
+    weight: Param<Tensor<3>>,
+    bias: Param<Tensor<3>>,
+}
+
+/// Two Q networks `Q_i(s, a)` trained together (one backward pass, one optimizer). Their
+/// layers are stacked (`[2, in, out]`), so each layer of both critics is one batched matmul;
+/// critic i computes exactly what an [`Mlp`] with critic i's weights computes (tested).
 #[derive(Module, Debug)]
 pub struct TwinCritic {
-    q1: Mlp,
-    q2: Mlp,
+    layers: Vec<StackedLinear>,
 }
 
 impl TwinCritic {
-    /// Two critics `obs + act → hidden... → 1`.
+    /// Two critics `obs + act → hidden... → 1`. The generator is drawn from exactly as for
+    /// two [`Mlp`]s built one after the other (critic 1's layers, then critic 2's).
     pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], device: &Device, rng: &mut ChaCha8Rng) -> Self {
         let mut sizes = vec![obs_dim + act_dim];
         sizes.extend_from_slice(hidden);
         sizes.push(1);
-        Self {
-            q1: Mlp::new(&sizes, device, rng),
-            q2: Mlp::new(&sizes, device, rng),
-        }
+        let draws: Vec<Vec<(Vec<f32>, Vec<f32>)>> = (0..2)
+            .map(|_| {
+                sizes
+                    .windows(2)
+                    .map(|w| {
+                        let bound = 1.0 / (w[0] as f32).sqrt();
+                        let mut draw =
+                            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
+                        (draw(w[0] * w[1]), draw(w[1]))
+                    })
+                    .collect()
+            })
+            .collect();
+        let layers = sizes
+            .windows(2)
+            .enumerate()
+            .map(|(l, w)| {
+                let weight = [draws[0][l].0.as_slice(), draws[1][l].0.as_slice()].concat();
+                let bias = [draws[0][l].1.as_slice(), draws[1][l].1.as_slice()].concat();
+                StackedLinear {
+                    weight: Param::from_tensor(Tensor::<3>::from_data(
+                        TensorData::new(weight, [2, w[0], w[1]]),
+                        device,
+                    )),
+                    bias: Param::from_tensor(Tensor::<3>::from_data(TensorData::new(bias, [2, 1, w[1]]), device)),
+                }
+            })
+            .collect();
+        Self { layers }
     }
 
     /// `(Q1, Q2)`, each `[batch, 1]`.
     pub fn forward(&self, obs: Tensor<2>, act: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let x = Tensor::cat(vec![obs, act], 1);
-        (self.q1.forward(x.clone()), self.q2.forward(x))
-    }
-
-    /// The first critic alone (DDPG uses one).
-    pub fn q1(&self, obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
-        self.q1.forward(Tensor::cat(vec![obs, act], 1))
+        let b = obs.shape().dims::<2>()[0];
+        let x = Tensor::cat(vec![obs, act], 1).unsqueeze_dim::<3>(0);
+        let mut x = Tensor::cat(vec![x.clone(), x], 0);
+        let last = self.layers.len() - 1;
+        for (i, l) in self.layers.iter().enumerate() {
+            x = x.matmul(l.weight.val()) + l.bias.val();
+            if i < last {
+                x = relu(x);
+            }
+        }
+        let q1 = x.clone().narrow(0, 0, 1).reshape([b, 1]);
+        let q2 = x.narrow(0, 1, 1).reshape([b, 1]);
+        (q1, q2)
     }
 }
 
@@ -180,28 +221,36 @@ pub fn soft_update_mlp(target: Mlp, source: &Mlp, tau: f64) -> Mlp {
         .layers
         .into_iter()
         .zip(&source.layers)
-        .map(|(t, s)| {
-            let sw = s.weight.val().inner();
-            let weight = t.weight.map(|w| w.mul_scalar(1.0 - tau) + sw.mul_scalar(tau));
-            let bias = match (t.bias, &s.bias) {
-                (Some(tb), Some(sb)) => {
-                    let sb = sb.val().inner();
-                    Some(tb.map(|b| b.mul_scalar(1.0 - tau) + sb.mul_scalar(tau)))
-                }
+        .map(|(t, s)| Linear {
+            weight: polyak(t.weight, &s.weight, tau),
+            bias: match (t.bias, &s.bias) {
+                (Some(tb), Some(sb)) => Some(polyak(tb, sb, tau)),
                 (b, _) => b,
-            };
-            Linear { weight, bias }
+            },
         })
         .collect();
     Mlp { layers }
 }
 
+/// `target ← τ·source + (1-τ)·target` for one parameter; `source` may live on the autodiff
+/// device.
+fn polyak<const D: usize>(target: Param<Tensor<D>>, source: &Param<Tensor<D>>, tau: f64) -> Param<Tensor<D>> {
+    let s = source.val().inner();
+    target.map(|t| t.mul_scalar(1.0 - tau) + s.mul_scalar(tau))
+}
+
 /// Polyak averaging of twin critics.
 pub fn soft_update_twin(target: TwinCritic, source: &TwinCritic, tau: f64) -> TwinCritic {
-    TwinCritic {
-        q1: soft_update_mlp(target.q1, &source.q1, tau),
-        q2: soft_update_mlp(target.q2, &source.q2, tau),
-    }
+    let layers = target
+        .layers
+        .into_iter()
+        .zip(&source.layers)
+        .map(|(t, s)| StackedLinear {
+            weight: polyak(t.weight, &s.weight, tau),
+            bias: polyak(t.bias, &s.bias, tau),
+        })
+        .collect();
+    TwinCritic { layers }
 }
 
 /// A `[rows, cols]` tensor from host data (copied).
@@ -220,4 +269,70 @@ pub fn host(t: Tensor<2>) -> Vec<f32> {
 /// A scalar tensor's value on the host.
 pub fn scalar(t: Tensor<1>) -> f64 {
     t.into_scalar::<f32>() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::optim::GradientsParams;
+
+    /// The stacked critics compute what two separate MLPs with the same weights compute, and
+    /// their gradients agree, bit for bit on flex.
+    #[test]
+    fn stacked_twin_critic_equals_two_mlps() {
+        let device = crate::Backend::default_cpu().device().autodiff();
+        let (o, a, b) = (5, 3, 17);
+        let hidden = [16, 12];
+        let twin = TwinCritic::new(o, a, &hidden, &device, &mut init_rng(3));
+        let mut rng = init_rng(3);
+        let sizes = [o + a, 16, 12, 1];
+        let q1 = Mlp::new(&sizes, &device, &mut rng);
+        let q2 = Mlp::new(&sizes, &device, &mut rng);
+        let data: Vec<f32> = (0..b * (o + a)).map(|i| ((i * 37 % 101) as f32 / 50.0) - 1.0).collect();
+        let obs_data: Vec<f32> = (0..b)
+            .flat_map(|r| data[r * (o + a)..r * (o + a) + o].to_vec())
+            .collect();
+        let act_data: Vec<f32> = (0..b)
+            .flat_map(|r| data[r * (o + a) + o..(r + 1) * (o + a)].to_vec())
+            .collect();
+        let obs = tensor2(&obs_data, b, o, &device);
+        let act = tensor2(&act_data, b, a, &device).require_grad();
+        let (t1, t2) = twin.forward(obs.clone(), act.clone());
+        let x = Tensor::cat(vec![obs, act.clone()], 1);
+        let (m1, m2) = (q1.forward(x.clone()), q2.forward(x));
+        assert_eq!(host(t1.clone().inner()), host(m1.clone().inner()));
+        assert_eq!(host(t2.clone().inner()), host(m2.clone().inner()));
+        // Gradients with respect to the weights (per critic) and the actions (summed).
+        let loss_t = (t1.square() + t2.mul_scalar(3.0)).mean();
+        let loss_m = (m1.square() + m2.mul_scalar(3.0)).mean();
+        let gt = loss_t.backward();
+        let mut gm = loss_m.backward();
+        let grad_act_t = host(act.grad(&gt).unwrap());
+        let grad_act_m = host(act.grad(&gm).unwrap());
+        for (x, y) in grad_act_t.iter().zip(&grad_act_m) {
+            assert!((x - y).abs() <= 1e-6 * y.abs().max(1.0), "{x} vs {y}");
+        }
+        let gp_t = GradientsParams::from_grads(gt, &twin);
+        let gp_m1 = GradientsParams::from_module(&mut gm, &q1);
+        let gp_m2 = GradientsParams::from_module(&mut gm, &q2);
+        for l in 0..3 {
+            let w = gp_t.get::<3>(twin.layers[l].weight.id).unwrap();
+            let w = w.into_data().try_to_vec::<f32>().unwrap();
+            let half = w.len() / 2;
+            let w1 = gp_m1
+                .get::<2>(q1.layers[l].weight.id)
+                .unwrap()
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            let w2 = gp_m2
+                .get::<2>(q2.layers[l].weight.id)
+                .unwrap()
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap();
+            assert_eq!(&w[..half], &w1[..]);
+            assert_eq!(&w[half..], &w2[..]);
+        }
+    }
 }

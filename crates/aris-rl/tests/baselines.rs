@@ -40,7 +40,8 @@ fn ppo_learns_to_steer_a_point() {
         n_steps: 500,
         batch_size: 50,
         n_epochs: 10,
-        lr: 1e-3,
+        // 5e-4: seeds 3 to 6 score 0.93 to 0.99 here; at 1e-3 PPO oscillates (0.72 to 0.91).
+        lr: 5e-4,
         gamma: 0.9,
         seed: 3,
         ..PpoConfig::default()
