@@ -2,7 +2,10 @@
 //!
 //! xtask only parses arguments and orchestrates; the work lives in the library crates and
 //! `cargo test` stays the single source of truth for correctness. Bare `cargo xtask` lists
-//! the tasks. Tasks that later issues add (train, eval, figures) appear here when they work.
+//! the tasks.
+
+mod bench;
+mod train;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -10,16 +13,24 @@ use std::process::{Command, ExitCode};
 /// (name, one-line description) of every task.
 const TASKS: &[(&str, &str)] = &[
     (
-        "bench",
-        "run the physics, env and learning benchmarks (criterion), print medians; --quick: short run",
+        "train",
+        "train SAC-PER (or --algo) on the paper defaults into runs/...; --budget smoke: about a minute; --help",
     ),
     (
-        "ci",
-        "what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
+        "eval",
+        "evaluate a run's policy beside the hover, phase-optimized, go-to-best and planned references",
+    ),
+    (
+        "bench",
+        "env-step, beamforming, sum-tree and SAC-update medians in one process; --json F, --quick, --criterion",
     ),
     (
         "references",
         "evaluate hover, phase-optimized, go-to-best, CEM planner [--config F] [--scheme S] [--episodes N]",
+    ),
+    (
+        "ci",
+        "what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
     ),
 ];
 
@@ -30,7 +41,9 @@ fn main() -> ExitCode {
             print_tasks();
             ExitCode::SUCCESS
         }
-        Some("bench") => bench(&args[1..]),
+        Some("train") => train::train_task(&args[1..]),
+        Some("eval") => train::eval_task(&args[1..]),
+        Some("bench") => bench::bench_task(&args[1..]),
         Some("ci") => ci(),
         Some("references") => references(&args[1..]),
         Some(other) => {
@@ -48,7 +61,7 @@ fn print_tasks() {
     }
 }
 
-fn root() -> PathBuf {
+pub(crate) fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("xtask lives in the workspace")
@@ -140,15 +153,16 @@ fn ci() -> ExitCode {
     if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
 
-/// The criterion benchmarks of the physics crates, then a table of their medians read back from
+/// The criterion suites of every crate, then a table of their medians read back from
 /// criterion's `estimates.json` files.
-fn bench(args: &[String]) -> ExitCode {
+pub(crate) fn criterion_bench(args: &[String]) -> ExitCode {
     let mut timing: Vec<&str> = Vec::new();
     for a in args {
         match a.as_str() {
             "--quick" => timing.extend(["--warm-up-time", "1", "--measurement-time", "2"]),
+            "--criterion" => {}
             other => {
-                eprintln!("error: unknown option `{other}` for `bench` (known: --quick)");
+                eprintln!("error: unknown option `{other}` for `bench --criterion` (known: --quick)");
                 return ExitCode::from(2);
             }
         }
@@ -233,7 +247,7 @@ fn json_string(text: &str, key: &str) -> Option<String> {
     Some(rest[start..end].to_string())
 }
 
-fn human(ns: f64) -> String {
+pub(crate) fn human(ns: f64) -> String {
     if ns < 1e3 {
         format!("{ns:.1} ns")
     } else if ns < 1e6 {
@@ -265,7 +279,7 @@ mod tests {
     fn every_task_is_dispatched() {
         for (name, _) in TASKS {
             assert!(
-                ["bench", "ci", "references"].contains(name),
+                ["train", "eval", "bench", "ci", "references"].contains(name),
                 "task {name} listed but not dispatched"
             );
         }

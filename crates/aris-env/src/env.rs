@@ -135,6 +135,29 @@ pub struct StepInfo {
     pub episode_seed: u64,
 }
 
+impl StepInfo {
+    /// Constraint violations of this slot: region, speed and acceleration per ARIS, pairs
+    /// closer than d_min, and ARIS flying over their energy budget.
+    pub fn violations(&self) -> usize {
+        let per_aris: usize = self
+            .aris
+            .iter()
+            .map(|a| {
+                a.left_region as usize
+                    + a.over_speed as usize
+                    + a.over_accel as usize
+                    + (a.energy_left_j < 0.0) as usize
+            })
+            .sum();
+        per_aris + self.separation_violations
+    }
+
+    /// Energy used by all ARIS since reset, joules.
+    pub fn energy_used_j(&self) -> f64 {
+        self.aris.iter().map(|a| a.energy_used_j).sum()
+    }
+}
+
 /// The result of a step, borrowing the environment's buffers (no allocation).
 #[derive(Debug, Clone, Copy)]
 pub struct Step<'a> {

@@ -119,16 +119,12 @@ pub fn run_episode(
         let step = env.step(&action)?;
         stats.episode_return += step.reward;
         stats.sum_rate += step.info.terms.sum_rate;
-        stats.violations += step.info.separation_violations;
-        for a in &step.info.aris {
-            stats.violations += a.left_region as usize + a.over_speed as usize + a.over_accel as usize;
-            stats.violations += (a.energy_left_j < 0.0) as usize;
-        }
+        stats.violations += step.info.violations();
         if let Some(t) = trajectory.as_deref_mut() {
             t.record(step.reward, step.info);
         }
         if step.truncated {
-            stats.energy_j = step.info.aris.iter().map(|a| a.energy_used_j).sum();
+            stats.energy_j = step.info.energy_used_j();
             return Ok(stats);
         }
     }

@@ -15,6 +15,11 @@ use rand_chacha::ChaCha8Rng;
 
 /// DDPG hyperparameters.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct DdpgConfig {
     /// Actor learning rate.
     pub lr_actor: f64,
@@ -35,6 +40,7 @@ pub struct DdpgConfig {
     /// Standard deviation of the Gaussian exploration noise (action units).
     pub noise_std: f64,
     /// Seed.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub seed: u64,
 }
 
@@ -91,23 +97,38 @@ fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
     s
 }
 
-impl Ddpg {
-    /// A fresh agent.
-    pub fn new(obs_dim: usize, act_dim: usize, config: DdpgConfig, backend: Backend) -> Result<Self, RlError> {
-        if config.batch_size == 0 || config.buffer_size < config.batch_size || config.hidden.is_empty() {
+impl DdpgConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), RlError> {
+        use crate::error::{check_hidden, check_positive, check_unit};
+        check_positive("lr_actor", self.lr_actor)?;
+        check_positive("lr_critic", self.lr_critic)?;
+        check_unit("gamma", self.gamma)?;
+        check_positive("tau", self.tau)?;
+        check_unit("tau", self.tau)?;
+        check_hidden(&self.hidden)?;
+        if self.batch_size == 0 || self.buffer_size < self.batch_size {
             return Err(RlError::Config {
                 field: "batch_size",
-                value: config.batch_size.to_string(),
-                rule: "must be positive and at most buffer_size, with at least one hidden layer",
+                value: self.batch_size.to_string(),
+                rule: "must be positive and at most buffer_size",
             });
         }
-        if !(config.noise_std.is_finite() && config.noise_std >= 0.0) {
+        if !(self.noise_std.is_finite() && self.noise_std >= 0.0) {
             return Err(RlError::Config {
                 field: "noise_std",
-                value: config.noise_std.to_string(),
+                value: self.noise_std.to_string(),
                 rule: "must be finite and not negative",
             });
         }
+        Ok(())
+    }
+}
+
+impl Ddpg {
+    /// A fresh agent.
+    pub fn new(obs_dim: usize, act_dim: usize, config: DdpgConfig, backend: Backend) -> Result<Self, RlError> {
+        config.validate()?;
         let inner = backend.device();
         let device = inner.clone().autodiff();
         let mut init = init_rng(config.seed);

@@ -35,3 +35,42 @@ pub enum RlError {
         message: String,
     },
 }
+
+/// `Ok` when `v` is finite and positive, else a [`RlError::Config`] naming `field`.
+pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), RlError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(RlError::Config {
+            field,
+            value: v.to_string(),
+            rule: "must be finite and positive",
+        })
+    }
+}
+
+/// `Ok` when `v` lies in `[0, 1]`.
+pub(crate) fn check_unit(field: &'static str, v: f64) -> Result<(), RlError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(RlError::Config {
+            field,
+            value: v.to_string(),
+            rule: "must lie in [0, 1]",
+        })
+    }
+}
+
+/// `Ok` when every width is positive and there is at least one.
+pub(crate) fn check_hidden(hidden: &[usize]) -> Result<(), RlError> {
+    if hidden.is_empty() || hidden.contains(&0) {
+        Err(RlError::Config {
+            field: "hidden",
+            value: format!("{hidden:?}"),
+            rule: "must list at least one positive width",
+        })
+    } else {
+        Ok(())
+    }
+}

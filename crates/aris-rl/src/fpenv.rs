@@ -16,6 +16,7 @@
 pub fn set_flush_denormal(on: bool) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
+        #[allow(deprecated)]
         use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
         // MXCSR bit 15: flush to zero; bit 6: denormals are zero.
         const FTZ_DAZ: u32 = 0x8040;
@@ -42,6 +43,7 @@ pub fn set_flush_denormal(on: bool) -> bool {
 pub fn flush_denormal() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
+        #[allow(deprecated)]
         use std::arch::x86_64::_mm_getcsr;
         // SAFETY: reading MXCSR has no side effects.
         #[allow(unsafe_code, deprecated)]

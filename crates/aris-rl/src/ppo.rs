@@ -14,6 +14,11 @@ use rand_chacha::ChaCha8Rng;
 
 /// PPO hyperparameters (Stable-Baselines3's defaults).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct PpoConfig {
     /// Learning rate of policy and value networks.
     pub lr: f64,
@@ -36,6 +41,7 @@ pub struct PpoConfig {
     /// Hidden widths.
     pub hidden: Vec<usize>,
     /// Seed.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub seed: u64,
 }
 
@@ -96,16 +102,46 @@ impl std::fmt::Debug for Ppo {
     }
 }
 
-impl Ppo {
-    /// A fresh agent.
-    pub fn new(obs_dim: usize, act_dim: usize, config: PpoConfig, backend: Backend) -> Result<Self, RlError> {
-        if config.n_steps == 0 || config.batch_size == 0 || config.batch_size > config.n_steps {
+impl PpoConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), RlError> {
+        use crate::error::{check_hidden, check_positive, check_unit};
+        check_positive("lr", self.lr)?;
+        check_unit("gamma", self.gamma)?;
+        check_unit("gae_lambda", self.gae_lambda)?;
+        check_positive("clip", self.clip)?;
+        check_hidden(&self.hidden)?;
+        if self.n_steps == 0 || self.batch_size == 0 || self.batch_size > self.n_steps {
             return Err(RlError::Config {
                 field: "batch_size",
-                value: config.batch_size.to_string(),
+                value: self.batch_size.to_string(),
                 rule: "must be positive and at most n_steps",
             });
         }
+        if self.n_epochs == 0 {
+            return Err(RlError::Config {
+                field: "n_epochs",
+                value: "0".into(),
+                rule: "must be at least 1",
+            });
+        }
+        for (field, v) in [("vf_coef", self.vf_coef), ("ent_coef", self.ent_coef)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(RlError::Config {
+                    field,
+                    value: v.to_string(),
+                    rule: "must be finite and not negative",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Ppo {
+    /// A fresh agent.
+    pub fn new(obs_dim: usize, act_dim: usize, config: PpoConfig, backend: Backend) -> Result<Self, RlError> {
+        config.validate()?;
         let inner = backend.device();
         let device = inner.clone().autodiff();
         let mut init = init_rng(config.seed);

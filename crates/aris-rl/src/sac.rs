@@ -25,6 +25,11 @@ pub enum ReplayKind {
 
 /// SAC hyperparameters; `Default` is spec section 11.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct SacConfig {
     /// Learning rate of the actor.
     pub lr_actor: f64,
@@ -51,8 +56,10 @@ pub struct SacConfig {
     /// Clamp of the actor's log-std.
     pub log_std_range: (f64, f64),
     /// Replay kind.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub replay: ReplayKind,
     /// Seed of networks, exploration and sampling.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub seed: u64,
 }
 

@@ -1,0 +1,405 @@
+//! The resolved configuration of a training run: what to train (algorithm, steps, seed,
+//! backend), every hyperparameter of the agents, and the environment. It is written to the run
+//! directory as `config.toml`, so a run can be reproduced or resumed from that file alone.
+
+use crate::error::ExpError;
+use aris_env::EnvConfig;
+use aris_rl::{DdpgConfig, PerConfig, PpoConfig, ReplayKind, SacConfig};
+use serde::{Deserialize, Serialize};
+
+/// The learning algorithms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algo {
+    /// SAC with prioritized experience replay (the paper's method).
+    SacPer,
+    /// SAC with uniform replay.
+    Sac,
+    /// PPO.
+    Ppo,
+    /// DDPG.
+    Ddpg,
+}
+
+impl Algo {
+    /// Every algorithm.
+    pub const ALL: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
+
+    /// The command-line name (`sac-per`, `sac`, `ppo`, `ddpg`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::SacPer => "sac-per",
+            Algo::Sac => "sac",
+            Algo::Ppo => "ppo",
+            Algo::Ddpg => "ddpg",
+        }
+    }
+
+    /// The name in plot titles and tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Algo::SacPer => "SAC-PER",
+            Algo::Sac => "SAC",
+            Algo::Ppo => "PPO",
+            Algo::Ddpg => "DDPG",
+        }
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        Algo::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "run.algo".into(),
+                value: s.into(),
+                rule: "must be one of sac-per, sac, ppo, ddpg".into(),
+            })
+    }
+}
+
+/// What to train and how long.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSettings {
+    /// Algorithm.
+    pub algo: Algo,
+    /// Environment steps to train for (in total, over resumed sittings).
+    pub steps: u64,
+    /// Seed of the agent (networks, exploration, sampling) and of the training episodes'
+    /// fading (episode e uses `seed + e`). The scenario (user positions) is `env.seeds`.
+    pub seed: u64,
+    /// CPU backend: `flex` or `ndarray` (when compiled in).
+    pub backend: String,
+    /// Deterministic evaluation episodes at the end of training (fading seeds
+    /// `EVAL_SEED_BASE + i`, the same for every run and reference).
+    pub eval_episodes: usize,
+    /// A checkpoint is written every this many episodes (and at the end).
+    pub checkpoint_every_episodes: u64,
+    /// Flush subnormal floats to zero on the training thread (faster, see docs/rl.md).
+    pub flush_denormals: bool,
+}
+
+/// Fading seeds of evaluation episodes start here, far from the training episodes' seeds.
+pub const EVAL_SEED_BASE: u64 = 1_000_000;
+
+/// The step count of the default run: the paper reports SAC-PER converging at about 150K
+/// steps on its scenario (Fig. 4a).
+pub const PAPER_STEPS: u64 = 150_000;
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            algo: Algo::SacPer,
+            steps: PAPER_STEPS,
+            seed: 1,
+            backend: "flex".into(),
+            eval_episodes: 10,
+            checkpoint_every_episodes: 50,
+            flush_denormals: true,
+        }
+    }
+}
+
+/// Everything a run needs, as written to `config.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// What to train.
+    pub run: RunSettings,
+    /// SAC and SAC-PER hyperparameters (the replay kind follows `run.algo`).
+    pub sac: SacConfig,
+    /// Prioritized replay settings (SAC-PER).
+    pub per: PerConfig,
+    /// PPO hyperparameters.
+    pub ppo: PpoConfig,
+    /// DDPG hyperparameters.
+    pub ddpg: DdpgConfig,
+    /// The environment.
+    pub env: EnvConfig,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            run: RunSettings::default(),
+            sac: SacConfig::default(),
+            per: PerConfig::default(),
+            ppo: PpoConfig::default(),
+            ddpg: DdpgConfig::default(),
+            env: EnvConfig::default(),
+        }
+    }
+}
+
+/// The training budgets of `cargo xtask train --budget`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Budget {
+    /// The paper's settings: 150K steps, 256×256 networks, batch 256.
+    Paper,
+    /// Under a minute on 2 cores (28 s measured): 30 000 steps (500 episodes), 64×64 networks,
+    /// batch 64. SAC-PER learns to beat hovering and to respect the constraints, not to
+    /// converge.
+    Smoke,
+}
+
+impl std::str::FromStr for Budget {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        match s {
+            "paper" => Ok(Budget::Paper),
+            "smoke" => Ok(Budget::Smoke),
+            _ => Err(ExpError::Invalid {
+                field: "--budget".into(),
+                value: s.into(),
+                rule: "must be paper or smoke".into(),
+            }),
+        }
+    }
+}
+
+/// The environment sections of a config file; a file that has them at the top level is an
+/// environment file (like `configs/paper.toml`) and is read as the `[env]` section.
+const ENV_SECTIONS: [&str; 6] = ["scenario", "uav", "channel", "reward", "scheme", "seeds"];
+
+impl RunConfig {
+    /// The paper defaults at a budget.
+    pub fn with_budget(budget: Budget) -> Self {
+        let mut c = RunConfig::default();
+        if budget == Budget::Smoke {
+            c.apply_smoke();
+        }
+        c
+    }
+
+    /// Shrinks steps, networks and batches to the smoke budget.
+    pub fn apply_smoke(&mut self) {
+        self.run.steps = 30_000;
+        self.run.eval_episodes = 5;
+        self.run.checkpoint_every_episodes = 25;
+        self.sac.hidden = vec![64, 64];
+        self.sac.batch_size = 64;
+        self.sac.buffer_size = 30_000;
+        self.sac.learning_starts = 500;
+        self.ddpg.hidden = vec![64, 64];
+        self.ddpg.batch_size = 64;
+        self.ddpg.buffer_size = 30_000;
+        self.ddpg.learning_starts = 500;
+        self.ppo.hidden = vec![64, 64];
+        self.ppo.n_steps = 600;
+        self.ppo.batch_size = 60;
+    }
+
+    /// Reads a run configuration (or an environment file such as `configs/paper.toml`, taken
+    /// as the `[env]` section) from TOML text, applies `overrides` (`key=value`, dotted keys;
+    /// environment keys may omit the `env.` prefix), and checks every field. Fields the text
+    /// does not give keep the defaults of `base`.
+    pub fn resolve(base: &RunConfig, text: Option<&str>, overrides: &[String]) -> Result<Self, ExpError> {
+        let mut table = toml::Table::try_from(base).map_err(|e| ExpError::Parse(e.to_string()))?;
+        if let Some(text) = text {
+            let mut given: toml::Table = text
+                .parse()
+                .map_err(|e: toml::de::Error| ExpError::Parse(one_line(&e)))?;
+            if given.keys().any(|k| ENV_SECTIONS.contains(&k.as_str())) {
+                let mut wrapped = toml::Table::new();
+                let env: toml::Table = std::mem::take(&mut given);
+                wrapped.insert("env".into(), toml::Value::Table(env));
+                given = wrapped;
+            }
+            merge(&mut table, given);
+        }
+        for o in overrides {
+            let (key, value) = o.split_once('=').ok_or_else(|| ExpError::Invalid {
+                field: "--set".into(),
+                value: o.clone(),
+                rule: "must be key=value".into(),
+            })?;
+            let mut path: Vec<&str> = key.trim().split('.').collect();
+            if ENV_SECTIONS.contains(&path[0]) {
+                path.insert(0, "env");
+            }
+            set_path(&mut table, &path, parse_value(value.trim()), o)?;
+        }
+        let config: RunConfig = table
+            .try_into()
+            .map_err(|e: toml::de::Error| ExpError::Parse(one_line(&e)))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every section.
+    pub fn validate(&self) -> Result<(), ExpError> {
+        let invalid = |field: &str, value: String, rule: &str| ExpError::Invalid {
+            field: field.into(),
+            value,
+            rule: rule.into(),
+        };
+        if self.run.steps == 0 {
+            return Err(invalid("run.steps", "0".into(), "must be at least 1"));
+        }
+        if self.run.eval_episodes == 0 {
+            return Err(invalid("run.eval_episodes", "0".into(), "must be at least 1"));
+        }
+        if self.run.checkpoint_every_episodes == 0 {
+            return Err(invalid(
+                "run.checkpoint_every_episodes",
+                "0".into(),
+                "must be at least 1",
+            ));
+        }
+        self.backend()?;
+        self.env.validate().map_err(|e| ExpError::Env(e.to_string()))?;
+        let prefixed = |section: &str, e: aris_rl::RlError| match e {
+            aris_rl::RlError::Config { field, value, rule } => invalid(&format!("{section}.{field}"), value, rule),
+            other => ExpError::Rl(other.to_string()),
+        };
+        self.sac_config().validate().map_err(|e| prefixed("sac", e))?;
+        self.ddpg.validate().map_err(|e| prefixed("ddpg", e))?;
+        self.ppo.validate().map_err(|e| prefixed("ppo", e))?;
+        Ok(())
+    }
+
+    /// The backend named by `run.backend`.
+    pub fn backend(&self) -> Result<aris_rl::Backend, ExpError> {
+        self.run.backend.parse().map_err(|rule: String| ExpError::Invalid {
+            field: "run.backend".into(),
+            value: self.run.backend.clone(),
+            rule,
+        })
+    }
+
+    /// The SAC configuration for `run.algo` (replay kind, seed).
+    pub fn sac_config(&self) -> SacConfig {
+        SacConfig {
+            replay: match self.run.algo {
+                Algo::SacPer => ReplayKind::Prioritized(self.per),
+                _ => ReplayKind::Uniform,
+            },
+            seed: self.run.seed,
+            ..self.sac.clone()
+        }
+    }
+
+    /// The resolved configuration as TOML.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).expect("the configuration is plain data")
+    }
+}
+
+fn one_line(e: &toml::de::Error) -> String {
+    let text = e.to_string();
+    let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+    // toml's messages are "TOML parse error at line.., column..", a source excerpt, then the
+    // reason: keep the location and the reason.
+    match (lines.first(), lines.last()) {
+        (Some(first), Some(last)) if lines.len() > 1 => format!("{first}: {last}"),
+        _ => lines.join(" "),
+    }
+}
+
+fn merge(into: &mut toml::Table, from: toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(&k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
+            (_, v) => {
+                into.insert(k, v);
+            }
+        }
+    }
+}
+
+fn parse_value(text: &str) -> toml::Value {
+    let doc = format!("v = {text}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.into())),
+        Err(_) => toml::Value::String(text.into()),
+    }
+}
+
+fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value, raw: &str) -> Result<(), ExpError> {
+    let unknown = |at: &str| ExpError::Invalid {
+        field: path.join("."),
+        value: raw.split_once('=').map(|(_, v)| v.trim()).unwrap_or(raw).into(),
+        rule: format!("unknown configuration key (no `{at}`)"),
+    };
+    let (last, parents) = path.split_last().expect("split gives at least one part");
+    let mut t = table;
+    for p in parents {
+        t = match t.get_mut(*p) {
+            Some(toml::Value::Table(inner)) => inner,
+            _ => return Err(unknown(p)),
+        };
+    }
+    // Optional fields absent from the defaults (e.g. `channel.max_directivity`) may be set;
+    // the deserializer then rejects names that do not exist.
+    t.insert((*last).to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_round_trip_through_toml() {
+        let c = RunConfig::default();
+        let back = RunConfig::resolve(&RunConfig::default(), Some(&c.to_toml_string()), &[]).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn an_environment_file_is_the_env_section() {
+        let c = RunConfig::resolve(&RunConfig::default(), Some("[scenario]\nheight_m = 150.0\n"), &[]).unwrap();
+        assert_eq!(c.env.scenario.height_m, 150.0);
+        assert_eq!(c.run, RunSettings::default());
+    }
+
+    #[test]
+    fn overrides_reach_every_section() {
+        let sets = [
+            "run.algo=ppo",
+            "sac.lr_actor=1e-3",
+            "scenario.n_elements=80",
+            "env.scheme.name=no-tilt",
+            "ppo.hidden=[32, 32]",
+        ]
+        .map(String::from);
+        let c = RunConfig::resolve(&RunConfig::default(), None, &sets).unwrap();
+        assert_eq!(c.run.algo, Algo::Ppo);
+        assert_eq!(c.sac.lr_actor, 1e-3);
+        assert_eq!(c.env.scenario.n_elements, 80);
+        assert_eq!(c.env.scheme.name, aris_env::Scheme::NoTilt);
+        assert_eq!(c.ppo.hidden, vec![32, 32]);
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let err = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            RunConfig::resolve(&RunConfig::default(), None, &sets)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(
+            err(&["sac.lr_actorr=1"]).contains("lr_actorr"),
+            "{}",
+            err(&["sac.lr_actorr=1"])
+        );
+        assert!(err(&["run.algo=a2c"]).contains("a2c"));
+        assert!(err(&["run.steps=-5"]).contains("steps"), "{}", err(&["run.steps=-5"]));
+        assert!(err(&["sac.lr_actor=-1"]).contains("sac.lr_actor"));
+        assert!(err(&["scenario.k_users=0"]).contains("scenario.k_users"));
+        assert!(err(&["nosuch.key=1"]).contains("nosuch"));
+        assert!(err(&["run.backend=cuda"]).contains("run.backend"));
+        let file = RunConfig::resolve(&RunConfig::default(), Some("[sac]\nbogus = 1\n"), &[]).unwrap_err();
+        assert!(file.to_string().contains("bogus"), "{file}");
+    }
+}

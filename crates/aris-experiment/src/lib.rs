@@ -1,0 +1,28 @@
+//! Experiments on the aerial-RIS model: the library behind `cargo xtask train` and `eval`.
+//!
+//! A training run ([`train`]) resolves a [`RunConfig`] (algorithm, steps, seed, every
+//! hyperparameter and the environment), trains in a run directory
+//! `runs/{scheme}__{algo}__{seed}__{timestamp}/` and leaves there the resolved `config.toml`,
+//! `metrics.csv` (one row per episode, flushed every episode), a checkpoint that
+//! [`Start::Resume`] continues from, `eval_trajectory.csv`, `learning_curve.{png,svg}`,
+//! `trajectory.{png,svg}` and `summary.json`. [`evaluate_run`] compares a trained policy with
+//! the non-learning references on the same scenario and fading seeds.
+//!
+//! Main design decision: the command line only parses and displays; everything that produces
+//! a file lives here, so tests and other front ends get the same results.
+#![deny(missing_docs)]
+
+mod agent;
+mod config;
+mod error;
+mod eval;
+pub mod plot;
+mod run;
+mod tables;
+
+pub use agent::AnyAgent;
+pub use config::{Algo, Budget, EVAL_SEED_BASE, PAPER_STEPS, RunConfig, RunSettings};
+pub use error::ExpError;
+pub use eval::{EvalReport, EvalRow, evaluate_policy, evaluate_run};
+pub use run::{MetricsRow, Outcome, Progress, Start, Summary, read_metrics, read_summary, train};
+pub use tables::{read_csv, write_atomic};

@@ -1,0 +1,543 @@
+//! A training run in its directory: fresh or resumed, metrics flushed every episode, periodic
+//! atomic checkpoints, a clean stop on request, and the files a researcher looks at afterwards.
+
+use crate::agent::AnyAgent;
+use crate::config::{EVAL_SEED_BASE, RunConfig};
+use crate::error::ExpError;
+use crate::eval::evaluate_policy;
+use crate::plot;
+use crate::tables::{num, read_csv, write_atomic};
+use aris_env::{ArisEnv, EnvPhase, Trajectory};
+use aris_rl::{Agent, ArisTask, ContinuousEnv, RlError, StepOutcome, learn};
+use serde::{Deserialize, Serialize};
+use std::cell::Cell;
+use std::collections::VecDeque;
+use std::io::Write;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// File names inside a run directory.
+pub(crate) const CONFIG: &str = "config.toml";
+pub(crate) const METRICS: &str = "metrics.csv";
+pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
+pub(crate) const SUMMARY: &str = "summary.json";
+pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
+
+const METRICS_HEADER: &str = "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,ent_coef_loss,fps,wall_s";
+
+/// How a run starts.
+#[derive(Debug, Clone)]
+pub enum Start {
+    /// A new run directory under `out_root`.
+    Fresh {
+        /// The resolved configuration.
+        config: RunConfig,
+        /// Where run directories go (`runs/` by default).
+        out_root: PathBuf,
+    },
+    /// Continue the run in `run_dir` from its checkpoint, up to `steps` in total (default: the
+    /// run's configured steps).
+    Resume {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// A new total step count.
+        steps: Option<u64>,
+    },
+}
+
+/// Reported after every episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Environment steps so far (over all sittings).
+    pub step: u64,
+    /// Steps the run trains for.
+    pub total_steps: u64,
+    /// Episodes so far.
+    pub episode: u64,
+    /// Mean return of the last 10 episodes.
+    pub ep_rew_mean: f64,
+    /// Σ sum-rate of the last episode, bit/s/Hz.
+    pub sum_rate: f64,
+    /// Steps per second in this sitting.
+    pub steps_per_s: f64,
+}
+
+/// One row of `metrics.csv`: one training episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsRow {
+    /// Episodes finished (1 for the first).
+    pub episode: u64,
+    /// Environment steps at the end of the episode.
+    pub step: u64,
+    /// Return of the episode.
+    pub episode_return: f64,
+    /// Mean return of the last 10 episodes.
+    pub ep_rew_mean: f64,
+    /// Σ over the slots of the sum-rate, bit/s/Hz.
+    pub sum_rate: f64,
+    /// Energy used by all ARIS, J.
+    pub energy_j: f64,
+    /// Constraint violations in the episode.
+    pub violations: u64,
+    /// Last update's critic (PPO: value) loss.
+    pub critic_loss: f64,
+    /// Last update's actor loss.
+    pub actor_loss: f64,
+    /// SAC temperature α (0 for PPO and DDPG).
+    pub ent_coef: f64,
+    /// SAC temperature loss.
+    pub ent_coef_loss: f64,
+    /// Steps per second in the sitting so far.
+    pub fps: f64,
+    /// Seconds of training so far, over all sittings.
+    pub wall_s: f64,
+}
+
+impl MetricsRow {
+    fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.episode,
+            self.step,
+            num(self.episode_return),
+            num(self.ep_rew_mean),
+            num(self.sum_rate),
+            num(self.energy_j),
+            self.violations,
+            num(self.critic_loss),
+            num(self.actor_loss),
+            num(self.ent_coef),
+            num(self.ent_coef_loss),
+            num(self.fps),
+            num(self.wall_s),
+        )
+    }
+}
+
+/// Reads `metrics.csv`.
+pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>, ExpError> {
+    let (header, rows) = read_csv(path)?;
+    if header.join(",") != METRICS_HEADER {
+        return Err(ExpError::io(path, format!("unexpected header `{}`", header.join(","))));
+    }
+    let bad = |i: usize, what: &str| ExpError::io(path, format!("row {}: `{what}` is not a number", i + 1));
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let f = |k: usize| r[k].parse::<f64>().map_err(|_| bad(i, &r[k]));
+            let u = |k: usize| r[k].parse::<u64>().map_err(|_| bad(i, &r[k]));
+            Ok(MetricsRow {
+                episode: u(0)?,
+                step: u(1)?,
+                episode_return: f(2)?,
+                ep_rew_mean: f(3)?,
+                sum_rate: f(4)?,
+                energy_j: f(5)?,
+                violations: u(6)?,
+                critic_loss: f(7)?,
+                actor_loss: f(8)?,
+                ent_coef: f(9)?,
+                ent_coef_loss: f(10)?,
+                fps: f(11)?,
+                wall_s: f(12)?,
+            })
+        })
+        .collect()
+}
+
+/// `summary.json`: the run's final evaluation and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scheme.
+    pub scheme: String,
+    /// Algorithm.
+    pub algo: String,
+    /// Seed.
+    pub seed: u64,
+    /// Steps trained.
+    pub steps: u64,
+    /// Steps the run is configured for.
+    pub target_steps: u64,
+    /// Episodes trained.
+    pub episodes: u64,
+    /// Whether training reached `target_steps` (false after an interruption).
+    pub finished: bool,
+    /// Training wall time over all sittings, seconds.
+    pub wall_time_s: f64,
+    /// Training steps per second of the last sitting.
+    pub steps_per_s: f64,
+    /// Deterministic evaluation episodes.
+    pub eval_episodes: usize,
+    /// Their fading seeds are `eval_seed_base + i`.
+    pub eval_seed_base: u64,
+    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation (population).
+    pub std_sum_rate: f64,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
+}
+
+/// Reads `summary.json`.
+pub fn read_summary(path: &Path) -> Result<Summary, ExpError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ExpError::io(path, e))?;
+    serde_json::from_str(&text).map_err(|e| ExpError::io(path, e))
+}
+
+/// What [`train`] leaves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// Its summary (also in `summary.json`).
+    pub summary: Summary,
+    /// Training stopped early because `stop` was set; `Start::Resume` continues it.
+    pub interrupted: bool,
+}
+
+/// The ARIS task, remembering the energy and violations of the last finished episode for the
+/// metrics rows (the training loop reports returns and sum-rates only).
+struct Tracked {
+    task: ArisTask,
+    violations: u64,
+    last: Rc<Cell<(f64, u64)>>,
+}
+
+impl ContinuousEnv for Tracked {
+    fn observation_dim(&self) -> usize {
+        self.task.observation_dim()
+    }
+    fn action_dim(&self) -> usize {
+        self.task.action_dim()
+    }
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        self.violations = 0;
+        self.task.reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
+        let s = self.task.step(action, obs)?;
+        let info = self.task.env().info();
+        self.violations += info.violations() as u64;
+        if s.terminated || s.truncated {
+            self.last.set((info.energy_used_j(), self.violations));
+        }
+        Ok(s)
+    }
+}
+
+/// Trains (or resumes) a run, writing every file of the run directory; see the crate docs.
+/// `stop` is polled after every episode: when set, the run checkpoints, writes its plots and
+/// summary and returns with `interrupted`. `on_progress` sees every episode.
+///
+/// Errors in the configuration are reported before anything is written. A non-finite loss
+/// stops training with an error and leaves the last checkpoint as it was.
+pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progress)) -> Result<Outcome, ExpError> {
+    let (config, run_dir, mut agent, mut rows) = open(start)?;
+    if config.run.flush_denormals {
+        aris_rl::set_flush_denormal(true);
+    }
+    let env = ArisEnv::with_phase(config.env.clone(), EnvPhase::Train).map_err(|e| ExpError::Env(e.to_string()))?;
+    let slots = env.episode_slots() as u64;
+    // Whole episodes only: the loop seeds episodes by their index, so a checkpoint at an
+    // episode end resumes exactly.
+    let target = config.run.steps.div_ceil(slots) * slots;
+    let last = Rc::new(Cell::new((0.0, 0)));
+    let mut task = Tracked {
+        task: ArisTask::new(env),
+        violations: 0,
+        last: last.clone(),
+    };
+    let metrics_path = run_dir.join(METRICS);
+    let mut metrics = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&metrics_path)
+        .map_err(|e| ExpError::io(&metrics_path, e))?;
+    let checkpoint = run_dir.join(CHECKPOINT);
+    let sitting = Instant::now();
+    let prior_wall = rows.last().map_or(0.0, |r| r.wall_s);
+    let steps_at_start = agent.steps();
+    let mut recent: VecDeque<f64> = rows.iter().rev().take(10).rev().map(|r| r.episode_return).collect();
+    let mut interrupted = false;
+    let mut write_error = None;
+    let every = config.run.checkpoint_every_episodes;
+    while agent.steps() < target && !interrupted {
+        let mut since_checkpoint = 0;
+        let remaining = target - agent.steps();
+        learn(&mut agent, &mut task, remaining, config.run.seed, &mut |m| {
+            let (energy_j, violations) = last.get();
+            recent.push_back(m.episode_return);
+            if recent.len() > 10 {
+                recent.pop_front();
+            }
+            let elapsed = sitting.elapsed().as_secs_f64();
+            let steps_per_s = (m.step - steps_at_start) as f64 / elapsed.max(1e-9);
+            let row = MetricsRow {
+                episode: m.episode,
+                step: m.step,
+                episode_return: m.episode_return,
+                ep_rew_mean: recent.iter().sum::<f64>() / recent.len() as f64,
+                sum_rate: m.sum_rate,
+                energy_j,
+                violations,
+                critic_loss: m.train.critic_loss,
+                actor_loss: m.train.actor_loss,
+                ent_coef: m.train.ent_coef,
+                ent_coef_loss: m.train.ent_coef_loss,
+                fps: steps_per_s,
+                wall_s: prior_wall + elapsed,
+            };
+            if let Err(e) = writeln!(metrics, "{}", row.csv()).and_then(|_| metrics.flush()) {
+                write_error = Some(ExpError::io(&metrics_path, e));
+                return ControlFlow::Break(());
+            }
+            rows.push(row);
+            on_progress(&Progress {
+                step: m.step,
+                total_steps: target,
+                episode: m.episode,
+                ep_rew_mean: row.ep_rew_mean,
+                sum_rate: m.sum_rate,
+                steps_per_s,
+            });
+            since_checkpoint += 1;
+            if stop.load(Ordering::SeqCst) {
+                interrupted = true;
+                return ControlFlow::Break(());
+            }
+            if since_checkpoint >= every || m.step >= target {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })?;
+        if let Some(e) = write_error.take() {
+            return Err(e);
+        }
+        agent.save(&checkpoint)?;
+    }
+    let wall = prior_wall + sitting.elapsed().as_secs_f64();
+    let steps_per_s = (agent.steps() - steps_at_start) as f64 / sitting.elapsed().as_secs_f64().max(1e-9);
+    finish(&config, &run_dir, &mut agent, &rows, target, wall, steps_per_s).map(|summary| Outcome {
+        run_dir,
+        summary,
+        interrupted,
+    })
+}
+
+/// Evaluation, plots and summary at the end of a sitting.
+fn finish(
+    config: &RunConfig,
+    run_dir: &Path,
+    agent: &mut AnyAgent,
+    rows: &[MetricsRow],
+    target: u64,
+    wall_time_s: f64,
+    steps_per_s: f64,
+) -> Result<Summary, ExpError> {
+    let (evaluation, trajectory) = evaluate_policy(agent, &config.env, config.run.eval_episodes)?;
+    write_atomic(&run_dir.join(EVAL_TRAJECTORY), trajectory_csv(&trajectory).as_bytes())?;
+    let title = format!(
+        "{}, {}, seed {}",
+        config.env.scheme.name,
+        config.run.algo.label(),
+        config.run.seed
+    );
+    plot::learning_curve(rows, &title, &run_dir.join("learning_curve"))?;
+    plot::trajectory(
+        &trajectory,
+        &config.env,
+        &format!("{title}: evaluation flight (fading seed {EVAL_SEED_BASE})"),
+        &run_dir.join("trajectory"),
+    )?;
+    let summary = Summary {
+        scheme: config.env.scheme.name.to_string(),
+        algo: config.run.algo.name().into(),
+        seed: config.run.seed,
+        steps: agent.steps(),
+        target_steps: target,
+        episodes: agent.episodes(),
+        finished: agent.steps() >= target,
+        wall_time_s,
+        steps_per_s,
+        eval_episodes: evaluation.episodes,
+        eval_seed_base: EVAL_SEED_BASE,
+        mean_sum_rate: evaluation.mean_sum_rate,
+        std_sum_rate: evaluation.std_sum_rate,
+        mean_return: evaluation.mean_return,
+        mean_energy_j: evaluation.mean_energy_j,
+        mean_violations: evaluation.mean_violations,
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("plain data");
+    write_atomic(&run_dir.join(SUMMARY), json.as_bytes())?;
+    Ok(summary)
+}
+
+/// The per-slot CSV of a recorded episode: one row per slot and ARIS.
+pub(crate) fn trajectory_csv(t: &Trajectory) -> String {
+    let mut s = String::from(
+        "slot,aris,x_m,y_m,z_m,vx_mps,vy_mps,roll_rad,pitch_rad,yaw_rad,flight_power_w,energy_left_j,sum_rate_bps_hz,reward\n",
+    );
+    for r in &t.slots {
+        for (i, p) in r.positions_m.iter().enumerate() {
+            let (v, a) = (r.velocities_mps[i], r.attitudes[i]);
+            s += &format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                r.slot,
+                i + 1,
+                num(p.x),
+                num(p.y),
+                num(p.z),
+                num(v.x),
+                num(v.y),
+                num(a.roll),
+                num(a.pitch),
+                num(a.yaw),
+                num(r.flight_power_w[i]),
+                num(r.energy_left_j[i]),
+                num(r.terms.sum_rate),
+                num(r.reward),
+            );
+        }
+    }
+    s
+}
+
+/// Sets up a fresh run directory or reopens one to resume.
+fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>), ExpError> {
+    match start {
+        Start::Fresh { config, out_root } => {
+            config.validate()?;
+            let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+            let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
+            let name = format!(
+                "{}__{}__{}__{}",
+                config.env.scheme.name,
+                config.run.algo,
+                config.run.seed,
+                utc_timestamp()
+            );
+            std::fs::create_dir_all(&out_root).map_err(|e| ExpError::io(&out_root, e))?;
+            let mut run_dir = out_root.join(&name);
+            let mut k = 2;
+            while run_dir.exists() {
+                run_dir = out_root.join(format!("{name}-{k}"));
+                k += 1;
+            }
+            std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
+            write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+            write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
+            Ok((config, run_dir, agent, Vec::new()))
+        }
+        Start::Resume { run_dir, steps } => {
+            let config_path = run_dir.join(CONFIG);
+            let text = std::fs::read_to_string(&config_path).map_err(|e| ExpError::io(&config_path, e))?;
+            let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
+            if let Some(steps) = steps {
+                if steps == 0 {
+                    return Err(ExpError::Invalid {
+                        field: "--steps".into(),
+                        value: "0".into(),
+                        rule: "must be at least 1".into(),
+                    });
+                }
+                config.run.steps = steps;
+            }
+            let checkpoint = run_dir.join(CHECKPOINT);
+            if !checkpoint.exists() {
+                return Err(ExpError::io(&checkpoint, "no checkpoint to resume from"));
+            }
+            let agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
+            // Episodes logged after the checkpoint (a crash between two checkpoints) are
+            // trained again, so their rows go.
+            let mut rows = read_metrics(&run_dir.join(METRICS))?;
+            rows.retain(|r| r.episode <= agent.episodes());
+            let mut csv = format!("{METRICS_HEADER}\n");
+            for r in &rows {
+                csv += &r.csv();
+                csv.push('\n');
+            }
+            write_atomic(&run_dir.join(METRICS), csv.as_bytes())?;
+            if steps.is_some() {
+                write_atomic(&config_path, config.to_toml_string().as_bytes())?;
+            }
+            Ok((config, run_dir, agent, rows))
+        }
+    }
+}
+
+/// `YYYYMMDDTHHMMSSZ` for now.
+fn utc_timestamp() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rem) = (secs / 86_400, secs % 86_400);
+    let (y, m, d) = civil_from_days(days as i64);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + (m <= 2) as i64, m, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dates_from_day_counts() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(civil_from_days(19_722), (2023, 12, 31));
+        assert_eq!(civil_from_days(20_801), (2026, 12, 14));
+        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+    }
+
+    #[test]
+    fn metrics_rows_round_trip() {
+        let row = MetricsRow {
+            episode: 3,
+            step: 180,
+            episode_return: -12.5,
+            ep_rew_mean: 4.25,
+            sum_rate: 812.0,
+            energy_j: 8123.4,
+            violations: 2,
+            critic_loss: 0.1,
+            actor_loss: -3.0,
+            ent_coef: 0.5,
+            ent_coef_loss: f64::NAN,
+            fps: 150.0,
+            wall_s: 1.5,
+        };
+        let dir = std::env::temp_dir().join(format!("aris-exp-metrics-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("m.csv");
+        std::fs::write(&p, format!("{METRICS_HEADER}\n{}\n", row.csv())).unwrap();
+        let back = read_metrics(&p).unwrap();
+        assert_eq!(back.len(), 1);
+        assert_eq!(back[0].sum_rate, 812.0);
+        assert!(back[0].ent_coef_loss.is_nan());
+        assert_eq!(back[0].violations, 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,188 @@
+//! `cargo xtask bench`: the env-step, beamforming, sum-tree and SAC-update benchmarks in one
+//! process, as a table of medians with the ratio to the previous saved result.
+//!
+//! Each benchmark runs a warm-up, then `samples` timed batches of iterations sized to about
+//! 50 ms each; the median over batches of the time per iteration is reported. The criterion
+//! suites (`cargo xtask bench --criterion`) measure the same code with confidence intervals.
+
+use aris_beamforming::{ZfOptions, ZfWorkspace};
+use aris_env::{ArisEnv, EnvConfig};
+use aris_rl::{Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Replay, Sac, SacConfig};
+use nalgebra::DMatrix;
+use num_complex::Complex64 as C;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+/// Median seconds per call of `f`.
+fn measure(samples: usize, mut f: impl FnMut()) -> f64 {
+    // Warm-up, and the batch size that takes about 50 ms.
+    let t = Instant::now();
+    let mut n = 0u64;
+    while t.elapsed() < Duration::from_millis(300) {
+        f();
+        n += 1;
+    }
+    let per = t.elapsed().as_secs_f64() / n as f64;
+    let batch = ((0.05 / per).ceil() as u64).max(1);
+    let mut times: Vec<f64> = (0..samples)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..batch {
+                f();
+            }
+            t.elapsed().as_secs_f64() / batch as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn filled_sac(cfg: SacConfig) -> (Sac, ArisTask) {
+    let mut agent = Sac::new(11, 7, cfg, Backend::default_cpu()).expect("valid config");
+    let mut env = ArisTask::new(ArisEnv::new(EnvConfig::default()).expect("paper config"));
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (mut obs, mut next) = (vec![0.0f32; 11], vec![0.0f32; 11]);
+    env.reset(Some(1), &mut obs);
+    for _ in 0..5_000 {
+        let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let s = env.step(&a, &mut next).expect("valid action");
+        agent.observe(&obs, &a, s.reward, &next, s.terminated, s.truncated);
+        std::mem::swap(&mut obs, &mut next);
+        if s.truncated {
+            env.reset(None, &mut obs);
+        }
+    }
+    (agent, env)
+}
+
+pub fn bench_task(args: &[String]) -> ExitCode {
+    let mut samples = 30;
+    let mut json: Option<String> = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--quick" => samples = 9,
+            "--json" => match it.next() {
+                Some(f) => json = Some(f.clone()),
+                None => {
+                    eprintln!("error: `--json` needs a file name");
+                    return ExitCode::from(2);
+                }
+            },
+            "--criterion" => return crate::criterion_bench(args),
+            other => {
+                eprintln!("error: unknown option `{other}` for `bench` (known: --quick, --json FILE, --criterion)");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    aris_rl::set_flush_denormal(true);
+    let mut rows: Vec<(&str, f64)> = Vec::new();
+    let mut run = |name: &'static str, f: &mut dyn FnMut()| {
+        eprintln!("  {name} ...");
+        rows.push((name, measure(samples, f)));
+    };
+    eprintln!("benchmarks ({samples} samples each; subnormals flushed to zero, as in training):");
+
+    let mut env = ArisEnv::new(EnvConfig::default()).expect("paper config");
+    env.reset(Some(1));
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let actions: Vec<f64> = (0..64 * env.action_dim())
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    let d = env.action_dim();
+    let mut k = 0;
+    run("env/step/paper", &mut || {
+        let a = &actions[(k % 64) * d..(k % 64 + 1) * d];
+        k += 1;
+        let s = env.step(a).expect("valid action");
+        if s.truncated {
+            env.reset(None);
+        }
+    });
+
+    let v = DMatrix::from_fn(8, 8, |_, _| {
+        C::new(
+            aris_channel::sample_standard_normal(&mut rng),
+            aris_channel::sample_standard_normal(&mut rng),
+        ) * 1e-5
+    });
+    let mut ws = ZfWorkspace::new(ZfOptions::default());
+    run("beamforming/zf_wf/K8_M8", &mut || {
+        black_box(ws.solve(&v, &[true; 8], 1e-12, 20.0).expect("solvable").sum_rate);
+    });
+
+    let mut replay = Replay::prioritized(500_000, 11, 7, PerConfig::default());
+    let (o, a) = ([0.1f32; 11], [0.2f32; 7]);
+    for i in 0..500_000 {
+        replay.push(&o, &a, i as f32, &o, false);
+    }
+    let mut batch = Batch::default();
+    let td: Vec<f32> = (0..256).map(|i| (i as f32 * 0.1).sin().abs()).collect();
+    let mut prng = ChaCha8Rng::seed_from_u64(2);
+    run("per/sample_and_update/256_of_500k", &mut || {
+        replay.sample(256, &mut prng, &mut batch);
+        let idx = std::mem::take(&mut batch.indices);
+        replay.update_priorities(&idx, &td);
+        batch.indices = idx;
+    });
+
+    let cfg = SacConfig {
+        learning_starts: 0,
+        buffer_size: 50_000,
+        ..SacConfig::default()
+    };
+    let (mut agent, mut task) = filled_sac(cfg);
+    run("rl/sac_per_update/256x256_b256", &mut || {
+        black_box(agent.train_step().expect("finite losses").critic_loss);
+    });
+    let (mut obs, mut next, mut act) = (vec![0.0f32; 11], vec![0.0f32; 11], vec![0.0f32; 7]);
+    task.reset(Some(2), &mut obs);
+    run("rl/train_loop_step/256x256_b256", &mut || {
+        agent.act(&obs, false, &mut act);
+        let s = task.step(&act, &mut next).expect("valid action");
+        agent.observe(&obs, &act, s.reward, &next, s.terminated, s.truncated);
+        black_box(agent.update().expect("finite losses"));
+        std::mem::swap(&mut obs, &mut next);
+        if s.truncated {
+            task.reset(None, &mut obs);
+        }
+    });
+
+    let saved = crate::root().join("target").join("xtask-bench.json");
+    let previous: Option<serde_json::Value> = std::fs::read_to_string(&saved)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    println!("\n{:<36} {:>12} {:>22}", "benchmark", "median", "ratio to previous run");
+    let mut out = serde_json::Map::new();
+    for (name, secs) in &rows {
+        let prev = previous.as_ref().and_then(|p| p.get("medians_s")?.get(*name)?.as_f64());
+        let ratio = prev.map_or("-".to_string(), |p| format!("{:.2}x", secs / p));
+        println!("{name:<36} {:>12} {ratio:>22}", crate::human(secs * 1e9));
+        out.insert(name.to_string(), serde_json::json!(secs));
+    }
+    let doc = serde_json::json!({
+        "samples": samples,
+        "flush_denormals": true,
+        "medians_s": out,
+    });
+    let text = serde_json::to_string_pretty(&doc).expect("plain data");
+    if let Some(dir) = saved.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    if let Err(e) = aris_experiment::write_atomic(&saved, text.as_bytes()) {
+        eprintln!("warning: could not save the results for the next comparison: {e}");
+    }
+    if let Some(f) = json {
+        if let Err(e) = aris_experiment::write_atomic(Path::new(&f), text.as_bytes()) {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+        eprintln!("wrote {f}");
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,172 @@
+//! End-to-end tests of `cargo xtask train` and `eval`: the smoke budget in a temporary
+//! directory, every file it leaves, resuming, deterministic evaluation, and bad arguments.
+
+use aris_experiment::{RunConfig, read_csv, read_metrics, read_summary};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn xtask(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .output()
+        .expect("xtask runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aris-xtask-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn only_run_dir(out: &Path) -> PathBuf {
+    let dirs: Vec<PathBuf> = std::fs::read_dir(out).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(dirs.len(), 1, "one run directory in {out:?}: {dirs:?}");
+    dirs[0].clone()
+}
+
+fn check_png(path: &Path) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{path:?} is a PNG");
+    // Width and height from the IHDR chunk.
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert!(w >= 800 && h >= 800, "{path:?} is {w}x{h}");
+    assert!(bytes.len() > 20_000, "{path:?} has content ({} bytes)", bytes.len());
+}
+
+#[test]
+fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
+    let out = temp_dir("smoke");
+    let out_s = out.to_str().unwrap();
+    // 20 episodes, checkpoints every 5.
+    let o = xtask(&[
+        "train",
+        "--budget",
+        "smoke",
+        "--steps",
+        "1200",
+        "--seed",
+        "4",
+        "--out",
+        out_s,
+        "--set",
+        "run.checkpoint_every_episodes=5",
+        "--set",
+        "run.eval_episodes=2",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let run = only_run_dir(&out);
+    let name = run.file_name().unwrap().to_str().unwrap();
+    assert!(name.starts_with("proposed__sac-per__4__"), "{name}");
+
+    let config = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    let config = RunConfig::resolve(&RunConfig::default(), Some(&config), &[]).unwrap();
+    assert_eq!(config.run.steps, 1200);
+    assert_eq!(config.sac.hidden, vec![64, 64]);
+
+    let metrics = read_metrics(&run.join("metrics.csv")).unwrap();
+    assert_eq!(metrics.len(), 20);
+    assert_eq!(metrics.last().unwrap().step, 1200);
+    assert!(metrics.iter().all(|r| r.sum_rate > 0.0 && r.energy_j > 0.0));
+    let (header, rows) = read_csv(&run.join("eval_trajectory.csv")).unwrap();
+    assert_eq!(header[0], "slot");
+    assert!(header.contains(&"sum_rate_bps_hz".to_string()));
+    assert_eq!(rows.len(), 60, "one row per slot (one ARIS)");
+    for f in ["learning_curve.png", "trajectory.png"] {
+        check_png(&run.join(f));
+    }
+    for f in ["learning_curve.svg", "trajectory.svg"] {
+        let svg = std::fs::read_to_string(run.join(f)).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("SAC-PER"),
+            "{f} is an SVG with its title"
+        );
+    }
+    let summary = read_summary(&run.join("summary.json")).unwrap();
+    assert_eq!((summary.steps, summary.episodes, summary.finished), (1200, 20, true));
+    assert_eq!(summary.eval_episodes, 2);
+    assert!(summary.mean_sum_rate > 0.0 && summary.steps_per_s > 0.0);
+    assert!(run.join("checkpoint.ckpt").exists());
+
+    // Resume to 2400 steps: the counters continue where the checkpoint left them.
+    let run_s = run.to_str().unwrap();
+    let o = xtask(&["train", "--resume", run_s, "--steps", "2400"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let metrics = read_metrics(&run.join("metrics.csv")).unwrap();
+    assert_eq!(metrics.len(), 40);
+    assert_eq!((metrics[20].episode, metrics[20].step), (21, 1260));
+    assert!(metrics[20].wall_s >= metrics[19].wall_s);
+    let summary = read_summary(&run.join("summary.json")).unwrap();
+    assert_eq!((summary.steps, summary.episodes), (2400, 40));
+
+    // Evaluation prints the table, and a re-run prints the same numbers.
+    let eval = || xtask(&["eval", run_s, "--episodes", "2", "--cem-iterations", "1"]);
+    let (a, b) = (eval(), eval());
+    assert!(a.status.success(), "{}", text(&a));
+    let table = String::from_utf8(a.stdout.clone()).unwrap();
+    for row in [
+        "SAC-PER (trained, 2400 steps)",
+        "hover",
+        "phase-optimized",
+        "go-to-best",
+        "planned",
+    ] {
+        assert!(table.contains(row), "row {row} in\n{table}");
+    }
+    assert_eq!(a.stdout, b.stdout, "evaluation is deterministic");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
+    let out = temp_dir("bad");
+    let out_s = out.to_str().unwrap();
+    let cfg = out.join("bad.toml");
+    std::fs::write(&cfg, "[scenario]\nn_elementz = 40\n").unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["train", "--algo", "a2c"], "a2c"),
+        (&["train", "--steps", "-5"], "--steps"),
+        (&["train", "--config", cfg.to_str().unwrap()], "n_elementz"),
+        (&["train", "--set", "sac.lr_actor=-1"], "sac.lr_actor"),
+        (&["train", "--scheme", "upside-down"], "upside-down"),
+    ];
+    for (args, named) in cases {
+        let mut args = args.to_vec();
+        args.extend(["--out", out_s]);
+        let o = xtask(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(named), "{args:?} names {named}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("bad.toml")],
+        "no run directory was made"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn bare_xtask_lists_the_tasks() {
+    let o = xtask(&[]);
+    assert!(o.status.success());
+    let s = String::from_utf8(o.stdout).unwrap();
+    for task in ["train", "eval", "bench", "references", "ci"] {
+        assert!(s.contains(&format!("  {task} ")), "{task} listed:\n{s}");
+    }
+}
