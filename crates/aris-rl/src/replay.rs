@@ -292,7 +292,8 @@ impl Storage {
         for v in [self.capacity, self.obs_dim, self.act_dim, self.len, self.next] {
             w.u64(v as u64);
         }
-        w.f32s(&self.rows);
+        // Only the filled rows: the ring fills from index 0, so rows `len..` are still zero.
+        w.f32s(&self.rows[..self.len * Self::stride_of(self.obs_dim, self.act_dim)]);
     }
 
     pub(crate) fn read(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::RlError> {
@@ -301,12 +302,9 @@ impl Storage {
             *x = r.u64()? as usize;
         }
         let [capacity, obs_dim, act_dim, len, next] = h;
-        let rows = r.f32s()?;
-        if capacity == 0
-            || len > capacity
-            || next >= capacity
-            || rows.len() != capacity * Self::stride_of(obs_dim, act_dim)
-        {
+        let mut rows = r.f32s()?;
+        let stride = Self::stride_of(obs_dim, act_dim);
+        if capacity == 0 || len > capacity || next >= capacity || rows.len() != len * stride {
             return Err(crate::RlError::Checkpoint {
                 path: r.path().to_string(),
                 message: format!(
@@ -315,6 +313,7 @@ impl Storage {
                 ),
             });
         }
+        rows.resize(capacity * stride, 0.0);
         Ok(Self {
             capacity,
             obs_dim,
@@ -337,7 +336,8 @@ impl Replay {
             Replay::Prioritized(p) => {
                 w.u32(1);
                 p.storage.write(w);
-                let leaves: Vec<f64> = (0..p.tree.capacity()).map(|i| p.tree.get(i)).collect();
+                // Leaves past the filled part are zero.
+                let leaves: Vec<f64> = (0..p.storage.len()).map(|i| p.tree.get(i)).collect();
                 w.f64s(&leaves);
                 w.f64(p.max_priority);
                 w.f64(p.config.beta1);
@@ -358,7 +358,7 @@ impl Replay {
                 let storage = Storage::read(r)?;
                 let leaves = r.f64s()?;
                 let mut tree = SumTree::new(storage.capacity());
-                for (i, &p) in leaves.iter().enumerate().take(tree.capacity()) {
+                for (i, &p) in leaves.iter().enumerate().take(storage.len()) {
                     tree.set(i, p);
                 }
                 let max_priority = r.f64()?;
