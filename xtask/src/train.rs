@@ -122,7 +122,10 @@ pub fn train_task(args: &[String]) -> ExitCode {
         }
         named.extend(sets);
         match RunConfig::resolve(&RunConfig::with_budget(budget), text.as_deref(), &named) {
-            Ok(config) => Start::Fresh { config, out_root: out },
+            Ok(config) => Start::Fresh {
+                config: Box::new(config),
+                out_root: out,
+            },
             Err(e) => return usage(e),
         }
     };

@@ -110,7 +110,7 @@ impl Default for RunSettings {
 }
 
 /// Everything a run needs, as written to `config.toml`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunConfig {
     /// What to train.
@@ -125,19 +125,6 @@ pub struct RunConfig {
     pub ddpg: DdpgConfig,
     /// The environment.
     pub env: EnvConfig,
-}
-
-impl Default for RunConfig {
-    fn default() -> Self {
-        Self {
-            run: RunSettings::default(),
-            sac: SacConfig::default(),
-            per: PerConfig::default(),
-            ppo: PpoConfig::default(),
-            ddpg: DdpgConfig::default(),
-            env: EnvConfig::default(),
-        }
-    }
 }
 
 /// The training budgets of `cargo xtask train --budget`.

@@ -34,7 +34,7 @@ pub enum Start {
     /// A new run directory under `out_root`.
     Fresh {
         /// The resolved configuration.
-        config: RunConfig,
+        config: Box<RunConfig>,
         /// Where run directories go (`runs/` by default).
         out_root: PathBuf,
     },
@@ -413,6 +413,7 @@ pub(crate) fn trajectory_csv(t: &Trajectory) -> String {
 fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>), ExpError> {
     match start {
         Start::Fresh { config, out_root } => {
+            let config = *config;
             config.validate()?;
             let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
             let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
