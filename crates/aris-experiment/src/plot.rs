@@ -60,6 +60,25 @@ fn e2s<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
+/// The legend box every plot uses.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(e2s)
+}
+
 /// `learning_curve.{png,svg}`: episode return and Σ sum-rate against environment steps, each
 /// raw (light) and as the mean of the last 20 episodes (dark).
 pub fn learning_curve(rows: &[MetricsRow], title: &str, stem: &Path) -> Result<(), ExpError> {
@@ -133,14 +152,7 @@ fn draw_learning_curve<DB: DrawingBackend>(
             .map_err(e2s)?
             .label("mean of the last 20 episodes")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], dark.stroke_width(3)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(e2s)?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     }
     Ok(())
 }
@@ -256,14 +268,7 @@ fn draw_trajectory<DB: DrawingBackend>(
         .map_err(e2s)?
         .label("ground users")
         .legend(move |(x, y)| Cross::new((x + 10, y), 6, green.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(e2s)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 

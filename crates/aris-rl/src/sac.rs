@@ -87,28 +87,12 @@ impl Default for SacConfig {
 impl SacConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), RlError> {
-        let pos = |field: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(RlError::Config {
-                    field,
-                    value: v.to_string(),
-                    rule: "must be finite and positive",
-                })
-            }
-        };
-        pos("lr_actor", self.lr_actor)?;
-        pos("lr_critic", self.lr_critic)?;
-        pos("lr_alpha", self.lr_alpha)?;
-        pos("init_alpha", self.init_alpha)?;
-        if !(0.0..=1.0).contains(&self.gamma) {
-            return Err(RlError::Config {
-                field: "gamma",
-                value: self.gamma.to_string(),
-                rule: "must lie in [0, 1]",
-            });
-        }
+        use crate::error::{check_hidden, check_positive, check_unit};
+        check_positive("lr_actor", self.lr_actor)?;
+        check_positive("lr_critic", self.lr_critic)?;
+        check_positive("lr_alpha", self.lr_alpha)?;
+        check_positive("init_alpha", self.init_alpha)?;
+        check_unit("gamma", self.gamma)?;
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(RlError::Config {
                 field: "tau",
@@ -130,13 +114,7 @@ impl SacConfig {
                 rule: "must be at least batch_size",
             });
         }
-        if self.hidden.is_empty() || self.hidden.contains(&0) {
-            return Err(RlError::Config {
-                field: "hidden",
-                value: format!("{:?}", self.hidden),
-                rule: "must list at least one positive width",
-            });
-        }
+        check_hidden(&self.hidden)?;
         Ok(())
     }
 }
