@@ -5,6 +5,7 @@
 //! the tasks.
 
 mod bench;
+mod figure;
 mod train;
 
 use std::path::{Path, PathBuf};
@@ -23,6 +24,14 @@ const TASKS: &[(&str, &str)] = &[
     (
         "bench",
         "env-step, beamforming, sum-tree and SAC-update medians in one process; --json F, --quick, --criterion",
+    ),
+    (
+        "figure",
+        "train, evaluate and plot one paper figure into results/ID/ (--budget, --jobs, --emit-jobs, --collect)",
+    ),
+    (
+        "reproduce",
+        "every figure of the paper at a budget (see figure --help; work in progress, issue 6)",
     ),
     (
         "references",
@@ -44,6 +53,8 @@ fn main() -> ExitCode {
         Some("train") => train::train_task(&args[1..]),
         Some("eval") => train::eval_task(&args[1..]),
         Some("bench") => bench::bench_task(&args[1..]),
+        Some("figure") => figure::figure_task(&args[1..], false),
+        Some("reproduce") => figure::figure_task(&args[1..], true),
         Some("ci") => ci(),
         Some("references") => references(&args[1..]),
         Some(other) => {
@@ -279,7 +290,7 @@ mod tests {
     fn every_task_is_dispatched() {
         for (name, _) in TASKS {
             assert!(
-                ["train", "eval", "bench", "ci", "references"].contains(name),
+                ["train", "eval", "bench", "figure", "reproduce", "ci", "references"].contains(name),
                 "task {name} listed but not dispatched"
             );
         }

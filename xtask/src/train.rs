@@ -28,6 +28,8 @@ Options:
   --set KEY=VALUE      override any configuration field, e.g. --set sac.lr_actor=1e-3,
                        --set scenario.height_m=150 (repeatable; see the run's config.toml)
   --resume RUN_DIR     continue a run from its checkpoint (with --steps: a new total)
+  --run-dir DIR        train into DIR exactly (resuming the run there if it has a checkpoint);
+                       the job lines of `cargo xtask figure --emit-jobs` use it
 
 Ctrl-C finishes the current episode, writes a checkpoint, the plots and the summary, and
 exits with code 130; --resume continues the run.";
@@ -44,6 +46,7 @@ pub fn train_task(args: &[String]) -> ExitCode {
     let mut sets: Vec<String> = Vec::new();
     let mut out = PathBuf::from("runs");
     let mut resume: Option<PathBuf> = None;
+    let mut fixed_dir: Option<PathBuf> = None;
     let mut steps: Option<u64> = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -91,6 +94,7 @@ pub fn train_task(args: &[String]) -> ExitCode {
             "--out" => out = PathBuf::from(v),
             "--set" => sets.push(v.clone()),
             "--resume" => resume = Some(PathBuf::from(v)),
+            "--run-dir" => fixed_dir = Some(PathBuf::from(v)),
             other => {
                 return usage(format_args!(
                     "unknown option `{other}` for `train` (see cargo xtask train --help)"
@@ -122,9 +126,15 @@ pub fn train_task(args: &[String]) -> ExitCode {
         }
         named.extend(sets);
         match RunConfig::resolve(&RunConfig::with_budget(budget), text.as_deref(), &named) {
-            Ok(config) => Start::Fresh {
-                config: Box::new(config),
-                out_root: out,
+            Ok(config) => match fixed_dir {
+                Some(run_dir) => Start::At {
+                    config: Box::new(config),
+                    run_dir,
+                },
+                None => Start::Fresh {
+                    config: Box::new(config),
+                    out_root: out,
+                },
             },
             Err(e) => return usage(e),
         }

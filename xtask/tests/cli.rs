@@ -166,7 +166,72 @@ fn bare_xtask_lists_the_tasks() {
     let o = xtask(&[]);
     assert!(o.status.success());
     let s = String::from_utf8(o.stdout).unwrap();
-    for task in ["train", "eval", "bench", "references", "ci"] {
+    for task in ["train", "eval", "bench", "figure", "reproduce", "references", "ci"] {
         assert!(s.contains(&format!("  {task} ")), "{task} listed:\n{s}");
     }
+}
+
+fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    read_csv(path).unwrap()
+}
+
+#[test]
+fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
+    let results = temp_dir("figures");
+    let r = results.to_str().unwrap();
+    for (id, rows) in [("fig10b", 3), ("fig4c", 3)] {
+        let o = xtask(&["figure", id, "--budget", "smoke", "--jobs", "2", "--results", r]);
+        assert!(o.status.success(), "{}", text(&o));
+        let (header, body) = csv_rows(&results.join(id).join(format!("{id}.csv")));
+        assert_eq!(
+            header.join(","),
+            "figure,series,x,mean_sum_rate,std_sum_rate,episodes,mean_return,mean_energy_j,mean_violations,steps,source"
+        );
+        assert_eq!(body.len(), rows, "{id}: one row per point");
+        assert!(
+            body.iter()
+                .all(|row| row[0] == id && row[3].parse::<f64>().unwrap() > 0.0)
+        );
+        let png = std::fs::read(results.join(id).join(format!("{id}.png"))).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG");
+        // A second call trains nothing.
+        let o = xtask(&["figure", id, "--budget", "smoke", "--results", r]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains("(0 run(s) trained, 3 reused)"), "{}", text(&o));
+    }
+
+    // The job-file path gives the same CSV as the in-process one.
+    let jobs_results = temp_dir("figures-jobs");
+    let jr = jobs_results.to_str().unwrap();
+    let jobs = jobs_results.join("jobs.txt");
+    let o = xtask(&[
+        "figure",
+        "fig10b",
+        "--budget",
+        "smoke",
+        "--results",
+        jr,
+        "--emit-jobs",
+        jobs.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let lines = std::fs::read_to_string(&jobs).unwrap();
+    assert_eq!(lines.lines().count(), 3);
+    let o = xtask(&["figure", "fig10b", "--budget", "smoke", "--results", jr, "--collect"]);
+    assert!(!o.status.success(), "collect before the jobs ran must fail");
+    for line in lines.lines() {
+        let args: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(&args[..2], ["cargo", "xtask"], "{line}");
+        let o = xtask(&args[2..]);
+        assert!(o.status.success(), "{line}: {}", text(&o));
+    }
+    let o = xtask(&["figure", "fig10b", "--budget", "smoke", "--results", jr, "--collect"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(jobs_results.join("fig10b/fig10b.csv")).unwrap(),
+        std::fs::read_to_string(results.join("fig10b/fig10b.csv")).unwrap(),
+        "the emitted jobs and the in-process path agree"
+    );
+    std::fs::remove_dir_all(&results).unwrap();
+    std::fs::remove_dir_all(&jobs_results).unwrap();
 }

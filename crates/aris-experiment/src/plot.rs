@@ -272,6 +272,252 @@ fn draw_trajectory<DB: DrawingBackend>(
     Ok(())
 }
 
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(127, 127, 127),
+];
+
+/// A sweep figure: mean Σ sum-rate against the swept value, one line per series, error bars of
+/// one standard deviation over the evaluation episodes.
+pub fn sweep(rows: &[crate::figures::FigureRow], title: &str, x_label: &str, stem: &Path) -> Result<(), ExpError> {
+    render!(stem, (1000, 700), draw_sweep(rows, title, x_label))
+}
+
+fn draw_sweep<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    rows: &[crate::figures::FigureRow],
+    title: &str,
+    x_label: &str,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(e2s)?;
+    let mut series: Vec<&str> = Vec::new();
+    for r in rows {
+        if !series.contains(&r.series.as_str()) {
+            series.push(&r.series);
+        }
+    }
+    let (x0, x1) = range(rows.iter().map(|r| r.x));
+    let (y0, y1) = range(
+        rows.iter()
+            .flat_map(|r| [r.mean_sum_rate - r.std_sum_rate, r.mean_sum_rate + r.std_sum_rate]),
+    );
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0.min(0.0)..y1)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("sum-rate (bit/s/Hz, Σ over the L slots)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(e2s)?;
+    for (k, name) in series.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let mut pts: Vec<&crate::figures::FigureRow> = rows.iter().filter(|r| r.series == *name).collect();
+        pts.sort_by(|a, b| a.x.total_cmp(&b.x));
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|r| (r.x, r.mean_sum_rate)),
+                color.stroke_width(2),
+            ))
+            .map_err(e2s)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        chart
+            .draw_series(pts.iter().map(|r| {
+                ErrorBar::new_vertical(
+                    r.x,
+                    r.mean_sum_rate - r.std_sum_rate,
+                    r.mean_sum_rate,
+                    r.mean_sum_rate + r.std_sum_rate,
+                    color.filled(),
+                    8,
+                )
+            }))
+            .map_err(e2s)?;
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+    Ok(())
+}
+
+/// A convergence figure: the mean return of the last 20 episodes against steps, one curve per
+/// run.
+pub fn convergence(curves: &[(String, Vec<MetricsRow>)], title: &str, stem: &Path) -> Result<(), ExpError> {
+    render!(stem, (1000, 700), draw_convergence(curves, title))
+}
+
+fn draw_convergence<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    curves: &[(String, Vec<MetricsRow>)],
+    title: &str,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(e2s)?;
+    let smoothed: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|(_, rows)| {
+            let r: Vec<f64> = rows.iter().map(|m| m.episode_return).collect();
+            rows.iter().map(|m| m.step as f64).zip(smooth(&r, 20)).collect()
+        })
+        .collect();
+    let x1 = smoothed.iter().flatten().map(|p| p.0).fold(1.0, f64::max);
+    let (y0, y1) = range(smoothed.iter().flatten().map(|p| p.1));
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..x1, y0..y1)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("environment steps")
+        .y_desc("episode return (mean of the last 20 episodes)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(e2s)?;
+    for (k, ((name, _), pts)) in curves.iter().zip(smoothed).enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            .map_err(e2s)?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    Ok(())
+}
+
+/// A trajectory figure: the evaluation flights of several runs (rows of their
+/// `eval_trajectory.csv`), one panel per scenario (user seed and height), one colour per run.
+pub fn flights(
+    runs: &[(String, Vec<Vec<String>>, crate::config::RunConfig)],
+    title: &str,
+    stem: &Path,
+) -> Result<(), ExpError> {
+    let mut groups: Vec<(u64, u64)> = Vec::new();
+    for (_, _, c) in runs {
+        let g = (c.env.seeds.scenario, c.env.scenario.height_m.to_bits());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let cols = if groups.len() > 1 { 2 } else { 1 };
+    let rows_n = groups.len().div_ceil(cols) as u32;
+    let size = (900 * cols as u32, 900 * rows_n);
+    render!(stem, size, draw_flights(runs, &groups, cols, title))
+}
+
+fn draw_flights<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[(String, Vec<Vec<String>>, crate::config::RunConfig)],
+    groups: &[(u64, u64)],
+    cols: usize,
+    title: &str,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(e2s)?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(e2s)?;
+    let panels = root.split_evenly((groups.len().div_ceil(cols), cols));
+    for (panel, g) in panels.iter().zip(groups) {
+        let members: Vec<(usize, &(String, Vec<Vec<String>>, crate::config::RunConfig))> = runs
+            .iter()
+            .enumerate()
+            .filter(|(_, (_, _, c))| (c.env.seeds.scenario, c.env.scenario.height_m.to_bits()) == *g)
+            .collect();
+        let cfg = &members[0].1.2;
+        let env = aris_env::ArisEnv::new(cfg.env.clone()).map_err(e2s)?;
+        let s = &cfg.env.scenario;
+        let (lo, hi) = (s.region_min_m, s.region_max_m);
+        let pad = 0.04 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(
+                format!("users of seed {}, H = {} m", cfg.env.seeds.scenario, s.height_m),
+                ("sans-serif", 17),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d((lo[0] - pad)..(hi[0] + pad), (lo[1] - pad)..(hi[1] + pad))
+            .map_err(e2s)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(e2s)?;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(lo[0], lo[1]), (hi[0], hi[1])],
+                BLACK.stroke_width(1),
+            )))
+            .map_err(e2s)?;
+        for (k, (name, cells, c)) in &members {
+            let color = PALETTE[*k % PALETTE.len()];
+            let n_aris = c.env.scheme.n_aris;
+            for i in 1..=n_aris {
+                let mut path: Vec<(f64, f64)> = c
+                    .env
+                    .scenario
+                    .start_positions_m
+                    .get(i - 1)
+                    .map(|p| vec![(p[0], p[1])])
+                    .unwrap_or_default();
+                path.extend(
+                    cells
+                        .iter()
+                        .filter(|r| r[1] == i.to_string())
+                        .filter_map(|r| Some((r[2].parse::<f64>().ok()?, r[3].parse::<f64>().ok()?))),
+                );
+                let series = chart
+                    .draw_series(LineSeries::new(path, color.stroke_width(3)))
+                    .map_err(e2s)?;
+                if i == 1 {
+                    series
+                        .label(name.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+                }
+            }
+        }
+        let bs = cfg.env.scenario.bs_position_m;
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new((bs[0], bs[1]), 12, BLACK.filled())))
+            .map_err(e2s)?
+            .label("base station")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 8, BLACK.filled()));
+        let green = RGBColor(0, 140, 60);
+        chart
+            .draw_series(
+                env.users()
+                    .iter()
+                    .map(|u| Cross::new((u.x, u.y), 7, green.stroke_width(3))),
+            )
+            .map_err(e2s)?
+            .label("ground users")
+            .legend(move |(x, y)| Cross::new((x + 10, y), 6, green.stroke_width(3)));
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

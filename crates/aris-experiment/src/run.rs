@@ -38,6 +38,15 @@ pub enum Start {
         /// Where run directories go (`runs/` by default).
         out_root: PathBuf,
     },
+    /// A run in the given directory: a fresh one if it holds no checkpoint yet, else the run
+    /// there resumed (its `config.toml` must equal `config`). Figures and job files use this so
+    /// that a run's directory is a function of its configuration.
+    At {
+        /// The resolved configuration.
+        config: Box<RunConfig>,
+        /// The run directory.
+        run_dir: PathBuf,
+    },
     /// Continue the run in `run_dir` from its checkpoint, up to `steps` in total (default: the
     /// run's configured steps).
     Resume {
@@ -432,6 +441,27 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 k += 1;
             }
             std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
+            write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+            write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
+            Ok((config, run_dir, agent, Vec::new()))
+        }
+        Start::At { config, run_dir } => {
+            let config = *config;
+            config.validate()?;
+            if run_dir.join(CHECKPOINT).exists() {
+                let text = std::fs::read_to_string(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir, e))?;
+                let existing = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
+                if existing != config {
+                    return Err(ExpError::io(
+                        &run_dir,
+                        "holds a run of another configuration; remove it or choose another directory",
+                    ));
+                }
+                return open(Start::Resume { run_dir, steps: None });
+            }
+            let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+            let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
+            std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
             write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
             Ok((config, run_dir, agent, Vec::new()))

@@ -1,0 +1,787 @@
+//! The paper's figures as sets of independent training runs and reference evaluations.
+//!
+//! A figure is a list of points; each point is either a training run (a [`RunConfig`], whose
+//! directory `results/runs/{key}` is named by a hash of its resolved configuration, so a run
+//! is trained once and reused by every figure and every later call that needs it) or a
+//! non-learning reference evaluated on the same scenario and fading seeds. [`run_figure`]
+//! trains what is missing (several runs at once with `jobs > 1`), evaluates, and writes
+//! `results/{id}/{id}.csv` and `{id}.png`/`.svg`; [`emit_jobs`] writes one self-contained
+//! command per missing run instead, and [`collect`] builds the figure from the run
+//! directories those commands leave.
+
+use crate::config::{Budget, EVAL_SEED_BASE, RunConfig};
+use crate::error::ExpError;
+use crate::eval::eval_seeds;
+use crate::plot;
+use crate::run::{CONFIG, SUMMARY, Start, read_metrics, read_summary, train};
+use crate::tables::{num, read_csv, write_atomic};
+use aris_env::references::{CemOptions, GoToBest, GoToBestOptions, Hover, OpenLoop, evaluate, plan_cem};
+use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The training effort of a figure's runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigureBudget {
+    /// For tests: 600 steps, 32×32 networks, 2 evaluation episodes, a one-iteration planner.
+    Smoke,
+    /// Every figure within two hours here: the `smoke` training budget of `cargo xtask train`
+    /// (30 000 steps, 64×64, batch 64), 5 evaluation episodes, the default planner.
+    Quick,
+    /// The paper's: 150 000 steps per run (400 000 for two ARIS), 256×256, batch 256,
+    /// 10 evaluation episodes.
+    Paper,
+}
+
+impl std::str::FromStr for FigureBudget {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        match s {
+            "smoke" => Ok(FigureBudget::Smoke),
+            "quick" => Ok(FigureBudget::Quick),
+            "paper" => Ok(FigureBudget::Paper),
+            _ => Err(ExpError::Invalid {
+                field: "--budget".into(),
+                value: s.into(),
+                rule: "must be smoke, quick or paper".into(),
+            }),
+        }
+    }
+}
+
+impl FigureBudget {
+    /// The name used in paths and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            FigureBudget::Smoke => "smoke",
+            FigureBudget::Quick => "quick",
+            FigureBudget::Paper => "paper",
+        }
+    }
+
+    /// The base configuration of every run at this budget.
+    pub fn base(self) -> RunConfig {
+        match self {
+            FigureBudget::Paper => RunConfig::with_budget(Budget::Paper),
+            FigureBudget::Quick => RunConfig::with_budget(Budget::Smoke),
+            FigureBudget::Smoke => {
+                let mut c = RunConfig::with_budget(Budget::Smoke);
+                c.run.steps = 600;
+                c.run.eval_episodes = 2;
+                c.run.checkpoint_every_episodes = 10;
+                c.sac.hidden = vec![32, 32];
+                c.sac.batch_size = 32;
+                c.sac.learning_starts = 200;
+                c.ppo.hidden = vec![32, 32];
+                c.ppo.n_steps = 300;
+                c.ppo.batch_size = 60;
+                c.ddpg.hidden = vec![32, 32];
+                c.ddpg.batch_size = 32;
+                c.ddpg.learning_starts = 200;
+                c
+            }
+        }
+    }
+
+    fn cem(self) -> CemOptions {
+        match self {
+            FigureBudget::Smoke => CemOptions {
+                iterations: 1,
+                population: 8,
+                elites: 2,
+                ..CemOptions::default()
+            },
+            _ => CemOptions::default(),
+        }
+    }
+}
+
+/// What a figure draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigureKind {
+    /// Episode return against steps, one curve per run.
+    Convergence,
+    /// Evaluated sum-rate (mean ± std) against a swept parameter, one line per series.
+    Sweep,
+    /// Evaluation flights over the region.
+    Trajectories,
+}
+
+/// The non-learning references a sweep can include.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    /// Stays level at the start point, phases of action 0.
+    Hover,
+    /// Grid-searched best hover point, phase-optimized.
+    GoToBest,
+    /// The CEM plan, phase-optimized.
+    Planned,
+}
+
+/// Where a point's numbers come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A training run.
+    Run(Box<RunConfig>),
+    /// A reference on a run configuration's environment.
+    Reference(Reference, Box<RunConfig>),
+}
+
+/// One point of a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// The curve or line it belongs to.
+    pub series: String,
+    /// The swept value (0 for convergence and trajectory figures).
+    pub x: f64,
+    /// Its source.
+    pub source: Source,
+}
+
+/// A figure: what to compute and how to draw it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// `fig4a`, ...
+    pub id: &'static str,
+    /// The paper's caption, shortened.
+    pub title: String,
+    /// What it draws.
+    pub kind: FigureKind,
+    /// The swept quantity with its unit (sweeps).
+    pub x_label: &'static str,
+    /// Its points.
+    pub points: Vec<Point>,
+}
+
+/// Every figure id, in the paper's order.
+pub const FIGURES: [&str; 14] = [
+    "fig4a", "fig4b", "fig4c", "fig5", "fig6", "fig7a", "fig7b", "fig8", "fig9", "fig10", "fig10b", "fig11", "fig11b",
+    "fig12",
+];
+
+fn with(base: &RunConfig, sets: &[String]) -> Result<RunConfig, ExpError> {
+    RunConfig::resolve(base, None, sets)
+}
+
+fn sets(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+/// The definition of figure `id` at `budget`.
+pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
+    let base = budget.base();
+    let run = |extra: &[&str]| -> Result<Source, ExpError> { Ok(Source::Run(Box::new(with(&base, &sets(extra))?))) };
+    let reference = |r: Reference, extra: &[&str]| -> Result<Source, ExpError> {
+        Ok(Source::Reference(r, Box::new(with(&base, &sets(extra))?)))
+    };
+    let point = |series: &str, x: f64, source: Source| Point {
+        series: series.into(),
+        x,
+        source,
+    };
+    // The schemes a sweep compares: the paper's lines, then the references.
+    let sweep = |field: &str, values: &[f64], fixed: &[&str], with_refs: bool| -> Result<Vec<Point>, ExpError> {
+        let mut pts = Vec::new();
+        for &v in values {
+            let value = if field.ends_with("_w") || field.ends_with("_m") || field.ends_with("_j") {
+                format!("{field}={v:?}")
+            } else {
+                format!("{field}={}", v as i64)
+            };
+            let mut extra: Vec<&str> = fixed.to_vec();
+            extra.push(&value);
+            pts.push(point("SAC-PER, proposed", v, run(&extra)?));
+            let mut ppo = extra.clone();
+            ppo.push("run.algo=\"ppo\"");
+            pts.push(point("PPO, proposed", v, run(&ppo)?));
+            let mut rp = extra.clone();
+            rp.push("scheme.name=\"random-phase\"");
+            pts.push(point("SAC-PER, random phase", v, run(&rp)?));
+            let mut fx = extra.clone();
+            fx.push("scheme.name=\"fixed\"");
+            pts.push(point("SAC-PER, fixed RIS", v, run(&fx)?));
+            if with_refs {
+                pts.push(point(
+                    "go-to-best (reference)",
+                    v,
+                    reference(Reference::GoToBest, &extra)?,
+                ));
+                pts.push(point("planned (reference)", v, reference(Reference::Planned, &extra)?));
+            }
+        }
+        Ok(pts)
+    };
+    let steps_400k = format!(
+        "run.steps={}",
+        if budget == FigureBudget::Paper {
+            400_000
+        } else {
+            base.run.steps
+        }
+    );
+    let fig = match id {
+        "fig4a" => Figure {
+            id: "fig4a",
+            title: "Convergence of SAC-PER, SAC, PPO and DDPG".into(),
+            kind: FigureKind::Convergence,
+            x_label: "",
+            points: ["sac-per", "sac", "ppo", "ddpg"]
+                .iter()
+                .map(|a| Ok(point(&a.to_uppercase(), 0.0, run(&[&format!("run.algo=\"{a}\"")])?)))
+                .collect::<Result<_, ExpError>>()?,
+        },
+        "fig4b" => Figure {
+            id: "fig4b",
+            title: "SAC-PER at learning rates 1e-4, 1e-3, 1e-2".into(),
+            kind: FigureKind::Convergence,
+            x_label: "",
+            points: ["1e-4", "1e-3", "1e-2"]
+                .iter()
+                .map(|lr| {
+                    let s = [
+                        format!("sac.lr_actor={lr}"),
+                        format!("sac.lr_critic={lr}"),
+                        format!("sac.lr_alpha={lr}"),
+                    ];
+                    let s: Vec<&str> = s.iter().map(String::as_str).collect();
+                    Ok(point(&format!("lr {lr}"), 0.0, run(&s)?))
+                })
+                .collect::<Result<_, ExpError>>()?,
+        },
+        "fig4c" => Figure {
+            id: "fig4c",
+            title: "SAC-PER over seeds 1, 2, 3".into(),
+            kind: FigureKind::Convergence,
+            x_label: "",
+            points: (1..=3)
+                .map(|seed| {
+                    Ok(point(
+                        &format!("seed {seed}"),
+                        0.0,
+                        run(&[&format!("run.seed={seed}")])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?,
+        },
+        "fig5" => {
+            let mut pts = Vec::new();
+            for h in [100.0, 150.0] {
+                for seed in [2019, 2020] {
+                    for scheme in ["proposed", "no-tilt"] {
+                        let s = [
+                            format!("scenario.height_m={h:?}"),
+                            format!("seeds.scenario={seed}"),
+                            format!("scheme.name=\"{scheme}\""),
+                        ];
+                        let s: Vec<&str> = s.iter().map(String::as_str).collect();
+                        pts.push(point(&format!("{scheme}, H = {h} m, users {seed}"), h, run(&s)?));
+                    }
+                }
+            }
+            Figure {
+                id: "fig5",
+                title: "Trajectories, proposed vs no-tilt, H = 100 / 150 m, user seeds 2019 / 2020".into(),
+                kind: FigureKind::Trajectories,
+                x_label: "",
+                points: pts,
+            }
+        }
+        "fig6" => Figure {
+            id: "fig6",
+            title: "Sum-rate vs N (M = K = 8)".into(),
+            kind: FigureKind::Sweep,
+            x_label: "RIS elements N",
+            points: sweep(
+                "scenario.n_elements",
+                &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+                &[],
+                true,
+            )?,
+        },
+        "fig7a" => Figure {
+            id: "fig7a",
+            title: "Sum-rate vs M (N = 200, K = 8)".into(),
+            kind: FigureKind::Sweep,
+            x_label: "BS antennas M",
+            points: sweep(
+                "scenario.m_antennas",
+                &[8.0, 10.0, 12.0, 14.0, 16.0],
+                &["scenario.n_elements=200"],
+                false,
+            )?,
+        },
+        "fig7b" => Figure {
+            id: "fig7b",
+            title: "Sum-rate vs P_max (M = 8, N = 40)".into(),
+            kind: FigureKind::Sweep,
+            x_label: "BS power P_max (W)",
+            points: sweep("channel.bs_power_w", &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false)?,
+        },
+        "fig8" => Figure {
+            id: "fig8",
+            title: "Sum-rate vs K (N = 40, M = 8, user seed 2019)".into(),
+            kind: FigureKind::Sweep,
+            x_label: "ground users K",
+            points: sweep(
+                "scenario.k_users",
+                &[2.0, 4.0, 6.0, 8.0],
+                &["seeds.scenario=2019"],
+                false,
+            )?,
+        },
+        "fig9" => {
+            let mut pts = Vec::new();
+            for h in [20.0, 50.0, 100.0, 150.0] {
+                for scheme in ["proposed", "no-tilt", "ignore-tilt"] {
+                    let s = [
+                        format!("scenario.height_m={h:?}"),
+                        "seeds.scenario=2018".to_string(),
+                        format!("scheme.name=\"{scheme}\""),
+                    ];
+                    let s: Vec<&str> = s.iter().map(String::as_str).collect();
+                    pts.push(point(&format!("SAC-PER, {scheme}"), h, run(&s)?));
+                }
+            }
+            Figure {
+                id: "fig9",
+                title: "Sum-rate vs flight height H (user seed 2018)".into(),
+                kind: FigureKind::Sweep,
+                x_label: "flight height H (m)",
+                points: pts,
+            }
+        }
+        "fig10" | "fig10b" => {
+            let pts = [8500.0, 9000.0, 9500.0]
+                .iter()
+                .map(|e| {
+                    Ok(point(
+                        &format!("E_max = {e} J"),
+                        *e,
+                        run(&[&format!("uav.energy_budget_j={e:?}")])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            Figure {
+                id: if id == "fig10" { "fig10" } else { "fig10b" },
+                title: if id == "fig10" {
+                    "Trajectories under energy budgets 8500 / 9000 / 9500 J".into()
+                } else {
+                    "Sum-rate vs energy budget".into()
+                },
+                kind: if id == "fig10" {
+                    FigureKind::Trajectories
+                } else {
+                    FigureKind::Sweep
+                },
+                x_label: "energy budget E_max (J)",
+                points: pts,
+            }
+        }
+        "fig11" | "fig11b" => {
+            let pts = [0.0, 1.0, 2.0, 5.0]
+                .iter()
+                .map(|e| {
+                    Ok(point(
+                        &format!("ε0 = {e} m"),
+                        *e,
+                        run(&[&format!("scheme.position_error_std_m={e:?}")])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            Figure {
+                id: if id == "fig11" { "fig11" } else { "fig11b" },
+                title: if id == "fig11" {
+                    "Trajectories under position uncertainty ε0".into()
+                } else {
+                    "Sum-rate vs position uncertainty ε0".into()
+                },
+                kind: if id == "fig11" {
+                    FigureKind::Trajectories
+                } else {
+                    FigureKind::Sweep
+                },
+                x_label: "position error ε0 (m, per axis)",
+                points: pts,
+            }
+        }
+        "fig12" => Figure {
+            id: "fig12",
+            title: "Two ARIS with d_min = 10 m".into(),
+            kind: FigureKind::Convergence,
+            x_label: "",
+            points: vec![point("SAC-PER, two ARIS", 0.0, run(&["scheme.n_aris=2", &steps_400k])?)],
+        },
+        other => {
+            return Err(ExpError::Invalid {
+                field: "figure".into(),
+                value: other.into(),
+                rule: format!("must be one of {}", FIGURES.join(", ")),
+            });
+        }
+    };
+    Ok(fig)
+}
+
+/// The stable name of a run: 16 hex digits of the FNV-1a hash of its resolved configuration.
+pub fn run_key(config: &RunConfig) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in config.to_toml_string().bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The run directory of `config` under `results`.
+pub fn run_dir(results: &Path, config: &RunConfig) -> PathBuf {
+    results.join("runs").join(run_key(config))
+}
+
+fn finished(dir: &Path) -> bool {
+    read_summary(&dir.join(SUMMARY)).is_ok_and(|s| s.finished)
+}
+
+/// The training runs of `fig` that have not finished, without duplicates.
+pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
+    let mut out: Vec<(PathBuf, RunConfig)> = Vec::new();
+    for p in &fig.points {
+        if let Source::Run(c) = &p.source {
+            let dir = run_dir(results, c);
+            if !finished(&dir) && !out.iter().any(|(d, _)| *d == dir) {
+                out.push((dir, (**c).clone()));
+            }
+        }
+    }
+    out
+}
+
+/// Writes one self-contained shell command per missing run of the figures to `file`: each
+/// trains its run into its directory (resuming if a checkpoint is there), so the lines can
+/// run in any order, in parallel, or as a Slurm array. Returns the number of lines.
+pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, ExpError> {
+    let jobs_dir = results.join("jobs");
+    std::fs::create_dir_all(&jobs_dir).map_err(|e| ExpError::io(&jobs_dir, e))?;
+    let mut lines = String::new();
+    let mut n = 0;
+    let mut seen = Vec::new();
+    for fig in figs {
+        for (dir, config) in missing_runs(fig, results) {
+            if seen.contains(&dir) {
+                continue;
+            }
+            let key = run_key(&config);
+            let cfg = jobs_dir.join(format!("{key}.toml"));
+            write_atomic(&cfg, config.to_toml_string().as_bytes())?;
+            lines += &format!(
+                "cargo xtask train --config {} --run-dir {}\n",
+                shell_path(&cfg),
+                shell_path(&dir)
+            );
+            seen.push(dir);
+            n += 1;
+        }
+    }
+    write_atomic(file, lines.as_bytes())?;
+    Ok(n)
+}
+
+fn shell_path(p: &Path) -> String {
+    let s = p.display().to_string();
+    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+".contains(c)) {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// A figure's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureResult {
+    /// `results/{id}/{id}.csv`.
+    pub csv: PathBuf,
+    /// `results/{id}/{id}.png` (and `.svg`).
+    pub png: PathBuf,
+    /// Runs trained by this call.
+    pub trained: usize,
+    /// Runs reused from earlier calls.
+    pub reused: usize,
+}
+
+/// Trains what `fig` needs (`jobs` runs at a time; none if `collect_only`), evaluates the
+/// references, and writes the figure's CSV and plot. `stop` ends training at the next episode
+/// end (the runs keep their checkpoints and continue on the next call).
+pub fn run_figure(
+    fig: &Figure,
+    budget: FigureBudget,
+    results: &Path,
+    jobs: usize,
+    collect_only: bool,
+    stop: &AtomicBool,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<FigureResult, ExpError> {
+    let missing = missing_runs(fig, results);
+    let total_runs = fig
+        .points
+        .iter()
+        .filter(|p| matches!(p.source, Source::Run(_)))
+        .map(|p| match &p.source {
+            Source::Run(c) => run_dir(results, c),
+            Source::Reference(..) => unreachable!(),
+        })
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    if collect_only && !missing.is_empty() {
+        let names: Vec<String> = missing.iter().map(|(d, _)| d.display().to_string()).collect();
+        return Err(ExpError::Io {
+            path: names.join(", "),
+            message: format!(
+                "{} run(s) of {} have not finished; run the emitted jobs first",
+                missing.len(),
+                fig.id
+            ),
+        });
+    }
+    let trained = missing.len();
+    if !missing.is_empty() {
+        log(&format!(
+            "{}: training {} run(s) with {} job(s)",
+            fig.id,
+            trained,
+            jobs.max(1)
+        ));
+        let queue = Mutex::new(missing.into_iter().enumerate());
+        let errors: Mutex<Vec<ExpError>> = Mutex::new(Vec::new());
+        std::thread::scope(|scope| {
+            for _ in 0..jobs.max(1) {
+                scope.spawn(|| {
+                    loop {
+                        let next = queue.lock().expect("queue lock").next();
+                        let Some((i, (dir, config))) = next else { break };
+                        if stop.load(Ordering::SeqCst) {
+                            break;
+                        }
+                        log(&format!("  run {} of {trained}: {}", i + 1, dir.display()));
+                        let started = Start::At {
+                            config: Box::new(config),
+                            run_dir: dir.clone(),
+                        };
+                        if let Err(e) = train(started, stop, &mut |_| {}) {
+                            errors.lock().expect("error lock").push(e);
+                        }
+                    }
+                });
+            }
+        });
+        if let Some(e) = errors.into_inner().expect("error lock").into_iter().next() {
+            return Err(e);
+        }
+        if stop.load(Ordering::SeqCst) {
+            return Err(ExpError::Rl(format!(
+                "{}: stopped; finished runs are kept and the next call continues",
+                fig.id
+            )));
+        }
+    }
+    let out_dir = results.join(fig.id);
+    std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
+    let rows = evaluate_points(fig, budget, results, log)?;
+    let csv = out_dir.join(format!("{}.csv", fig.id));
+    let mut text = String::from(CSV_HEADER);
+    text.push('\n');
+    for r in &rows {
+        text += &r.csv();
+        text.push('\n');
+    }
+    write_atomic(&csv, text.as_bytes())?;
+    let stem = out_dir.join(fig.id);
+    let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
+    match fig.kind {
+        FigureKind::Sweep => plot::sweep(&rows, &title, fig.x_label, &stem)?,
+        FigureKind::Convergence => {
+            let mut curves = Vec::new();
+            for r in &rows {
+                curves.push((
+                    r.series.clone(),
+                    read_metrics(&results.join(&r.source).join("metrics.csv"))?,
+                ));
+            }
+            plot::convergence(&curves, &title, &stem)?;
+        }
+        FigureKind::Trajectories => {
+            let mut flights = Vec::new();
+            for (p, r) in fig.points.iter().zip(&rows) {
+                if let Source::Run(c) = &p.source {
+                    let (_, cells) = read_csv(&results.join(&r.source).join(crate::run::EVAL_TRAJECTORY))?;
+                    flights.push((r.series.clone(), cells, (**c).clone()));
+                }
+            }
+            plot::flights(&flights, &title, &stem)?;
+        }
+    }
+    Ok(FigureResult {
+        csv,
+        png: stem.with_extension("png"),
+        trained,
+        reused: total_runs - trained,
+    })
+}
+
+/// The columns of a figure's CSV.
+pub const CSV_HEADER: &str =
+    "figure,series,x,mean_sum_rate,std_sum_rate,episodes,mean_return,mean_energy_j,mean_violations,steps,source";
+
+/// One row of a figure's CSV.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureRow {
+    /// Figure id.
+    pub figure: String,
+    /// Series.
+    pub series: String,
+    /// Swept value.
+    pub x: f64,
+    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation.
+    pub std_sum_rate: f64,
+    /// Evaluation episodes.
+    pub episodes: usize,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
+    /// Training steps (0 for references).
+    pub steps: u64,
+    /// The run directory relative to the results folder, or the reference's name.
+    pub source: String,
+}
+
+impl FigureRow {
+    fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            self.figure,
+            self.series.replace(',', ";"),
+            num(self.x),
+            num(self.mean_sum_rate),
+            num(self.std_sum_rate),
+            self.episodes,
+            num(self.mean_return),
+            num(self.mean_energy_j),
+            num(self.mean_violations),
+            self.steps,
+            self.source
+        )
+    }
+}
+
+fn evaluate_points(
+    fig: &Figure,
+    budget: FigureBudget,
+    results: &Path,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<FigureRow>, ExpError> {
+    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
+    let mut rows = Vec::new();
+    for p in &fig.points {
+        let row = match &p.source {
+            Source::Run(c) => {
+                let dir = run_dir(results, c);
+                let s = read_summary(&dir.join(SUMMARY))?;
+                FigureRow {
+                    figure: fig.id.into(),
+                    series: p.series.clone(),
+                    x: p.x,
+                    mean_sum_rate: s.mean_sum_rate,
+                    std_sum_rate: s.std_sum_rate,
+                    episodes: s.eval_episodes,
+                    mean_return: s.mean_return,
+                    mean_energy_j: s.mean_energy_j,
+                    mean_violations: s.mean_violations,
+                    steps: s.steps,
+                    source: format!("runs/{}", run_key(c)),
+                }
+            }
+            Source::Reference(r, c) => {
+                log(&format!("  {}: {} at x = {}", fig.id, p.series, p.x));
+                let mut env =
+                    ArisEnv::with_phase(c.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+                let seeds = eval_seeds(c.run.eval_episodes);
+                let e = match r {
+                    Reference::Hover => evaluate(&mut env, &mut Hover, &seeds).map_err(env_err)?,
+                    Reference::GoToBest => {
+                        env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+                        let mut g = GoToBest::search(&mut env, GoToBestOptions::default()).map_err(env_err)?;
+                        evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
+                    }
+                    Reference::Planned => {
+                        env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+                        let plan = plan_cem(&env, &budget.cem()).map_err(env_err)?;
+                        evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions), &seeds).map_err(env_err)?
+                    }
+                };
+                FigureRow {
+                    figure: fig.id.into(),
+                    series: p.series.clone(),
+                    x: p.x,
+                    mean_sum_rate: e.mean_sum_rate,
+                    std_sum_rate: e.std_sum_rate,
+                    episodes: e.episodes,
+                    mean_return: e.mean_return,
+                    mean_energy_j: e.mean_energy_j,
+                    mean_violations: e.mean_violations,
+                    steps: 0,
+                    source: match r {
+                        Reference::Hover => "hover",
+                        Reference::GoToBest => "go-to-best",
+                        Reference::Planned => "planned",
+                    }
+                    .into(),
+                }
+            }
+        };
+        rows.push(row);
+    }
+    let _ = (CONFIG, EVAL_SEED_BASE);
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_figure_is_defined_at_every_budget() {
+        for b in [FigureBudget::Smoke, FigureBudget::Quick, FigureBudget::Paper] {
+            for id in FIGURES {
+                let f = figure(id, b).unwrap();
+                assert!(!f.points.is_empty(), "{id}");
+            }
+        }
+        assert!(
+            figure("fig99", FigureBudget::Smoke)
+                .unwrap_err()
+                .to_string()
+                .contains("fig99")
+        );
+    }
+
+    #[test]
+    fn run_keys_follow_the_configuration() {
+        let a = FigureBudget::Smoke.base();
+        let mut b = a.clone();
+        assert_eq!(run_key(&a), run_key(&b));
+        b.env.scenario.n_elements = 80;
+        assert_ne!(run_key(&a), run_key(&b));
+        // The shared default point of two sweeps is one run.
+        let f6 = figure("fig6", FigureBudget::Smoke).unwrap();
+        let f7b = figure("fig7b", FigureBudget::Smoke).unwrap();
+        let key = |f: &Figure, x: f64| match &f.points.iter().find(|p| p.x == x).unwrap().source {
+            Source::Run(c) => run_key(c),
+            Source::Reference(..) => unreachable!(),
+        };
+        assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
+    }
+}
