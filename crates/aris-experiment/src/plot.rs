@@ -403,13 +403,13 @@ fn draw_convergence<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One run's flight for [`flights`]: its label, the rows of its `eval_trajectory.csv` and its
+/// configuration.
+pub type Flight = (String, Vec<Vec<String>>, crate::config::RunConfig);
+
 /// A trajectory figure: the evaluation flights of several runs (rows of their
 /// `eval_trajectory.csv`), one panel per scenario (user seed and height), one colour per run.
-pub fn flights(
-    runs: &[(String, Vec<Vec<String>>, crate::config::RunConfig)],
-    title: &str,
-    stem: &Path,
-) -> Result<(), ExpError> {
+pub fn flights(runs: &[Flight], title: &str, stem: &Path) -> Result<(), ExpError> {
     let mut groups: Vec<(u64, u64)> = Vec::new();
     for (_, _, c) in runs {
         let g = (c.env.seeds.scenario, c.env.scenario.height_m.to_bits());
@@ -425,7 +425,7 @@ pub fn flights(
 
 fn draw_flights<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    runs: &[(String, Vec<Vec<String>>, crate::config::RunConfig)],
+    runs: &[Flight],
     groups: &[(u64, u64)],
     cols: usize,
     title: &str,
@@ -434,7 +434,7 @@ fn draw_flights<DB: DrawingBackend>(
     let root = root.titled(title, ("sans-serif", 22)).map_err(e2s)?;
     let panels = root.split_evenly((groups.len().div_ceil(cols), cols));
     for (panel, g) in panels.iter().zip(groups) {
-        let members: Vec<(usize, &(String, Vec<Vec<String>>, crate::config::RunConfig))> = runs
+        let members: Vec<(usize, &Flight)> = runs
             .iter()
             .enumerate()
             .filter(|(_, (_, _, c))| (c.env.seeds.scenario, c.env.scenario.height_m.to_bits()) == *g)
