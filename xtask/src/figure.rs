@@ -133,6 +133,23 @@ pub fn figure_task(args: &[String], all: bool) -> ExitCode {
             }
         }
     }
-    eprintln!("done in {:.0} s", started.elapsed().as_secs_f64());
+    let wall = started.elapsed().as_secs_f64();
+    eprintln!("done in {wall:.0} s");
+    if all {
+        // The report beside the results, and as docs/reproduction.md for the default folder.
+        let here = aris_experiment::figures::report(&o.results, o.budget, "", Some(wall));
+        let mut targets = vec![(o.results.join("reproduction.md"), here)];
+        if o.results == std::path::Path::new("results") {
+            let docs = aris_experiment::figures::report(&o.results, o.budget, "../results/", Some(wall));
+            targets.push((crate::root().join("docs").join("reproduction.md"), docs));
+        }
+        for (path, text) in targets {
+            if let Err(e) = aris_experiment::write_atomic(&path, text.as_bytes()) {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+            println!("report: {}", path.display());
+        }
+    }
     ExitCode::SUCCESS
 }

@@ -748,6 +748,317 @@ fn evaluate_points(
     Ok(rows)
 }
 
+/// Reads a figure's CSV back.
+pub fn read_figure_csv(path: &Path) -> Result<Vec<FigureRow>, ExpError> {
+    let (header, rows) = read_csv(path)?;
+    if header.join(",") != CSV_HEADER {
+        return Err(ExpError::io(path, "not a figure CSV"));
+    }
+    let bad = |v: &str| ExpError::io(path, format!("`{v}` is not a number"));
+    rows.iter()
+        .map(|r| {
+            let f = |k: usize| r[k].parse::<f64>().map_err(|_| bad(&r[k]));
+            Ok(FigureRow {
+                figure: r[0].clone(),
+                series: r[1].clone(),
+                x: f(2)?,
+                mean_sum_rate: f(3)?,
+                std_sum_rate: f(4)?,
+                episodes: r[5].parse().map_err(|_| bad(&r[5]))?,
+                mean_return: f(6)?,
+                mean_energy_j: f(7)?,
+                mean_violations: f(8)?,
+                steps: r[9].parse().map_err(|_| bad(&r[9]))?,
+                source: r[10].clone(),
+            })
+        })
+        .collect()
+}
+
+fn line<'a>(rows: &'a [FigureRow], series: &str) -> Vec<&'a FigureRow> {
+    let mut v: Vec<&FigureRow> = rows.iter().filter(|r| r.series == series).collect();
+    v.sort_by(|a, b| a.x.total_cmp(&b.x));
+    v
+}
+
+/// Whether a line grows with x: the number of increases among its consecutive points.
+fn growth(rows: &[FigureRow], series: &str) -> Option<(usize, usize, f64, f64)> {
+    let l = line(rows, series);
+    if l.len() < 2 {
+        return None;
+    }
+    let ups = l.windows(2).filter(|w| w[1].mean_sum_rate > w[0].mean_sum_rate).count();
+    Some((ups, l.len() - 1, l[0].mean_sum_rate, l[l.len() - 1].mean_sum_rate))
+}
+
+/// One claim of the paper checked against our numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// The figure.
+    pub figure: &'static str,
+    /// The paper's claim.
+    pub claim: String,
+    /// What we measured.
+    pub measured: String,
+    /// Whether it holds here (`None` when the data to judge it is missing).
+    pub holds: Option<bool>,
+}
+
+/// The claims of the paper's Section V (and one of ours) against the figures' CSVs under
+/// `results`. Figures not built yet give claims with `holds: None`.
+pub fn claims(results: &Path) -> Vec<Claim> {
+    let load = |id: &str| read_figure_csv(&results.join(id).join(format!("{id}.csv"))).ok();
+    let mut out = Vec::new();
+    let mut push = |figure: &'static str, claim: &str, judged: Option<(String, bool)>| {
+        out.push(Claim {
+            figure,
+            claim: claim.into(),
+            measured: judged.as_ref().map_or("not built yet".into(), |j| j.0.clone()),
+            holds: judged.map(|j| j.1),
+        })
+    };
+    // fig4a: final smoothed return per algorithm, and the step where it first reached 95% of it.
+    let conv = load("fig4a").map(|rows| {
+        let mut parts = Vec::new();
+        let mut finals = Vec::new();
+        for r in &rows {
+            if let Ok(m) = read_metrics(&results.join(&r.source).join("metrics.csv")) {
+                let ret: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
+                let sm = plot::smooth(&ret, 20);
+                let last = *sm.last().unwrap_or(&0.0);
+                let at = m
+                    .iter()
+                    .zip(&sm)
+                    .find(|(_, v)| **v >= last - 0.05 * last.abs())
+                    .map_or(0, |(x, _)| x.step);
+                parts.push(format!("{}: final {:.0}, within 5% from step {}", r.series, last, at));
+                finals.push((r.series.clone(), last));
+            }
+        }
+        let best = finals.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|b| b.0.clone());
+        (parts.join("; "), best.as_deref() == Some("SAC-PER"))
+    });
+    push(
+        "fig4a",
+        "SAC-PER converges fastest and highest (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
+        conv,
+    );
+    let f6 = load("fig6");
+    push(
+        "fig6",
+        "SAC-PER beats PPO in sum-rate, by up to 14.4%",
+        f6.as_ref().and_then(|rows| {
+            let (a, b) = (line(rows, "SAC-PER, proposed"), line(rows, "PPO, proposed"));
+            let gains: Vec<(f64, f64)> = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (x.x, 100.0 * (x.mean_sum_rate / y.mean_sum_rate - 1.0)))
+                .collect();
+            let (n, g) = gains.iter().copied().max_by(|p, q| p.1.total_cmp(&q.1))?;
+            Some((
+                format!("largest gain {g:.1}% (N = {n}); gains over N: {}", fmt_pairs(&gains)),
+                g > 0.0,
+            ))
+        }),
+    );
+    for (id, series, what) in [
+        ("fig6", "SAC-PER, proposed", "N"),
+        ("fig7a", "SAC-PER, proposed", "M"),
+        ("fig7b", "SAC-PER, proposed", "P_max"),
+        ("fig10b", "", "the energy budget"),
+    ] {
+        let rows = load(id);
+        let judged = rows.as_ref().and_then(|rows| {
+            let s = if series.is_empty() {
+                rows.first()?.series.clone()
+            } else {
+                series.to_string()
+            };
+            // fig10b has one series per point: treat all rows as one line.
+            let rows: Vec<FigureRow> = if series.is_empty() {
+                rows.iter()
+                    .cloned()
+                    .map(|mut r| {
+                        r.series = s.clone();
+                        r
+                    })
+                    .collect()
+            } else {
+                rows.clone()
+            };
+            let (ups, n, first, last) = growth(&rows, &s)?;
+            Some((format!("{ups} of {n} steps up; {first:.0} → {last:.0}"), ups == n))
+        });
+        push(id_static(id), &format!("sum-rate grows with {what}"), judged);
+    }
+    push(
+        "fig6",
+        "the proposed scheme beats random phase and fixed RIS",
+        f6.as_ref().map(|rows| {
+            let p = line(rows, "SAC-PER, proposed");
+            let others = [line(rows, "SAC-PER, random phase"), line(rows, "SAC-PER, fixed RIS")];
+            let wins = p
+                .iter()
+                .enumerate()
+                .filter(|(i, r)| {
+                    others
+                        .iter()
+                        .all(|o| o.get(*i).is_none_or(|x| r.mean_sum_rate > x.mean_sum_rate))
+                })
+                .count();
+            (
+                format!("proposed above both at {wins} of {} values of N", p.len()),
+                wins == p.len(),
+            )
+        }),
+    );
+    push(
+        "fig8",
+        "sum-rate is highest for small K",
+        load("fig8").and_then(|rows| {
+            let l = line(&rows, "SAC-PER, proposed");
+            let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
+            let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
+            Some((
+                format!("highest at K = {}; {}", best.x, fmt_pairs(&pairs)),
+                best.x == l[0].x,
+            ))
+        }),
+    );
+    push(
+        "fig9",
+        "the proposed scheme beats no-tilt and ignore-tilt, most at low altitude",
+        load("fig9").and_then(|rows| {
+            let p = line(&rows, "SAC-PER, proposed");
+            let (nt, it) = (line(&rows, "SAC-PER, no-tilt"), line(&rows, "SAC-PER, ignore-tilt"));
+            let gaps: Vec<(f64, f64)> = p
+                .iter()
+                .zip(nt.iter().zip(&it))
+                .map(|(a, (b, c))| (a.x, a.mean_sum_rate - b.mean_sum_rate.max(c.mean_sum_rate)))
+                .collect();
+            let best = gaps.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+            Some((
+                format!("proposed minus the better baseline: {}", fmt_pairs(&gaps)),
+                gaps.iter().all(|g| g.1 > 0.0) && best.0 == gaps[0].0,
+            ))
+        }),
+    );
+    push(
+        "fig6",
+        "(ours) learned policies clearly beat hover, and how close SAC-PER comes to the planned reference",
+        f6.as_ref().and_then(|rows| {
+            let p = line(rows, "SAC-PER, proposed");
+            let h = line(rows, "hover (reference)");
+            let pl = line(rows, "planned (reference)");
+            if p.is_empty() || h.len() != p.len() || pl.len() != p.len() {
+                return None;
+            }
+            let vs_hover: Vec<(f64, f64)> = p
+                .iter()
+                .zip(&h)
+                .map(|(a, b)| (a.x, a.mean_sum_rate / b.mean_sum_rate))
+                .collect();
+            let vs_plan: Vec<(f64, f64)> = p
+                .iter()
+                .zip(&pl)
+                .map(|(a, b)| (a.x, a.mean_sum_rate / b.mean_sum_rate))
+                .collect();
+            Some((
+                format!(
+                    "SAC-PER ÷ hover: {}; SAC-PER ÷ planned: {}",
+                    fmt_pairs(&vs_hover),
+                    fmt_pairs(&vs_plan)
+                ),
+                vs_hover.iter().all(|v| v.1 > 1.2),
+            ))
+        }),
+    );
+    out
+}
+
+fn id_static(id: &str) -> &'static str {
+    FIGURES.iter().find(|f| **f == id).copied().unwrap_or("?")
+}
+
+fn fmt_pairs(p: &[(f64, f64)]) -> String {
+    p.iter()
+        .map(|(x, y)| format!("{x}: {y:.2}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `docs/reproduction.md`: each built figure with its numbers, and the claims table. Every
+/// number comes from the CSVs and run directories under `results`.
+pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: Option<f64>) -> String {
+    let mut s = String::from(
+        "# Reproduction of the paper's Section V
+
+",
+    );
+    s += &format!(
+        "Generated by `cargo xtask reproduce --budget {}` from the CSVs under `results/` (nothing here is typed by hand). Budget: {} (see [figures.md](figures.md)).",
+        budget.name(),
+        budget.name()
+    );
+    if let Some(w) = wall_s {
+        s += &format!(
+            " Wall time of the generating call: {w:.0} s on this 2-core machine (runs reused from earlier calls are not counted)."
+        );
+    }
+    s += "
+
+## Claims
+
+| figure | the paper's claim | measured here | holds? |
+|---|---|---|---|
+";
+    for c in claims(results) {
+        let holds = match c.holds {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "—",
+        };
+        s += &format!(
+            "| {} | {} | {} | {} |
+",
+            c.figure, c.claim, c.measured, holds
+        );
+    }
+    s += "
+## Figures
+";
+    for id in FIGURES {
+        let Ok(rows) = read_figure_csv(&results.join(id).join(format!("{id}.csv"))) else {
+            s += &format!(
+                "
+### {id}
+
+Not built yet.
+"
+            );
+            continue;
+        };
+        s += &format!(
+            "
+### {id}
+
+![{id}]({image_prefix}{id}/{id}.png)
+
+| series | x | sum-rate (mean ± std) | energy (J) | violations | steps |
+|---|---|---|---|---|---|
+"
+        );
+        for r in &rows {
+            s += &format!(
+                "| {} | {} | {:.1} ± {:.1} | {:.0} | {:.2} | {} |
+",
+                r.series, r.x, r.mean_sum_rate, r.std_sum_rate, r.mean_energy_j, r.mean_violations, r.steps
+            );
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
