@@ -191,17 +191,18 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
             };
             let mut extra: Vec<&str> = fixed.to_vec();
             extra.push(&value);
-            pts.push(point("SAC-PER, proposed", v, run(&extra)?));
+            pts.push(point("SAC-PER / proposed", v, run(&extra)?));
             let mut ppo = extra.clone();
             ppo.push("run.algo=\"ppo\"");
-            pts.push(point("PPO, proposed", v, run(&ppo)?));
+            pts.push(point("PPO / proposed", v, run(&ppo)?));
             let mut rp = extra.clone();
             rp.push("scheme.name=\"random-phase\"");
-            pts.push(point("SAC-PER, random phase", v, run(&rp)?));
+            pts.push(point("SAC-PER / random phase", v, run(&rp)?));
             let mut fx = extra.clone();
             fx.push("scheme.name=\"fixed\"");
-            pts.push(point("SAC-PER, fixed RIS", v, run(&fx)?));
+            pts.push(point("SAC-PER / fixed RIS", v, run(&fx)?));
             if with_refs {
+                pts.push(point("hover (reference)", v, reference(Reference::Hover, &extra)?));
                 pts.push(point(
                     "go-to-best (reference)",
                     v,
@@ -275,7 +276,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                             format!("scheme.name=\"{scheme}\""),
                         ];
                         let s: Vec<&str> = s.iter().map(String::as_str).collect();
-                        pts.push(point(&format!("{scheme}, H = {h} m, users {seed}"), h, run(&s)?));
+                        pts.push(point(&format!("{scheme} / H = {h} m / users {seed}"), h, run(&s)?));
                     }
                 }
             }
@@ -340,7 +341,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                         format!("scheme.name=\"{scheme}\""),
                     ];
                     let s: Vec<&str> = s.iter().map(String::as_str).collect();
-                    pts.push(point(&format!("SAC-PER, {scheme}"), h, run(&s)?));
+                    pts.push(point(&format!("SAC-PER / {scheme}"), h, run(&s)?));
                 }
             }
             Figure {
@@ -410,7 +411,11 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
             title: "Two ARIS with d_min = 10 m".into(),
             kind: FigureKind::Convergence,
             x_label: "",
-            points: vec![point("SAC-PER, two ARIS", 0.0, run(&["scheme.n_aris=2", &steps_400k])?)],
+            points: vec![point(
+                "SAC-PER / two ARIS",
+                0.0,
+                run(&["scheme.n_aris=2", &steps_400k])?,
+            )],
         },
         other => {
             return Err(ExpError::Invalid {
@@ -848,7 +853,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig6",
         "SAC-PER beats PPO in sum-rate, by up to 14.4%",
         f6.as_ref().and_then(|rows| {
-            let (a, b) = (line(rows, "SAC-PER, proposed"), line(rows, "PPO, proposed"));
+            let (a, b) = (line(rows, "SAC-PER / proposed"), line(rows, "PPO / proposed"));
             let gains: Vec<(f64, f64)> = a
                 .iter()
                 .zip(&b)
@@ -862,9 +867,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     for (id, series, what) in [
-        ("fig6", "SAC-PER, proposed", "N"),
-        ("fig7a", "SAC-PER, proposed", "M"),
-        ("fig7b", "SAC-PER, proposed", "P_max"),
+        ("fig6", "SAC-PER / proposed", "N"),
+        ("fig7a", "SAC-PER / proposed", "M"),
+        ("fig7b", "SAC-PER / proposed", "P_max"),
         ("fig10b", "", "the energy budget"),
     ] {
         let rows = load(id);
@@ -895,8 +900,8 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig6",
         "the proposed scheme beats random phase and fixed RIS",
         f6.as_ref().map(|rows| {
-            let p = line(rows, "SAC-PER, proposed");
-            let others = [line(rows, "SAC-PER, random phase"), line(rows, "SAC-PER, fixed RIS")];
+            let p = line(rows, "SAC-PER / proposed");
+            let others = [line(rows, "SAC-PER / random phase"), line(rows, "SAC-PER / fixed RIS")];
             let wins = p
                 .iter()
                 .enumerate()
@@ -916,7 +921,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig8",
         "sum-rate is highest for small K",
         load("fig8").and_then(|rows| {
-            let l = line(&rows, "SAC-PER, proposed");
+            let l = line(&rows, "SAC-PER / proposed");
             let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
             let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
             Some((
@@ -929,8 +934,8 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig9",
         "the proposed scheme beats no-tilt and ignore-tilt, most at low altitude",
         load("fig9").and_then(|rows| {
-            let p = line(&rows, "SAC-PER, proposed");
-            let (nt, it) = (line(&rows, "SAC-PER, no-tilt"), line(&rows, "SAC-PER, ignore-tilt"));
+            let p = line(&rows, "SAC-PER / proposed");
+            let (nt, it) = (line(&rows, "SAC-PER / no-tilt"), line(&rows, "SAC-PER / ignore-tilt"));
             let gaps: Vec<(f64, f64)> = p
                 .iter()
                 .zip(nt.iter().zip(&it))
@@ -947,7 +952,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig6",
         "(ours) learned policies clearly beat hover, and how close SAC-PER comes to the planned reference",
         f6.as_ref().and_then(|rows| {
-            let p = line(rows, "SAC-PER, proposed");
+            let p = line(rows, "SAC-PER / proposed");
             let h = line(rows, "hover (reference)");
             let pl = line(rows, "planned (reference)");
             if p.is_empty() || h.len() != p.len() || pl.len() != p.len() {
