@@ -304,7 +304,12 @@ impl Storage {
         let [capacity, obs_dim, act_dim, len, next] = h;
         let mut rows = r.f32s()?;
         let stride = Self::stride_of(obs_dim, act_dim);
-        if capacity == 0 || len > capacity || next >= capacity || rows.len() != len * stride {
+        // Checkpoints hold the filled rows; early ones held the whole capacity (still read).
+        if capacity == 0
+            || len > capacity
+            || next >= capacity
+            || (rows.len() != len * stride && rows.len() != capacity * stride)
+        {
             return Err(crate::RlError::Checkpoint {
                 path: r.path().to_string(),
                 message: format!(
