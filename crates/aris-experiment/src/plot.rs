@@ -62,11 +62,7 @@ fn e2s<E: std::fmt::Display>(e: E) -> String {
 
 /// The legend box every plot uses.
 fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut XyChart<'a, DB>,
     position: SeriesLabelPosition,
 ) -> Result<(), String> {
     chart
@@ -163,6 +159,65 @@ pub fn trajectory(t: &Trajectory, env: &EnvConfig, title: &str, stem: &Path) -> 
     render!(stem, (900, 900), draw_trajectory(t, env, title))
 }
 
+type XyChart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// A chart of the flight region (x-y, metres) with axes, grid and the region's boundary.
+fn region_chart<'a, DB: DrawingBackend + 'a>(
+    area: &DrawingArea<DB, Shift>,
+    env: &EnvConfig,
+    caption: &str,
+    caption_size: u32,
+) -> Result<XyChart<'a, DB>, String> {
+    let s = &env.scenario;
+    let (lo, hi) = (s.region_min_m, s.region_max_m);
+    let pad = 0.04 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", caption_size))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d((lo[0] - pad)..(hi[0] + pad), (lo[1] - pad)..(hi[1] + pad))
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(e2s)?;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(lo[0], lo[1]), (hi[0], hi[1])],
+            BLACK.stroke_width(1),
+        )))
+        .map_err(e2s)?;
+    Ok(chart)
+}
+
+/// The base station (triangle) and the ground users (green crosses), with legend entries.
+fn scenario_markers<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    bs: (f64, f64),
+    users: &[(f64, f64)],
+) -> Result<(), String> {
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(bs, 12, BLACK.filled())))
+        .map_err(e2s)?
+        .label("base station")
+        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 8, BLACK.filled()));
+    let green = RGBColor(0, 140, 60);
+    chart
+        .draw_series(users.iter().map(|&u| Cross::new(u, 7, green.stroke_width(3))))
+        .map_err(e2s)?
+        .label("ground users")
+        .legend(move |(x, y)| Cross::new((x + 10, y), 6, green.stroke_width(3)));
+    Ok(())
+}
+
 fn slot_color(slot: usize, slots: usize) -> HSLColor {
     let f = if slots > 1 {
         (slot - 1) as f64 / (slots - 1) as f64
@@ -179,33 +234,7 @@ fn draw_trajectory<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(e2s)?;
-    let s = &env.scenario;
-    let (lo, hi) = (s.region_min_m, s.region_max_m);
-    let pad = 0.04 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(55)
-        .build_cartesian_2d((lo[0] - pad)..(hi[0] + pad), (lo[1] - pad)..(hi[1] + pad))
-        .map_err(e2s)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(e2s)?;
-    // The region's boundary.
-    chart
-        .draw_series(std::iter::once(Rectangle::new(
-            [(lo[0], lo[1]), (hi[0], hi[1])],
-            BLACK.stroke_width(1),
-        )))
-        .map_err(e2s)?;
+    let mut chart = region_chart(root, env, title, 20)?;
     let slots = t.slots.len();
     let n_aris = t.start_m.len();
     for i in 0..n_aris {
@@ -249,25 +278,8 @@ fn draw_trajectory<DB: DrawingBackend>(
         .map_err(e2s)?
         .label("start")
         .legend(|(x, y)| Rectangle::new([(x + 5, y - 5), (x + 15, y + 5)], BLACK.filled()));
-    chart
-        .draw_series(std::iter::once(TriangleMarker::new(
-            (t.bs_m.x, t.bs_m.y),
-            12,
-            BLACK.filled(),
-        )))
-        .map_err(e2s)?
-        .label("base station")
-        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 8, BLACK.filled()));
-    let green = RGBColor(0, 140, 60);
-    chart
-        .draw_series(
-            t.users_m
-                .iter()
-                .map(|u| Cross::new((u.x, u.y), 7, green.stroke_width(3))),
-        )
-        .map_err(e2s)?
-        .label("ground users")
-        .legend(move |(x, y)| Cross::new((x + 10, y), 6, green.stroke_width(3)));
+    let users: Vec<(f64, f64)> = t.users_m.iter().map(|u| (u.x, u.y)).collect();
+    scenario_markers(&mut chart, (t.bs_m.x, t.bs_m.y), &users)?;
     legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
@@ -441,35 +453,11 @@ fn draw_flights<DB: DrawingBackend>(
             .collect();
         let cfg = &members[0].1.2;
         let env = aris_env::ArisEnv::new(cfg.env.clone()).map_err(e2s)?;
-        let s = &cfg.env.scenario;
-        let (lo, hi) = (s.region_min_m, s.region_max_m);
-        let pad = 0.04 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                format!("users of seed {}, H = {} m", cfg.env.seeds.scenario, s.height_m),
-                ("sans-serif", 17),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((lo[0] - pad)..(hi[0] + pad), (lo[1] - pad)..(hi[1] + pad))
-            .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()
-            .map_err(e2s)?;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(lo[0], lo[1]), (hi[0], hi[1])],
-                BLACK.stroke_width(1),
-            )))
-            .map_err(e2s)?;
+        let caption = format!(
+            "users of seed {}, H = {} m",
+            cfg.env.seeds.scenario, cfg.env.scenario.height_m
+        );
+        let mut chart = region_chart(panel, &cfg.env, &caption, 17)?;
         for (k, (name, cells, c)) in &members {
             let color = PALETTE[*k % PALETTE.len()];
             let n_aris = c.env.scheme.n_aris;
@@ -498,21 +486,8 @@ fn draw_flights<DB: DrawingBackend>(
             }
         }
         let bs = cfg.env.scenario.bs_position_m;
-        chart
-            .draw_series(std::iter::once(TriangleMarker::new((bs[0], bs[1]), 12, BLACK.filled())))
-            .map_err(e2s)?
-            .label("base station")
-            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 8, BLACK.filled()));
-        let green = RGBColor(0, 140, 60);
-        chart
-            .draw_series(
-                env.users()
-                    .iter()
-                    .map(|u| Cross::new((u.x, u.y), 7, green.stroke_width(3))),
-            )
-            .map_err(e2s)?
-            .label("ground users")
-            .legend(move |(x, y)| Cross::new((x + 10, y), 6, green.stroke_width(3)));
+        let users: Vec<(f64, f64)> = env.users().iter().map(|u| (u.x, u.y)).collect();
+        scenario_markers(&mut chart, (bs[0], bs[1]), &users)?;
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
