@@ -1099,4 +1099,39 @@ mod tests {
         };
         assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
     }
+
+    #[test]
+    fn claims_are_judged_from_the_csv() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("fig6")).unwrap();
+        let mut csv = format!("{CSV_HEADER}\n");
+        for (n, sac, ppo, hover, plan) in [(20.0, 500.0, 400.0, 300.0, 1000.0), (40.0, 900.0, 950.0, 500.0, 2000.0)] {
+            for (series, v) in [
+                ("SAC-PER / proposed", sac),
+                ("PPO / proposed", ppo),
+                ("hover (reference)", hover),
+                ("planned (reference)", plan),
+            ] {
+                csv += &format!("fig6,{series},{n},{v},1.0,2,0.0,8000.0,0.0,600,x\n");
+            }
+        }
+        std::fs::write(dir.join("fig6/fig6.csv"), csv).unwrap();
+        let c = claims(&dir);
+        let find = |text: &str| c.iter().find(|c| c.claim.contains(text)).unwrap().clone();
+        let grows = find("grows with N");
+        assert_eq!(grows.holds, Some(true), "{grows:?}");
+        let ppo = find("beats PPO");
+        assert_eq!(ppo.holds, Some(false), "ahead at one of two N: {ppo:?}");
+        assert!(
+            ppo.measured.contains("ahead at 1 of 2") && ppo.measured.contains("25.0%"),
+            "{ppo:?}"
+        );
+        assert_eq!(find("beats hover").holds, Some(true));
+        assert!(find("planned").measured.contains("20: 0.50, 40: 0.45"));
+        assert_eq!(find("small K").holds, None, "fig8 is not built");
+        let report = report(&dir, FigureBudget::Smoke, "../results/", None);
+        assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
+        assert!(report.contains("### fig8\n\nNot built yet."));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
