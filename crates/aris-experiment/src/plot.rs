@@ -60,6 +60,20 @@ fn e2s<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
+/// Axes with labels, a grid and integer tick labels, as every plot has them.
+fn mesh<'a, DB: DrawingBackend + 'a>(chart: &mut XyChart<'a, DB>, x_desc: &str, y_desc: &str) -> Result<(), String> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(e2s)
+}
+
 /// The legend box every plot uses.
 fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
@@ -120,16 +134,7 @@ fn draw_learning_curve<DB: DrawingBackend>(
             .y_label_area_size(75)
             .build_cartesian_2d(0.0..x_max, y0..y1)
             .map_err(e2s)?;
-        chart
-            .configure_mesh()
-            .x_desc("environment steps")
-            .y_desc(label)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .draw()
-            .map_err(e2s)?;
+        mesh(&mut chart, "environment steps", label)?;
         let light = RGBColor(120, 160, 220);
         let dark = RGBColor(20, 60, 160);
         chart
@@ -179,16 +184,7 @@ fn region_chart<'a, DB: DrawingBackend + 'a>(
         .y_label_area_size(55)
         .build_cartesian_2d((lo[0] - pad)..(hi[0] + pad), (lo[1] - pad)..(hi[1] + pad))
         .map_err(e2s)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(e2s)?;
+    mesh(&mut chart, "x (m)", "y (m)")?;
     chart
         .draw_series(std::iter::once(Rectangle::new(
             [(lo[0], lo[1]), (hi[0], hi[1])],
@@ -326,16 +322,7 @@ fn draw_sweep<DB: DrawingBackend>(
         .y_label_area_size(75)
         .build_cartesian_2d(x0..x1, y0.min(0.0)..y1)
         .map_err(e2s)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc("sum-rate (bit/s/Hz, Σ over the L slots)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(e2s)?;
+    mesh(&mut chart, x_label, "sum-rate (bit/s/Hz, Σ over the L slots)")?;
     for (k, name) in series.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         let mut pts: Vec<&crate::figures::FigureRow> = rows.iter().filter(|r| r.series == *name).collect();
@@ -393,16 +380,11 @@ fn draw_convergence<DB: DrawingBackend>(
         .y_label_area_size(75)
         .build_cartesian_2d(0.0..x1, y0..y1)
         .map_err(e2s)?;
-    chart
-        .configure_mesh()
-        .x_desc("environment steps")
-        .y_desc("episode return (mean of the last 20 episodes)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(e2s)?;
+    mesh(
+        &mut chart,
+        "environment steps",
+        "episode return (mean of the last 20 episodes)",
+    )?;
     for (k, ((name, _), pts)) in curves.iter().zip(smoothed).enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         chart
