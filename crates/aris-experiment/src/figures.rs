@@ -9,11 +9,11 @@
 //! command per missing run instead, and [`collect`] builds the figure from the run
 //! directories those commands leave.
 
-use crate::config::{Budget, EVAL_SEED_BASE, RunConfig};
+use crate::config::{Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
-use crate::run::{CONFIG, SUMMARY, Start, read_metrics, read_summary, train};
+use crate::run::{SUMMARY, Start, read_metrics, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::references::{CemOptions, GoToBest, GoToBestOptions, Hover, OpenLoop, evaluate, plan_cem};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
@@ -749,7 +749,6 @@ fn evaluate_points(
         };
         rows.push(row);
     }
-    let _ = (CONFIG, EVAL_SEED_BASE);
     Ok(rows)
 }
 
