@@ -19,7 +19,7 @@ const TASKS: &[(&str, &str)] = &[
     ),
     (
         "eval",
-        "evaluate a run's policy beside the hover, phase-optimized, go-to-best and planned references",
+        "evaluate a run's policy beside the hover, phase-optimized, go-to-best (two kinds) and planned references",
     ),
     (
         "bench",
@@ -31,11 +31,11 @@ const TASKS: &[(&str, &str)] = &[
     ),
     (
         "reproduce",
-        "every figure of the paper at a budget (see figure --help; work in progress, issue 6)",
+        "every figure of the paper at a budget, and docs/reproduction.md (see figure --help)",
     ),
     (
         "references",
-        "evaluate hover, phase-optimized, go-to-best, CEM planner [--config F] [--scheme S] [--episodes N]",
+        "evaluate hover, phase-optimized, go-to-best (two kinds), CEM planner [--config F] [--scheme S] [--episodes N]",
     ),
     (
         "ci",

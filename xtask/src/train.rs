@@ -257,8 +257,11 @@ pub const EVAL_HELP: &str = "\
 Usage: cargo xtask eval RUN_DIR [--episodes N] [--cem-iterations N]
 
 Evaluates the run's policy deterministically beside the hover, hover + phase-optimized,
-go-to-best and planned (CEM) references, on the same scenario and fading seeds, and prints
-the table (mean ± std sum-rate, energy, violations, and the policy's ratio to each).
+go-to-best, go-to-best with fixed phases and planned (CEM) references, on the same scenario
+and fading seeds, and prints the table (mean ± std sum-rate, energy, violations, and the
+policy's ratio to each). The phase-optimized references choose each slot's phases from its
+realized fading, which the policy does not observe; go-to-best with fixed phases is what
+flying alone attains without that knowledge.
 --cem-iterations sets the planner's effort (default 12).";
 
 pub fn eval_task(args: &[String]) -> ExitCode {

@@ -5,7 +5,14 @@
 //!   environment replaces any policy's phases by a per-slot coordinate descent.
 //! - [`GoToBest`]: grid-searches the region for the hover point with the best expected
 //!   phase-optimized sum-rate, flies there with a simple attitude controller that respects
-//!   every limit, and hovers.
+//!   every limit, and hovers. [`GoToBestOptions::fixed_phases`] searches and flies the same way
+//!   with the phases left fixed: what flight alone attains without channel knowledge.
+//!
+//! Phase-optimized phases see each slot's realized fading (instantaneous channel knowledge at
+//! the RIS). The MDP's observation carries no channel state, so no policy of the paper's
+//! design can match them. On the default scenario no constant phase vector gains more than a
+//! few percent over action 0's, so the gap between the two go-to-best flights is the value of
+//! that knowledge, not of flight.
 //! - [`plan_cem`]: the cross-entropy method over the whole open-loop attitude sequence of an
 //!   episode, scored by the simulator over a few fading seeds, with phase-optimized phases; a
 //!   near-optimal plan, replayed by [`OpenLoop`].
@@ -180,6 +187,10 @@ pub struct GoToBestOptions {
     pub seed: u64,
     /// Fraction of a_max the controller may command.
     pub accel_fraction: f64,
+    /// Score each grid point by the episode that flies there and hovers (`draws` episodes from
+    /// episode seeds `seed`, `seed + 1`, ..., in the environment's phase mode) rather than by
+    /// the hover sum-rate there: a far point then pays for its transit.
+    pub score_flight: bool,
 }
 
 impl Default for GoToBestOptions {
@@ -190,6 +201,23 @@ impl Default for GoToBestOptions {
             search: PhaseSearch { levels: 8, sweeps: 1 },
             seed: 0x6070_be57,
             accel_fraction: 0.8,
+            score_flight: false,
+        }
+    }
+}
+
+impl GoToBestOptions {
+    /// The search for a flight whose phases stay fixed (every sub-surface at the same phase, as
+    /// with action 0), to be run and evaluated in [`PhaseMode::FromAction`](crate::PhaseMode):
+    /// each grid point is scored by flying there (3 episodes). This is what flying alone
+    /// attains with no channel knowledge at the RIS: the fair yardstick for a policy that, like
+    /// the paper's, observes no channel state (phase-optimized phases follow each slot's
+    /// fading, which no observation carries).
+    pub fn fixed_phases() -> Self {
+        Self {
+            search: PhaseSearch { levels: 1, sweeps: 0 },
+            score_flight: true,
+            ..Self::default()
         }
     }
 }
@@ -205,7 +233,8 @@ pub struct GoToBest {
 impl GoToBest {
     /// Searches a `grid × grid` lattice of the region for the hover points with the best
     /// expected phase-optimized slot sum-rate (ARIS chosen one after another, each given the
-    /// ones before; points closer than d_min to a chosen one are skipped).
+    /// ones before; points closer than d_min to a chosen one are skipped). With
+    /// `score_flight`, a point's score is the mean slot sum-rate of flying there instead.
     pub fn search(env: &mut ArisEnv, opts: GoToBestOptions) -> Result<Self, EnvError> {
         let region = *env.dynamics().region();
         let n = opts.grid.max(2);
@@ -226,7 +255,21 @@ impl GoToBest {
                     }
                     let mut trial = chosen.clone();
                     trial[i] = p;
-                    let r = env.hover_sum_rate(&trial, opts.draws, opts.search, opts.seed)?;
+                    let r = if opts.score_flight {
+                        let mut fly = GoToBest {
+                            targets: trial,
+                            expected_sum_rate: f64::NAN,
+                            accel_fraction: opts.accel_fraction,
+                        };
+                        let draws = opts.draws.max(1);
+                        let mut total = 0.0;
+                        for d in 0..draws {
+                            total += run_episode(env, &mut fly, opts.seed.wrapping_add(d as u64), None)?.sum_rate;
+                        }
+                        total / (draws * env.episode_slots()) as f64
+                    } else {
+                        env.hover_sum_rate(&trial, opts.draws, opts.search, opts.seed)?
+                    };
                     if r > best.0 {
                         best = (r, p);
                     }
@@ -256,7 +299,8 @@ impl GoToBest {
         &self.targets
     }
 
-    /// The expected phase-optimized slot sum-rate at the targets (from the search).
+    /// The search's score of the targets: the expected slot sum-rate of hovering there
+    /// (phase-optimized), or of flying there with `score_flight`.
     pub fn expected_slot_sum_rate(&self) -> f64 {
         self.expected_sum_rate
     }
@@ -509,8 +553,8 @@ pub struct ReferenceRow {
 }
 
 /// Evaluates every reference on `env`'s scenario and the same fading seeds: hover (phases of
-/// action 0), hover with phase-optimized phases, go-to-best and the CEM plan (both
-/// phase-optimized). The environment is left in `PhaseMode::FromAction`.
+/// action 0), hover with phase-optimized phases, go-to-best (phase-optimized), go-to-best with
+/// fixed phases ([`GoToBestOptions::fixed_phases`]) and the CEM plan (phase-optimized). The environment is left in `PhaseMode::FromAction`.
 pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<Vec<ReferenceRow>, EnvError> {
     use std::time::Instant;
     let mut rows = Vec::new();
@@ -536,6 +580,17 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
         .map(|p| format!("({:.0}, {:.0})", p.x, p.y))
         .collect();
     timed(format!("go-to-best {}", targets.join(" ")), t, e);
+    env.set_phase_mode(PhaseMode::FromAction);
+    let t = Instant::now();
+    let mut g = GoToBest::search(env, GoToBestOptions::fixed_phases())?;
+    let e = evaluate(env, &mut g, seeds)?;
+    let targets: Vec<String> = g
+        .targets()
+        .iter()
+        .map(|p| format!("({:.0}, {:.0})", p.x, p.y))
+        .collect();
+    timed(format!("go-to-best, fixed phases {}", targets.join(" ")), t, e);
+    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
     let t = Instant::now();
     let plan = plan_cem(env, cem)?;
     let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions), seeds)?;

@@ -1,7 +1,7 @@
 //! The environment: determinism, invariants under random actions and configs, schemes,
 //! check values, and bad input.
 
-use aris_env::references::{Hover, run_episode};
+use aris_env::references::{GoToBest, GoToBestOptions, Hover, Policy, evaluate, run_episode};
 use aris_env::*;
 use proptest::prelude::*;
 
@@ -306,6 +306,53 @@ fn phase_optimized_is_never_worse_than_the_policys_phases() {
     assert!(
         opt.sum_rate > 1.2 * plain.sum_rate,
         "the search should find much better phases than all-π"
+    );
+}
+
+/// Hover with one constant phase vector.
+struct HoverWithPhases(Vec<f64>);
+
+impl Policy for HoverWithPhases {
+    fn name(&self) -> &str {
+        "hover, constant phases"
+    }
+    fn act(&mut self, _env: &ArisEnv, action: &mut [f64]) {
+        action.fill(0.0);
+        action[ATTITUDE_ACTIONS..].copy_from_slice(&self.0);
+    }
+}
+
+#[test]
+fn without_channel_knowledge_phases_barely_matter_and_flight_does() {
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    let seeds = [1_000_000, 1_000_001, 1_000_002];
+    let hover = evaluate(&mut env, &mut Hover, &seeds).unwrap().mean_sum_rate;
+    // No constant phase vector does much better than all sub-surfaces at one phase: the
+    // observation carries no channel state, so fixed phases are all a policy can learn.
+    for k in 0..6 {
+        let phases: Vec<f64> = (0..4).map(|i| ((k * 4 + i) as f64 * 0.77).sin()).collect();
+        let r = evaluate(&mut env, &mut HoverWithPhases(phases.clone()), &seeds)
+            .unwrap()
+            .mean_sum_rate;
+        assert!(r < 1.10 * hover, "constant phases {phases:?} give {r}, hover {hover}");
+    }
+    // Flight alone, with fixed phases, attains far more than hovering...
+    let mut fixed = GoToBest::search(&mut env, GoToBestOptions::fixed_phases()).unwrap();
+    let flown = evaluate(&mut env, &mut fixed, &seeds).unwrap();
+    assert_eq!(flown.mean_violations, 0.0);
+    assert!(
+        flown.mean_sum_rate > 2.0 * hover,
+        "{} vs hover {hover}",
+        flown.mean_sum_rate
+    );
+    // ...and per-slot phase optimization (which sees the fading) adds to it.
+    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let mut best = GoToBest::search(&mut env, GoToBestOptions::default()).unwrap();
+    let optimized = evaluate(&mut env, &mut best, &seeds).unwrap().mean_sum_rate;
+    assert!(
+        optimized > 1.2 * flown.mean_sum_rate,
+        "{optimized} vs {}",
+        flown.mean_sum_rate
     );
 }
 

@@ -81,7 +81,7 @@ pub struct EvalReport {
     pub title: String,
     /// The trained policy.
     pub policy: EvalRow,
-    /// hover, hover + phase-optimized, go-to-best, planned.
+    /// hover, hover + phase-optimized, go-to-best, go-to-best with fixed phases, planned.
     pub references: Vec<EvalRow>,
 }
 

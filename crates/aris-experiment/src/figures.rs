@@ -15,7 +15,7 @@ use crate::eval::eval_seeds;
 use crate::plot;
 use crate::run::{SUMMARY, Start, read_metrics, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
-use aris_env::references::{CemOptions, GoToBest, GoToBestOptions, Hover, OpenLoop, evaluate, plan_cem};
+use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, OpenLoop, evaluate, plan_cem};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -115,8 +115,40 @@ pub enum Reference {
     Hover,
     /// Grid-searched best hover point, phase-optimized.
     GoToBest,
+    /// Grid-searched best hover point, phases fixed: flight alone, without channel knowledge.
+    GoToBestFixed,
     /// The CEM plan, phase-optimized.
     Planned,
+}
+
+impl Reference {
+    /// The name in a figure CSV's `source` column and in the cache key.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reference::Hover => "hover",
+            Reference::GoToBest => "go-to-best",
+            Reference::GoToBestFixed => "go-to-best-fixed-phases",
+            Reference::Planned => "planned",
+        }
+    }
+
+    /// The series name in figures.
+    pub fn series(self) -> &'static str {
+        match self {
+            Reference::Hover => "hover (reference)",
+            Reference::GoToBest => "go-to-best (reference)",
+            Reference::GoToBestFixed => "go-to-best with fixed phases (reference)",
+            Reference::Planned => "planned (reference)",
+        }
+    }
+
+    /// Every reference, in the order figures list them.
+    pub const ALL: [Reference; 4] = [
+        Reference::Hover,
+        Reference::GoToBest,
+        Reference::GoToBestFixed,
+        Reference::Planned,
+    ];
 }
 
 /// Where a point's numbers come from.
@@ -202,13 +234,9 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
             fx.push("scheme.name=\"fixed\"");
             pts.push(point("SAC-PER / fixed RIS", v, run(&fx)?));
             if with_refs {
-                pts.push(point("hover (reference)", v, reference(Reference::Hover, &extra)?));
-                pts.push(point(
-                    "go-to-best (reference)",
-                    v,
-                    reference(Reference::GoToBest, &extra)?,
-                ));
-                pts.push(point("planned (reference)", v, reference(Reference::Planned, &extra)?));
+                for r in Reference::ALL {
+                    pts.push(point(r.series(), v, reference(r, &extra)?));
+                }
             }
         }
         Ok(pts)
@@ -309,7 +337,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 "scenario.m_antennas",
                 &[8.0, 10.0, 12.0, 14.0, 16.0],
                 &["scenario.n_elements=200"],
-                false,
+                true,
             )?,
         },
         "fig7b" => Figure {
@@ -317,7 +345,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
             title: "Sum-rate vs P_max (M = 8, N = 40)".into(),
             kind: FigureKind::Sweep,
             x_label: "BS power P_max (W)",
-            points: sweep("channel.bs_power_w", &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false)?,
+            points: sweep("channel.bs_power_w", &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], true)?,
         },
         "fig8" => Figure {
             id: "fig8",
@@ -328,7 +356,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 "scenario.k_users",
                 &[2.0, 4.0, 6.0, 8.0],
                 &["seeds.scenario=2019"],
-                false,
+                true,
             )?,
         },
         "fig9" => {
@@ -430,12 +458,106 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
 
 /// The stable name of a run: 16 hex digits of the FNV-1a hash of its resolved configuration.
 pub fn run_key(config: &RunConfig) -> String {
+    fnv(&config.to_toml_string())
+}
+
+/// 64-bit FNV-1a of `text`, as 16 hex digits.
+fn fnv(text: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in config.to_toml_string().bytes() {
+    for b in text.bytes() {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     format!("{h:016x}")
+}
+
+/// Where a reference's evaluation is cached: `results/refs/{key}.csv`, the key hashing
+/// everything the evaluation depends on (the reference and its search settings, the
+/// environment, the evaluation episodes and the planner's settings).
+pub fn reference_cache(results: &Path, r: Reference, config: &RunConfig, cem: &CemOptions) -> PathBuf {
+    let text = format!(
+        "{}\n{:?}\n{:?}\n{:?}\n{:?}\n{}\n{}",
+        r.name(),
+        GoToBestOptions::default(),
+        GoToBestOptions::fixed_phases(),
+        PhaseSearch::default(),
+        cem,
+        config.run.eval_episodes,
+        config.env.to_toml_string()
+    );
+    results.join("refs").join(format!("{}.csv", fnv(&text)))
+}
+
+const REF_HEADER: &str = "reference,episodes,mean_sum_rate,std_sum_rate,mean_return,mean_energy_j,mean_violations";
+
+fn read_reference(path: &Path, r: Reference) -> Option<Evaluation> {
+    let (header, rows) = read_csv(path).ok()?;
+    let row = rows.first()?;
+    if header.join(",") != REF_HEADER || row.len() != 7 || row[0] != r.name() {
+        return None;
+    }
+    let f = |k: usize| row[k].parse::<f64>().ok();
+    Some(Evaluation {
+        episodes: row[1].parse().ok()?,
+        mean_sum_rate: f(2)?,
+        std_sum_rate: f(3)?,
+        mean_return: f(4)?,
+        mean_energy_j: f(5)?,
+        mean_violations: f(6)?,
+    })
+}
+
+fn write_reference(path: &Path, r: Reference, e: &Evaluation) -> Result<(), ExpError> {
+    let text = format!(
+        "{REF_HEADER}\n{},{},{},{},{},{},{}\n",
+        r.name(),
+        e.episodes,
+        num(e.mean_sum_rate),
+        num(e.std_sum_rate),
+        num(e.mean_return),
+        num(e.mean_energy_j),
+        num(e.mean_violations)
+    );
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| ExpError::io(dir, e))?;
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+/// Evaluates reference `r` on `config`'s environment, or reads it from the cache.
+fn reference_evaluation(
+    results: &Path,
+    r: Reference,
+    config: &RunConfig,
+    cem: &CemOptions,
+) -> Result<Evaluation, ExpError> {
+    let cache = reference_cache(results, r, config, cem);
+    if let Some(e) = read_reference(&cache, r) {
+        return Ok(e);
+    }
+    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
+    let mut env =
+        ArisEnv::with_phase(config.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    let seeds = eval_seeds(config.run.eval_episodes);
+    let e = match r {
+        Reference::Hover => evaluate(&mut env, &mut Hover, &seeds).map_err(env_err)?,
+        Reference::GoToBest => {
+            env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+            let mut g = GoToBest::search(&mut env, GoToBestOptions::default()).map_err(env_err)?;
+            evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
+        }
+        Reference::GoToBestFixed => {
+            let mut g = GoToBest::search(&mut env, GoToBestOptions::fixed_phases()).map_err(env_err)?;
+            evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
+        }
+        Reference::Planned => {
+            env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+            let plan = plan_cem(&env, cem).map_err(env_err)?;
+            evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions), &seeds).map_err(env_err)?
+        }
+    };
+    write_reference(&cache, r, &e)?;
+    Ok(e)
 }
 
 /// The run directory of `config` under `results`.
@@ -688,7 +810,6 @@ fn evaluate_points(
     results: &Path,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<FigureRow>, ExpError> {
-    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
     let mut rows = Vec::new();
     for p in &fig.points {
         let row = match &p.source {
@@ -711,22 +832,7 @@ fn evaluate_points(
             }
             Source::Reference(r, c) => {
                 log(&format!("  {}: {} at x = {}", fig.id, p.series, p.x));
-                let mut env =
-                    ArisEnv::with_phase(c.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
-                let seeds = eval_seeds(c.run.eval_episodes);
-                let e = match r {
-                    Reference::Hover => evaluate(&mut env, &mut Hover, &seeds).map_err(env_err)?,
-                    Reference::GoToBest => {
-                        env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
-                        let mut g = GoToBest::search(&mut env, GoToBestOptions::default()).map_err(env_err)?;
-                        evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
-                    }
-                    Reference::Planned => {
-                        env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
-                        let plan = plan_cem(&env, &budget.cem()).map_err(env_err)?;
-                        evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions), &seeds).map_err(env_err)?
-                    }
-                };
+                let e = reference_evaluation(results, *r, c, &budget.cem())?;
                 FigureRow {
                     figure: fig.id.into(),
                     series: p.series.clone(),
@@ -738,12 +844,7 @@ fn evaluate_points(
                     mean_energy_j: e.mean_energy_j,
                     mean_violations: e.mean_violations,
                     steps: 0,
-                    source: match r {
-                        Reference::Hover => "hover",
-                        Reference::GoToBest => "go-to-best",
-                        Reference::Planned => "planned",
-                    }
-                    .into(),
+                    source: r.name().into(),
                 }
             }
         };
@@ -804,76 +905,189 @@ pub struct Claim {
     pub claim: String,
     /// What we measured.
     pub measured: String,
-    /// Whether it holds here (`None` when the data to judge it is missing).
+    /// Whether it holds here (`None` when the data to judge it is missing, or the claim cannot
+    /// be tested at this budget).
     pub holds: Option<bool>,
+    /// What the runs suggest, from the same numbers (empty when there is nothing to add).
+    pub reading: String,
 }
 
-/// The claims of the paper's Section V (and one of ours) against the figures' CSVs under
-/// `results`. Figures not built yet give claims with `holds: None`.
+/// The spread of SAC-PER's evaluated sum-rate over training seeds at the default point
+/// (fig4c): the sample standard deviation of the seeds' means, and the number of seeds.
+fn seed_spread(results: &Path) -> Option<(f64, usize)> {
+    let rows = read_figure_csv(&results.join("fig4c/fig4c.csv")).ok()?;
+    let n = rows.len();
+    if n < 2 {
+        return None;
+    }
+    let mean = rows.iter().map(|r| r.mean_sum_rate).sum::<f64>() / n as f64;
+    let var = rows.iter().map(|r| (r.mean_sum_rate - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    Some((var.sqrt(), n))
+}
+
+/// "the seed-to-seed spread ..." for the readings.
+fn spread_text(spread: Option<(f64, usize)>) -> String {
+    match spread {
+        Some((s, n)) => format!("SAC-PER's spread over {n} training seeds at the default point is ±{s:.0} (fig4c)"),
+        None => "the seed-to-seed spread is not measured yet (fig4c)".into(),
+    }
+}
+
+/// The minimum and maximum of the ratios' second entries, as "a–b".
+fn span(v: &[(f64, f64)]) -> String {
+    let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    format!("{lo:.2}–{hi:.2}")
+}
+
+/// Ratios of two lines point by point (same x values, in order).
+fn ratios(rows: &[FigureRow], num: &str, den: &str) -> Option<Vec<(f64, f64)>> {
+    let (a, b) = (line(rows, num), line(rows, den));
+    (!a.is_empty() && a.len() == b.len()).then(|| {
+        a.iter()
+            .zip(&b)
+            .map(|(x, y)| (x.x, x.mean_sum_rate / y.mean_sum_rate))
+            .collect()
+    })
+}
+
+/// The largest fall between consecutive points of a line.
+fn largest_drop(rows: &[FigureRow], series: &str) -> f64 {
+    line(rows, series)
+        .windows(2)
+        .map(|w| w[0].mean_sum_rate - w[1].mean_sum_rate)
+        .fold(0.0, f64::max)
+}
+
+const SAC_PER: &str = "SAC-PER / proposed";
+const FIXED_FLIGHT: &str = "go-to-best with fixed phases (reference)";
+
+/// The claims of the paper's Section V (and two of ours) against the figures' CSVs under
+/// `results`, each with what the runs suggest. Figures not built yet give claims with
+/// `holds: None`.
 pub fn claims(results: &Path) -> Vec<Claim> {
     let load = |id: &str| read_figure_csv(&results.join(id).join(format!("{id}.csv"))).ok();
+    let spread = seed_spread(results);
+    let noise = spread_text(spread);
     let mut out = Vec::new();
-    let mut push = |figure: &'static str, claim: &str, judged: Option<(String, bool)>| {
-        out.push(Claim {
-            figure,
-            claim: claim.into(),
-            measured: judged.as_ref().map_or("not built yet".into(), |j| j.0.clone()),
-            holds: judged.map(|j| j.1),
+    let mut push = |figure: &'static str, claim: &str, judged: Option<(String, Option<bool>, String)>| {
+        out.push(match judged {
+            Some((measured, holds, reading)) => Claim {
+                figure,
+                claim: claim.into(),
+                measured,
+                holds,
+                reading,
+            },
+            None => Claim {
+                figure,
+                claim: claim.into(),
+                measured: "not built yet".into(),
+                holds: None,
+                reading: String::new(),
+            },
         })
     };
-    // fig4a: final smoothed return per algorithm, and the step where it first reached 95% of it.
-    let conv = load("fig4a").map(|rows| {
-        let mut parts = Vec::new();
-        let mut finals = Vec::new();
-        for r in &rows {
-            if let Ok(m) = read_metrics(&results.join(&r.source).join("metrics.csv")) {
+    // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
+    let conv: Option<Vec<(String, f64, u64, u64)>> = load("fig4a").map(|rows| {
+        rows.iter()
+            .filter_map(|r| {
+                let m = read_metrics(&results.join(&r.source).join("metrics.csv")).ok()?;
                 let ret: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
                 let sm = plot::smooth(&ret, 20);
-                let last = *sm.last().unwrap_or(&0.0);
+                let last = *sm.last()?;
                 let at = m
                     .iter()
                     .zip(&sm)
                     .find(|(_, v)| **v >= last - 0.05 * last.abs())
                     .map_or(0, |(x, _)| x.step);
-                parts.push(format!("{}: final {:.0}, within 5% from step {}", r.series, last, at));
-                finals.push((r.series.clone(), last));
-            }
-        }
-        let best = finals.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|b| b.0.clone());
-        (parts.join("; "), best.as_deref() == Some("SAC-PER"))
+                Some((r.series.clone(), last, at, m.last()?.step))
+            })
+            .collect()
     });
+    let conv = conv.filter(|c| !c.is_empty());
     push(
         "fig4a",
-        "SAC-PER converges fastest and highest (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
-        conv,
+        "SAC-PER reaches the highest return of the four algorithms",
+        conv.as_ref().map(|c| {
+            let best = c.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|b| b.0.clone());
+            let text: Vec<String> = c.iter().map(|(n, last, _, _)| format!("{n}: {last:.0}")).collect();
+            (
+                format!("final return (mean of the last 20 episodes): {}", text.join(", ")),
+                Some(best.as_deref() == Some("SAC-PER")),
+                String::new(),
+            )
+        }),
+    );
+    push(
+        "fig4a",
+        "SAC-PER converges at about 150K steps, PPO and SAC at about 200K; DDPG does not converge",
+        conv.as_ref().map(|c| {
+            let text: Vec<String> = c
+                .iter()
+                .map(|(n, _, at, _)| format!("{n}: within 5% of its final return from step {at}"))
+                .collect();
+            let length = c.iter().map(|x| x.3).min().unwrap_or(0);
+            let step = |name: &str| c.iter().find(|x| x.0 == name).map(|x| x.2);
+            let (holds, reading) = if length < 200_000 {
+                (
+                    None,
+                    format!(
+                        "the runs are {length} steps long, shorter than the paper's convergence points: not testable at \
+                         this budget"
+                    ),
+                )
+            } else {
+                let sac_per = step("SAC-PER");
+                let first = sac_per.is_some_and(|s| ["SAC", "PPO"].iter().all(|o| step(o).is_none_or(|t| s < t)));
+                (
+                    Some(first),
+                    "judged by SAC-PER reaching its plateau before SAC and PPO; the 5% criterion is crude".into(),
+                )
+            };
+            (text.join("; "), holds, reading)
+        }),
     );
     let f6 = load("fig6");
     push(
         "fig6",
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
         f6.as_ref().and_then(|rows| {
-            let (a, b) = (line(rows, "SAC-PER / proposed"), line(rows, "PPO / proposed"));
-            let gains: Vec<(f64, f64)> = a
-                .iter()
-                .zip(&b)
-                .map(|(x, y)| (x.x, 100.0 * (x.mean_sum_rate / y.mean_sum_rate - 1.0)))
+            let gains: Vec<(f64, f64)> = ratios(rows, SAC_PER, "PPO / proposed")?
+                .into_iter()
+                .map(|(n, r)| (n, 100.0 * (r - 1.0)))
                 .collect();
             let (n, g) = gains.iter().copied().max_by(|p, q| p.1.total_cmp(&q.1))?;
             let ahead = gains.iter().filter(|g| g.1 > 0.0).count();
+            let holds = ahead == gains.len();
+            let reading = match (
+                ratios(rows, SAC_PER, FIXED_FLIGHT),
+                ratios(rows, "PPO / proposed", FIXED_FLIGHT),
+            ) {
+                (Some(a), Some(b)) if !holds => format!(
+                    "the gap changes sign with N; both learners stay far below what flight alone attains (÷ go-to-best \
+                     with fixed phases: SAC-PER {}, PPO {}), and {noise}: at this budget the gap is training noise, not \
+                     an algorithmic difference",
+                    span(&a),
+                    span(&b)
+                ),
+                _ => String::new(),
+            };
             Some((
                 format!(
                     "ahead at {ahead} of {} values of N; largest gain {g:.1}% (N = {n}); gain in % by N: {}",
                     gains.len(),
                     fmt_pairs(&gains)
                 ),
-                ahead == gains.len(),
+                Some(holds),
+                reading,
             ))
         }),
     );
     for (id, series, what) in [
-        ("fig6", "SAC-PER / proposed", "N"),
-        ("fig7a", "SAC-PER / proposed", "M"),
-        ("fig7b", "SAC-PER / proposed", "P_max"),
+        ("fig6", SAC_PER, "N"),
+        ("fig7a", SAC_PER, "M"),
+        ("fig7b", SAC_PER, "P_max"),
         ("fig10b", "", "the energy budget"),
     ] {
         let rows = load(id);
@@ -896,7 +1110,26 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 rows.clone()
             };
             let (ups, n, first, last) = growth(&rows, &s)?;
-            Some((format!("{ups} of {n} steps up; {first:.0} → {last:.0}"), ups == n))
+            let mut reading = Vec::new();
+            if ups < n {
+                reading.push(format!(
+                    "the largest fall between neighbouring points is {:.0}, and {noise}",
+                    largest_drop(&rows, &s)
+                ));
+            }
+            for r in [FIXED_FLIGHT, "planned (reference)"] {
+                if let Some((u, m, a, b)) = growth(&rows, r) {
+                    reading.push(format!(
+                        "{} grows at {u} of {m} steps ({a:.0} → {b:.0})",
+                        r.trim_end_matches(" (reference)")
+                    ));
+                }
+            }
+            Some((
+                format!("{ups} of {n} steps up; {first:.0} → {last:.0}"),
+                Some(ups == n),
+                reading.join("; "),
+            ))
         });
         push(id_static(id), &format!("sum-rate grows with {what}"), judged);
     }
@@ -904,7 +1137,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig6",
         "the proposed scheme beats random phase and fixed RIS",
         f6.as_ref().map(|rows| {
-            let p = line(rows, "SAC-PER / proposed");
+            let p = line(rows, SAC_PER);
             let others = [line(rows, "SAC-PER / random phase"), line(rows, "SAC-PER / fixed RIS")];
             let wins = p
                 .iter()
@@ -915,9 +1148,30 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                         .all(|o| o.get(*i).is_none_or(|x| r.mean_sum_rate > x.mean_sum_rate))
                 })
                 .count();
+            let mut reading = Vec::new();
+            if let Some(v) = ratios(rows, SAC_PER, "SAC-PER / random phase") {
+                reading.push(format!(
+                    "proposed ÷ random phase {}: the observation carries no channel state, so learned phases cannot \
+                     follow the fading and fixed phases are worth little",
+                    span(&v)
+                ));
+            }
+            if let (Some(f), Some(p)) = (
+                ratios(rows, "SAC-PER / fixed RIS", "hover (reference)"),
+                ratios(rows, SAC_PER, FIXED_FLIGHT),
+            ) {
+                reading.push(format!(
+                    "the fixed RIS hovers level at (60, 60), nearer the base station than the start, and gets {} × \
+                     hover, while the learned flights reach {} of go-to-best with fixed phases: the proposed scheme \
+                     loses on flight learning, not on physics",
+                    span(&f),
+                    span(&p)
+                ));
+            }
             (
                 format!("proposed above both at {wins} of {} values of N", p.len()),
-                wins == p.len(),
+                Some(wins == p.len()),
+                reading.join("; "),
             )
         }),
     );
@@ -925,12 +1179,30 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig8",
         "sum-rate is highest for small K",
         load("fig8").and_then(|rows| {
-            let l = line(&rows, "SAC-PER / proposed");
+            let l = line(&rows, SAC_PER);
             let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
             let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
+            let mut reading = Vec::new();
+            for r in [FIXED_FLIGHT, "planned (reference)"] {
+                let rl = line(&rows, r);
+                if let Some(b) = rl.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate)) {
+                    reading.push(format!(
+                        "{} is highest at K = {}",
+                        r.trim_end_matches(" (reference)"),
+                        b.x
+                    ));
+                }
+            }
+            if !reading.is_empty() {
+                reading.push(
+                    "with zero forcing each added user (K ≤ M) adds a stream, so the sum-rate need not fall with K"
+                        .into(),
+                );
+            }
             Some((
                 format!("highest at K = {}; {}", best.x, fmt_pairs(&pairs)),
-                best.x == l[0].x,
+                Some(best.x == l[0].x),
+                reading.join("; "),
             ))
         }),
     );
@@ -938,7 +1210,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig9",
         "the proposed scheme beats no-tilt and ignore-tilt, most at low altitude",
         load("fig9").and_then(|rows| {
-            let p = line(&rows, "SAC-PER / proposed");
+            let p = line(&rows, SAC_PER);
             let (nt, it) = (line(&rows, "SAC-PER / no-tilt"), line(&rows, "SAC-PER / ignore-tilt"));
             let gaps: Vec<(f64, f64)> = p
                 .iter()
@@ -946,44 +1218,65 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 .map(|(a, (b, c))| (a.x, a.mean_sum_rate - b.mean_sum_rate.max(c.mean_sum_rate)))
                 .collect();
             let best = gaps.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+            let holds = gaps.iter().all(|g| g.1 > 0.0) && best.0 == gaps[0].0;
+            let reading = if holds {
+                String::new()
+            } else {
+                format!(
+                    "the gain is largest at H = {} m and {:.0} at the lowest H = {} m; {noise}",
+                    best.0, gaps[0].1, gaps[0].0
+                )
+            };
             Some((
                 format!("proposed minus the better baseline: {}", fmt_pairs(&gaps)),
-                gaps.iter().all(|g| g.1 > 0.0) && best.0 == gaps[0].0,
+                Some(holds),
+                reading,
             ))
         }),
     );
-    let ratios = |of: &str| {
-        f6.as_ref().and_then(|rows| {
-            let p = line(rows, "SAC-PER / proposed");
-            let r = line(rows, of);
-            (!p.is_empty() && r.len() == p.len()).then(|| {
-                p.iter()
-                    .zip(&r)
-                    .map(|(a, b)| (a.x, a.mean_sum_rate / b.mean_sum_rate))
-                    .collect::<Vec<_>>()
-            })
-        })
-    };
-    let vs_hover = ratios("hover (reference)");
     push(
         "fig6",
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
-        vs_hover.map(|v| {
-            (
-                format!("SAC-PER ÷ hover by N: {}", fmt_pairs(&v)),
-                v.iter().all(|x| x.1 >= 1.1),
-            )
-        }),
+        f6.as_ref()
+            .and_then(|rows| ratios(rows, SAC_PER, "hover (reference)"))
+            .map(|v| {
+                (
+                    format!("SAC-PER ÷ hover by N: {}", fmt_pairs(&v)),
+                    Some(v.iter().all(|x| x.1 >= 1.1)),
+                    String::new(),
+                )
+            }),
     );
-    let vs_plan = ratios("planned (reference)");
-    out.push(Claim {
-        figure: "fig6",
-        claim: "(ours) how close SAC-PER comes to the planned reference".into(),
-        measured: vs_plan.map_or("not built yet".into(), |v| {
-            format!("SAC-PER ÷ planned by N: {}", fmt_pairs(&v))
-        }),
-        holds: None,
-    });
+    push(
+        "fig6",
+        "(ours) how much of what flight alone attains SAC-PER reaches",
+        f6.as_ref()
+            .and_then(|rows| ratios(rows, SAC_PER, FIXED_FLIGHT))
+            .map(|v| {
+                (
+                    format!("SAC-PER ÷ go-to-best with fixed phases by N: {}", fmt_pairs(&v)),
+                    None,
+                    "go-to-best with fixed phases flies to the best hover point and keeps every sub-surface at one \
+                 phase: what a policy that observes no channel state can attain by flying"
+                        .into(),
+                )
+            }),
+    );
+    push(
+        "fig6",
+        "(ours) how close SAC-PER comes to the planned reference",
+        f6.as_ref()
+            .and_then(|rows| ratios(rows, SAC_PER, "planned (reference)"))
+            .map(|v| {
+                (
+                    format!("SAC-PER ÷ planned by N: {}", fmt_pairs(&v)),
+                    None,
+                    "the planner and go-to-best choose each slot's phases from its realized fading, knowledge no \
+                 observation carries: an upper bound rather than a target"
+                        .into(),
+                )
+            }),
+    );
     out
 }
 
@@ -1030,18 +1323,26 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
             total
         );
     }
-    s += "\n\n## Claims\n\n| figure | the paper's claim | measured here | holds? |\n|---|---|---|---|\n";
+    s += "\n\n## Claims\n\n| figure | the paper's claim | measured here | holds? | what the runs suggest |\n\
+          |---|---|---|---|---|\n";
     for c in claims(results) {
         let holds = match c.holds {
             Some(true) => "yes",
             Some(false) => "**no**",
             None => "—",
         };
-        s += &format!("| {} | {} | {} | {} |\n", c.figure, c.claim, c.measured, holds);
+        s += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            c.figure, c.claim, c.measured, holds, c.reading
+        );
     }
-    s += "\n\"holds?\" judges a claim on these runs only. At this budget the learned policies stay far from the \
-          references (the last row), so a comparison of two learned schemes compares two imperfect training runs \
-          as much as two schemes: read a \"no\" as \"not shown at this budget\".\n";
+    s += "\n\"holds?\" judges a claim on these runs only, and \"—\" marks a claim these runs cannot judge. The \
+          learned flights stay far below what flight alone attains (go-to-best with fixed phases), so a comparison \
+          of two learned schemes compares two imperfect training runs as much as two schemes: read a \"no\" as \
+          \"not shown at this budget\". Two references bound what a policy can reach. Go-to-best with fixed \
+          phases is what flying attains without channel knowledge, which is all the MDP's observation gives. \
+          Go-to-best and planned also choose every slot's phases from its realized fading, an upper bound no \
+          policy of the paper's design can reach.\n";
     s += "\n## Figures\n";
     for id in FIGURES {
         let Ok(rows) = read_figure_csv(&results.join(id).join(format!("{id}.csv"))) else {
@@ -1100,15 +1401,58 @@ mod tests {
     }
 
     #[test]
+    fn reference_evaluations_are_cached_by_what_they_depend_on() {
+        let dir = std::env::temp_dir().join(format!("aris-refs-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let config = FigureBudget::Smoke.base();
+        let cem = FigureBudget::Smoke.cem();
+        let first = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
+        let cache = reference_cache(&dir, Reference::Hover, &config, &cem);
+        assert!(cache.exists(), "{cache:?}");
+        // A second call reads the file: doctor it and see the doctored value come back.
+        let text = std::fs::read_to_string(&cache).unwrap();
+        let doctored = text.replace(&num(first.mean_sum_rate), "12345");
+        assert_ne!(text, doctored);
+        std::fs::write(&cache, doctored).unwrap();
+        let again = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
+        assert_eq!(again.mean_sum_rate, 12345.0);
+        assert_eq!(again.episodes, first.episodes);
+        // Another reference, environment or episode count has another key.
+        let mut other = config.clone();
+        other.env.scenario.height_m = 150.0;
+        let mut more = config.clone();
+        more.run.eval_episodes += 1;
+        for key in [
+            reference_cache(&dir, Reference::GoToBestFixed, &config, &cem),
+            reference_cache(&dir, Reference::Hover, &other, &cem),
+            reference_cache(&dir, Reference::Hover, &more, &cem),
+            reference_cache(&dir, Reference::Hover, &config, &CemOptions::default()),
+        ] {
+            assert_ne!(key, cache);
+        }
+        // A damaged cache file is recomputed, not trusted.
+        std::fs::write(&cache, "garbage").unwrap();
+        assert_eq!(
+            reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap(),
+            first
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn claims_are_judged_from_the_csv() {
         let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
         std::fs::create_dir_all(dir.join("fig6")).unwrap();
         let mut csv = format!("{CSV_HEADER}\n");
-        for (n, sac, ppo, hover, plan) in [(20.0, 500.0, 400.0, 300.0, 1000.0), (40.0, 900.0, 950.0, 500.0, 2000.0)] {
+        for (n, sac, ppo, hover, fixed, plan) in [
+            (20.0, 500.0, 400.0, 300.0, 800.0, 1000.0),
+            (40.0, 900.0, 950.0, 500.0, 1000.0, 2000.0),
+        ] {
             for (series, v) in [
                 ("SAC-PER / proposed", sac),
                 ("PPO / proposed", ppo),
                 ("hover (reference)", hover),
+                ("go-to-best with fixed phases (reference)", fixed),
                 ("planned (reference)", plan),
             ] {
                 csv += &format!("fig6,{series},{n},{v},1.0,2,0.0,8000.0,0.0,600,x\n");
@@ -1125,10 +1469,38 @@ mod tests {
             ppo.measured.contains("ahead at 1 of 2") && ppo.measured.contains("25.0%"),
             "{ppo:?}"
         );
+        assert!(
+            ppo.reading.contains("SAC-PER 0.62–0.90, PPO 0.50–0.95") && ppo.reading.contains("not measured yet"),
+            "{ppo:?}"
+        );
+        assert!(
+            grows
+                .reading
+                .contains("go-to-best with fixed phases grows at 1 of 1 steps (800 → 1000)"),
+            "{grows:?}"
+        );
         assert_eq!(find("beats hover").holds, Some(true));
         assert!(find("planned").measured.contains("20: 0.50, 40: 0.45"));
+        assert!(find("flight alone").measured.contains("20: 0.62, 40: 0.90"));
         assert_eq!(find("small K").holds, None, "fig8 is not built");
+        // With seeds measured, the readings quote their spread (sample std of 800, 820, 840: 20).
+        std::fs::create_dir_all(dir.join("fig4c")).unwrap();
+        let mut csv = format!("{CSV_HEADER}\n");
+        for (k, v) in [800.0, 820.0, 840.0].iter().enumerate() {
+            csv += &format!("fig4c,seed {k},0,{v},1.0,2,0.0,8000.0,0.0,600,x\n");
+        }
+        std::fs::write(dir.join("fig4c/fig4c.csv"), csv).unwrap();
+        let ppo = claims(&dir)
+            .into_iter()
+            .find(|c| c.claim.contains("beats PPO"))
+            .unwrap();
+        assert!(
+            ppo.reading
+                .contains("spread over 3 training seeds at the default point is ±20"),
+            "{ppo:?}"
+        );
         let report = report(&dir, FigureBudget::Smoke, "../results/", None);
+        assert!(report.contains("| what the runs suggest |"));
         assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
         assert!(report.contains("### fig8\n\nNot built yet."));
         std::fs::remove_dir_all(&dir).unwrap();

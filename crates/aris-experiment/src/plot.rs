@@ -325,16 +325,18 @@ fn draw_sweep<DB: DrawingBackend>(
     mesh(&mut chart, x_label, "sum-rate (bit/s/Hz, Σ over the L slots)")?;
     for (k, name) in series.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
+        // References are drawn thinner than the learned schemes.
+        let width = if name.ends_with("(reference)") { 1 } else { 3 };
         let mut pts: Vec<&crate::figures::FigureRow> = rows.iter().filter(|r| r.series == *name).collect();
         pts.sort_by(|a, b| a.x.total_cmp(&b.x));
         chart
             .draw_series(LineSeries::new(
                 pts.iter().map(|r| (r.x, r.mean_sum_rate)),
-                color.stroke_width(2),
+                color.stroke_width(width),
             ))
             .map_err(e2s)?
             .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width)));
         chart
             .draw_series(pts.iter().map(|r| {
                 ErrorBar::new_vertical(
