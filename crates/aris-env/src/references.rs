@@ -209,12 +209,13 @@ impl Default for GoToBestOptions {
 impl GoToBestOptions {
     /// The search for a flight whose phases stay fixed (every sub-surface at the same phase, as
     /// with action 0), to be run and evaluated in [`PhaseMode::FromAction`](crate::PhaseMode):
-    /// each grid point is scored by flying there (3 episodes). This is what flying alone
+    /// each grid point is scored by flying there (8 episodes). This is what flying alone
     /// attains with no channel knowledge at the RIS: the fair yardstick for a policy that, like
     /// the paper's, observes no channel state (phase-optimized phases follow each slot's
     /// fading, which no observation carries).
     pub fn fixed_phases() -> Self {
         Self {
+            draws: 8,
             search: PhaseSearch { levels: 1, sweeps: 0 },
             score_flight: true,
             ..Self::default()
@@ -571,25 +572,31 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
     env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
     let t = Instant::now();
     timed("hover + phase-optimized".into(), t, evaluate(env, &mut Hover, seeds)?);
-    let t = Instant::now();
-    let mut g = GoToBest::search(env, GoToBestOptions::default())?;
-    let e = evaluate(env, &mut g, seeds)?;
-    let targets: Vec<String> = g
-        .targets()
-        .iter()
-        .map(|p| format!("({:.0}, {:.0})", p.x, p.y))
-        .collect();
-    timed(format!("go-to-best {}", targets.join(" ")), t, e);
-    env.set_phase_mode(PhaseMode::FromAction);
-    let t = Instant::now();
-    let mut g = GoToBest::search(env, GoToBestOptions::fixed_phases())?;
-    let e = evaluate(env, &mut g, seeds)?;
-    let targets: Vec<String> = g
-        .targets()
-        .iter()
-        .map(|p| format!("({:.0}, {:.0})", p.x, p.y))
-        .collect();
-    timed(format!("go-to-best, fixed phases {}", targets.join(" ")), t, e);
+    for (name, mode, opts) in [
+        (
+            "go-to-best",
+            PhaseMode::Optimized(PhaseSearch::default()),
+            GoToBestOptions::default(),
+        ),
+        (
+            "go-to-best with fixed phases",
+            PhaseMode::FromAction,
+            GoToBestOptions::fixed_phases(),
+        ),
+    ] {
+        env.set_phase_mode(mode);
+        let t = Instant::now();
+        let mut g = GoToBest::search(env, opts)?;
+        let e = evaluate(env, &mut g, seeds)?;
+        // A scheme that cannot fly (the fixed RIS) has no target to show.
+        let targets: Vec<String> = g
+            .targets()
+            .iter()
+            .filter(|_| env.scheme().controls_attitude())
+            .map(|p| format!(" ({:.0}, {:.0})", p.x, p.y))
+            .collect();
+        timed(format!("{name}{}", targets.concat()), t, e);
+    }
     env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
     let t = Instant::now();
     let plan = plan_cem(env, cem)?;

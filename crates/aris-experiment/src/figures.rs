@@ -1301,7 +1301,10 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
         budget.name()
     );
     if let Some(w) = wall_s {
-        s += &format!(" Wall time of the generating call: {w:.0} s on this 2-core machine.");
+        s += &format!(
+            " Wall time of the generating call: {w:.0} s on this 2-core machine (it reuses the runs and reference \
+             evaluations earlier calls finished; [figures.md](figures.md) gives the time from scratch)."
+        );
     }
     // Training time of every run the figures use, from their summaries.
     let mut runs = std::collections::BTreeMap::new();
