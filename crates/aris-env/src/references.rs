@@ -589,13 +589,15 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
         let mut g = GoToBest::search(env, opts)?;
         let e = evaluate(env, &mut g, seeds)?;
         // A scheme that cannot fly (the fixed RIS) has no target to show.
-        let targets: Vec<String> = g
-            .targets()
-            .iter()
-            .filter(|_| env.scheme().controls_attitude())
-            .map(|p| format!(" ({:.0}, {:.0})", p.x, p.y))
-            .collect();
-        timed(format!("{name}{}", targets.concat()), t, e);
+        let targets: String = if env.scheme().controls_attitude() {
+            g.targets()
+                .iter()
+                .map(|p| format!(" ({:.0}, {:.0})", p.x, p.y))
+                .collect()
+        } else {
+            String::new()
+        };
+        timed(format!("{name}{targets}"), t, e);
     }
     env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
     let t = Instant::now();

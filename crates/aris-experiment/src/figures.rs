@@ -123,7 +123,7 @@ pub enum Reference {
 
 impl Reference {
     /// The name in a figure CSV's `source` column and in the cache key.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Reference::Hover => "hover",
             Reference::GoToBest => "go-to-best",
@@ -133,7 +133,7 @@ impl Reference {
     }
 
     /// The series name in figures.
-    pub fn series(self) -> &'static str {
+    pub const fn series(self) -> &'static str {
         match self {
             Reference::Hover => "hover (reference)",
             Reference::GoToBest => "go-to-best (reference)",
@@ -960,7 +960,9 @@ fn largest_drop(rows: &[FigureRow], series: &str) -> f64 {
 }
 
 const SAC_PER: &str = "SAC-PER / proposed";
-const FIXED_FLIGHT: &str = "go-to-best with fixed phases (reference)";
+const FIXED_FLIGHT: &str = Reference::GoToBestFixed.series();
+const PLANNED: &str = Reference::Planned.series();
+const HOVER: &str = Reference::Hover.series();
 
 /// The claims of the paper's Section V (and two of ours) against the figures' CSVs under
 /// `results`, each with what the runs suggest. Figures not built yet give claims with
@@ -971,21 +973,13 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     let noise = spread_text(spread);
     let mut out = Vec::new();
     let mut push = |figure: &'static str, claim: &str, judged: Option<(String, Option<bool>, String)>| {
-        out.push(match judged {
-            Some((measured, holds, reading)) => Claim {
-                figure,
-                claim: claim.into(),
-                measured,
-                holds,
-                reading,
-            },
-            None => Claim {
-                figure,
-                claim: claim.into(),
-                measured: "not built yet".into(),
-                holds: None,
-                reading: String::new(),
-            },
+        let (measured, holds, reading) = judged.unwrap_or_else(|| ("not built yet".into(), None, String::new()));
+        out.push(Claim {
+            figure,
+            claim: claim.into(),
+            measured,
+            holds,
+            reading,
         })
     };
     // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
@@ -1117,7 +1111,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     largest_drop(&rows, &s)
                 ));
             }
-            for r in [FIXED_FLIGHT, "planned (reference)"] {
+            for r in [FIXED_FLIGHT, PLANNED] {
                 if let Some((u, m, a, b)) = growth(&rows, r) {
                     reading.push(format!(
                         "{} grows at {u} of {m} steps ({a:.0} → {b:.0})",
@@ -1157,7 +1151,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 ));
             }
             if let (Some(f), Some(p)) = (
-                ratios(rows, "SAC-PER / fixed RIS", "hover (reference)"),
+                ratios(rows, "SAC-PER / fixed RIS", HOVER),
                 ratios(rows, SAC_PER, FIXED_FLIGHT),
             ) {
                 reading.push(format!(
@@ -1183,7 +1177,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
             let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
             let mut reading = Vec::new();
-            for r in [FIXED_FLIGHT, "planned (reference)"] {
+            for r in [FIXED_FLIGHT, PLANNED] {
                 let rl = line(&rows, r);
                 if let Some(b) = rl.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate)) {
                     reading.push(format!(
@@ -1237,46 +1231,42 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     push(
         "fig6",
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
-        f6.as_ref()
-            .and_then(|rows| ratios(rows, SAC_PER, "hover (reference)"))
-            .map(|v| {
-                (
-                    format!("SAC-PER ÷ hover by N: {}", fmt_pairs(&v)),
-                    Some(v.iter().all(|x| x.1 >= 1.1)),
-                    String::new(),
-                )
-            }),
+        f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, HOVER)).map(|v| {
+            (
+                format!("SAC-PER ÷ hover by N: {}", fmt_pairs(&v)),
+                Some(v.iter().all(|x| x.1 >= 1.1)),
+                String::new(),
+            )
+        }),
     );
-    push(
-        "fig6",
-        "(ours) how much of what flight alone attains SAC-PER reaches",
-        f6.as_ref()
-            .and_then(|rows| ratios(rows, SAC_PER, FIXED_FLIGHT))
-            .map(|v| {
+    for (claim, reference, label, reading) in [
+        (
+            "(ours) how much of what flight alone attains SAC-PER reaches",
+            FIXED_FLIGHT,
+            "go-to-best with fixed phases",
+            "go-to-best with fixed phases flies to the best hover point and keeps every sub-surface at one phase: \
+             what a policy that observes no channel state can attain by flying",
+        ),
+        (
+            "(ours) how close SAC-PER comes to the planned reference",
+            PLANNED,
+            "planned",
+            "the planner and go-to-best choose each slot's phases from its realized fading, knowledge no \
+             observation carries: an upper bound rather than a target",
+        ),
+    ] {
+        push(
+            "fig6",
+            claim,
+            f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, reference)).map(|v| {
                 (
-                    format!("SAC-PER ÷ go-to-best with fixed phases by N: {}", fmt_pairs(&v)),
+                    format!("SAC-PER ÷ {label} by N: {}", fmt_pairs(&v)),
                     None,
-                    "go-to-best with fixed phases flies to the best hover point and keeps every sub-surface at one \
-                 phase: what a policy that observes no channel state can attain by flying"
-                        .into(),
+                    reading.into(),
                 )
             }),
-    );
-    push(
-        "fig6",
-        "(ours) how close SAC-PER comes to the planned reference",
-        f6.as_ref()
-            .and_then(|rows| ratios(rows, SAC_PER, "planned (reference)"))
-            .map(|v| {
-                (
-                    format!("SAC-PER ÷ planned by N: {}", fmt_pairs(&v)),
-                    None,
-                    "the planner and go-to-best choose each slot's phases from its realized fading, knowledge no \
-                 observation carries: an upper bound rather than a target"
-                        .into(),
-                )
-            }),
-    );
+        );
+    }
     out
 }
 
