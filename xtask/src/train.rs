@@ -254,7 +254,7 @@ impl Display {
 }
 
 pub const EVAL_HELP: &str = "\
-Usage: cargo xtask eval RUN_DIR [--episodes N] [--cem-iterations N]
+Usage: cargo xtask eval RUN_DIR [--episodes N] [--cem-iterations N] [--last]
 
 Evaluates the run's policy deterministically beside the hover, hover + phase-optimized,
 go-to-best, go-to-best with fixed phases and planned (CEM) references, on the same scenario
@@ -262,12 +262,15 @@ and fading seeds, and prints the table (mean ± std sum-rate, energy, violations
 policy's ratio to each). The phase-optimized references choose each slot's phases from its
 realized fading, which the policy does not observe; go-to-best with fixed phases is what
 flying alone attains without that knowledge.
+The policy is the run's best.ckpt (the best of its periodic evaluations, run.eval_every_steps)
+when it has one; --last evaluates the last checkpoint instead.
 --cem-iterations sets the planner's effort (default 12).";
 
 pub fn eval_task(args: &[String]) -> ExitCode {
     let mut run_dir: Option<PathBuf> = None;
     let mut episodes: Option<usize> = None;
     let mut cem = aris_env::references::CemOptions::default();
+    let mut last = false;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -275,6 +278,7 @@ pub fn eval_task(args: &[String]) -> ExitCode {
                 println!("{EVAL_HELP}");
                 return ExitCode::SUCCESS;
             }
+            "--last" => last = true,
             "--episodes" => match it.next().map(|v| (v, v.parse::<usize>())) {
                 Some((_, Ok(n))) if n > 0 => episodes = Some(n),
                 Some((v, _)) => return usage(format_args!("`--episodes` ({v}) must be a positive integer")),
@@ -293,7 +297,7 @@ pub fn eval_task(args: &[String]) -> ExitCode {
         return usage("`eval` needs a run directory (cargo xtask eval RUN_DIR)");
     };
     eprintln!("evaluating {} and the references ...", run_dir.display());
-    match evaluate_run(&run_dir, episodes, &cem) {
+    match evaluate_run(&run_dir, episodes, &cem, last) {
         Ok(report) => {
             print!("{}", report.to_markdown());
             ExitCode::SUCCESS

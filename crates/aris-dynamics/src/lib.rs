@@ -32,6 +32,7 @@ mod error;
 mod kinematics;
 pub mod math;
 mod region;
+mod safety;
 
 pub use airframe::Airframe;
 pub use attitude::{AngleRole, AttitudeLimits, EulerAngles};
@@ -45,3 +46,4 @@ pub mod check {
 pub use kinematics::{FlightState, SlotDynamics, SlotOutcome};
 pub use math::{Real, Rot3, Vec2, Vec3};
 pub use region::{Projection, Region};
+pub use safety::{MotionLimits, SafeChange};

@@ -26,6 +26,9 @@ pub struct EnvConfig {
     pub scheme: SchemeConfig,
     /// Seeds.
     pub seeds: SeedConfig,
+    /// How the agent's actions reach the physics and what it observes: the paper's MDP by
+    /// default; the departures of `configs/aris.toml` (docs/model.md).
+    pub mdp: MdpConfig,
 }
 
 /// Geometry, arrays and time (Table II).
@@ -300,6 +303,105 @@ impl Default for SeedConfig {
     }
 }
 
+/// How the attitude change of an action is made safe before the slot is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum ActionLayer {
+    /// The paper: the change is clipped per slot (30g) and the attitude clamped (30e, 30f);
+    /// speed and acceleration beyond their limits are penalized (P_2, P_3).
+    #[default]
+    Paper,
+    /// In addition, the change is projected so that the slot keeps ‖a‖ <= a_max and
+    /// ‖v‖ <= v_max where that is reachable (`aris_dynamics::SlotDynamics::safe_change`).
+    Safe,
+}
+
+/// What the attitude part of an action means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum AttitudeAction {
+    /// The paper: the change ΔΦ = a ⊙ ΔΦ_max (36).
+    #[default]
+    Change,
+    /// The attitude to head for: roll a₀ φ_max, pitch a₁ θ_max, yaw π a₂; the slot moves
+    /// towards it by at most ΔΦ_max (30g). The position is then a second integral of the action
+    /// rather than a third.
+    Absolute,
+}
+
+/// What entry 9 of the observation reports about energy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum EnergyObservation {
+    /// The paper's state: E_rem / E_max.
+    #[default]
+    Remaining,
+    /// The energy left beyond what hovering level to the end of the episode needs,
+    /// (E_rem − P_hover · t_left) / (E_max − P_hover · T): 1 at the start, 0 when only hovering
+    /// is still affordable, negative when even that overdraws.
+    Margin,
+}
+
+/// Who chooses the RIS phases of each slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum PhaseControl {
+    /// The paper: the action carries the N̄ phases (or the scheme draws them).
+    #[default]
+    Action,
+    /// The hybrid scheme: the action is the attitude change only, and each slot's phases come
+    /// from the phase search on the realized channel (as W comes from zero forcing).
+    Optimized,
+}
+
+/// The MDP's departures from the paper, each off by default (docs/model.md lists them with
+/// their measured effect).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct MdpConfig {
+    /// What the attitude entries of an action mean.
+    pub attitude_action: AttitudeAction,
+    /// How attitude changes are made safe.
+    pub action_layer: ActionLayer,
+    /// Fraction of a_max and v_max the safe layer keeps clear (it aims at (1 − margin) a_max).
+    pub safety_margin: f64,
+    /// The safe layer also keeps the region (it brakes before a boundary instead of flying
+    /// into it, where P_1 applies and the velocity normal to it is zeroed).
+    pub keep_region: bool,
+    /// The energy entry of the observation.
+    pub energy_observation: EnergyObservation,
+    /// Who chooses the phases.
+    pub phases: PhaseControl,
+    /// κ of the potential-based shaping (Ng et al., 1999) added to the learner's reward,
+    /// `F = γ Φ(s') − Φ(s)` with `Φ(s) = κ m(q)`, where m is the expected slot sum-rate of
+    /// hovering level at q with fixed phases (a 16 × 16 map of the region, bilinear), and
+    /// γ = `mdp.shaping_gamma`; in slots (0: off). It leaves the optimal policy unchanged;
+    /// evaluation returns and sum-rates never include it.
+    pub shaping_slots: f64,
+    /// γ of the shaping term (the learner's discount).
+    pub shaping_gamma: f64,
+}
+
+impl Default for MdpConfig {
+    fn default() -> Self {
+        Self {
+            attitude_action: AttitudeAction::Change,
+            action_layer: ActionLayer::Paper,
+            safety_margin: 0.02,
+            keep_region: true,
+            energy_observation: EnergyObservation::Remaining,
+            phases: PhaseControl::Action,
+            shaping_slots: 0.0,
+            shaping_gamma: 0.99,
+        }
+    }
+}
+
 fn invalid(field: &'static str, value: impl std::fmt::Display, rule: impl Into<String>) -> ConfigError {
     ConfigError::Invalid {
         field,
@@ -435,6 +537,25 @@ impl EnvConfig {
         non_negative("scheme.min_separation_m", sc.min_separation_m)?;
         non_negative("scheme.position_error_std_m", sc.position_error_std_m)?;
         inside(&region, "scheme.fixed_position_m", sc.fixed_position_m)?;
+
+        let m = &self.mdp;
+        if !(m.safety_margin.is_finite() && (0.0..0.5).contains(&m.safety_margin)) {
+            return Err(invalid("mdp.safety_margin", m.safety_margin, "must lie in [0, 0.5)"));
+        }
+        non_negative("mdp.shaping_slots", m.shaping_slots)?;
+        if !(0.0..=1.0).contains(&m.shaping_gamma) {
+            return Err(invalid("mdp.shaping_gamma", m.shaping_gamma, "must lie in [0, 1]"));
+        }
+        if m.phases == PhaseControl::Optimized && !(sc.name.controls_attitude() && sc.name.controls_phases()) {
+            return Err(invalid(
+                "mdp.phases",
+                "optimized",
+                format!(
+                    "needs a scheme whose action carries attitude and phases (proposed, no-tilt, ignore-tilt), not `{}`",
+                    sc.name
+                ),
+            ));
+        }
         Ok(())
     }
 

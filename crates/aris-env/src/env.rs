@@ -1,12 +1,12 @@
 //! The environment: reset, step, observation, info (spec section 9).
 
-use crate::config::EnvConfig;
+use crate::config::{ActionLayer, AttitudeAction, EnergyObservation, EnvConfig, PhaseControl};
 use crate::error::{ConfigError, EnvError};
 use crate::scheme::{EnvPhase, Scheme};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_channel::{ArisPose, ChannelModel, ChannelWorkspace, RisMount, sample_standard_normal};
 use aris_dynamics::math::wrap_two_pi;
-use aris_dynamics::{EulerAngles, FlightState, SlotDynamics, Vec2, Vec3};
+use aris_dynamics::{EulerAngles, FlightState, MotionLimits, SlotDynamics, Vec2, Vec3};
 use aris_energy::PowerModel;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -21,7 +21,7 @@ use std::f64::consts::{PI, TAU};
 /// | 4, 5 | x, y mapped to [-1, 1] over the region |
 /// | 6, 7 | v_x / v_max, v_y / v_max |
 /// | 8 | R_cum / (L · `reward.rate_scale_bps_hz`), R_cum the sum-rate of the slots flown |
-/// | 9 | E_rem / E_max of this ARIS (negative once over budget) |
+/// | 9 | E_rem / E_max of this ARIS (negative once over budget); with `mdp.energy_observation = "margin"`, (E_rem − P_hover t_left) / (E_max − P_hover T) |
 /// | 10 | l / L, slots flown over slots per episode |
 ///
 /// With I ARIS the observation concatenates I such blocks (entries 8 and 10 repeat).
@@ -58,8 +58,9 @@ impl Default for PhaseSearch {
     }
 }
 
-/// The reward's terms: `reward = sum_rate - region - speed - accel - energy - separation`.
-/// Every penalty is the (non-negative) amount subtracted.
+/// The reward's terms: `reward = sum_rate - region - speed - accel - energy - separation
+/// + shaping`. Every penalty is the (non-negative) amount subtracted; `shaping` is 0 unless
+/// `mdp.shaping_slots` is set, and [`RewardTerms::paper_reward`] leaves it out.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RewardTerms {
     /// R̄[l], the slot's sum-rate, bits/s/Hz.
@@ -74,11 +75,18 @@ pub struct RewardTerms {
     pub energy: f64,
     /// P_4 × pairs of ARIS closer than d_min.
     pub separation: f64,
+    /// The potential-based shaping term γΦ(s') − Φ(s) (0 unless `mdp.shaping_slots` > 0).
+    pub shaping: f64,
 }
 
 impl RewardTerms {
-    /// The reward these terms make.
+    /// The reward the learner sees: (35) plus the shaping term.
     pub fn reward(&self) -> f64 {
+        self.paper_reward() + self.shaping
+    }
+
+    /// The reward (35), without shaping: what evaluations sum.
+    pub fn paper_reward(&self) -> f64 {
         self.sum_rate - self.region - self.speed - self.accel - self.energy - self.separation
     }
 }
@@ -204,6 +212,8 @@ pub struct ArisEnv {
     n_aris: usize,
     n_sub: usize,
     per_aris_action: usize,
+    hover_power_w: f64,
+    rate_map: Option<RateMap>,
     states: Vec<FlightState>,
     energy_used: Vec<f64>,
     slot: usize,
@@ -241,11 +251,18 @@ impl ArisEnv {
         let users = user_positions(&config);
         let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
         let scheme = config.scheme.name;
+        let hybrid = config.mdp.phases == PhaseControl::Optimized;
         let per_aris_action = if scheme.controls_attitude() {
             ATTITUDE_ACTIONS
         } else {
             0
-        } + if scheme.controls_phases() { n_sub } else { 0 };
+        } + if scheme.controls_phases() && !hybrid { n_sub } else { 0 };
+        let hover_power_w = power
+            .flight_power_w(&EulerAngles::LEVEL)
+            .map_err(|e| ConfigError::Physics {
+                section: "uav",
+                message: e.to_string(),
+            })?;
         let blank = ArisInfo {
             position_m: Vec3::zeros(),
             channel_position_m: Vec3::zeros(),
@@ -262,7 +279,11 @@ impl ArisEnv {
         let mut env = Self {
             phase,
             mount: scheme.mount(phase),
-            phase_mode: PhaseMode::FromAction,
+            phase_mode: if hybrid {
+                PhaseMode::Optimized(PhaseSearch::default())
+            } else {
+                PhaseMode::FromAction
+            },
             noise_w: config.noise_w(),
             ws: ChannelWorkspace::new(&channel, k, n_aris),
             zf: ZfWorkspace::new(ZfOptions::default()),
@@ -273,6 +294,8 @@ impl ArisEnv {
             n_aris,
             n_sub,
             per_aris_action,
+            hover_power_w,
+            rate_map: None,
             states: vec![FlightState::at_rest(Vec3::zeros()); n_aris],
             energy_used: vec![0.0; n_aris],
             slot: 0,
@@ -307,8 +330,27 @@ impl ArisEnv {
             },
             config,
         };
+        if env.config.mdp.shaping_slots > 0.0 {
+            env.rate_map = Some(RateMap::build(&mut env).map_err(|e| ConfigError::Physics {
+                section: "mdp",
+                message: e.to_string(),
+            })?);
+        }
         env.place_at_start();
         Ok(env)
+    }
+
+    /// Φ(s) of the shaping term: κ times the sum of the hover-rate map at each ARIS's position
+    /// (0 without shaping).
+    fn potential(&self) -> f64 {
+        match &self.rate_map {
+            Some(map) => {
+                let region = self.dynamics.region();
+                let k = self.config.mdp.shaping_slots;
+                self.states.iter().map(|s| k * map.at(region, s.position_m.xy())).sum()
+            }
+            None => 0.0,
+        }
     }
 
     /// The validated configuration.
@@ -333,7 +375,8 @@ impl ArisEnv {
     }
     /// Length of the action, all entries in [-1, 1]. Per ARIS, concatenated: `[Δφ, Δθ, Δψ]`
     /// (scaled by the per-slot limits) unless the scheme is `fixed`, then the N̄ phases
-    /// (`φ = π (a + 1)`) unless the scheme is `random-phase`. Proposed: 3 + N̄ = 7 by default.
+    /// (`φ = π (a + 1)`) unless the scheme is `random-phase` or `mdp.phases = "optimized"`.
+    /// Proposed: 3 + N̄ = 7 by default; 3 with optimized phases.
     pub fn action_dim(&self) -> usize {
         self.n_aris * self.per_aris_action
     }
@@ -381,7 +424,9 @@ impl ArisEnv {
     pub fn phase_mode(&self) -> PhaseMode {
         self.phase_mode
     }
-    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor).
+    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor). With
+    /// `mdp.phases = "optimized"` the action carries no phases: `FromAction` then holds every
+    /// sub-surface at action 0's phase π.
     pub fn set_phase_mode(&mut self, mode: PhaseMode) {
         self.phase_mode = mode;
     }
@@ -483,16 +528,34 @@ impl ArisEnv {
         let slot_s = self.dynamics.slot_s();
         let eps = self.config.scheme.position_error_std_m;
         let mut terms = RewardTerms::default();
+        let potential_before = self.potential();
 
         // Flight and energy, ARIS by ARIS.
         for i in 0..self.n_aris {
             let a = &action[i * self.per_aris_action..(i + 1) * self.per_aris_action];
             let (state, accel, v_check, left) = if scheme.controls_attitude() {
-                let delta = EulerAngles::new(
-                    a[0] * lim.max_delta_roll_rad,
-                    a[1] * lim.max_delta_pitch_rad,
-                    a[2] * lim.max_delta_yaw_rad,
-                );
+                let now = self.states[i].attitude;
+                let mut delta = match self.config.mdp.attitude_action {
+                    AttitudeAction::Change => EulerAngles::new(
+                        a[0] * lim.max_delta_roll_rad,
+                        a[1] * lim.max_delta_pitch_rad,
+                        a[2] * lim.max_delta_yaw_rad,
+                    ),
+                    AttitudeAction::Absolute => EulerAngles::new(
+                        a[0] * lim.max_roll_rad - now.roll,
+                        a[1] * lim.max_pitch_rad - now.pitch,
+                        wrap_pi(PI * a[2] - now.yaw),
+                    ),
+                };
+                if self.config.mdp.action_layer == ActionLayer::Safe {
+                    let keep = 1.0 - self.config.mdp.safety_margin;
+                    let motion = MotionLimits {
+                        max_speed_mps: keep * u.max_speed_mps,
+                        max_accel_mps2: keep * u.max_accel_mps2,
+                        keep_region: self.config.mdp.keep_region,
+                    };
+                    delta = self.dynamics.safe_change(&self.states[i], &delta, &motion).delta;
+                }
                 let out = self
                     .dynamics
                     .step(&self.states[i], &delta)
@@ -513,7 +576,9 @@ impl ArisEnv {
                 .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
             self.energy_used[i] += p_fly * slot_s;
             let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
-            if scheme.controls_phases() {
+            if self.config.mdp.phases == PhaseControl::Optimized {
+                phases.fill(PI); // action 0's phase: the search starts here (or keeps it)
+            } else if scheme.controls_phases() {
                 let off = if scheme.controls_attitude() {
                     ATTITUDE_ACTIONS
                 } else {
@@ -571,6 +636,12 @@ impl ArisEnv {
             }
         }
         terms.separation = pairs as f64 * r.penalty_separation;
+        if self.rate_map.is_some() {
+            let last = self.slot + 1 >= self.config.scenario.slots;
+            // Φ of the final state is 0, so the episode's shaping telescopes to −Φ(s_0).
+            let after = if last { 0.0 } else { self.potential() };
+            terms.shaping = self.config.mdp.shaping_gamma * after - potential_before;
+        }
 
         // Channel, beamforming, rate.
         self.ws
@@ -637,7 +708,16 @@ impl ArisEnv {
             o[6] = st.velocity_mps.x / u.max_speed_mps;
             o[7] = st.velocity_mps.y / u.max_speed_mps;
             o[8] = cum;
-            o[9] = (u.energy_budget_j - self.energy_used[i]) / u.energy_budget_j;
+            let left_j = u.energy_budget_j - self.energy_used[i];
+            o[9] = match self.config.mdp.energy_observation {
+                EnergyObservation::Remaining => left_j / u.energy_budget_j,
+                EnergyObservation::Margin => {
+                    let hover_j = |t: f64| self.hover_power_w * t;
+                    let t_left = (s.slots - self.slot) as f64 * self.dynamics.slot_s();
+                    let spare = (u.energy_budget_j - hover_j(s.flight_time_s)).max(0.05 * u.energy_budget_j);
+                    (left_j - hover_j(t_left)) / spare
+                }
+            };
             o[10] = progress;
         }
     }
@@ -688,6 +768,52 @@ impl ArisEnv {
             )?;
         }
         Ok(total / draws.max(1) as f64)
+    }
+}
+
+/// The expected slot sum-rate of hovering level with fixed phases over a grid of the region,
+/// for the shaping potential.
+#[derive(Debug, Clone, PartialEq)]
+struct RateMap {
+    n: usize,
+    values: Vec<f64>,
+}
+
+impl RateMap {
+    const GRID: usize = 16;
+    const DRAWS: usize = 4;
+    const SEED: u64 = 0x5a4e_d1ce;
+
+    /// Hovers each ARIS alone (the others at their starts) at every grid point.
+    fn build(env: &mut ArisEnv) -> Result<Self, EnvError> {
+        let n = Self::GRID;
+        let region = *env.dynamics.region();
+        let starts: Vec<Vec2> = env.states.iter().map(|s| s.position_m.xy()).collect();
+        let fixed = PhaseSearch { levels: 1, sweeps: 0 };
+        let mut values = vec![0.0; n * n];
+        for gx in 0..n {
+            for gy in 0..n {
+                let p = region.min_m
+                    + Vec2::new(
+                        region.size_m().x * gx as f64 / (n - 1) as f64,
+                        region.size_m().y * gy as f64 / (n - 1) as f64,
+                    );
+                let mut at = starts.clone();
+                at[0] = p;
+                values[gx * n + gy] = env.hover_sum_rate(&at, Self::DRAWS, fixed, Self::SEED)?;
+            }
+        }
+        Ok(Self { n, values })
+    }
+
+    /// Bilinear interpolation at `q` (clamped to the region).
+    fn at(&self, region: &aris_dynamics::Region, q: Vec2) -> f64 {
+        let u = (q - region.min_m).component_div(&region.size_m()) * (self.n - 1) as f64;
+        let (x, y) = (u.x.clamp(0.0, (self.n - 1) as f64), u.y.clamp(0.0, (self.n - 1) as f64));
+        let (i, j) = ((x as usize).min(self.n - 2), (y as usize).min(self.n - 2));
+        let (fx, fy) = (x - i as f64, y - j as f64);
+        let v = |a: usize, b: usize| self.values[a * self.n + b];
+        (1.0 - fx) * ((1.0 - fy) * v(i, j) + fy * v(i, j + 1)) + fx * ((1.0 - fy) * v(i + 1, j) + fy * v(i + 1, j + 1))
     }
 }
 

@@ -124,11 +124,11 @@ pub fn run_episode(
     loop {
         policy.act(env, &mut action);
         let step = env.step(&action)?;
-        stats.episode_return += step.reward;
+        stats.episode_return += step.info.terms.paper_reward();
         stats.sum_rate += step.info.terms.sum_rate;
         stats.violations += step.info.violations();
         if let Some(t) = trajectory.as_deref_mut() {
-            t.record(step.reward, step.info);
+            t.record(step.info.terms.paper_reward(), step.info);
         }
         if step.truncated {
             stats.energy_j = step.info.energy_used_j();
@@ -376,6 +376,11 @@ pub struct CemOptions {
     pub seed: u64,
     /// Search offsets around the go-to-best flight (else around hovering).
     pub warm_start: bool,
+    /// Plan the flight alone: every sub-surface keeps action 0's phase (`PhaseMode::FromAction`
+    /// with zero phase actions) in the scoring episodes, and the warm start is go-to-best with
+    /// fixed phases. The best open-loop flight without channel knowledge; evaluate its plan in
+    /// `PhaseMode::FromAction`.
+    pub fixed_phases: bool,
 }
 
 impl Default for CemOptions {
@@ -390,6 +395,7 @@ impl Default for CemOptions {
             init_std: 0.1,
             seed: 0xce11,
             warm_start: true,
+            fixed_phases: false,
         }
     }
 }
@@ -416,7 +422,11 @@ pub struct Plan {
 /// `env` is cloned, so the caller's environment is untouched.
 pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
     let mut sim = env.clone();
-    sim.set_phase_mode(PhaseMode::Optimized(opts.search));
+    sim.set_phase_mode(if opts.fixed_phases {
+        PhaseMode::FromAction
+    } else {
+        PhaseMode::Optimized(opts.search)
+    });
     let slots = sim.episode_slots();
     let dim = sim.action_dim();
     let per = sim.action_dim_per_aris();
@@ -480,13 +490,15 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
 
     if opts.warm_start && att > 0 {
         let mut probe = sim.clone();
-        let mut g = GoToBest::search(
-            &mut probe,
+        let warm = if opts.fixed_phases {
+            GoToBestOptions::fixed_phases()
+        } else {
             GoToBestOptions {
                 search: opts.search,
                 ..Default::default()
-            },
-        )?;
+            }
+        };
+        let mut g = GoToBest::search(&mut probe, warm)?;
         // Fly the controller once (phases do not matter here) and keep its attitudes as the base.
         probe.set_phase_mode(PhaseMode::FromAction);
         probe.reset(Some(seeds[0]));
@@ -555,7 +567,9 @@ pub struct ReferenceRow {
 
 /// Evaluates every reference on `env`'s scenario and the same fading seeds: hover (phases of
 /// action 0), hover with phase-optimized phases, go-to-best (phase-optimized), go-to-best with
-/// fixed phases ([`GoToBestOptions::fixed_phases`]) and the CEM plan (phase-optimized). The environment is left in `PhaseMode::FromAction`.
+/// fixed phases ([`GoToBestOptions::fixed_phases`]), the CEM plan (phase-optimized) and the CEM
+/// plan of the flight alone with fixed phases ([`CemOptions::fixed_phases`]). The environment
+/// is left in `PhaseMode::FromAction`.
 pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<Vec<ReferenceRow>, EnvError> {
     use std::time::Instant;
     let mut rows = Vec::new();
@@ -605,5 +619,13 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
     let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions), seeds)?;
     timed(format!("planned (CEM, {} episodes)", plan.evaluations), t, e);
     env.set_phase_mode(PhaseMode::FromAction);
+    let t = Instant::now();
+    let fixed = CemOptions {
+        fixed_phases: true,
+        ..cem.clone()
+    };
+    let plan = plan_cem(env, &fixed)?;
+    let e = evaluate(env, &mut OpenLoop::new("planned with fixed phases", plan.actions), seeds)?;
+    timed(format!("planned with fixed phases (CEM, {} episodes)", plan.evaluations), t, e);
     Ok(rows)
 }

@@ -86,10 +86,21 @@ pub struct RunSettings {
     pub checkpoint_every_episodes: u64,
     /// Flush subnormal floats to zero on the training thread (faster, see docs/rl.md).
     pub flush_denormals: bool,
+    /// Every this many steps (0: never) the deterministic policy is evaluated on
+    /// `selection_episodes` fading seeds from `SELECTION_SEED_BASE` (outside both the training
+    /// and the evaluation seeds); the best mean return so far is kept as `best.ckpt`, and
+    /// `cargo xtask eval` evaluates that one unless told `--last` (SB3's EvalCallback).
+    pub eval_every_steps: u64,
+    /// Episodes of each periodic evaluation.
+    pub selection_episodes: usize,
 }
 
 /// Fading seeds of evaluation episodes start here, far from the training episodes' seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_000;
+
+/// Fading seeds of the periodic evaluations that choose `best.ckpt` start here: never trained
+/// on (training episodes use `seed + e`) and never the evaluation seeds.
+pub const SELECTION_SEED_BASE: u64 = 2_000_000;
 
 /// The step count of the default run: the paper reports SAC-PER converging at about 150K
 /// steps on its scenario (Fig. 4a).
@@ -105,6 +116,8 @@ impl Default for RunSettings {
             eval_episodes: 10,
             checkpoint_every_episodes: 50,
             flush_denormals: true,
+            eval_every_steps: 0,
+            selection_episodes: 3,
         }
     }
 }
@@ -155,7 +168,7 @@ impl std::str::FromStr for Budget {
 
 /// The environment sections of a config file; a file that has them at the top level is an
 /// environment file (like `configs/paper.toml`) and is read as the `[env]` section.
-const ENV_SECTIONS: [&str; 6] = ["scenario", "uav", "channel", "reward", "scheme", "seeds"];
+const ENV_SECTIONS: [&str; 7] = ["scenario", "uav", "channel", "reward", "scheme", "seeds", "mdp"];
 
 impl RunConfig {
     /// The paper defaults at a budget.
@@ -234,6 +247,13 @@ impl RunConfig {
         }
         if self.run.eval_episodes == 0 {
             return Err(invalid("run.eval_episodes", "0".into(), "must be at least 1"));
+        }
+        if self.run.eval_every_steps > 0 && self.run.selection_episodes == 0 {
+            return Err(invalid(
+                "run.selection_episodes",
+                "0".into(),
+                "must be at least 1 when `run.eval_every_steps` is set",
+            ));
         }
         if self.run.checkpoint_every_episodes == 0 {
             return Err(invalid(

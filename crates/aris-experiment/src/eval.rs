@@ -4,7 +4,7 @@
 use crate::agent::AnyAgent;
 use crate::config::{EVAL_SEED_BASE, RunConfig};
 use crate::error::ExpError;
-use crate::run::{CHECKPOINT, CONFIG};
+use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG};
 use aris_env::Trajectory;
 use aris_env::references::{CemOptions, Evaluation, Policy, evaluate, reference_table, run_episode};
 use aris_env::{ArisEnv, EnvConfig, EnvPhase};
@@ -59,6 +59,19 @@ pub fn evaluate_policy(
     let mut trajectory = Trajectory::default();
     run_episode(&mut env, &mut policy, seeds[0], Some(&mut trajectory)).map_err(env_err)?;
     Ok((evaluation, trajectory))
+}
+
+/// Deterministic episodes of `agent` on the given fading seeds (the environment in its
+/// evaluation phase), as the periodic evaluations that choose `best.ckpt` run them.
+pub fn evaluate_on_seeds(agent: &mut dyn Agent, env_config: &EnvConfig, seeds: &[u64]) -> Result<Evaluation, ExpError> {
+    let mut env =
+        ArisEnv::with_phase(env_config.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    let mut policy = LearnedPolicy {
+        agent,
+        obs: Vec::new(),
+        action: Vec::new(),
+    };
+    evaluate(&mut env, &mut policy, seeds).map_err(|e| ExpError::Env(e.to_string()))
 }
 
 /// One row of an evaluation table.
@@ -118,7 +131,15 @@ impl EvalReport {
 /// Evaluates the policy of the run in `run_dir` (its checkpoint) on `episodes` fading seeds
 /// (default: the run's `eval_episodes`) beside the references on the same seeds; `cem` sets
 /// the planner's effort (`CemOptions::default()`: 12 iterations of 32 plans).
-pub fn evaluate_run(run_dir: &Path, episodes: Option<usize>, cem: &CemOptions) -> Result<EvalReport, ExpError> {
+///
+/// The policy is the run's `best.ckpt` (chosen by its periodic evaluations) when it has one and
+/// `last` is false, else its last checkpoint.
+pub fn evaluate_run(
+    run_dir: &Path,
+    episodes: Option<usize>,
+    cem: &CemOptions,
+    last: bool,
+) -> Result<EvalReport, ExpError> {
     let config_path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&config_path).map_err(|e| ExpError::io(&config_path, e))?;
     let config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
@@ -136,12 +157,17 @@ pub fn evaluate_run(run_dir: &Path, episodes: Option<usize>, cem: &CemOptions) -
     if config.run.flush_denormals {
         aris_rl::set_flush_denormal(true);
     }
-    let checkpoint = run_dir.join(CHECKPOINT);
+    let best = run_dir.join(BEST_CHECKPOINT);
+    let (checkpoint, which) = if !last && best.exists() {
+        (best, "best of the periodic evaluations, at")
+    } else {
+        (run_dir.join(CHECKPOINT), "last,")
+    };
     let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
     let t = Instant::now();
     let (evaluation, _) = evaluate_policy(&mut agent, &config.env, episodes)?;
     let policy = EvalRow {
-        name: format!("{} (trained, {} steps)", config.run.algo.label(), agent.steps()),
+        name: format!("{} ({which} {} steps)", config.run.algo.label(), agent.steps()),
         evaluation,
         seconds: t.elapsed().as_secs_f64(),
     };

@@ -119,6 +119,9 @@ pub enum Reference {
     GoToBestFixed,
     /// The CEM plan, phase-optimized.
     Planned,
+    /// The CEM plan of the flight alone, phases fixed: the best open-loop flight without
+    /// channel knowledge.
+    PlannedFixed,
 }
 
 impl Reference {
@@ -129,6 +132,7 @@ impl Reference {
             Reference::GoToBest => "go-to-best",
             Reference::GoToBestFixed => "go-to-best-fixed-phases",
             Reference::Planned => "planned",
+            Reference::PlannedFixed => "planned-fixed-phases",
         }
     }
 
@@ -139,15 +143,17 @@ impl Reference {
             Reference::GoToBest => "go-to-best (reference)",
             Reference::GoToBestFixed => "go-to-best with fixed phases (reference)",
             Reference::Planned => "planned (reference)",
+            Reference::PlannedFixed => "planned with fixed phases (reference)",
         }
     }
 
     /// Every reference, in the order figures list them.
-    pub const ALL: [Reference; 4] = [
+    pub const ALL: [Reference; 5] = [
         Reference::Hover,
         Reference::GoToBest,
         Reference::GoToBestFixed,
         Reference::Planned,
+        Reference::PlannedFixed,
     ];
 }
 
@@ -540,13 +546,17 @@ fn reference_evaluation(
         ArisEnv::with_phase(config.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
     let seeds = eval_seeds(config.run.eval_episodes);
     let e = match r {
-        Reference::Hover => evaluate(&mut env, &mut Hover, &seeds).map_err(env_err)?,
+        Reference::Hover => {
+            env.set_phase_mode(PhaseMode::FromAction);
+            evaluate(&mut env, &mut Hover, &seeds).map_err(env_err)?
+        }
         Reference::GoToBest => {
             env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
             let mut g = GoToBest::search(&mut env, GoToBestOptions::default()).map_err(env_err)?;
             evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
         }
         Reference::GoToBestFixed => {
+            env.set_phase_mode(PhaseMode::FromAction);
             let mut g = GoToBest::search(&mut env, GoToBestOptions::fixed_phases()).map_err(env_err)?;
             evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
         }
@@ -554,6 +564,16 @@ fn reference_evaluation(
             env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
             let plan = plan_cem(&env, cem).map_err(env_err)?;
             evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions), &seeds).map_err(env_err)?
+        }
+        Reference::PlannedFixed => {
+            env.set_phase_mode(PhaseMode::FromAction);
+            let fixed = CemOptions {
+                fixed_phases: true,
+                ..cem.clone()
+            };
+            let plan = plan_cem(&env, &fixed).map_err(env_err)?;
+            evaluate(&mut env, &mut OpenLoop::new("planned with fixed phases", plan.actions), &seeds)
+                .map_err(env_err)?
         }
     };
     write_reference(&cache, r, &e)?;
@@ -962,6 +982,7 @@ fn largest_drop(rows: &[FigureRow], series: &str) -> f64 {
 const SAC_PER: &str = "SAC-PER / proposed";
 const FIXED_FLIGHT: &str = Reference::GoToBestFixed.series();
 const PLANNED: &str = Reference::Planned.series();
+const PLANNED_FIXED: &str = Reference::PlannedFixed.series();
 const HOVER: &str = Reference::Hover.series();
 
 /// The claims of the paper's Section V (and two of ours) against the figures' CSVs under
@@ -1246,6 +1267,13 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             "go-to-best with fixed phases",
             "go-to-best with fixed phases flies to the best hover point and keeps every sub-surface at one phase: \
              what a policy that observes no channel state can attain by flying",
+        ),
+        (
+            "(ours) how much of the best open-loop flight without channel knowledge SAC-PER reaches",
+            PLANNED_FIXED,
+            "planned with fixed phases",
+            "the CEM planner over the flight alone, every sub-surface at one phase: the best open-loop flight a \
+             policy without channel state can aim at",
         ),
         (
             "(ours) how close SAC-PER comes to the planned reference",

@@ -3,7 +3,7 @@
 //! bundled DejaVu Sans, so no system font is needed.
 
 use crate::error::ExpError;
-use crate::run::MetricsRow;
+use crate::run::{EvalPoint, MetricsRow};
 use aris_env::EnvConfig;
 use aris_env::Trajectory;
 use plotters::coord::Shift;
@@ -91,8 +91,9 @@ fn legend<'a, DB: DrawingBackend + 'a>(
 
 /// `learning_curve.{png,svg}`: episode return and Σ sum-rate against environment steps, each
 /// raw (light) and as the mean of the last 20 episodes (dark).
-pub fn learning_curve(rows: &[MetricsRow], title: &str, stem: &Path) -> Result<(), ExpError> {
-    render!(stem, (1000, 800), draw_learning_curve(rows, title))
+/// With periodic evaluations (`evals.csv`), their deterministic results are drawn as markers.
+pub fn learning_curve(rows: &[MetricsRow], evals: &[EvalPoint], title: &str, stem: &Path) -> Result<(), ExpError> {
+    render!(stem, (1000, 800), draw_learning_curve(rows, evals, title))
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -109,6 +110,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 fn draw_learning_curve<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     rows: &[MetricsRow],
+    evals: &[EvalPoint],
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(e2s)?;
@@ -118,16 +120,21 @@ fn draw_learning_curve<DB: DrawingBackend>(
     let panels = root.split_evenly((2, 1));
     let steps: Vec<f64> = rows.iter().map(|r| r.step as f64).collect();
     let x_max = steps.last().copied().unwrap_or(1.0).max(1.0);
-    let series: [(&str, Vec<f64>); 2] = [
-        ("episode return", rows.iter().map(|r| r.episode_return).collect()),
+    let series: [(&str, Vec<f64>, Vec<(f64, f64)>); 2] = [
+        (
+            "episode return",
+            rows.iter().map(|r| r.episode_return).collect(),
+            evals.iter().map(|e| (e.step as f64, e.mean_return)).collect(),
+        ),
         (
             "sum-rate (bit/s/Hz, Σ over the L slots)",
             rows.iter().map(|r| r.sum_rate).collect(),
+            evals.iter().map(|e| (e.step as f64, e.mean_sum_rate)).collect(),
         ),
     ];
-    for (panel, (label, raw)) in panels.iter().zip(series) {
+    for (panel, (label, raw, points)) in panels.iter().zip(series) {
         let smoothed = smooth(&raw, 20);
-        let (y0, y1) = range(raw.iter().copied());
+        let (y0, y1) = range(raw.iter().copied().chain(points.iter().map(|p| p.1)));
         let mut chart = ChartBuilder::on(panel)
             .margin(12)
             .x_label_area_size(45)
@@ -153,6 +160,14 @@ fn draw_learning_curve<DB: DrawingBackend>(
             .map_err(e2s)?
             .label("mean of the last 20 episodes")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], dark.stroke_width(3)));
+        if !points.is_empty() {
+            let orange = RGBColor(230, 120, 20);
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 5, orange.filled())))
+                .map_err(e2s)?
+                .label("deterministic, selection seeds")
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, orange.filled()));
+        }
         legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     }
     Ok(())

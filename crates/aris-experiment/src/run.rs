@@ -2,9 +2,9 @@
 //! atomic checkpoints, a clean stop on request, and the files a researcher looks at afterwards.
 
 use crate::agent::AnyAgent;
-use crate::config::{EVAL_SEED_BASE, RunConfig};
+use crate::config::{EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
-use crate::eval::evaluate_policy;
+use crate::eval::{evaluate_on_seeds, evaluate_policy};
 use crate::plot;
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::{ArisEnv, EnvPhase, Trajectory};
@@ -25,6 +25,81 @@ pub(crate) const METRICS: &str = "metrics.csv";
 pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
 pub(crate) const SUMMARY: &str = "summary.json";
 pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
+pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
+pub(crate) const EVALS: &str = "evals.csv";
+
+const EVALS_HEADER: &str = "step,episode,mean_return,mean_sum_rate,std_sum_rate,mean_violations,mean_energy_j";
+
+/// One row of `evals.csv`: a periodic deterministic evaluation on the selection seeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalPoint {
+    /// Environment steps trained when evaluated.
+    pub step: u64,
+    /// Episodes trained.
+    pub episode: u64,
+    /// Mean return over the selection episodes (what `best.ckpt` maximizes).
+    pub mean_return: f64,
+    /// Mean Σ sum-rate, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation.
+    pub std_sum_rate: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+}
+
+impl EvalPoint {
+    fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{}",
+            self.step,
+            self.episode,
+            num(self.mean_return),
+            num(self.mean_sum_rate),
+            num(self.std_sum_rate),
+            num(self.mean_violations),
+            num(self.mean_energy_j)
+        )
+    }
+}
+
+/// Reads `evals.csv` (empty when the file does not exist).
+pub fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, ExpError> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let (header, rows) = read_csv(path)?;
+    if header.join(",") != EVALS_HEADER {
+        return Err(ExpError::io(path, format!("unexpected header `{}`", header.join(","))));
+    }
+    let bad = |i: usize, what: &str| ExpError::io(path, format!("row {}: `{what}` is not a number", i + 1));
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let f = |k: usize| r[k].parse::<f64>().map_err(|_| bad(i, &r[k]));
+            let u = |k: usize| r[k].parse::<u64>().map_err(|_| bad(i, &r[k]));
+            Ok(EvalPoint {
+                step: u(0)?,
+                episode: u(1)?,
+                mean_return: f(2)?,
+                mean_sum_rate: f(3)?,
+                std_sum_rate: f(4)?,
+                mean_violations: f(5)?,
+                mean_energy_j: f(6)?,
+            })
+        })
+        .collect()
+}
+
+fn write_evals(path: &Path, evals: &[EvalPoint]) -> Result<(), ExpError> {
+    let mut csv = format!("{EVALS_HEADER}\n");
+    for e in evals {
+        csv += &e.csv();
+        csv.push('\n');
+    }
+    write_atomic(path, csv.as_bytes())
+}
 
 const METRICS_HEADER: &str = "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,ent_coef_loss,fps,wall_s";
 
@@ -192,6 +267,29 @@ pub struct Summary {
     pub mean_energy_j: f64,
     /// Mean violations per episode.
     pub mean_violations: f64,
+    /// The policy of `best.ckpt` on the same evaluation seeds (absent without periodic
+    /// evaluations).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best: Option<BestSummary>,
+}
+
+/// The evaluation of `best.ckpt` in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestSummary {
+    /// Steps trained when it was saved.
+    pub step: u64,
+    /// Its mean return on the selection seeds.
+    pub selection_return: f64,
+    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation.
+    pub std_sum_rate: f64,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
 }
 
 /// Reads `summary.json`.
@@ -276,6 +374,14 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
     let mut interrupted = false;
     let mut write_error = None;
     let every = config.run.checkpoint_every_episodes;
+    let eval_every = config.run.eval_every_steps;
+    let evals_path = run_dir.join(EVALS);
+    let mut evals = read_evals(&evals_path)?;
+    let next_after = |step: u64| if eval_every == 0 { u64::MAX } else { (step / eval_every + 1) * eval_every };
+    let mut next_eval = next_after(evals.last().map_or(0, |e| e.step));
+    let selection: Vec<u64> = (0..config.run.selection_episodes as u64)
+        .map(|i| SELECTION_SEED_BASE + i)
+        .collect();
     while agent.steps() < target && !interrupted {
         let mut since_checkpoint = 0;
         let remaining = target - agent.steps();
@@ -320,7 +426,7 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 interrupted = true;
                 return ControlFlow::Break(());
             }
-            if since_checkpoint >= every || m.step >= target {
+            if since_checkpoint >= every || m.step >= target || m.step >= next_eval {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
@@ -329,11 +435,29 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
         if let Some(e) = write_error.take() {
             return Err(e);
         }
+        if eval_every > 0 && (agent.steps() >= next_eval || agent.steps() >= target) {
+            let e = evaluate_on_seeds(&mut agent, &config.env, &selection)?;
+            let point = EvalPoint {
+                step: agent.steps(),
+                episode: agent.episodes(),
+                mean_return: e.mean_return,
+                mean_sum_rate: e.mean_sum_rate,
+                std_sum_rate: e.std_sum_rate,
+                mean_violations: e.mean_violations,
+                mean_energy_j: e.mean_energy_j,
+            };
+            if evals.iter().all(|b| point.mean_return > b.mean_return) {
+                agent.save(&run_dir.join(BEST_CHECKPOINT))?;
+            }
+            evals.push(point);
+            write_evals(&evals_path, &evals)?;
+            next_eval = next_after(agent.steps());
+        }
         agent.save(&checkpoint)?;
     }
     let wall = prior_wall + sitting.elapsed().as_secs_f64();
     let steps_per_s = (agent.steps() - steps_at_start) as f64 / sitting.elapsed().as_secs_f64().max(1e-9);
-    finish(&config, &run_dir, &mut agent, &rows, target, wall, steps_per_s).map(|summary| Outcome {
+    finish(&config, &run_dir, &mut agent, &rows, &evals, target, wall, steps_per_s).map(|summary| Outcome {
         run_dir,
         summary,
         interrupted,
@@ -341,11 +465,13 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
 }
 
 /// Evaluation, plots and summary at the end of a sitting.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     config: &RunConfig,
     run_dir: &Path,
     agent: &mut AnyAgent,
     rows: &[MetricsRow],
+    evals: &[EvalPoint],
     target: u64,
     wall_time_s: f64,
     steps_per_s: f64,
@@ -358,7 +484,24 @@ fn finish(
         config.run.algo.label(),
         config.run.seed
     );
-    plot::learning_curve(rows, &title, &run_dir.join("learning_curve"))?;
+    plot::learning_curve(rows, evals, &title, &run_dir.join("learning_curve"))?;
+    let best_path = run_dir.join(BEST_CHECKPOINT);
+    let best = match evals.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)) {
+        Some(chosen) if best_path.exists() => {
+            let mut b = AnyAgent::load(config.run.algo, &best_path, config.backend()?)?;
+            let (e, _) = evaluate_policy(&mut b, &config.env, config.run.eval_episodes)?;
+            Some(BestSummary {
+                step: b.steps(),
+                selection_return: chosen.mean_return,
+                mean_sum_rate: e.mean_sum_rate,
+                std_sum_rate: e.std_sum_rate,
+                mean_return: e.mean_return,
+                mean_energy_j: e.mean_energy_j,
+                mean_violations: e.mean_violations,
+            })
+        }
+        _ => None,
+    };
     plot::trajectory(
         &trajectory,
         &config.env,
@@ -382,6 +525,7 @@ fn finish(
         mean_return: evaluation.mean_return,
         mean_energy_j: evaluation.mean_energy_j,
         mean_violations: evaluation.mean_violations,
+        best,
     };
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     write_atomic(&run_dir.join(SUMMARY), json.as_bytes())?;
@@ -495,6 +639,11 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 csv.push('\n');
             }
             write_atomic(&run_dir.join(METRICS), csv.as_bytes())?;
+            let mut evals = read_evals(&run_dir.join(EVALS))?;
+            if evals.iter().any(|e| e.step > agent.steps()) {
+                evals.retain(|e| e.step <= agent.steps());
+                write_evals(&run_dir.join(EVALS), &evals)?;
+            }
             if steps.is_some() {
                 write_atomic(&config_path, config.to_toml_string().as_bytes())?;
             }

@@ -144,6 +144,10 @@ impl Reader {
         }
         Ok(r)
     }
+    /// Whether everything has been read (fields appended by later versions are optional).
+    pub fn at_end(&self) -> bool {
+        self.pos >= self.buf.len()
+    }
     pub(crate) fn fail(&self, m: &str) -> RlError {
         RlError::Checkpoint {
             path: self.path.clone(),

@@ -4,6 +4,7 @@
 
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
+use crate::noise::Ar1Noise;
 use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
 use crate::replay::{Batch, PerConfig, Replay};
 use crate::train::uniform_action;
@@ -55,6 +56,11 @@ pub struct SacConfig {
     pub target_entropy: Option<f64>,
     /// Clamp of the actor's log-std.
     pub log_std_range: (f64, f64),
+    /// Lag-1 correlation ρ of the sampling noise, an AR(1) process per action dimension
+    /// ([`Ar1Noise`](crate::Ar1Noise)), restarted every episode; 0 is white noise (the paper's
+    /// SAC). With ρ > 0 the warm-up actions are tanh of the same process (coherent random
+    /// flights) instead of uniform.
+    pub noise_correlation: f64,
     /// Replay kind.
     #[cfg_attr(feature = "serde", serde(skip))]
     pub replay: ReplayKind,
@@ -78,6 +84,7 @@ impl Default for SacConfig {
             init_alpha: 1.0,
             target_entropy: None,
             log_std_range: (-20.0, 2.0),
+            noise_correlation: 0.0,
             replay: ReplayKind::Prioritized(PerConfig::default()),
             seed: 0,
         }
@@ -115,6 +122,13 @@ impl SacConfig {
             });
         }
         check_hidden(&self.hidden)?;
+        if !(0.0..1.0).contains(&self.noise_correlation) {
+            return Err(RlError::Config {
+                field: "noise_correlation",
+                value: self.noise_correlation.to_string(),
+                rule: "must lie in [0, 1)",
+            });
+        }
         Ok(())
     }
 }
@@ -136,6 +150,8 @@ pub struct Sac {
     opt_alpha: ModuleOptimizer,
     replay: Replay,
     rng: ChaCha8Rng,
+    noise: Ar1Noise,
+    eps: Vec<f32>,
     batch: Batch,
     steps: u64,
     episodes: u64,
@@ -164,9 +180,14 @@ impl Sac {
             ReplayKind::Uniform => Replay::uniform(config.buffer_size, obs_dim, act_dim),
             ReplayKind::Prioritized(per) => Replay::prioritized(config.buffer_size, obs_dim, act_dim, per),
         };
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let mut noise = Ar1Noise::new(act_dim, config.noise_correlation);
+        noise.reset(&mut rng);
         Ok(Self {
             target_entropy: config.target_entropy.unwrap_or(-(act_dim as f64)),
-            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            rng,
+            noise,
+            eps: vec![0.0; act_dim],
             opt_actor: AdamConfig::new().init(),
             opt_critic: AdamConfig::new().init(),
             opt_alpha: AdamConfig::new().init(),
@@ -319,6 +340,9 @@ impl Sac {
             write_optimizer(&mut w, opt, path)?;
         }
         self.replay.write(&mut w);
+        // Appended fields (absent from older checkpoints, which load as white noise).
+        w.f64(self.config.noise_correlation);
+        w.f64s(self.noise.state());
         w.save(path)
     }
 
@@ -346,6 +370,7 @@ impl Sac {
             tau: f[4],
             init_alpha: f[5],
             log_std_range: (f[6], f[7]),
+            noise_correlation: 0.0,
             target_entropy: if f[8].is_nan() { None } else { Some(f[8]) },
             batch_size: u[0] as usize,
             buffer_size: u[1] as usize,
@@ -366,6 +391,15 @@ impl Sac {
         agent.replay = Replay::read(&mut r)?;
         if let Replay::Prioritized(p) = &agent.replay {
             config.replay = ReplayKind::Prioritized(p.config);
+        }
+        if !r.at_end() {
+            config.noise_correlation = r.f64()?;
+            let state = r.f64s()?;
+            if state.len() != act_dim {
+                return Err(r.fail("noise state of the wrong length"));
+            }
+            agent.noise = Ar1Noise::new(act_dim, config.noise_correlation);
+            agent.noise.set_state(&state);
         }
         agent.config = config;
         agent.rng = rng;
@@ -415,6 +449,10 @@ impl std::fmt::Debug for Sac {
 impl Agent for Sac {
     fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         if !deterministic && self.steps < self.config.learning_starts {
+            if self.noise.correlation() > 0.0 {
+                self.noise.next(&mut self.rng, out);
+                return out.iter_mut().for_each(|x| *x = x.tanh());
+            }
             return uniform_action(&mut self.rng, out);
         }
         let actor = self.actor.valid();
@@ -422,8 +460,8 @@ impl Agent for Sac {
         let a = if deterministic {
             actor.mode(o)
         } else {
-            let eps = self.normals(self.act_dim);
-            actor.sample(o, tensor2(&eps, 1, self.act_dim, &self.inner)).0
+            self.noise.next(&mut self.rng, &mut self.eps);
+            actor.sample(o, tensor2(&self.eps, 1, self.act_dim, &self.inner)).0
         };
         for (d, s) in out.iter_mut().zip(host(a)) {
             *d = s.clamp(-1.0, 1.0);
@@ -460,5 +498,6 @@ impl Agent for Sac {
 
     fn end_episode(&mut self) {
         self.episodes += 1;
+        self.noise.reset(&mut self.rng);
     }
 }

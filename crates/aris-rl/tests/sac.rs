@@ -41,9 +41,22 @@ fn sac_and_sac_per_learn_to_steer_a_point() {
 
 #[test]
 fn resume_from_a_checkpoint_equals_training_straight() {
-    let dir = std::env::temp_dir().join(format!("aris-rl-resume-{}", std::process::id()));
+    resume_equals_straight(0.0);
+}
+
+#[test]
+fn resume_with_correlated_noise_equals_training_straight() {
+    // The AR(1) noise state and its correlation travel in the checkpoint.
+    resume_equals_straight(0.9);
+}
+
+fn resume_equals_straight(noise_correlation: f64) {
+    let dir = std::env::temp_dir().join(format!("aris-rl-resume-{}-{noise_correlation}", std::process::id()));
     let path = dir.join("sac.ckpt");
-    let cfg = small(ReplayKind::Prioritized(PerConfig::default()), 3);
+    let cfg = SacConfig {
+        noise_correlation,
+        ..small(ReplayKind::Prioritized(PerConfig::default()), 3)
+    };
     let backend = Backend::default_cpu();
     let go = |agent: &mut Sac, steps: u64| {
         let mut env = PointTarget::new(99);
@@ -57,6 +70,7 @@ fn resume_from_a_checkpoint_equals_training_straight() {
     drop(first);
     let mut resumed = Sac::load(&path, backend).unwrap();
     assert_eq!(resumed.steps(), 300);
+    assert_eq!(resumed.config().noise_correlation, noise_correlation);
     go(&mut resumed, 300);
     assert_eq!(resumed.updates(), straight.updates());
     let (a, b) = (straight.parameters(), resumed.parameters());
