@@ -88,22 +88,37 @@ pub fn bench_task(args: &[String]) -> ExitCode {
     };
     eprintln!("benchmarks ({samples} samples each; subnormals flushed to zero, as in training):");
 
-    let mut env = ArisEnv::new(EnvConfig::default()).expect("paper config");
-    env.reset(Some(1));
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let actions: Vec<f64> = (0..64 * env.action_dim())
-        .map(|_| rng.random_range(-1.0..1.0))
-        .collect();
-    let d = env.action_dim();
-    let mut k = 0;
-    run("env/step/paper", &mut || {
-        let a = &actions[(k % 64) * d..(k % 64 + 1) * d];
-        k += 1;
-        let s = env.step(a).expect("valid action");
-        if s.truncated {
-            env.reset(None);
-        }
-    });
+    // The env step of the paper's MDP and with each lever of the MDP (docs/rl.md): the
+    // difference to env/step/paper is the lever's added cost per step.
+    let paper = EnvConfig::default();
+    let with = |f: &dyn Fn(&mut aris_env::MdpConfig)| {
+        let mut c = EnvConfig::default();
+        f(&mut c.mdp);
+        c
+    };
+    let variants: [(&'static str, EnvConfig); 5] = [
+        ("env/step/paper", paper),
+        ("env/step/safe-layer", with(&|m| m.action_layer = aris_env::ActionLayer::Safe)),
+        ("env/step/energy-margin", with(&|m| m.energy_observation = aris_env::EnergyObservation::Margin)),
+        ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
+        ("env/step/hybrid-phase-search", with(&|m| m.phases = aris_env::PhaseControl::Optimized)),
+    ];
+    let actions: Vec<f64> = (0..64 * 7).map(|_| rng.random_range(-1.0..1.0)).collect();
+    for (name, cfg) in variants {
+        let mut env = ArisEnv::new(cfg).expect("valid config");
+        env.reset(Some(1));
+        let d = env.action_dim();
+        let mut k = 0;
+        run(name, &mut || {
+            let a = &actions[(k % 64) * 7..(k % 64) * 7 + d];
+            k += 1;
+            let s = env.step(a).expect("valid action");
+            if s.truncated {
+                env.reset(None);
+            }
+        });
+    }
 
     let v = DMatrix::from_fn(8, 8, |_, _| {
         C::new(

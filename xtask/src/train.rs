@@ -12,18 +12,22 @@ use std::time::{Duration, Instant};
 pub const TRAIN_HELP: &str = "\
 Usage: cargo xtask train [options]
 
-Trains a policy on the paper's scenario and leaves a run directory
+Trains a policy on the paper's scenario with the aris recipe (configs/aris.toml: attitude held
+within 0.33 rad, phases fixed, best-checkpoint selection; docs/rl.md says why) and leaves a
+run directory
 runs/{scheme}__{algo}__{seed}__{timestamp}/ with config.toml, metrics.csv, checkpoint.ckpt,
 eval_trajectory.csv, learning_curve.{png,svg}, trajectory.{png,svg} and summary.json.
 
 Options:
-  --config FILE.toml   run configuration, or an environment file such as configs/paper.toml
+  --config FILE.toml   run configuration, or an environment file, read over the recipe;
+                       configs/paper.toml gives the paper's MDP exactly
   --algo A             sac-per (default) | sac | ppo | ddpg
   --scheme S           proposed (default) | no-tilt | ignore-tilt | fixed | random-phase
   --steps N            environment steps (default 150000, the paper's; smoke: 30000)
   --seed S             agent and training-fading seed (default 1)
   --backend B          flex (default) | ndarray (when compiled in)
-  --budget B           paper (default) | smoke (under a minute: 30000 steps, 64x64 networks)
+  --budget B           paper (default) | quick = smoke (under a minute: 30000 steps, 64x64
+                       networks; the run of a quick-budget figure's default point)
   --out DIR            where run directories go (default runs/)
   --set KEY=VALUE      override any configuration field, e.g. --set sac.lr_actor=1e-3,
                        --set scenario.height_m=150 (repeatable; see the run's config.toml)
@@ -125,7 +129,7 @@ pub fn train_task(args: &[String]) -> ExitCode {
             named.push(format!("run.steps={n}"));
         }
         named.extend(sets);
-        match RunConfig::resolve(&RunConfig::with_budget(budget), text.as_deref(), &named) {
+        match RunConfig::resolve(&RunConfig::recipe(budget), text.as_deref(), &named) {
             Ok(config) => match fixed_dir {
                 Some(run_dir) => Start::At {
                     config: Box::new(config),
@@ -170,6 +174,12 @@ pub fn train_task(args: &[String]) -> ExitCode {
                 s.mean_energy_j,
                 s.mean_violations
             );
+            if let Some(b) = &s.best {
+                println!(
+                    "best.ckpt (step {}, the best of the periodic evaluations): sum-rate {:.1} ± {:.1} bit/s/Hz, energy {:.0} J, {:.2} violations/episode",
+                    b.step, b.mean_sum_rate, b.std_sum_rate, b.mean_energy_j, b.mean_violations
+                );
+            }
             if outcome.interrupted {
                 println!(
                     "interrupted at step {} of {}: continue with cargo xtask train --resume {}",

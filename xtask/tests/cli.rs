@@ -1,7 +1,10 @@
 //! End-to-end tests of `cargo xtask train` and `eval`: the smoke budget in a temporary
 //! directory, every file it leaves, resuming, deterministic evaluation, and bad arguments.
 
-use aris_experiment::{RunConfig, read_csv, read_metrics, read_summary};
+use aris_experiment::{
+    AnyAgent, RunConfig, SELECTION_SEED_BASE, evaluate_on_seeds, read_csv, read_evals, read_metrics, read_summary,
+};
+use aris_rl::Agent;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -63,6 +66,10 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
         "run.checkpoint_every_episodes=5",
         "--set",
         "run.eval_episodes=2",
+        "--set",
+        "run.eval_every_steps=600",
+        "--set",
+        "run.selection_episodes=2",
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let run = only_run_dir(&out);
@@ -98,6 +105,19 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     assert!(summary.mean_sum_rate > 0.0 && summary.steps_per_s > 0.0);
     assert!(run.join("checkpoint.ckpt").exists());
 
+    // Periodic evaluations at 600 and 1200 steps; best.ckpt is their maximum and reloads to
+    // exactly that evaluation.
+    let evals = read_evals(&run.join("evals.csv")).unwrap();
+    assert_eq!(evals.iter().map(|e| e.step).collect::<Vec<_>>(), vec![600, 1200]);
+    let top = evals.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)).unwrap();
+    let mut best = AnyAgent::load(config.run.algo, &run.join("best.ckpt"), config.backend().unwrap()).unwrap();
+    assert_eq!(best.steps(), top.step);
+    let seeds: Vec<u64> = (0..2).map(|i| SELECTION_SEED_BASE + i).collect();
+    let again = evaluate_on_seeds(&mut best, &config.env, &seeds).unwrap();
+    assert_eq!(again.mean_return.to_bits(), top.mean_return.to_bits());
+    let b = summary.best.as_ref().expect("summary has the best checkpoint's evaluation");
+    assert_eq!((b.step, b.selection_return), (top.step, top.mean_return));
+
     // Resume to 2400 steps: the counters continue where the checkpoint left them.
     let run_s = run.to_str().unwrap();
     let o = xtask(&["train", "--resume", run_s, "--steps", "2400"]);
@@ -108,22 +128,38 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     assert!(metrics[20].wall_s >= metrics[19].wall_s);
     let summary = read_summary(&run.join("summary.json")).unwrap();
     assert_eq!((summary.steps, summary.episodes), (2400, 40));
+    let steps: Vec<u64> = read_evals(&run.join("evals.csv")).unwrap().iter().map(|e| e.step).collect();
+    assert_eq!(steps, vec![600, 1200, 1800, 2400]);
 
     // Evaluation prints the table, and a re-run prints the same numbers.
-    let eval = || xtask(&["eval", run_s, "--episodes", "2", "--cem-iterations", "1"]);
-    let (a, b) = (eval(), eval());
+    let eval = |last: bool| {
+        let mut args = vec!["eval", run_s, "--episodes", "2", "--cem-iterations", "1"];
+        if last {
+            args.push("--last");
+        }
+        xtask(&args)
+    };
+    let (a, b) = (eval(true), eval(true));
     assert!(a.status.success(), "{}", text(&a));
     let table = String::from_utf8(a.stdout.clone()).unwrap();
     for row in [
-        "SAC-PER (trained, 2400 steps)",
+        "SAC-PER (last, 2400 steps)",
         "hover",
         "phase-optimized",
         "go-to-best",
-        "planned",
+        "planned (CEM",
+        "planned with fixed phases (CEM",
     ] {
         assert!(table.contains(row), "row {row} in\n{table}");
     }
     assert_eq!(a.stdout, b.stdout, "evaluation is deterministic");
+    let best = String::from_utf8(eval(false).stdout).unwrap();
+    let chosen = read_evals(&run.join("evals.csv")).unwrap();
+    let top = chosen.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)).unwrap();
+    assert!(
+        best.contains(&format!("SAC-PER (best of the periodic evaluations, at {} steps)", top.step)),
+        "{best}"
+    );
     std::fs::remove_dir_all(&out).unwrap();
 }
 

@@ -97,6 +97,12 @@ impl Region {
     pub fn size_m(&self) -> Vec2 {
         self.max_m - self.min_m
     }
+
+    /// Point (i, j) of the n × n lattice spanning the region corner to corner (n >= 2).
+    pub fn lattice_point(&self, i: usize, j: usize, n: usize) -> Vec2 {
+        let last = (n.max(2) - 1) as f64;
+        self.min_m + Vec2::new(self.size_m().x * i as f64 / last, self.size_m().y * j as f64 / last)
+    }
 }
 
 #[cfg(test)]

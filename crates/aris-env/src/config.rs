@@ -356,6 +356,10 @@ pub enum PhaseControl {
     /// The hybrid scheme: the action is the attitude change only, and each slot's phases come
     /// from the phase search on the realized channel (as W comes from zero forcing).
     Optimized,
+    /// The action is the attitude change only, and every sub-surface keeps action 0's phase π
+    /// (flight alone, as go-to-best with fixed phases flies). Schemes whose action carries no
+    /// attitude (`fixed`) keep their phase actions, and `random-phase` its random phases.
+    Fixed,
 }
 
 /// The MDP's departures from the paper, each off by default (docs/model.md lists them with

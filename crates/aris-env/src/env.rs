@@ -252,11 +252,15 @@ impl ArisEnv {
         let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
         let scheme = config.scheme.name;
         let hybrid = config.mdp.phases == PhaseControl::Optimized;
+        // `mdp.phases` other than `action` takes the phases out of an action that also carries
+        // attitude; the fixed RIS (phases only) keeps them.
+        let phases_from_env = scheme.controls_attitude() && scheme.controls_phases() && config.mdp.phases != PhaseControl::Action;
+        let phases_in_action = scheme.controls_phases() && !phases_from_env;
         let per_aris_action = if scheme.controls_attitude() {
             ATTITUDE_ACTIONS
         } else {
             0
-        } + if scheme.controls_phases() && !hybrid { n_sub } else { 0 };
+        } + if phases_in_action { n_sub } else { 0 };
         let hover_power_w = power
             .flight_power_w(&EulerAngles::LEVEL)
             .map_err(|e| ConfigError::Physics {
@@ -576,8 +580,8 @@ impl ArisEnv {
                 .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
             self.energy_used[i] += p_fly * slot_s;
             let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
-            if self.config.mdp.phases == PhaseControl::Optimized {
-                phases.fill(PI); // action 0's phase: the search starts here (or keeps it)
+            if scheme.controls_attitude() && scheme.controls_phases() && self.config.mdp.phases != PhaseControl::Action {
+                phases.fill(PI); // action 0's phase: kept, or where the search starts
             } else if scheme.controls_phases() {
                 let off = if scheme.controls_attitude() {
                     ATTITUDE_ACTIONS
@@ -793,11 +797,7 @@ impl RateMap {
         let mut values = vec![0.0; n * n];
         for gx in 0..n {
             for gy in 0..n {
-                let p = region.min_m
-                    + Vec2::new(
-                        region.size_m().x * gx as f64 / (n - 1) as f64,
-                        region.size_m().y * gy as f64 / (n - 1) as f64,
-                    );
+                let p = region.lattice_point(gx, gy, n);
                 let mut at = starts.clone();
                 at[0] = p;
                 values[gx * n + gy] = env.hover_sum_rate(&at, Self::DRAWS, fixed, Self::SEED)?;

@@ -246,11 +246,7 @@ impl GoToBest {
             let mut best = (f64::NEG_INFINITY, chosen[i]);
             for gx in 0..n {
                 for gy in 0..n {
-                    let p = region.min_m
-                        + Vec2::new(
-                            region.size_m().x * gx as f64 / (n - 1) as f64,
-                            region.size_m().y * gy as f64 / (n - 1) as f64,
-                        );
+                    let p = region.lattice_point(gx, gy, n);
                     if chosen[..i].iter().any(|c| (c - p).norm() < d_min) {
                         continue;
                     }

@@ -156,11 +156,13 @@ impl std::str::FromStr for Budget {
     fn from_str(s: &str) -> Result<Self, ExpError> {
         match s {
             "paper" => Ok(Budget::Paper),
-            "smoke" => Ok(Budget::Smoke),
+            // `quick` is the figures' name for the same budget: `train --budget quick` trains
+            // exactly the run of a quick-budget figure's default point.
+            "smoke" | "quick" => Ok(Budget::Smoke),
             _ => Err(ExpError::Invalid {
                 field: "--budget".into(),
                 value: s.into(),
-                rule: "must be paper or smoke".into(),
+                rule: "must be paper, quick or smoke".into(),
             }),
         }
     }
@@ -170,7 +172,18 @@ impl std::str::FromStr for Budget {
 /// environment file (like `configs/paper.toml`) and is read as the `[env]` section.
 const ENV_SECTIONS: [&str; 7] = ["scenario", "uav", "channel", "reward", "scheme", "seeds", "mdp"];
 
+/// The aris recipe (`configs/aris.toml`): the departures from the paper's MDP that made
+/// SAC-PER learn to fly (docs/rl.md), the base of `cargo xtask train`.
+pub const RECIPE_TOML: &str = include_str!("../../../configs/aris.toml");
+
 impl RunConfig {
+    /// The paper's MDP and hyperparameters at a budget, with the recipe of
+    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train`. Reading `configs/paper.toml`
+    /// over it gives the paper's MDP again.
+    pub fn recipe(budget: Budget) -> Self {
+        Self::resolve(&Self::with_budget(budget), Some(RECIPE_TOML), &[]).expect("configs/aris.toml is a valid run configuration")
+    }
+
     /// The paper defaults at a budget.
     pub fn with_budget(budget: Budget) -> Self {
         let mut c = RunConfig::default();
@@ -360,6 +373,22 @@ mod tests {
         let c = RunConfig::default();
         let back = RunConfig::resolve(&RunConfig::default(), Some(&c.to_toml_string()), &[]).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn the_recipe_departs_and_paper_toml_brings_the_paper_mdp_back() {
+        use aris_env::PhaseControl;
+        let recipe = RunConfig::recipe(Budget::Paper);
+        assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
+        assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
+        assert_eq!(recipe.run.eval_every_steps, 5000);
+        assert_eq!((recipe.run.steps, recipe.sac.hidden.clone()), (PAPER_STEPS, vec![256, 256]));
+        let quick = RunConfig::recipe(Budget::Smoke);
+        assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
+        let paper_toml =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
+        let back = RunConfig::resolve(&recipe, Some(&paper_toml), &[]).unwrap();
+        assert_eq!(back.env, aris_env::EnvConfig::default());
     }
 
     #[test]

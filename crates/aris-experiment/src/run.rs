@@ -6,7 +6,7 @@ use crate::config::{EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
 use crate::eval::{evaluate_on_seeds, evaluate_policy};
 use crate::plot;
-use crate::tables::{num, read_csv, write_atomic};
+use crate::tables::{num, read_rows, write_atomic};
 use aris_env::{ArisEnv, EnvPhase, Trajectory};
 use aris_rl::{Agent, ArisTask, ContinuousEnv, RlError, StepOutcome, learn};
 use serde::{Deserialize, Serialize};
@@ -69,27 +69,17 @@ pub fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, ExpError> {
     if !path.exists() {
         return Ok(Vec::new());
     }
-    let (header, rows) = read_csv(path)?;
-    if header.join(",") != EVALS_HEADER {
-        return Err(ExpError::io(path, format!("unexpected header `{}`", header.join(","))));
-    }
-    let bad = |i: usize, what: &str| ExpError::io(path, format!("row {}: `{what}` is not a number", i + 1));
-    rows.iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let f = |k: usize| r[k].parse::<f64>().map_err(|_| bad(i, &r[k]));
-            let u = |k: usize| r[k].parse::<u64>().map_err(|_| bad(i, &r[k]));
-            Ok(EvalPoint {
-                step: u(0)?,
-                episode: u(1)?,
-                mean_return: f(2)?,
-                mean_sum_rate: f(3)?,
-                std_sum_rate: f(4)?,
-                mean_violations: f(5)?,
-                mean_energy_j: f(6)?,
-            })
+    read_rows(path, EVALS_HEADER, |r| {
+        Ok(EvalPoint {
+            step: r.u(0)?,
+            episode: r.u(1)?,
+            mean_return: r.f(2)?,
+            mean_sum_rate: r.f(3)?,
+            std_sum_rate: r.f(4)?,
+            mean_violations: r.f(5)?,
+            mean_energy_j: r.f(6)?,
         })
-        .collect()
+    })
 }
 
 fn write_evals(path: &Path, evals: &[EvalPoint]) -> Result<(), ExpError> {
@@ -203,33 +193,23 @@ impl MetricsRow {
 
 /// Reads `metrics.csv`.
 pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>, ExpError> {
-    let (header, rows) = read_csv(path)?;
-    if header.join(",") != METRICS_HEADER {
-        return Err(ExpError::io(path, format!("unexpected header `{}`", header.join(","))));
-    }
-    let bad = |i: usize, what: &str| ExpError::io(path, format!("row {}: `{what}` is not a number", i + 1));
-    rows.iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let f = |k: usize| r[k].parse::<f64>().map_err(|_| bad(i, &r[k]));
-            let u = |k: usize| r[k].parse::<u64>().map_err(|_| bad(i, &r[k]));
-            Ok(MetricsRow {
-                episode: u(0)?,
-                step: u(1)?,
-                episode_return: f(2)?,
-                ep_rew_mean: f(3)?,
-                sum_rate: f(4)?,
-                energy_j: f(5)?,
-                violations: u(6)?,
-                critic_loss: f(7)?,
-                actor_loss: f(8)?,
-                ent_coef: f(9)?,
-                ent_coef_loss: f(10)?,
-                fps: f(11)?,
-                wall_s: f(12)?,
-            })
+    read_rows(path, METRICS_HEADER, |r| {
+        Ok(MetricsRow {
+            episode: r.u(0)?,
+            step: r.u(1)?,
+            episode_return: r.f(2)?,
+            ep_rew_mean: r.f(3)?,
+            sum_rate: r.f(4)?,
+            energy_j: r.f(5)?,
+            violations: r.u(6)?,
+            critic_loss: r.f(7)?,
+            actor_loss: r.f(8)?,
+            ent_coef: r.f(9)?,
+            ent_coef_loss: r.f(10)?,
+            fps: r.f(11)?,
+            wall_s: r.f(12)?,
         })
-        .collect()
+    })
 }
 
 /// `summary.json`: the run's final evaluation and speed.

@@ -41,6 +41,44 @@ pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), ExpError
     Ok((header, rows))
 }
 
+/// A field of a numeric CSV row by position, as f64 or u64, with an error naming the file, the
+/// row and the text.
+pub(crate) struct Fields<'a> {
+    path: &'a Path,
+    row: usize,
+    values: &'a [String],
+}
+
+impl Fields<'_> {
+    fn bad(&self, k: usize) -> ExpError {
+        ExpError::io(self.path, format!("row {}: `{}` is not a number", self.row + 1, self.values[k]))
+    }
+    /// Field `k` as a float.
+    pub(crate) fn f(&self, k: usize) -> Result<f64, ExpError> {
+        self.values[k].parse().map_err(|_| self.bad(k))
+    }
+    /// Field `k` as an unsigned integer.
+    pub(crate) fn u(&self, k: usize) -> Result<u64, ExpError> {
+        self.values[k].parse().map_err(|_| self.bad(k))
+    }
+}
+
+/// Reads a CSV file whose header must be `header`, turning each row into a `T`.
+pub(crate) fn read_rows<T>(
+    path: &Path,
+    header: &str,
+    row: impl Fn(&Fields) -> Result<T, ExpError>,
+) -> Result<Vec<T>, ExpError> {
+    let (found, rows) = read_csv(path)?;
+    if found.join(",") != header {
+        return Err(ExpError::io(path, format!("unexpected header `{}`", found.join(","))));
+    }
+    rows.iter()
+        .enumerate()
+        .map(|(i, values)| row(&Fields { path, row: i, values }))
+        .collect()
+}
+
 /// Formats a float for CSV: full precision, `NaN` and `inf` spelled as Rust does.
 pub(crate) fn num(x: f64) -> String {
     if x == x.trunc() && x.abs() < 1e15 {
