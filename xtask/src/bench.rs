@@ -99,10 +99,19 @@ pub fn bench_task(args: &[String]) -> ExitCode {
     };
     let variants: [(&'static str, EnvConfig); 5] = [
         ("env/step/paper", paper),
-        ("env/step/safe-layer", with(&|m| m.action_layer = aris_env::ActionLayer::Safe)),
-        ("env/step/energy-margin", with(&|m| m.energy_observation = aris_env::EnergyObservation::Margin)),
+        (
+            "env/step/safe-layer",
+            with(&|m| m.action_layer = aris_env::ActionLayer::Safe),
+        ),
+        (
+            "env/step/energy-margin",
+            with(&|m| m.energy_observation = aris_env::EnergyObservation::Margin),
+        ),
         ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
-        ("env/step/hybrid-phase-search", with(&|m| m.phases = aris_env::PhaseControl::Optimized)),
+        (
+            "env/step/hybrid-phase-search",
+            with(&|m| m.phases = aris_env::PhaseControl::Optimized),
+        ),
     ];
     let actions: Vec<f64> = (0..64 * 7).map(|_| rng.random_range(-1.0..1.0)).collect();
     for (name, cfg) in variants {

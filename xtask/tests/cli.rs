@@ -109,13 +109,19 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     // exactly that evaluation.
     let evals = read_evals(&run.join("evals.csv")).unwrap();
     assert_eq!(evals.iter().map(|e| e.step).collect::<Vec<_>>(), vec![600, 1200]);
-    let top = evals.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)).unwrap();
+    let top = evals
+        .iter()
+        .max_by(|a, b| a.mean_return.total_cmp(&b.mean_return))
+        .unwrap();
     let mut best = AnyAgent::load(config.run.algo, &run.join("best.ckpt"), config.backend().unwrap()).unwrap();
     assert_eq!(best.steps(), top.step);
     let seeds: Vec<u64> = (0..2).map(|i| SELECTION_SEED_BASE + i).collect();
     let again = evaluate_on_seeds(&mut best, &config.env, &seeds).unwrap();
     assert_eq!(again.mean_return.to_bits(), top.mean_return.to_bits());
-    let b = summary.best.as_ref().expect("summary has the best checkpoint's evaluation");
+    let b = summary
+        .best
+        .as_ref()
+        .expect("summary has the best checkpoint's evaluation");
     assert_eq!((b.step, b.selection_return), (top.step, top.mean_return));
 
     // Resume to 2400 steps: the counters continue where the checkpoint left them.
@@ -128,7 +134,11 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     assert!(metrics[20].wall_s >= metrics[19].wall_s);
     let summary = read_summary(&run.join("summary.json")).unwrap();
     assert_eq!((summary.steps, summary.episodes), (2400, 40));
-    let steps: Vec<u64> = read_evals(&run.join("evals.csv")).unwrap().iter().map(|e| e.step).collect();
+    let steps: Vec<u64> = read_evals(&run.join("evals.csv"))
+        .unwrap()
+        .iter()
+        .map(|e| e.step)
+        .collect();
     assert_eq!(steps, vec![600, 1200, 1800, 2400]);
 
     // Evaluation prints the table, and a re-run prints the same numbers.
@@ -155,9 +165,15 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     assert_eq!(a.stdout, b.stdout, "evaluation is deterministic");
     let best = String::from_utf8(eval(false).stdout).unwrap();
     let chosen = read_evals(&run.join("evals.csv")).unwrap();
-    let top = chosen.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)).unwrap();
+    let top = chosen
+        .iter()
+        .max_by(|a, b| a.mean_return.total_cmp(&b.mean_return))
+        .unwrap();
     assert!(
-        best.contains(&format!("SAC-PER (best of the periodic evaluations, at {} steps)", top.step)),
+        best.contains(&format!(
+            "SAC-PER (best of the periodic evaluations, at {} steps)",
+            top.step
+        )),
         "{best}"
     );
     std::fs::remove_dir_all(&out).unwrap();

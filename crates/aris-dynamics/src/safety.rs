@@ -64,8 +64,7 @@ impl SlotDynamics {
             delta: *delta,
             adjusted: false,
         };
-        if state.validate().is_err() || !(delta.roll.is_finite() && delta.pitch.is_finite() && delta.yaw.is_finite())
-        {
+        if state.validate().is_err() || !(delta.roll.is_finite() && delta.pitch.is_finite() && delta.yaw.is_finite()) {
             return unchanged;
         }
         let lim = self.limits();
@@ -98,8 +97,13 @@ impl SlotDynamics {
             a_req.x.max(lo.x).min(hi.x.max(lo.x)),
             a_req.y.max(lo.y).min(hi.y.max(lo.y)),
         );
-        let target = project_two_discs(boxed, a_max, c_speed, r_speed)
-            .unwrap_or_else(|| if v.norm() > 0.0 { -v * (a_max / v.norm()) } else { Vec2::zeros() });
+        let target = project_two_discs(boxed, a_max, c_speed, r_speed).unwrap_or_else(|| {
+            if v.norm() > 0.0 {
+                -v * (a_max / v.norm())
+            } else {
+                Vec2::zeros()
+            }
+        });
         // Thrust part of (7)-(8): a + drag, then invert at the requested yaw:
         // tanθ = (cψ t_x + sψ t_y)/g, tanφ/cθ = (sψ t_x - cψ t_y)/g.
         let drag = Vec2::new(

@@ -254,7 +254,8 @@ impl ArisEnv {
         let hybrid = config.mdp.phases == PhaseControl::Optimized;
         // `mdp.phases` other than `action` takes the phases out of an action that also carries
         // attitude; the fixed RIS (phases only) keeps them.
-        let phases_from_env = scheme.controls_attitude() && scheme.controls_phases() && config.mdp.phases != PhaseControl::Action;
+        let phases_from_env =
+            scheme.controls_attitude() && scheme.controls_phases() && config.mdp.phases != PhaseControl::Action;
         let phases_in_action = scheme.controls_phases() && !phases_from_env;
         let per_aris_action = if scheme.controls_attitude() {
             ATTITUDE_ACTIONS
@@ -580,7 +581,8 @@ impl ArisEnv {
                 .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
             self.energy_used[i] += p_fly * slot_s;
             let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
-            if scheme.controls_attitude() && scheme.controls_phases() && self.config.mdp.phases != PhaseControl::Action {
+            if scheme.controls_attitude() && scheme.controls_phases() && self.config.mdp.phases != PhaseControl::Action
+            {
                 phases.fill(PI); // action 0's phase: kept, or where the search starts
             } else if scheme.controls_phases() {
                 let off = if scheme.controls_attitude() {

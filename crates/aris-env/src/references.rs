@@ -621,7 +621,15 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
         ..cem.clone()
     };
     let plan = plan_cem(env, &fixed)?;
-    let e = evaluate(env, &mut OpenLoop::new("planned with fixed phases", plan.actions), seeds)?;
-    timed(format!("planned with fixed phases (CEM, {} episodes)", plan.evaluations), t, e);
+    let e = evaluate(
+        env,
+        &mut OpenLoop::new("planned with fixed phases", plan.actions),
+        seeds,
+    )?;
+    timed(
+        format!("planned with fixed phases (CEM, {} episodes)", plan.evaluations),
+        t,
+        e,
+    );
     Ok(rows)
 }

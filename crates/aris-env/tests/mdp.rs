@@ -40,7 +40,10 @@ fn the_paper_switch_keeps_the_penalty_path() {
     let mut paper = ArisEnv::new(EnvConfig::default()).unwrap();
     assert_eq!(EnvConfig::default().mdp, MdpConfig::default());
     let (accel, _, region) = full_pitch(&mut paper, 3);
-    assert!(accel > 20 && region > 10, "the paper's layer lets violations through: {accel}, {region}");
+    assert!(
+        accel > 20 && region > 10,
+        "the paper's layer lets violations through: {accel}, {region}"
+    );
     // The penalties are charged on them.
     paper.reset(Some(3));
     let mut a = vec![0.0; paper.action_dim()];
@@ -51,7 +54,10 @@ fn the_paper_switch_keeps_the_penalty_path() {
         charged += s.info.terms.accel;
         over += s.info.aris[0].over_accel as usize;
     }
-    assert!(over >= 2 && charged == 10.0 * over as f64, "P_3 charged: {charged} for {over} slots");
+    assert!(
+        over >= 2 && charged == 10.0 * over as f64,
+        "P_3 charged: {charged} for {over} slots"
+    );
 
     let mut layered = ArisEnv::new(safe()).unwrap();
     assert_eq!(full_pitch(&mut layered, 3), (0, 0, 0));
@@ -142,7 +148,10 @@ fn region_keeping_leaves_random_flights_inside_nearly_always() {
             }
         }
     }
-    assert!(left * 100 <= 6000 / 100, "{left} of 6000 slots outside the region (paper layer: {paper_left})");
+    assert!(
+        left * 100 <= 6000 / 100,
+        "{left} of 6000 slots outside the region (paper layer: {paper_left})"
+    );
     assert!(paper_left > 10 * left.max(1), "paper layer {paper_left}, safe {left}");
 }
 
@@ -194,7 +203,12 @@ fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
         "`mdp.phases` (optimized) needs a scheme whose action carries attitude and phases (proposed, no-tilt, ignore-tilt), not `random-phase`"
     );
     let bad = with(|m| m.safety_margin = 0.7);
-    assert!(bad.validate().unwrap_err().to_string().starts_with("`mdp.safety_margin` (0.7)"));
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("`mdp.safety_margin` (0.7)")
+    );
 }
 
 #[test]
@@ -240,10 +254,15 @@ fn absolute_attitude_actions_head_for_the_commanded_attitude() {
     env.reset(Some(2));
     // Roll −1 asks for −φ_max = −45°: reached in three slots of at most 15°, then held.
     let a = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let rolls: Vec<f64> = (0..4).map(|_| env.step(&a).unwrap().info.aris[0].attitude.roll).collect();
+    let rolls: Vec<f64> = (0..4)
+        .map(|_| env.step(&a).unwrap().info.aris[0].attitude.roll)
+        .collect();
     let d = std::f64::consts::PI / 12.0;
     for (k, r) in rolls.iter().enumerate() {
-        assert!((r + (d * (k + 1) as f64).min(std::f64::consts::FRAC_PI_4)).abs() < 1e-12, "slot {k}: {r}");
+        assert!(
+            (r + (d * (k + 1) as f64).min(std::f64::consts::FRAC_PI_4)).abs() < 1e-12,
+            "slot {k}: {r}"
+        );
     }
     // Action 0 flies back to level; yaw −0.5 heads for −π/2 (= 3π/2), 15° per slot.
     let a = [0.0, 0.0, -0.5, 0.0, 0.0, 0.0, 0.0];

@@ -181,7 +181,8 @@ impl RunConfig {
     /// [`RECIPE_TOML`] on top: the base of `cargo xtask train`. Reading `configs/paper.toml`
     /// over it gives the paper's MDP again.
     pub fn recipe(budget: Budget) -> Self {
-        Self::resolve(&Self::with_budget(budget), Some(RECIPE_TOML), &[]).expect("configs/aris.toml is a valid run configuration")
+        Self::resolve(&Self::with_budget(budget), Some(RECIPE_TOML), &[])
+            .expect("configs/aris.toml is a valid run configuration")
     }
 
     /// The paper defaults at a budget.
@@ -382,7 +383,10 @@ mod tests {
         assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
         assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
         assert_eq!(recipe.run.eval_every_steps, 5000);
-        assert_eq!((recipe.run.steps, recipe.sac.hidden.clone()), (PAPER_STEPS, vec![256, 256]));
+        assert_eq!(
+            (recipe.run.steps, recipe.sac.hidden.clone()),
+            (PAPER_STEPS, vec![256, 256])
+        );
         let quick = RunConfig::recipe(Budget::Smoke);
         assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
         let paper_toml =

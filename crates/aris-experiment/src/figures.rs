@@ -572,8 +572,12 @@ fn reference_evaluation(
                 ..cem.clone()
             };
             let plan = plan_cem(&env, &fixed).map_err(env_err)?;
-            evaluate(&mut env, &mut OpenLoop::new("planned with fixed phases", plan.actions), &seeds)
-                .map_err(env_err)?
+            evaluate(
+                &mut env,
+                &mut OpenLoop::new("planned with fixed phases", plan.actions),
+                &seeds,
+            )
+            .map_err(env_err)?
         }
     };
     write_reference(&cache, r, &e)?;

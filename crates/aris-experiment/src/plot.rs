@@ -120,7 +120,9 @@ fn draw_learning_curve<DB: DrawingBackend>(
     let panels = root.split_evenly((2, 1));
     let steps: Vec<f64> = rows.iter().map(|r| r.step as f64).collect();
     let x_max = steps.last().copied().unwrap_or(1.0).max(1.0);
-    let series: [(&str, Vec<f64>, Vec<(f64, f64)>); 2] = [
+    // (axis label, per-episode values, periodic evaluations as (step, value)).
+    type Panel<'a> = (&'a str, Vec<f64>, Vec<(f64, f64)>);
+    let series: [Panel; 2] = [
         (
             "episode return",
             rows.iter().map(|r| r.episode_return).collect(),

@@ -357,7 +357,8 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
     let eval_every = config.run.eval_every_steps;
     let evals_path = run_dir.join(EVALS);
     let mut evals = read_evals(&evals_path)?;
-    let next_after = |step: u64| if eval_every == 0 { u64::MAX } else { (step / eval_every + 1) * eval_every };
+    // The first multiple of `eval_every` after `step` (never, when it is 0).
+    let next_after = |step: u64| step.checked_div(eval_every).map_or(u64::MAX, |q| (q + 1) * eval_every);
     let mut next_eval = next_after(evals.last().map_or(0, |e| e.step));
     let selection: Vec<u64> = (0..config.run.selection_episodes as u64)
         .map(|i| SELECTION_SEED_BASE + i)

@@ -51,7 +51,10 @@ pub(crate) struct Fields<'a> {
 
 impl Fields<'_> {
     fn bad(&self, k: usize) -> ExpError {
-        ExpError::io(self.path, format!("row {}: `{}` is not a number", self.row + 1, self.values[k]))
+        ExpError::io(
+            self.path,
+            format!("row {}: `{}` is not a number", self.row + 1, self.values[k]),
+        )
     }
     /// Field `k` as a float.
     pub(crate) fn f(&self, k: usize) -> Result<f64, ExpError> {

@@ -106,7 +106,9 @@ mod tests {
         p.reset(&mut a);
         let mut out = [0.0f32; 4];
         p.next(&mut a, &mut out);
-        let direct: Vec<f32> = (0..4).map(|_| aris_channel::sample_standard_normal(&mut b) as f32).collect();
+        let direct: Vec<f32> = (0..4)
+            .map(|_| aris_channel::sample_standard_normal(&mut b) as f32)
+            .collect();
         assert_eq!(out.to_vec(), direct);
     }
 }

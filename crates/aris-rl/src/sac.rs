@@ -4,8 +4,8 @@
 
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
-use crate::noise::Ar1Noise;
 use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
+use crate::noise::Ar1Noise;
 use crate::replay::{Batch, PerConfig, Replay};
 use crate::train::uniform_action;
 use crate::{Agent, Backend, UpdateMetrics};
