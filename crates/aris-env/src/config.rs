@@ -379,6 +379,10 @@ pub struct MdpConfig {
     pub keep_region: bool,
     /// The energy entry of the observation.
     pub energy_observation: EnergyObservation,
+    /// Keep the energy budget: when the slot's attitude would leave less energy than hovering
+    /// level to the end needs (plus levelling out from that tilt), the roll and pitch head for
+    /// level instead (yaw unchanged).
+    pub energy_guard: bool,
     /// Who chooses the phases.
     pub phases: PhaseControl,
     /// κ of the potential-based shaping (Ng et al., 1999) added to the learner's reward,
@@ -399,6 +403,7 @@ impl Default for MdpConfig {
             safety_margin: 0.02,
             keep_region: true,
             energy_observation: EnergyObservation::Remaining,
+            energy_guard: false,
             phases: PhaseControl::Action,
             shaping_slots: 0.0,
             shaping_gamma: 0.99,

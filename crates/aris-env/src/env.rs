@@ -561,6 +561,9 @@ impl ArisEnv {
                     };
                     delta = self.dynamics.safe_change(&self.states[i], &delta, &motion).delta;
                 }
+                if self.config.mdp.energy_guard {
+                    delta = self.energy_guarded(i, delta)?;
+                }
                 let out = self
                     .dynamics
                     .step(&self.states[i], &delta)
@@ -694,6 +697,27 @@ impl ArisEnv {
             truncated,
             info: &self.info,
         })
+    }
+
+    /// The energy guard (`mdp.energy_guard`): `delta` unless its attitude would leave ARIS i
+    /// less energy than hovering level to the end needs, plus the extra of levelling out from
+    /// it (the attitude turns at most Δ_max per slot); then roll and pitch head for level.
+    fn energy_guarded(&self, i: usize, delta: EulerAngles) -> Result<EulerAngles, EnvError> {
+        let (lim, u, dt) = (self.config.limits(), &self.config.uav, self.dynamics.slot_s());
+        let now = self.states[i].attitude;
+        let next = lim.apply(&now, &delta);
+        let power = |a: &EulerAngles| self.power.flight_power_w(a).map_err(|e| EnvError::Physics(e.to_string()));
+        let p = power(&next)?;
+        let tilt_steps = (next.roll.abs() / lim.max_delta_roll_rad.max(1e-9))
+            .max(next.pitch.abs() / lim.max_delta_pitch_rad.max(1e-9))
+            .ceil();
+        let slots_left = (self.config.scenario.slots - self.slot - 1) as f64;
+        let left_after = u.energy_budget_j - self.energy_used[i] - p * dt;
+        let needed = self.hover_power_w * slots_left * dt + (p - self.hover_power_w).max(0.0) * tilt_steps.min(slots_left) * dt;
+        if left_after >= needed {
+            return Ok(delta);
+        }
+        Ok(EulerAngles::new(-now.roll, -now.pitch, delta.yaw))
     }
 
     fn write_observation(&mut self) {

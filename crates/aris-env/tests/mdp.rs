@@ -273,3 +273,22 @@ fn absolute_attitude_actions_head_for_the_commanded_attitude() {
     assert!(last.roll.abs() < 1e-12);
     assert!((last.yaw - 1.5 * std::f64::consts::PI).abs() < 1e-9, "{}", last.yaw);
 }
+
+#[test]
+fn the_energy_guard_keeps_the_budget_where_the_paper_overdraws() {
+    // Tilt fully and keep wiggling the roll: the paper's MDP overdraws the 9000 J budget.
+    let run = |guard: bool| {
+        let mut env = ArisEnv::new(with(|m| m.energy_guard = guard)).unwrap();
+        env.reset(Some(6));
+        let mut a = vec![0.0; env.action_dim()];
+        let mut worst: f64 = f64::INFINITY;
+        for l in 0..60 {
+            a[0] = if (l / 3) % 2 == 0 { 1.0 } else { -1.0 };
+            let s = env.step(&a).unwrap();
+            worst = worst.min(s.info.aris[0].energy_left_j);
+        }
+        worst
+    };
+    assert!(run(false) < 0.0, "the paper's MDP overdraws: {}", run(false));
+    assert!(run(true) >= 0.0, "the guard keeps the budget: {}", run(true));
+}
