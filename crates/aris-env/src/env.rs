@@ -212,6 +212,8 @@ pub struct ArisEnv {
     n_aris: usize,
     n_sub: usize,
     per_aris_action: usize,
+    /// `mdp.phases` takes the phases out of the action (fixed at π, or searched).
+    phases_from_env: bool,
     hover_power_w: f64,
     rate_map: Option<RateMap>,
     states: Vec<FlightState>,
@@ -299,6 +301,7 @@ impl ArisEnv {
             n_aris,
             n_sub,
             per_aris_action,
+            phases_from_env,
             hover_power_w,
             rate_map: None,
             states: vec![FlightState::at_rest(Vec3::zeros()); n_aris],
@@ -584,8 +587,7 @@ impl ArisEnv {
                 .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
             self.energy_used[i] += p_fly * slot_s;
             let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
-            if scheme.controls_attitude() && scheme.controls_phases() && self.config.mdp.phases != PhaseControl::Action
-            {
+            if self.phases_from_env {
                 phases.fill(PI); // action 0's phase: kept, or where the search starts
             } else if scheme.controls_phases() {
                 let off = if scheme.controls_attitude() {
@@ -706,14 +708,19 @@ impl ArisEnv {
         let (lim, u, dt) = (self.config.limits(), &self.config.uav, self.dynamics.slot_s());
         let now = self.states[i].attitude;
         let next = lim.apply(&now, &delta);
-        let power = |a: &EulerAngles| self.power.flight_power_w(a).map_err(|e| EnvError::Physics(e.to_string()));
+        let power = |a: &EulerAngles| {
+            self.power
+                .flight_power_w(a)
+                .map_err(|e| EnvError::Physics(e.to_string()))
+        };
         let p = power(&next)?;
         let tilt_steps = (next.roll.abs() / lim.max_delta_roll_rad.max(1e-9))
             .max(next.pitch.abs() / lim.max_delta_pitch_rad.max(1e-9))
             .ceil();
         let slots_left = (self.config.scenario.slots - self.slot - 1) as f64;
         let left_after = u.energy_budget_j - self.energy_used[i] - p * dt;
-        let needed = self.hover_power_w * slots_left * dt + (p - self.hover_power_w).max(0.0) * tilt_steps.min(slots_left) * dt;
+        let needed =
+            self.hover_power_w * slots_left * dt + (p - self.hover_power_w).max(0.0) * tilt_steps.min(slots_left) * dt;
         if left_after >= needed {
             return Ok(delta);
         }
