@@ -16,7 +16,7 @@ rows = args or sorted(os.listdir(root))
 per_seed = []
 print("| row | seeds | sum-rate mean ± spread | worst | ÷ hover | ÷ go-to-best fixed (mean / worst) | violations / episode (mean, max) | wall s (3 seeds) |")
 print("|---|---|---|---|---|---|---|---|")
-for name in rows:
+for name in (r for r in rows if os.path.isdir(os.path.join(root, r))):
     d = os.path.join(root, name)
     sums = []
     for s in sorted(os.listdir(d)):
