@@ -383,8 +383,8 @@ impl ArisEnv {
     }
     /// Length of the action, all entries in [-1, 1]. Per ARIS, concatenated: `[Δφ, Δθ, Δψ]`
     /// (scaled by the per-slot limits) unless the scheme is `fixed`, then the N̄ phases
-    /// (`φ = π (a + 1)`) unless the scheme is `random-phase` or `mdp.phases = "optimized"`.
-    /// Proposed: 3 + N̄ = 7 by default; 3 with optimized phases.
+    /// (`φ = π (a + 1)`) unless the scheme is `random-phase` or `mdp.phases` is `fixed` or
+    /// `optimized` (the fixed RIS keeps its phases). Proposed: 3 + N̄ = 7 by default, else 3.
     pub fn action_dim(&self) -> usize {
         self.n_aris * self.per_aris_action
     }
@@ -432,9 +432,9 @@ impl ArisEnv {
     pub fn phase_mode(&self) -> PhaseMode {
         self.phase_mode
     }
-    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor). With
-    /// `mdp.phases = "optimized"` the action carries no phases: `FromAction` then holds every
-    /// sub-surface at action 0's phase π.
+    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor). When
+    /// `mdp.phases` takes the phases out of the action (`fixed`, `optimized`), `FromAction`
+    /// holds every sub-surface at action 0's phase π.
     pub fn set_phase_mode(&mut self, mode: PhaseMode) {
         self.phase_mode = mode;
     }
@@ -821,7 +821,8 @@ impl RateMap {
     const DRAWS: usize = 4;
     const SEED: u64 = 0x5a4e_d1ce;
 
-    /// Hovers each ARIS alone (the others at their starts) at every grid point.
+    /// Hovers ARIS 1 at every grid point (any others at their starts); the potential applies
+    /// the same map to every ARIS, an approximation when I > 1.
     fn build(env: &mut ArisEnv) -> Result<Self, EnvError> {
         let n = Self::GRID;
         let region = *env.dynamics.region();

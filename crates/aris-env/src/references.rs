@@ -550,6 +550,20 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
     })
 }
 
+/// Plans with [`plan_cem`] and evaluates the plan open loop on `seeds`, in the phase mode the
+/// plan was made for: phase-optimized (the default search), or `PhaseMode::FromAction` with
+/// `opts.fixed_phases`. Leaves `env` in that mode.
+pub fn evaluate_plan(env: &mut ArisEnv, opts: &CemOptions, seeds: &[u64]) -> Result<(Plan, Evaluation), EnvError> {
+    env.set_phase_mode(if opts.fixed_phases {
+        PhaseMode::FromAction
+    } else {
+        PhaseMode::Optimized(PhaseSearch::default())
+    });
+    let plan = plan_cem(env, opts)?;
+    let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions.clone()), seeds)?;
+    Ok((plan, e))
+}
+
 /// One row of [`reference_table`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceRow {
@@ -609,27 +623,20 @@ pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Re
         };
         timed(format!("{name}{targets}"), t, e);
     }
-    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
-    let t = Instant::now();
-    let plan = plan_cem(env, cem)?;
-    let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions), seeds)?;
-    timed(format!("planned (CEM, {} episodes)", plan.evaluations), t, e);
+    for fixed_phases in [false, true] {
+        let t = Instant::now();
+        let opts = CemOptions {
+            fixed_phases,
+            ..cem.clone()
+        };
+        let (plan, e) = evaluate_plan(env, &opts, seeds)?;
+        let name = if fixed_phases {
+            "planned with fixed phases"
+        } else {
+            "planned"
+        };
+        timed(format!("{name} (CEM, {} episodes)", plan.evaluations), t, e);
+    }
     env.set_phase_mode(PhaseMode::FromAction);
-    let t = Instant::now();
-    let fixed = CemOptions {
-        fixed_phases: true,
-        ..cem.clone()
-    };
-    let plan = plan_cem(env, &fixed)?;
-    let e = evaluate(
-        env,
-        &mut OpenLoop::new("planned with fixed phases", plan.actions),
-        seeds,
-    )?;
-    timed(
-        format!("planned with fixed phases (CEM, {} episodes)", plan.evaluations),
-        t,
-        e,
-    );
     Ok(rows)
 }

@@ -46,24 +46,24 @@ pub fn evaluate_policy(
     env_config: &EnvConfig,
     episodes: usize,
 ) -> Result<(Evaluation, Trajectory), ExpError> {
-    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
-    let mut env =
-        ArisEnv::with_phase(env_config.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
-    let seeds = eval_seeds(episodes.max(1));
-    let mut policy = LearnedPolicy {
-        agent,
-        obs: Vec::new(),
-        action: Vec::new(),
-    };
-    let evaluation = evaluate(&mut env, &mut policy, &seeds).map_err(env_err)?;
-    let mut trajectory = Trajectory::default();
-    run_episode(&mut env, &mut policy, seeds[0], Some(&mut trajectory)).map_err(env_err)?;
-    Ok((evaluation, trajectory))
+    let (evaluation, trajectory) = run_policy(agent, env_config, &eval_seeds(episodes.max(1)), true)?;
+    Ok((evaluation, trajectory.unwrap_or_default()))
 }
 
 /// Deterministic episodes of `agent` on the given fading seeds (the environment in its
 /// evaluation phase), as the periodic evaluations that choose `best.ckpt` run them.
 pub fn evaluate_on_seeds(agent: &mut dyn Agent, env_config: &EnvConfig, seeds: &[u64]) -> Result<Evaluation, ExpError> {
+    Ok(run_policy(agent, env_config, seeds, false)?.0)
+}
+
+/// The evaluation on `seeds` and, with `record`, the first seed's episode recorded again.
+fn run_policy(
+    agent: &mut dyn Agent,
+    env_config: &EnvConfig,
+    seeds: &[u64],
+    record: bool,
+) -> Result<(Evaluation, Option<Trajectory>), ExpError> {
+    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
     let mut env =
         ArisEnv::with_phase(env_config.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
     let mut policy = LearnedPolicy {
@@ -71,7 +71,16 @@ pub fn evaluate_on_seeds(agent: &mut dyn Agent, env_config: &EnvConfig, seeds: &
         obs: Vec::new(),
         action: Vec::new(),
     };
-    evaluate(&mut env, &mut policy, seeds).map_err(|e| ExpError::Env(e.to_string()))
+    let evaluation = evaluate(&mut env, &mut policy, seeds).map_err(env_err)?;
+    let trajectory = match seeds.first() {
+        Some(&first) if record => {
+            let mut t = Trajectory::default();
+            run_episode(&mut env, &mut policy, first, Some(&mut t)).map_err(env_err)?;
+            Some(t)
+        }
+        _ => None,
+    };
+    Ok((evaluation, trajectory))
 }
 
 /// One row of an evaluation table.

@@ -15,7 +15,7 @@ use crate::eval::eval_seeds;
 use crate::plot;
 use crate::run::{SUMMARY, Start, read_metrics, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
-use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, OpenLoop, evaluate, plan_cem};
+use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, evaluate, evaluate_plan};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -560,24 +560,12 @@ fn reference_evaluation(
             let mut g = GoToBest::search(&mut env, GoToBestOptions::fixed_phases()).map_err(env_err)?;
             evaluate(&mut env, &mut g, &seeds).map_err(env_err)?
         }
-        Reference::Planned => {
-            env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
-            let plan = plan_cem(&env, cem).map_err(env_err)?;
-            evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions), &seeds).map_err(env_err)?
-        }
-        Reference::PlannedFixed => {
-            env.set_phase_mode(PhaseMode::FromAction);
-            let fixed = CemOptions {
-                fixed_phases: true,
+        Reference::Planned | Reference::PlannedFixed => {
+            let opts = CemOptions {
+                fixed_phases: r == Reference::PlannedFixed,
                 ..cem.clone()
             };
-            let plan = plan_cem(&env, &fixed).map_err(env_err)?;
-            evaluate(
-                &mut env,
-                &mut OpenLoop::new("planned with fixed phases", plan.actions),
-                &seeds,
-            )
-            .map_err(env_err)?
+            evaluate_plan(&mut env, &opts, &seeds).map_err(env_err)?.1
         }
     };
     write_reference(&cache, r, &e)?;

@@ -4,7 +4,7 @@
 use crate::agent::AnyAgent;
 use crate::config::{EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
-use crate::eval::{evaluate_on_seeds, evaluate_policy};
+use crate::eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
 use crate::plot;
 use crate::tables::{num, read_rows, write_atomic};
 use aris_env::{ArisEnv, EnvPhase, Trajectory};
@@ -470,7 +470,7 @@ fn finish(
     let best = match evals.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)) {
         Some(chosen) if best_path.exists() => {
             let mut b = AnyAgent::load(config.run.algo, &best_path, config.backend()?)?;
-            let (e, _) = evaluate_policy(&mut b, &config.env, config.run.eval_episodes)?;
+            let e = evaluate_on_seeds(&mut b, &config.env, &eval_seeds(config.run.eval_episodes))?;
             Some(BestSummary {
                 step: b.steps(),
                 selection_return: chosen.mean_return,
