@@ -60,13 +60,16 @@ impl FigureBudget {
         }
     }
 
-    /// The base configuration of every run at this budget.
+    /// The base configuration of every run at this budget: the aris recipe
+    /// (`configs/aris.toml`, [`RunConfig::recipe`]), as `cargo xtask train` trains it.
     pub fn base(self) -> RunConfig {
         match self {
-            FigureBudget::Paper => RunConfig::with_budget(Budget::Paper),
-            FigureBudget::Quick => RunConfig::with_budget(Budget::Smoke),
+            FigureBudget::Paper => RunConfig::recipe(Budget::Paper),
+            FigureBudget::Quick => RunConfig::recipe(Budget::Smoke),
             FigureBudget::Smoke => {
-                let mut c = RunConfig::with_budget(Budget::Smoke);
+                let mut c = RunConfig::recipe(Budget::Smoke);
+                c.run.eval_every_steps = 300;
+                c.run.selection_episodes = 1;
                 c.run.steps = 600;
                 c.run.eval_episodes = 2;
                 c.run.checkpoint_every_episodes = 10;
@@ -198,6 +201,13 @@ pub const FIGURES: [&str; 14] = [
     "fig12",
 ];
 
+/// fig4a's algorithms, in the paper's order (series names are their upper-case forms).
+const ALGORITHMS: [&str; 4] = ["sac-per", "sac", "ppo", "ddpg"];
+/// fig4a's series of SAC-PER on the paper's MDP (`configs/paper.toml`).
+pub const SAC_PER_PAPER_MDP: &str = "SAC-PER (paper MDP)";
+/// fig4a's series of the hybrid scheme: learned flight, phases optimized per slot.
+pub const SAC_PER_HYBRID: &str = "SAC-PER / hybrid (optimized phases)";
+
 fn with(base: &RunConfig, sets: &[String]) -> Result<RunConfig, ExpError> {
     RunConfig::resolve(base, None, sets)
 }
@@ -258,13 +268,29 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
     let fig = match id {
         "fig4a" => Figure {
             id: "fig4a",
-            title: "Convergence of SAC-PER, SAC, PPO and DDPG".into(),
+            title: "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; the hybrid".into(),
             kind: FigureKind::Convergence,
             x_label: "",
-            points: ["sac-per", "sac", "ppo", "ddpg"]
-                .iter()
-                .map(|a| Ok(point(&a.to_uppercase(), 0.0, run(&[&format!("run.algo=\"{a}\"")])?)))
-                .collect::<Result<_, ExpError>>()?,
+            points: {
+                let mut pts = ALGORITHMS
+                    .iter()
+                    .map(|a| {
+                        Ok(point(
+                            &a.to_uppercase(),
+                            0.0,
+                            run(&[&format!("run.algo=\"{a}\"")])?,
+                        ))
+                    })
+                    .collect::<Result<Vec<_>, ExpError>>()?;
+                // The paper-exact MDP (`--config configs/paper.toml` over the recipe): the
+                // run settings stay, the environment is the paper's.
+                let mut paper = base.clone();
+                paper.env = aris_env::EnvConfig::default();
+                paper.validate()?;
+                pts.push(point(SAC_PER_PAPER_MDP, 0.0, Source::Run(Box::new(paper))));
+                pts.push(point(SAC_PER_HYBRID, 0.0, run(&["mdp.phases=\"optimized\""])?));
+                pts
+            },
         },
         "fig4b" => Figure {
             id: "fig4b",
@@ -828,16 +854,22 @@ fn evaluate_points(
             Source::Run(c) => {
                 let dir = run_dir(results, c);
                 let s = read_summary(&dir.join(SUMMARY))?;
+                // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept one
+                // (chosen on the selection seeds, never on the evaluation seeds), else the last.
+                let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
+                    Some(b) => (b.mean_sum_rate, b.std_sum_rate, b.mean_return, b.mean_energy_j, b.mean_violations),
+                    None => (s.mean_sum_rate, s.std_sum_rate, s.mean_return, s.mean_energy_j, s.mean_violations),
+                };
                 FigureRow {
                     figure: fig.id.into(),
                     series: p.series.clone(),
                     x: p.x,
-                    mean_sum_rate: s.mean_sum_rate,
-                    std_sum_rate: s.std_sum_rate,
+                    mean_sum_rate,
+                    std_sum_rate,
                     episodes: s.eval_episodes,
-                    mean_return: s.mean_return,
-                    mean_energy_j: s.mean_energy_j,
-                    mean_violations: s.mean_violations,
+                    mean_return,
+                    mean_energy_j,
+                    mean_violations,
                     steps: s.steps,
                     source: format!("runs/{}", run_key(c)),
                 }
@@ -974,6 +1006,9 @@ fn largest_drop(rows: &[FigureRow], series: &str) -> f64 {
 const SAC_PER: &str = "SAC-PER / proposed";
 const FIXED_FLIGHT: &str = Reference::GoToBestFixed.series();
 const PLANNED: &str = Reference::Planned.series();
+const GO_TO_BEST: &str = Reference::GoToBest.series();
+/// The paper's N, where fig6 meets the other figures' default point.
+const DEFAULT_N: f64 = 40.0;
 const PLANNED_FIXED: &str = Reference::PlannedFixed.series();
 const HOVER: &str = Reference::Hover.series();
 
@@ -986,7 +1021,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     let noise = spread_text(spread);
     let mut out = Vec::new();
     let mut push = |figure: &'static str, claim: &str, judged: Option<(String, Option<bool>, String)>| {
-        let (measured, holds, reading) = judged.unwrap_or_else(|| ("not built yet".into(), None, String::new()));
+        let (measured, holds, reading) = judged.unwrap_or_else(|| (NOT_BUILT.into(), None, String::new()));
         out.push(Claim {
             figure,
             claim: claim.into(),
@@ -1003,11 +1038,13 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 let ret: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
                 let sm = plot::smooth(&ret, 20);
                 let last = *sm.last()?;
-                let at = m
-                    .iter()
-                    .zip(&sm)
-                    .find(|(_, v)| **v >= last - 0.05 * last.abs())
-                    .map_or(0, |(x, _)| x.step);
+                // Where the smoothed return settles: the first episode after the last one
+                // outside ±5% of the final value.
+                let band = 0.05 * last.abs();
+                let at = match m.iter().zip(&sm).rposition(|(_, v)| (*v - last).abs() > band) {
+                    Some(i) => m.get(i + 1).map_or(m.last()?.step, |x| x.step),
+                    None => m.first()?.step,
+                };
                 Some((r.series.clone(), last, at, m.last()?.step))
             })
             .collect()
@@ -1017,8 +1054,17 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "fig4a",
         "SAC-PER reaches the highest return of the four algorithms",
         conv.as_ref().map(|c| {
-            let best = c.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map(|b| b.0.clone());
-            let text: Vec<String> = c.iter().map(|(n, last, _, _)| format!("{n}: {last:.0}")).collect();
+            let four = |n: &str| ALGORITHMS.iter().any(|a| a.to_uppercase() == n);
+            let best = c
+                .iter()
+                .filter(|x| four(&x.0))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|b| b.0.clone());
+            let text: Vec<String> = c
+                .iter()
+                .filter(|x| four(&x.0))
+                .map(|(n, last, _, _)| format!("{n}: {last:.0}"))
+                .collect();
             (
                 format!("final return (mean of the last 20 episodes): {}", text.join(", ")),
                 Some(best.as_deref() == Some("SAC-PER")),
@@ -1032,11 +1078,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         conv.as_ref().map(|c| {
             let text: Vec<String> = c
                 .iter()
-                .map(|(n, _, at, _)| format!("{n}: within 5% of its final return from step {at}"))
+                .map(|(n, _, at, _)| format!("{n}: settles within 5% of its final return from step {at}"))
                 .collect();
             let length = c.iter().map(|x| x.3).min().unwrap_or(0);
             let step = |name: &str| c.iter().find(|x| x.0 == name).map(|x| x.2);
-            let (holds, reading) = if length < 200_000 {
+            let (holds, reading) = if length < crate::config::PAPER_STEPS {
                 (
                     None,
                     format!(
@@ -1049,7 +1095,10 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 let first = sac_per.is_some_and(|s| ["SAC", "PPO"].iter().all(|o| step(o).is_none_or(|t| s < t)));
                 (
                     Some(first),
-                    "judged by SAC-PER reaching its plateau before SAC and PPO; the 5% criterion is crude".into(),
+                    format!(
+                        "judged by SAC-PER settling before SAC and PPO; a run of {length} steps cannot show a plateau \
+                         at 200K, and each curve is one seed, so read the order, not the steps"
+                    ),
                 )
             };
             (text.join("; "), holds, reading)
@@ -1072,9 +1121,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 ratios(rows, "PPO / proposed", FIXED_FLIGHT),
             ) {
                 (Some(a), Some(b)) if !holds => format!(
-                    "the gap changes sign with N; both learners stay far below what flight alone attains (÷ go-to-best \
-                     with fixed phases: SAC-PER {}, PPO {}), and {noise}: at this budget the gap is training noise, not \
-                     an algorithmic difference",
+                    "the gap changes sign with N; ÷ go-to-best with fixed phases (what flight alone attains): SAC-PER \
+                     {}, PPO {}; {noise}: at this budget the gap is within training noise, not shown to be an \
+                     algorithmic difference",
                     span(&a),
                     span(&b)
                 ),
@@ -1158,8 +1207,8 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             let mut reading = Vec::new();
             if let Some(v) = ratios(rows, SAC_PER, "SAC-PER / random phase") {
                 reading.push(format!(
-                    "proposed ÷ random phase {}: the observation carries no channel state, so learned phases cannot \
-                     follow the fading and fixed phases are worth little",
+                    "proposed ÷ random phase {}: the observation carries no channel state, so phases chosen without \
+                     the fading (learned, or fixed as in the recipe) gain little over random ones",
                     span(&v)
                 ));
             }
@@ -1169,8 +1218,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             ) {
                 reading.push(format!(
                     "the fixed RIS hovers level at (60, 60), nearer the base station than the start, and gets {} × \
-                     hover, while the learned flights reach {} of go-to-best with fixed phases: the proposed scheme \
-                     loses on flight learning, not on physics",
+                     hover; the learned flights reach {} of go-to-best with fixed phases",
                     span(&f),
                     span(&p)
                 ));
@@ -1287,6 +1335,37 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             }),
         );
     }
+    // The hybrid scheme (ours): fig4a's run beside fig6's references at the default point.
+    let hybrid = load("fig4a").and_then(|rows| rows.into_iter().find(|r| r.series == SAC_PER_HYBRID));
+    push(
+        "fig4a",
+        "(ours) the hybrid scheme, learned flight with each slot's phases optimized, against the references that \
+         also optimize the phases",
+        hybrid.and_then(|h| {
+            let refs = f6.as_ref()?;
+            let at = |series: &str| {
+                line(refs, series)
+                    .into_iter()
+                    .find(|r| r.x == DEFAULT_N)
+                    .map(|r| r.mean_sum_rate)
+            };
+            let (g, p) = (at(GO_TO_BEST)?, at(PLANNED)?);
+            let r = h.mean_sum_rate;
+            Some((
+                format!(
+                    "{r:.0}, {:.0} violations per episode: ÷ go-to-best {:.3}, ÷ planned {:.3} (fig6's references at \
+                     N = {DEFAULT_N})",
+                    h.mean_violations,
+                    r / g,
+                    r / p
+                ),
+                None,
+                "go-to-best and planned choose each slot's phases from its realized fading, as the hybrid does; \
+                 planned is the best open-loop flight the CEM search finds"
+                    .into(),
+            ))
+        }),
+    );
     out
 }
 
@@ -1336,9 +1415,55 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
             total
         );
     }
-    s += "\n\n## Claims\n\n| figure | the paper's claim | measured here | holds? | what the runs suggest |\n\
-          |---|---|---|---|---|\n";
-    for c in claims(results) {
+    s += "\n\n## Claims\n\n";
+    s += &claims_table(&claims(results));
+    s += "\n\"holds?\" judges a claim on these runs only, and \"—\" marks a claim these runs cannot judge. Each \
+          point is one training run (one seed), so a comparison of two learned schemes compares two training runs as \
+          much as two schemes: read a \"no\" as \"not shown at this budget\", and compare gaps with the seed spread \
+          of fig4c. The learned runs use the aris recipe (`configs/aris.toml`); fig4a also shows SAC-PER on the \
+          paper's MDP. A learned row is what `cargo xtask eval` reports for its run: the best checkpoint (chosen \
+          every 5000 steps on 3 fading seeds outside the evaluation set) on the evaluation seeds. The references bound what a policy can reach. Go-to-best and planned with fixed phases are \
+          what flying attains without channel knowledge, which is all the MDP's observation gives. Go-to-best and \
+          planned also choose every slot's phases from its realized fading, an upper bound for a policy of the \
+          paper's design, reached only by the hybrid scheme, which optimizes the phases the same way.\n";
+    s += "\n## Figures\n";
+    s += &figure_sections(results, image_prefix, false);
+    // Figures built at the paper budget beside these (`--results {results}/paper`).
+    let paper = results.join(FigureBudget::Paper.name());
+    let built: Vec<&str> = FIGURES
+        .iter()
+        .copied()
+        .filter(|id| paper.join(id).join(format!("{id}.csv")).is_file())
+        .collect();
+    if budget != FigureBudget::Paper && !built.is_empty() {
+        s += &format!(
+            "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results {}` \
+             (150K steps, 256×256, batch 256, 10 evaluation episodes). The claims these figures can judge:\n\n",
+            built.join(", "),
+            paper.display()
+        );
+        let judged: Vec<Claim> = claims(&paper)
+            .into_iter()
+            .filter(|c| built.contains(&c.figure) && c.measured != NOT_BUILT)
+            .collect();
+        if judged.is_empty() {
+            s += "None of the claims is judged by these figures alone.\n";
+        } else {
+            s += &claims_table(&judged);
+        }
+        s += &figure_sections(&paper, &format!("{image_prefix}{}/", FigureBudget::Paper.name()), true);
+    }
+    s
+}
+
+const NOT_BUILT: &str = "not built yet";
+
+/// The claims as a Markdown table.
+fn claims_table(claims: &[Claim]) -> String {
+    let mut s = String::from(
+        "| figure | the paper's claim | measured here | holds? | what the runs suggest |\n|---|---|---|---|---|\n",
+    );
+    for c in claims {
         let holds = match c.holds {
             Some(true) => "yes",
             Some(false) => "**no**",
@@ -1349,17 +1474,17 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
             c.figure, c.claim, c.measured, holds, c.reading
         );
     }
-    s += "\n\"holds?\" judges a claim on these runs only, and \"—\" marks a claim these runs cannot judge. The \
-          learned flights stay far below what flight alone attains (go-to-best with fixed phases), so a comparison \
-          of two learned schemes compares two imperfect training runs as much as two schemes: read a \"no\" as \
-          \"not shown at this budget\". Two references bound what a policy can reach. Go-to-best with fixed \
-          phases is what flying attains without channel knowledge, which is all the MDP's observation gives. \
-          Go-to-best and planned also choose every slot's phases from its realized fading, an upper bound no \
-          policy of the paper's design can reach.\n";
-    s += "\n## Figures\n";
+    s
+}
+
+/// Each figure under `results` with its plot and rows (`built_only`: skip the missing ones).
+fn figure_sections(results: &Path, image_prefix: &str, built_only: bool) -> String {
+    let mut s = String::new();
     for id in FIGURES {
         let Ok(rows) = read_figure_csv(&results.join(id).join(format!("{id}.csv"))) else {
-            s += &format!("\n### {id}\n\nNot built yet.\n");
+            if !built_only {
+                s += &format!("\n### {id}\n\nNot built yet.\n");
+            }
             continue;
         };
         s += &format!(
@@ -1467,6 +1592,7 @@ mod tests {
                 ("hover (reference)", hover),
                 ("go-to-best with fixed phases (reference)", fixed),
                 ("planned (reference)", plan),
+                ("go-to-best (reference)", plan - 100.0),
             ] {
                 csv += &format!("fig6,{series},{n},{v},1.0,2,0.0,8000.0,0.0,600,x\n");
             }
@@ -1516,6 +1642,27 @@ mod tests {
         assert!(report.contains("| what the runs suggest |"));
         assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
         assert!(report.contains("### fig8\n\nNot built yet."));
+        assert!(!report.contains("At the paper budget"), "no paper-budget figure yet");
+        // The hybrid's row of fig4a is judged against fig6's references at N = 40.
+        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
+        std::fs::write(
+            dir.join("fig4a/fig4a.csv"),
+            format!("{CSV_HEADER}\nfig4a,{SAC_PER_HYBRID},0,1900,1.0,2,0.0,8000.0,0.0,600,x\n"),
+        )
+        .unwrap();
+        let hybrid = claims(&dir).into_iter().find(|c| c.claim.contains("hybrid")).unwrap();
+        assert!(
+            hybrid.measured.contains("÷ go-to-best 1.000, ÷ planned 0.950"),
+            "1900 / 2000 at N = 40: {hybrid:?}"
+        );
+        // A figure built at the paper budget under results/paper gets its own section, with
+        // the claims its data can judge and none of the others.
+        std::fs::create_dir_all(dir.join("paper/fig4c")).unwrap();
+        std::fs::copy(dir.join("fig4c/fig4c.csv"), dir.join("paper/fig4c/fig4c.csv")).unwrap();
+        let text = super::report(&dir, FigureBudget::Quick, "../results/", None);
+        let paper = &text[text.find("## At the paper budget: fig4c").expect("paper section")..];
+        assert!(paper.contains("![fig4c](../results/paper/fig4c/fig4c.png)"), "{paper}");
+        assert!(!paper.contains("Not built yet") && !paper.contains("beats PPO"), "{paper}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
