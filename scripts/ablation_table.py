@@ -28,7 +28,7 @@ for name in (r for r in rows if os.path.isdir(os.path.join(root, r))):
             per_seed.append([name, j["seed"], j["steps"], round(j["mean_sum_rate"], 3), round(j["std_sum_rate"], 3),
                              j["mean_violations"], round(j["mean_energy_j"], 1), round(j["wall_time_s"], 1),
                              round(j["steps_per_s"], 1), round(b["mean_sum_rate"], 3) if b else "",
-                             b.get("step", "")])
+                             b.get("step", ""), b.get("mean_violations", "")])
     if not sums:
         continue
     m = [x["mean_sum_rate"] for x in sums]
@@ -45,5 +45,5 @@ if out:
     with open(out, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["row", "seed", "steps", "mean_sum_rate", "std_sum_rate", "mean_violations", "mean_energy_j",
-                    "wall_time_s", "steps_per_s", "best_mean_sum_rate", "best_step"])
+                    "wall_time_s", "steps_per_s", "best_mean_sum_rate", "best_step", "best_mean_violations"])
         w.writerows(per_seed)

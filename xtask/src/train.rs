@@ -264,7 +264,7 @@ impl Display {
 }
 
 pub const EVAL_HELP: &str = "\
-Usage: cargo xtask eval RUN_DIR [--episodes N] [--cem-iterations N] [--last]
+Usage: cargo xtask eval RUN_DIR [--episodes N] [--cem-iterations N] [--last] [--seed-base N]
 
 Evaluates the run's policy deterministically beside the hover, hover + phase-optimized,
 go-to-best, go-to-best with fixed phases and planned (CEM) references, on the same scenario
@@ -274,13 +274,16 @@ realized fading, which the policy does not observe; go-to-best with fixed phases
 flying alone attains without that knowledge.
 The policy is the run's best.ckpt (the best of its periodic evaluations, run.eval_every_steps)
 when it has one; --last evaluates the last checkpoint instead.
---cem-iterations sets the planner's effort (default 12).";
+--cem-iterations sets the planner's effort (default 12). The fading seeds are the standard
+evaluation seeds 1000000 + i; --seed-base N evaluates policy and references on N + i instead
+(fresh fading, e.g. 3000000: a check that nothing was fitted to the standard seeds).";
 
 pub fn eval_task(args: &[String]) -> ExitCode {
     let mut run_dir: Option<PathBuf> = None;
     let mut episodes: Option<usize> = None;
     let mut cem = aris_env::references::CemOptions::default();
     let mut last = false;
+    let mut seed_base: Option<u64> = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -293,6 +296,11 @@ pub fn eval_task(args: &[String]) -> ExitCode {
                 Some((_, Ok(n))) if n > 0 => episodes = Some(n),
                 Some((v, _)) => return usage(format_args!("`--episodes` ({v}) must be a positive integer")),
                 None => return usage("`--episodes` needs a value"),
+            },
+            "--seed-base" => match it.next().map(|v| (v, v.parse::<u64>())) {
+                Some((_, Ok(n))) => seed_base = Some(n),
+                Some((v, _)) => return usage(format_args!("`--seed-base` ({v}) must be a non-negative integer")),
+                None => return usage("`--seed-base` needs a value"),
             },
             "--cem-iterations" => match it.next().map(|v| (v, v.parse::<usize>())) {
                 Some((_, Ok(n))) if n > 0 => cem.iterations = n,
@@ -307,7 +315,7 @@ pub fn eval_task(args: &[String]) -> ExitCode {
         return usage("`eval` needs a run directory (cargo xtask eval RUN_DIR)");
     };
     eprintln!("evaluating {} and the references ...", run_dir.display());
-    match evaluate_run(&run_dir, episodes, &cem, last) {
+    match evaluate_run(&run_dir, episodes, &cem, last, seed_base) {
         Ok(report) => {
             print!("{}", report.to_markdown());
             ExitCode::SUCCESS

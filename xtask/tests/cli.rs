@@ -176,6 +176,26 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
         )),
         "{best}"
     );
+    assert!(table.contains("fading seeds 1000000..1000001"), "{table}");
+    // Fresh fading seeds: the title names them and the numbers change.
+    let fresh = xtask(&[
+        "eval",
+        run_s,
+        "--episodes",
+        "2",
+        "--cem-iterations",
+        "1",
+        "--last",
+        "--seed-base",
+        "3000000",
+    ]);
+    assert!(fresh.status.success(), "{}", text(&fresh));
+    let fresh = String::from_utf8(fresh.stdout).unwrap();
+    assert!(fresh.contains("fading seeds 3000000..3000001"), "{fresh}");
+    assert_ne!(fresh, table);
+    let bad = xtask(&["eval", run_s, "--seed-base", "-1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(text(&bad).contains("`--seed-base` (-1)"), "{}", text(&bad));
     std::fs::remove_dir_all(&out).unwrap();
 }
 

@@ -101,6 +101,8 @@ pub struct EvalReport {
     pub run_dir: PathBuf,
     /// Scheme, algorithm and seed, for the title.
     pub title: String,
+    /// The first fading seed (the episodes use `seed_base + i`; normally [`EVAL_SEED_BASE`]).
+    pub seed_base: u64,
     /// The trained policy.
     pub policy: EvalRow,
     /// hover, hover + phase-optimized, go-to-best, go-to-best with fixed phases, planned.
@@ -116,8 +118,8 @@ impl EvalReport {
             "{} — {} evaluation episodes, fading seeds {}..{}\n\n",
             self.title,
             e.episodes,
-            EVAL_SEED_BASE,
-            EVAL_SEED_BASE + e.episodes as u64 - 1
+            self.seed_base,
+            self.seed_base + e.episodes as u64 - 1
         );
         s += "| | sum-rate (bit/s/Hz, Σ over L slots) | energy (J) | violations / episode | policy ÷ this |\n";
         s += "|---|---|---|---|---|\n";
@@ -148,6 +150,7 @@ pub fn evaluate_run(
     episodes: Option<usize>,
     cem: &CemOptions,
     last: bool,
+    seed_base: Option<u64>,
 ) -> Result<EvalReport, ExpError> {
     let config_path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&config_path).map_err(|e| ExpError::io(&config_path, e))?;
@@ -174,7 +177,12 @@ pub fn evaluate_run(
     };
     let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
     let t = Instant::now();
-    let (evaluation, _) = evaluate_policy(&mut agent, &config.env, episodes)?;
+    // The standard evaluation seeds, or `seed_base + i` for a check on fresh fading.
+    let seeds: Vec<u64> = match seed_base {
+        None => eval_seeds(episodes),
+        Some(b) => (0..episodes as u64).map(|i| b + i).collect(),
+    };
+    let evaluation = evaluate_on_seeds(&mut agent, &config.env, &seeds)?;
     let policy = EvalRow {
         name: format!("{} ({which} {} steps)", config.run.algo.label(), agent.steps()),
         evaluation,
@@ -182,7 +190,7 @@ pub fn evaluate_run(
     };
     let mut env =
         ArisEnv::with_phase(config.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
-    let references = reference_table(&mut env, &eval_seeds(episodes), cem)
+    let references = reference_table(&mut env, &seeds, cem)
         .map_err(|e| ExpError::Env(e.to_string()))?
         .into_iter()
         .map(|r| EvalRow {
@@ -199,6 +207,7 @@ pub fn evaluate_run(
             config.run.algo.label(),
             config.run.seed
         ),
+        seed_base: seed_base.unwrap_or(EVAL_SEED_BASE),
         policy,
         references,
     })
