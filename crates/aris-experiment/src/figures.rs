@@ -1031,7 +1031,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         })
     };
     // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
-    let conv: Option<Vec<(String, f64, u64, u64)>> = load("fig4a").map(|rows| {
+    let conv: Option<Vec<(String, f64, u64, u64, u64)>> = load("fig4a").map(|rows| {
         rows.iter()
             .filter_map(|r| {
                 let m = read_metrics(&results.join(&r.source).join("metrics.csv")).ok()?;
@@ -1045,7 +1045,12 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     Some(i) => m.get(i + 1).map_or(m.last()?.step, |x| x.step),
                     None => m.first()?.step,
                 };
-                Some((r.series.clone(), last, at, m.last()?.step))
+                let first = m
+                    .iter()
+                    .zip(&sm)
+                    .find(|(_, v)| (**v - last).abs() <= band)
+                    .map_or(at, |(x, _)| x.step);
+                Some((r.series.clone(), last, at, m.last()?.step, first))
             })
             .collect()
     });
@@ -1063,7 +1068,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             let text: Vec<String> = c
                 .iter()
                 .filter(|x| four(&x.0))
-                .map(|(n, last, _, _)| format!("{n}: {last:.0}"))
+                .map(|(n, last, ..)| format!("{n}: {last:.0}"))
                 .collect();
             (
                 format!("final return (mean of the last 20 episodes): {}", text.join(", ")),
@@ -1078,7 +1083,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         conv.as_ref().map(|c| {
             let text: Vec<String> = c
                 .iter()
-                .map(|(n, _, at, _)| format!("{n}: settles within 5% of its final return from step {at}"))
+                .map(|(n, _, at, _, first)| {
+                    format!("{n}: first within 5% of its final return at step {first}, for good from step {at}")
+                })
                 .collect();
             let length = c.iter().map(|x| x.3).min().unwrap_or(0);
             let step = |name: &str| c.iter().find(|x| x.0 == name).map(|x| x.2);
@@ -1096,8 +1103,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 (
                     Some(first),
                     format!(
-                        "judged by SAC-PER settling before SAC and PPO; a run of {length} steps cannot show a plateau \
-                         at 200K, and each curve is one seed, so read the order, not the steps"
+                        "judged by SAC-PER staying within 5% of its final return before SAC and PPO do; one collapse \
+                         and recovery late in a run moves that step (the first entry to the band is the other view), a \
+                         run of {length} steps cannot show a plateau at 200K, and each curve is one seed"
                     ),
                 )
             };
@@ -1274,14 +1282,24 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 .collect();
             let best = gaps.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
             let holds = gaps.iter().all(|g| g.1 > 0.0) && best.0 == gaps[0].0;
-            let reading = if holds {
-                String::new()
-            } else {
-                format!(
-                    "the gain is largest at H = {} m and {:.0} at the lowest H = {} m; {noise}",
+            let aware: Vec<(f64, f64)> = p
+                .iter()
+                .zip(&it)
+                .map(|(a, c)| (a.x, a.mean_sum_rate - c.mean_sum_rate))
+                .collect();
+            let mut reading = vec![format!(
+                "no-tilt is a gimballed RIS (always level, spec §10), which no attitude can hurt: in physics it bounds \
+                 the proposed scheme from above; ignore-tilt (trained gimballed, flown tilted) is the test of tilt \
+                 awareness, and proposed minus ignore-tilt is {}",
+                fmt_pairs(&aware)
+            )];
+            if !holds {
+                reading.push(format!(
+                    "the gain over the better baseline is largest at H = {} m and {:.0} at the lowest H = {} m; {noise}",
                     best.0, gaps[0].1, gaps[0].0
-                )
-            };
+                ));
+            }
+            let reading = reading.join("; ");
             Some((
                 format!("proposed minus the better baseline: {}", fmt_pairs(&gaps)),
                 Some(holds),
