@@ -274,13 +274,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
             points: {
                 let mut pts = ALGORITHMS
                     .iter()
-                    .map(|a| {
-                        Ok(point(
-                            &a.to_uppercase(),
-                            0.0,
-                            run(&[&format!("run.algo=\"{a}\"")])?,
-                        ))
-                    })
+                    .map(|a| Ok(point(&a.to_uppercase(), 0.0, run(&[&format!("run.algo=\"{a}\"")])?)))
                     .collect::<Result<Vec<_>, ExpError>>()?;
                 // The paper-exact MDP (`--config configs/paper.toml` over the recipe): the
                 // run settings stay, the environment is the paper's.
@@ -857,8 +851,20 @@ fn evaluate_points(
                 // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept one
                 // (chosen on the selection seeds, never on the evaluation seeds), else the last.
                 let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
-                    Some(b) => (b.mean_sum_rate, b.std_sum_rate, b.mean_return, b.mean_energy_j, b.mean_violations),
-                    None => (s.mean_sum_rate, s.std_sum_rate, s.mean_return, s.mean_energy_j, s.mean_violations),
+                    Some(b) => (
+                        b.mean_sum_rate,
+                        b.std_sum_rate,
+                        b.mean_return,
+                        b.mean_energy_j,
+                        b.mean_violations,
+                    ),
+                    None => (
+                        s.mean_sum_rate,
+                        s.std_sum_rate,
+                        s.mean_return,
+                        s.mean_energy_j,
+                        s.mean_violations,
+                    ),
                 };
                 FigureRow {
                     figure: fig.id.into(),
@@ -1680,7 +1686,10 @@ mod tests {
         let text = super::report(&dir, FigureBudget::Quick, "../results/", None);
         let paper = &text[text.find("## At the paper budget: fig4c").expect("paper section")..];
         assert!(paper.contains("![fig4c](../results/paper/fig4c/fig4c.png)"), "{paper}");
-        assert!(!paper.contains("Not built yet") && !paper.contains("beats PPO"), "{paper}");
+        assert!(
+            !paper.contains("Not built yet") && !paper.contains("beats PPO"),
+            "{paper}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
