@@ -36,7 +36,12 @@ impl Policy for LearnedPolicy<'_> {
 
 /// The fading seeds of `n` evaluation episodes.
 pub(crate) fn eval_seeds(n: usize) -> Vec<u64> {
-    (0..n as u64).map(|i| EVAL_SEED_BASE + i).collect()
+    seeds_from(EVAL_SEED_BASE, n)
+}
+
+/// `n` consecutive fading seeds from `base`.
+fn seeds_from(base: u64, n: usize) -> Vec<u64> {
+    (0..n as u64).map(|i| base + i).collect()
 }
 
 /// Runs `episodes` deterministic episodes of `agent` on the fading seeds
@@ -178,10 +183,8 @@ pub fn evaluate_run(
     let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
     let t = Instant::now();
     // The standard evaluation seeds, or `seed_base + i` for a check on fresh fading.
-    let seeds: Vec<u64> = match seed_base {
-        None => eval_seeds(episodes),
-        Some(b) => (0..episodes as u64).map(|i| b + i).collect(),
-    };
+    let seed_base = seed_base.unwrap_or(EVAL_SEED_BASE);
+    let seeds = seeds_from(seed_base, episodes);
     let evaluation = evaluate_on_seeds(&mut agent, &config.env, &seeds)?;
     let policy = EvalRow {
         name: format!("{} ({which} {} steps)", config.run.algo.label(), agent.steps()),
@@ -207,7 +210,7 @@ pub fn evaluate_run(
             config.run.algo.label(),
             config.run.seed
         ),
-        seed_base: seed_base.unwrap_or(EVAL_SEED_BASE),
+        seed_base,
         policy,
         references,
     })

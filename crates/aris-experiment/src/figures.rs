@@ -1446,7 +1446,8 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
           much as two schemes: read a \"no\" as \"not shown at this budget\", and compare gaps with the seed spread \
           of fig4c. The learned runs use the aris recipe (`configs/aris.toml`); fig4a also shows SAC-PER on the \
           paper's MDP. A learned row is what `cargo xtask eval` reports for its run: the best checkpoint (chosen \
-          every 5000 steps on 3 fading seeds outside the evaluation set) on the evaluation seeds. The references bound what a policy can reach. Go-to-best and planned with fixed phases are \
+          by the periodic evaluations on fading seeds outside the evaluation set) on the evaluation seeds. The \
+          references bound what a policy can reach. Go-to-best and planned with fixed phases are \
           what flying attains without channel knowledge, which is all the MDP's observation gives. Go-to-best and \
           planned also choose every slot's phases from its realized fading, an upper bound for a policy of the \
           paper's design, reached only by the hybrid scheme, which optimizes the phases the same way.\n";
