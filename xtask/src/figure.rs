@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 pub const FIGURE_HELP: &str = "\
 Usage: cargo xtask figure ID [--budget smoke|quick|paper] [--jobs N] [--results DIR]
-                             [--emit-jobs FILE] [--collect]
+                             [--emit-jobs FILE] [--collect] [--rekey]
 
 Trains the runs figure ID needs (reusing finished runs of the same resolved configuration),
 evaluates them and the references, and writes results/ID/ID.csv and results/ID/ID.png/.svg.
@@ -20,7 +20,10 @@ IDs: fig4a fig4b fig4c fig5 fig6 fig7a fig7b fig8 fig9 fig10 fig10b fig11 fig11b
   --results DIR     where runs and figures go (default results/)
   --emit-jobs FILE  write one self-contained command per missing run instead of training
                     (run them with GNU parallel or as a Slurm array), then use --collect
-  --collect         build the figure from finished run directories only (no training)";
+  --collect         build the figure from finished run directories only (no training)
+  --rekey           first re-file the cached runs of DIR/runs under the keys this version
+                    gives their config.toml (after an upgrade that added settings whose
+                    defaults keep the old behaviour; not after physics changes)";
 
 struct Options {
     budget: FigureBudget,
@@ -28,6 +31,7 @@ struct Options {
     results: PathBuf,
     emit: Option<PathBuf>,
     collect: bool,
+    rekey: bool,
 }
 
 fn usage(e: impl std::fmt::Display) -> ExitCode {
@@ -42,6 +46,7 @@ fn parse(args: &[String], ids: &mut Vec<String>) -> Result<Options, String> {
         results: PathBuf::from("results"),
         emit: None,
         collect: false,
+        rekey: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -58,6 +63,7 @@ fn parse(args: &[String], ids: &mut Vec<String>) -> Result<Options, String> {
             "--results" => o.results = PathBuf::from(value()?),
             "--emit-jobs" => o.emit = Some(PathBuf::from(value()?)),
             "--collect" => o.collect = true,
+            "--rekey" => o.rekey = true,
             other if other.starts_with("--") => return Err(format!("unknown option `{other}`")),
             id => ids.push(id.to_string()),
         }
@@ -100,6 +106,23 @@ pub fn figure_task(args: &[String], all: bool) -> ExitCode {
         match figure(id, o.budget) {
             Ok(f) => figs.push(f),
             Err(e) => return usage(e),
+        }
+    }
+    if o.rekey {
+        match aris_experiment::figures::rekey_runs(&o.results) {
+            Ok(r) => {
+                eprintln!(
+                    "rekey: {} run(s) moved to their current key, {} already there",
+                    r.moved, r.kept
+                );
+                for s in &r.skipped {
+                    eprintln!("rekey: left {s}");
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
         }
     }
     if let Some(file) = &o.emit {

@@ -9,7 +9,7 @@
 //! command per missing run instead, and [`collect`] builds the figure from the run
 //! directories those commands leave.
 
-use crate::config::{Budget, RunConfig};
+use crate::config::{Algo, Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
@@ -482,9 +482,30 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
     Ok(fig)
 }
 
-/// The stable name of a run: 16 hex digits of the FNV-1a hash of its resolved configuration.
+/// A learning curve's convergence: series, final smoothed return, the step from which it
+/// stays within ±5% of it, the last step, and the step where it first entered that band.
+type Convergence = (String, f64, u64, u64, u64);
+
+/// The stable name of a run: 16 hex digits of the FNV-1a hash of its resolved configuration,
+/// with the sections of the learners it does not train at their defaults, so that one
+/// learner's settings (the recipe's `[ddpg]`, say) do not change the other learners' runs.
 pub fn run_key(config: &RunConfig) -> String {
-    fnv(&config.to_toml_string())
+    let mut keyed = config.clone();
+    let d = RunConfig::default();
+    let algo = keyed.run.algo;
+    if !matches!(algo, Algo::SacPer | Algo::Sac) {
+        keyed.sac = d.sac;
+    }
+    if algo != Algo::SacPer {
+        keyed.per = d.per;
+    }
+    if algo != Algo::Ppo {
+        keyed.ppo = d.ppo;
+    }
+    if algo != Algo::Ddpg {
+        keyed.ddpg = d.ddpg;
+    }
+    fnv(&keyed.to_toml_string())
 }
 
 /// 64-bit FNV-1a of `text`, as 16 hex digits.
@@ -595,6 +616,70 @@ fn reference_evaluation(
 /// The run directory of `config` under `results`.
 pub fn run_dir(results: &Path, config: &RunConfig) -> PathBuf {
     results.join("runs").join(run_key(config))
+}
+
+/// What [`rekey_runs`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rekeyed {
+    /// Runs moved to the key of their configuration as this version reads it.
+    pub moved: usize,
+    /// Runs already under that key.
+    pub kept: usize,
+    /// Directories left where they are, with the reason.
+    pub skipped: Vec<String>,
+}
+
+/// Re-files the run directories under `results/runs` whose configuration, read by this
+/// version, has another key, and rewrites their `config.toml` as this version writes it.
+///
+/// A key hashes the whole resolved configuration, so a version that adds a setting changes
+/// every key although no run changes: a new setting's default keeps the behaviour before it
+/// (docs/rl.md), and a stored `config.toml` lists every value the run used. Physics or MDP
+/// code changes are not visible in a configuration; after one, delete the cache instead.
+/// A directory whose `config.toml` is missing or does not parse, or whose new key is taken,
+/// stays where it is and is listed in [`Rekeyed::skipped`].
+pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
+    let runs = results.join("runs");
+    let mut out = Rekeyed::default();
+    let Ok(entries) = std::fs::read_dir(&runs) else {
+        return Ok(out);
+    };
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let file = dir.join("config.toml");
+        let config = std::fs::read_to_string(&file)
+            .map_err(|e| e.to_string())
+            .and_then(|text| RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).map_err(|e| e.to_string()));
+        let config = match config {
+            Ok(c) => c,
+            Err(e) => {
+                out.skipped.push(format!("runs/{name}: {} ({e})", file.display()));
+                continue;
+            }
+        };
+        let key = run_key(&config);
+        if key == name {
+            out.kept += 1;
+            continue;
+        }
+        let target = runs.join(&key);
+        if target.exists() {
+            out.skipped.push(format!("runs/{name}: its key {key} is taken"));
+            continue;
+        }
+        write_atomic(&file, config.to_toml_string().as_bytes())?;
+        std::fs::rename(&dir, &target).map_err(|e| ExpError::io(&target, e))?;
+        out.moved += 1;
+    }
+    Ok(out)
 }
 
 fn finished(dir: &Path) -> bool {
@@ -1037,7 +1122,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         })
     };
     // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
-    let conv: Option<Vec<(String, f64, u64, u64, u64)>> = load("fig4a").map(|rows| {
+    let conv: Option<Vec<Convergence>> = load("fig4a").map(|rows| {
         rows.iter()
             .filter_map(|r| {
                 let m = read_metrics(&results.join(&r.source).join("metrics.csv")).ok()?;
@@ -1553,6 +1638,20 @@ mod tests {
         assert_eq!(run_key(&a), run_key(&b));
         b.env.scenario.n_elements = 80;
         assert_ne!(run_key(&a), run_key(&b));
+        // A learner's settings key its runs only.
+        let mut c = a.clone();
+        c.ddpg.preactivation_penalty = 7.0;
+        c.ppo.lr = 1e-2;
+        assert_eq!(run_key(&a), run_key(&c));
+        c.sac.lr_actor = 1e-2;
+        assert_ne!(run_key(&a), run_key(&c));
+        let mut d = a.clone();
+        d.run.algo = Algo::Ddpg;
+        let mut e = d.clone();
+        e.sac.lr_actor = 1e-2;
+        assert_eq!(run_key(&d), run_key(&e));
+        e.ddpg.preactivation_penalty = 7.0;
+        assert_ne!(run_key(&d), run_key(&e));
         // The shared default point of two sweeps is one run.
         let f6 = figure("fig6", FigureBudget::Smoke).unwrap();
         let f7b = figure("fig7b", FigureBudget::Smoke).unwrap();
@@ -1561,6 +1660,39 @@ mod tests {
             Source::Reference(..) => unreachable!(),
         };
         assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
+    }
+
+    /// A run filed under the key an older version gave it (its config.toml lacks a setting
+    /// added since) moves to its key now; a second pass moves nothing; a directory without a
+    /// readable configuration stays.
+    #[test]
+    fn rekey_refiles_runs_under_the_current_key() {
+        let results = std::env::temp_dir().join(format!("aris-rekey-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&results);
+        // A DDPG run on the paper's settings, whose configuration predates the pre-tanh penalty.
+        let mut config = RunConfig::default();
+        config.run.algo = Algo::Ddpg;
+        let text = config.to_toml_string();
+        let older: String = text
+            .lines()
+            .filter(|l| !l.starts_with("preactivation_penalty"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(older, text, "the test drops a line that exists");
+        let old = results.join("runs").join("00000000000000aa");
+        std::fs::create_dir_all(&old).unwrap();
+        std::fs::write(old.join("config.toml"), &older).unwrap();
+        std::fs::write(old.join("summary.json"), "{}").unwrap();
+        let broken = results.join("runs").join("00000000000000bb");
+        std::fs::create_dir_all(&broken).unwrap();
+        let r = rekey_runs(&results).unwrap();
+        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 1), "{r:?}");
+        let now = run_dir(&results, &config);
+        assert_eq!(std::fs::read_to_string(now.join("config.toml")).unwrap(), text);
+        assert!(now.join("summary.json").exists() && !old.exists() && broken.exists());
+        let again = rekey_runs(&results).unwrap();
+        assert_eq!((again.moved, again.kept), (0, 1));
+        std::fs::remove_dir_all(&results).unwrap();
     }
 
     #[test]

@@ -1,9 +1,14 @@
 //! DDPG (Lillicrap et al. 2016): a deterministic tanh actor, one Q critic, target copies of
 //! both with Polyak averaging, Gaussian exploration noise.
+//!
+//! Three switches, all off by default (the paper's DDPG), turn it into TD3 (Fujimoto et al.
+//! 2018), whose remedies address DDPG's overestimated values: `twin_critics` (the target takes
+//! the smaller of two critics), `target_noise_std` (clipped noise on the target action) and
+//! `policy_delay` (critic updates per actor and target update).
 
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
-use crate::nets::{Mlp, host, init_rng, scalar, soft_update_mlp, tensor2};
+use crate::nets::{Mlp, TwinCritic, host, init_rng, scalar, soft_update_mlp, soft_update_twin, tensor2};
 use crate::replay::{Batch, Replay};
 use crate::train::uniform_action;
 use crate::{Agent, Backend, UpdateMetrics};
@@ -39,6 +44,20 @@ pub struct DdpgConfig {
     pub learning_starts: u64,
     /// Standard deviation of the Gaussian exploration noise (action units).
     pub noise_std: f64,
+    /// Two critics, the target taking the smaller value (TD3's clipped double Q); the actor
+    /// follows the first. `false` is DDPG's single critic.
+    pub twin_critics: bool,
+    /// Standard deviation of the Gaussian noise added to the target actor's action before the
+    /// target critic values it (TD3's target policy smoothing); 0 is off (DDPG).
+    pub target_noise_std: f64,
+    /// The target noise is clipped to ±this (action units).
+    pub target_noise_clip: f64,
+    /// Critic updates per actor and target update (TD3's delayed policy update); 1 is DDPG.
+    pub policy_delay: u64,
+    /// Weight λ of a penalty λ·mean(u²) on the actor's pre-tanh outputs u, added to the actor
+    /// loss: it keeps the tanh out of saturation, where its gradient vanishes and a
+    /// deterministic actor stays at a bound (bang-bang flight). 0 is DDPG.
+    pub preactivation_penalty: f64,
     /// Seed.
     #[cfg_attr(feature = "serde", serde(skip))]
     pub seed: u64,
@@ -56,6 +75,11 @@ impl Default for DdpgConfig {
             hidden: vec![256, 256],
             learning_starts: 1000,
             noise_std: 0.1,
+            twin_critics: false,
+            target_noise_std: 0.0,
+            target_noise_clip: 0.5,
+            policy_delay: 1,
+            preactivation_penalty: 0.0,
             seed: 0,
         }
     }
@@ -69,9 +93,9 @@ pub struct Ddpg {
     obs_dim: usize,
     act_dim: usize,
     actor: Mlp,
-    critic: Mlp,
+    critic: Critic,
     target_actor: Mlp,
-    target_critic: Mlp,
+    target_critic: Critic,
     opt_actor: ModuleOptimizer,
     opt_critic: ModuleOptimizer,
     replay: Replay,
@@ -79,6 +103,123 @@ pub struct Ddpg {
     batch: Batch,
     steps: u64,
     episodes: u64,
+    /// Critic updates done (the policy delay counts them).
+    updates: u64,
+    /// The last actor loss, reported on the updates that skip the actor.
+    last_actor_loss: f64,
+}
+
+/// DDPG's single Q network, or TD3's two.
+#[derive(Clone)]
+enum Critic {
+    One(Mlp),
+    Two(TwinCritic),
+}
+
+impl Critic {
+    fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        hidden: &[usize],
+        twin: bool,
+        device: &Device,
+        rng: &mut ChaCha8Rng,
+    ) -> Self {
+        if twin {
+            Critic::Two(TwinCritic::new(obs_dim, act_dim, hidden, device, rng))
+        } else {
+            Critic::One(Mlp::new(&sizes(obs_dim + act_dim, hidden, 1), device, rng))
+        }
+    }
+
+    /// The value used in the target: Q, or min(Q1, Q2).
+    fn target_value(&self, obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
+        match self {
+            Critic::One(q) => q.forward(Tensor::cat(vec![obs, act], 1)),
+            Critic::Two(q) => {
+                let (q1, q2) = q.forward(obs, act);
+                q1.min_pair(q2)
+            }
+        }
+    }
+
+    /// The value the actor climbs: Q, or Q1.
+    fn actor_value(&self, obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
+        match self {
+            Critic::One(q) => q.forward(Tensor::cat(vec![obs, act], 1)),
+            Critic::Two(q) => q.forward(obs, act).0,
+        }
+    }
+
+    /// Mean squared error against `y` (averaged over both critics for the twin).
+    fn loss(&self, obs: Tensor<2>, act: Tensor<2>, y: Tensor<2>) -> Tensor<1> {
+        match self {
+            Critic::One(q) => (q.forward(Tensor::cat(vec![obs, act], 1)) - y).square().mean(),
+            Critic::Two(q) => {
+                let (q1, q2) = q.forward(obs, act);
+                ((q1 - y.clone()).square() + (q2 - y).square()).mean().mul_scalar(0.5)
+            }
+        }
+    }
+
+    fn valid(&self) -> Self {
+        match self {
+            Critic::One(q) => Critic::One(q.valid()),
+            Critic::Two(q) => Critic::Two(q.valid()),
+        }
+    }
+
+    fn no_grad(self) -> Self {
+        match self {
+            Critic::One(q) => Critic::One(q.no_grad()),
+            Critic::Two(q) => Critic::Two(q.no_grad()),
+        }
+    }
+
+    /// One optimizer step from `loss`.
+    fn step(self, loss: Tensor<1>, opt: &mut ModuleOptimizer, lr: f64) -> Self {
+        let grads = loss.backward();
+        match self {
+            Critic::One(q) => {
+                let g = GradientsParams::from_grads(grads, &q);
+                Critic::One(opt.step(lr, q, g))
+            }
+            Critic::Two(q) => {
+                let g = GradientsParams::from_grads(grads, &q);
+                Critic::Two(opt.step(lr, q, g))
+            }
+        }
+    }
+
+    /// Polyak averaging of a target toward `source` (same kind).
+    fn soft_update(self, source: &Critic, tau: f64) -> Self {
+        match (self, source) {
+            (Critic::One(t), Critic::One(s)) => Critic::One(soft_update_mlp(t, s, tau)),
+            (Critic::Two(t), Critic::Two(s)) => Critic::Two(soft_update_twin(t, s, tau)),
+            _ => unreachable!("a target critic has its source's kind"),
+        }
+    }
+
+    fn write(&self, w: &mut Writer) {
+        match self {
+            Critic::One(q) => w.module(q),
+            Critic::Two(q) => w.module(q),
+        }
+    }
+
+    fn read(self, r: &mut Reader, device: &Device) -> Result<Self, RlError> {
+        Ok(match self {
+            Critic::One(q) => Critic::One(r.module(q, device)?),
+            Critic::Two(q) => Critic::Two(r.module(q, device)?),
+        })
+    }
+
+    fn parameters(&self) -> Vec<f32> {
+        match self {
+            Critic::One(q) => crate::checkpoint::param_values(q),
+            Critic::Two(q) => crate::checkpoint::param_values(q),
+        }
+    }
 }
 
 impl std::fmt::Debug for Ddpg {
@@ -121,6 +262,26 @@ impl DdpgConfig {
                 rule: "must be finite and not negative",
             });
         }
+        for (field, v) in [
+            ("target_noise_std", self.target_noise_std),
+            ("target_noise_clip", self.target_noise_clip),
+            ("preactivation_penalty", self.preactivation_penalty),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(RlError::Config {
+                    field,
+                    value: v.to_string(),
+                    rule: "must be finite and not negative",
+                });
+            }
+        }
+        if self.policy_delay == 0 {
+            return Err(RlError::Config {
+                field: "policy_delay",
+                value: "0".into(),
+                rule: "must be at least 1",
+            });
+        }
         Ok(())
     }
 }
@@ -133,7 +294,14 @@ impl Ddpg {
         let device = inner.clone().autodiff();
         let mut init = init_rng(config.seed);
         let actor = Mlp::new(&sizes(obs_dim, &config.hidden, act_dim), &device, &mut init);
-        let critic = Mlp::new(&sizes(obs_dim + act_dim, &config.hidden, 1), &device, &mut init);
+        let critic = Critic::new(
+            obs_dim,
+            act_dim,
+            &config.hidden,
+            config.twin_critics,
+            &device,
+            &mut init,
+        );
         Ok(Self {
             target_actor: actor.valid(),
             target_critic: critic.valid(),
@@ -144,6 +312,8 @@ impl Ddpg {
             batch: Batch::default(),
             steps: 0,
             episodes: 0,
+            updates: 0,
+            last_actor_loss: 0.0,
             actor,
             critic,
             config,
@@ -154,21 +324,28 @@ impl Ddpg {
         })
     }
 
-    /// One gradient step of critic and actor.
+    /// One gradient step of the critic(s), and of the actor and the targets every
+    /// `policy_delay` calls.
     pub fn train_step(&mut self) -> Result<UpdateMetrics, RlError> {
         let (b, o, a) = (self.config.batch_size, self.obs_dim, self.act_dim);
         let mut batch = std::mem::take(&mut self.batch);
         self.replay.sample(b, &mut self.rng, &mut batch);
         let next_obs = tensor2(&batch.next_obs, b, o, &self.inner);
-        let next_a = self.target_actor.forward(next_obs.clone()).tanh();
-        let tq = self.target_critic.forward(Tensor::cat(vec![next_obs, next_a], 1));
+        let mut next_a = self.target_actor.forward(next_obs.clone()).tanh();
+        if self.config.target_noise_std > 0.0 {
+            let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
+            let eps: Vec<f32> = (0..b * a)
+                .map(|_| (std * aris_channel::sample_standard_normal(&mut self.rng)).clamp(-clip, clip) as f32)
+                .collect();
+            next_a = (next_a + tensor2(&eps, b, a, &self.inner)).clamp(-1.0, 1.0);
+        }
+        let tq = self.target_critic.target_value(next_obs, next_a);
         let not_done = tensor2(&batch.dones, b, 1, &self.inner).neg().add_scalar(1.0);
         let y = tensor2(&batch.rewards, b, 1, &self.inner) + (not_done * tq).mul_scalar(self.config.gamma);
         let y = Tensor::from_inner(y);
         let obs = tensor2(&batch.obs, b, o, &self.device);
         let act = tensor2(&batch.actions, b, a, &self.device);
-        let q = self.critic.forward(Tensor::cat(vec![obs.clone(), act], 1));
-        let critic_loss = (q - y).square().mean();
+        let critic_loss = self.critic.loss(obs.clone(), act, y);
         let cl = scalar(critic_loss.clone().inner());
         if !cl.is_finite() {
             return Err(RlError::NonFinite {
@@ -177,47 +354,67 @@ impl Ddpg {
                 step: self.steps,
             });
         }
-        let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critic);
-        self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
-
-        let pi = self.actor.forward(obs.clone()).tanh();
-        let actor_loss = self
+        self.critic = self
             .critic
             .clone()
-            .no_grad()
-            .forward(Tensor::cat(vec![obs, pi], 1))
-            .mean()
-            .neg();
-        let al = scalar(actor_loss.clone().inner());
-        if !al.is_finite() {
-            return Err(RlError::NonFinite {
-                what: "train/actor_loss",
-                value: al,
-                step: self.steps,
-            });
-        }
-        let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
-        self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
+            .step(critic_loss, &mut self.opt_critic, self.config.lr_critic);
+        self.updates += 1;
 
-        let tau = self.config.tau;
-        self.target_actor = soft_update_mlp(self.target_actor.clone(), &self.actor, tau);
-        self.target_critic = soft_update_mlp(self.target_critic.clone(), &self.critic, tau);
+        if self.updates.is_multiple_of(self.config.policy_delay) {
+            let u = self.actor.forward(obs.clone());
+            let mut actor_loss = self
+                .critic
+                .clone()
+                .no_grad()
+                .actor_value(obs, u.clone().tanh())
+                .mean()
+                .neg();
+            if self.config.preactivation_penalty > 0.0 {
+                actor_loss = actor_loss + u.square().mean().mul_scalar(self.config.preactivation_penalty);
+            }
+            let al = scalar(actor_loss.clone().inner());
+            if !al.is_finite() {
+                return Err(RlError::NonFinite {
+                    what: "train/actor_loss",
+                    value: al,
+                    step: self.steps,
+                });
+            }
+            let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
+            self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
+            self.last_actor_loss = al;
+
+            let tau = self.config.tau;
+            self.target_actor = soft_update_mlp(self.target_actor.clone(), &self.actor, tau);
+            self.target_critic = self.target_critic.clone().soft_update(&self.critic, tau);
+        }
         self.batch = batch;
         Ok(UpdateMetrics {
             critic_loss: cl,
-            actor_loss: al,
+            actor_loss: self.last_actor_loss,
             ent_coef: 0.0,
             ent_coef_loss: 0.0,
         })
     }
 
     /// Writes everything needed to resume exactly (networks, targets, optimizer states, replay,
-    /// generator, counters, configuration), atomically.
+    /// generator, counters, configuration), atomically. The format is `ddpg2`: the configuration
+    /// first (the critic's kind decides what follows); [`Ddpg::load`] also reads the older `ddpg`.
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = Writer::new();
-        w.bytes(b"ddpg");
+        w.bytes(b"ddpg2");
         let c = &self.config;
-        for v in [c.lr_actor, c.lr_critic, c.gamma, c.tau, c.noise_std] {
+        for v in [
+            c.lr_actor,
+            c.lr_critic,
+            c.gamma,
+            c.tau,
+            c.noise_std,
+            c.target_noise_std,
+            c.target_noise_clip,
+            c.preactivation_penalty,
+            self.last_actor_loss,
+        ] {
             w.f64(v);
         }
         for v in [
@@ -227,6 +424,9 @@ impl Ddpg {
             c.seed,
             self.obs_dim as u64,
             self.act_dim as u64,
+            c.policy_delay,
+            u64::from(c.twin_critics),
+            self.updates,
         ] {
             w.u64(v);
         }
@@ -235,56 +435,93 @@ impl Ddpg {
         w.u64(self.episodes);
         w.rng(&self.rng);
         w.module(&self.actor);
-        w.module(&self.critic);
+        self.critic.write(&mut w);
         w.module(&self.target_actor);
-        w.module(&self.target_critic);
+        self.target_critic.write(&mut w);
         write_optimizer(&mut w, &self.opt_actor, path)?;
         write_optimizer(&mut w, &self.opt_critic, path)?;
         self.replay.write(&mut w);
         w.save(path)
     }
 
-    /// Restores an agent saved by [`Ddpg::save`].
+    /// Restores an agent saved by [`Ddpg::save`], or one of the first format (`ddpg`: a single
+    /// critic, no TD3 fields and no updates counter, which only a policy delay above 1 reads).
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
         let mut r = Reader::open(path)?;
-        if r.bytes()? != b"ddpg" {
-            return Err(r.fail("not a DDPG checkpoint"));
-        }
-        let f = r.f64_array::<5>()?;
-        let u = r.u64_array::<6>()?;
-        let hidden = r.usizes()?;
-        let config = DdpgConfig {
-            lr_actor: f[0],
-            lr_critic: f[1],
-            gamma: f[2],
-            tau: f[3],
-            noise_std: f[4],
-            batch_size: u[0] as usize,
-            buffer_size: u[1] as usize,
-            learning_starts: u[2],
-            seed: u[3],
-            hidden,
+        let magic = r.bytes()?;
+        let (config, obs_dim, act_dim, updates, last_actor_loss) = match magic.as_slice() {
+            b"ddpg" => {
+                let f = r.f64_array::<5>()?;
+                let u = r.u64_array::<6>()?;
+                let config = DdpgConfig {
+                    lr_actor: f[0],
+                    lr_critic: f[1],
+                    gamma: f[2],
+                    tau: f[3],
+                    noise_std: f[4],
+                    batch_size: u[0] as usize,
+                    buffer_size: u[1] as usize,
+                    learning_starts: u[2],
+                    seed: u[3],
+                    hidden: r.usizes()?,
+                    ..DdpgConfig::default()
+                };
+                (config, u[4], u[5], 0, 0.0)
+            }
+            b"ddpg2" => {
+                let f = r.f64_array::<9>()?;
+                let u = r.u64_array::<9>()?;
+                if u[7] > 1 {
+                    return Err(r.fail("twin_critics flag is neither 0 nor 1"));
+                }
+                let config = DdpgConfig {
+                    lr_actor: f[0],
+                    lr_critic: f[1],
+                    gamma: f[2],
+                    tau: f[3],
+                    noise_std: f[4],
+                    target_noise_std: f[5],
+                    target_noise_clip: f[6],
+                    preactivation_penalty: f[7],
+                    batch_size: u[0] as usize,
+                    buffer_size: u[1] as usize,
+                    learning_starts: u[2],
+                    seed: u[3],
+                    policy_delay: u[6],
+                    twin_critics: u[7] == 1,
+                    hidden: r.usizes()?,
+                };
+                (config, u[4], u[5], u[8], f[8])
+            }
+            _ => return Err(r.fail("not a DDPG checkpoint")),
         };
-        let mut agent = Ddpg::new(u[4] as usize, u[5] as usize, config, backend)?;
+        let mut agent = Ddpg::new(obs_dim as usize, act_dim as usize, config, backend)?;
+        agent.updates = updates;
+        agent.last_actor_loss = last_actor_loss;
         agent.steps = r.u64()?;
         agent.episodes = r.u64()?;
         agent.rng = r.rng()?;
         agent.actor = r.module(agent.actor, &agent.device)?;
-        agent.critic = r.module(agent.critic, &agent.device)?;
+        agent.critic = agent.critic.read(&mut r, &agent.device)?;
         agent.target_actor = r.module(agent.target_actor, &agent.inner)?;
-        agent.target_critic = r.module(agent.target_critic, &agent.inner)?;
+        agent.target_critic = agent.target_critic.read(&mut r, &agent.inner)?;
         agent.opt_actor = read_adam(&mut r)?;
         agent.opt_critic = read_adam(&mut r)?;
         agent.replay = Replay::read(&mut r)?;
         Ok(agent)
     }
 
+    /// The configuration.
+    pub fn config(&self) -> &DdpgConfig {
+        &self.config
+    }
+
     /// All parameter values (actor, critic, targets), flattened.
     pub fn parameters(&self) -> Vec<f32> {
         let mut v = crate::checkpoint::param_values(&self.actor);
-        v.extend(crate::checkpoint::param_values(&self.critic));
+        v.extend(self.critic.parameters());
         v.extend(crate::checkpoint::param_values(&self.target_actor));
-        v.extend(crate::checkpoint::param_values(&self.target_critic));
+        v.extend(self.target_critic.parameters());
         v
     }
 }

@@ -19,6 +19,7 @@ fn ddpg_learns_to_steer_a_point() {
         tau: 0.02,
         noise_std: 0.2,
         seed: 2,
+        ..DdpgConfig::default()
     };
     let mut agent = Ddpg::new(2, 2, cfg, Backend::default_cpu()).unwrap();
     learn(&mut agent, &mut PointTarget::new(2), 3000, 11, &mut |_| {
@@ -31,6 +32,61 @@ fn ddpg_learns_to_steer_a_point() {
         score >= 0.8,
         "DDPG: normalized score {score:.3} after 3000 steps (need 0.8)"
     );
+}
+
+/// DDPG with all three TD3 switches on learns the same task in the same steps.
+#[test]
+fn td3_learns_to_steer_a_point() {
+    let cfg = DdpgConfig {
+        hidden: vec![64, 64],
+        batch_size: 64,
+        buffer_size: 20_000,
+        learning_starts: 200,
+        lr_actor: 1e-3,
+        lr_critic: 2e-3,
+        gamma: 0.9,
+        tau: 0.02,
+        noise_std: 0.2,
+        twin_critics: true,
+        target_noise_std: 0.2,
+        target_noise_clip: 0.5,
+        policy_delay: 2,
+        preactivation_penalty: 0.0,
+        seed: 2,
+    };
+    let mut agent = Ddpg::new(2, 2, cfg, Backend::default_cpu()).unwrap();
+    learn(&mut agent, &mut PointTarget::new(2), 3000, 11, &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let score = point_score(&mut agent);
+    eprintln!("TD3: normalized score {score:.3} after 3000 steps");
+    assert!(
+        score >= 0.8,
+        "TD3: normalized score {score:.3} after 3000 steps (need 0.8)"
+    );
+}
+
+/// A checkpoint of the first DDPG format (`ddpg`, committed as written before the TD3 switches
+/// existed) loads with the paper's DDPG settings and the same parameters, bit for bit.
+#[test]
+fn ddpg_first_format_checkpoint_still_loads() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let agent = Ddpg::load(&dir.join("ddpg-v1.ckpt"), Backend::default_cpu()).unwrap();
+    assert_eq!(agent.steps(), 20);
+    let c = agent.config();
+    assert_eq!(
+        (c.hidden.as_slice(), c.batch_size, c.buffer_size, c.seed),
+        (&[4][..], 8, 32, 5)
+    );
+    assert!(!c.twin_critics && c.target_noise_std == 0.0 && c.policy_delay == 1);
+    let want: Vec<u32> = std::fs::read_to_string(dir.join("ddpg-v1.params"))
+        .unwrap()
+        .lines()
+        .map(|l| u32::from_str_radix(l, 16).unwrap())
+        .collect();
+    let got: Vec<u32> = agent.parameters().iter().map(|x| x.to_bits()).collect();
+    assert_eq!(got, want);
 }
 
 #[test]
@@ -106,6 +162,23 @@ fn ddpg_and_ppo_resume_exactly() {
         &|p| Ddpg::load(p, backend).unwrap(),
         &|a| a.parameters(),
         "ddpg",
+    );
+    // TD3: the delay's counter and the target noise's draws are resumed too (350 steps leave
+    // an odd number of updates).
+    let tcfg = DdpgConfig {
+        twin_critics: true,
+        target_noise_std: 0.2,
+        policy_delay: 2,
+        preactivation_penalty: 0.1,
+        learning_starts: 101,
+        ..dcfg.clone()
+    };
+    resume_matches(
+        &|| Ddpg::new(2, 2, tcfg.clone(), backend).unwrap(),
+        &|a, p| a.save(p).unwrap(),
+        &|p| Ddpg::load(p, backend).unwrap(),
+        &|a| a.parameters(),
+        "td3",
     );
     // 350 steps leave PPO mid-rollout (rollouts of 200): the rollout is saved too.
     let pcfg = PpoConfig {
