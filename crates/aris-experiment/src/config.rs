@@ -185,6 +185,28 @@ impl RunConfig {
             .expect("configs/aris.toml is a valid run configuration")
     }
 
+    /// This configuration with the sections of the learners `run.algo` does not train reset to
+    /// their defaults: two runs are the same run when their keyed forms are equal (what the
+    /// figures' cache keys hash, and what resuming into a run directory compares).
+    pub fn keyed(&self) -> RunConfig {
+        let mut keyed = self.clone();
+        let d = RunConfig::default();
+        let algo = keyed.run.algo;
+        if !matches!(algo, Algo::SacPer | Algo::Sac) {
+            keyed.sac = d.sac;
+        }
+        if algo != Algo::SacPer {
+            keyed.per = d.per;
+        }
+        if algo != Algo::Ppo {
+            keyed.ppo = d.ppo;
+        }
+        if algo != Algo::Ddpg {
+            keyed.ddpg = d.ddpg;
+        }
+        keyed
+    }
+
     /// The paper defaults at a budget.
     pub fn with_budget(budget: Budget) -> Self {
         let mut c = RunConfig::default();

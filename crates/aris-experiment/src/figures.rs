@@ -9,7 +9,7 @@
 //! command per missing run instead, and [`collect`] builds the figure from the run
 //! directories those commands leave.
 
-use crate::config::{Algo, Budget, RunConfig};
+use crate::config::{Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
@@ -490,22 +490,7 @@ type Convergence = (String, f64, u64, u64, u64);
 /// with the sections of the learners it does not train at their defaults, so that one
 /// learner's settings (the recipe's `[ddpg]`, say) do not change the other learners' runs.
 pub fn run_key(config: &RunConfig) -> String {
-    let mut keyed = config.clone();
-    let d = RunConfig::default();
-    let algo = keyed.run.algo;
-    if !matches!(algo, Algo::SacPer | Algo::Sac) {
-        keyed.sac = d.sac;
-    }
-    if algo != Algo::SacPer {
-        keyed.per = d.per;
-    }
-    if algo != Algo::Ppo {
-        keyed.ppo = d.ppo;
-    }
-    if algo != Algo::Ddpg {
-        keyed.ddpg = d.ddpg;
-    }
-    fnv(&keyed.to_toml_string())
+    fnv(&config.keyed().to_toml_string())
 }
 
 /// 64-bit FNV-1a of `text`, as 16 hex digits.
@@ -1614,6 +1599,7 @@ fn figure_sections(results: &Path, image_prefix: &str, built_only: bool) -> Stri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Algo;
 
     #[test]
     fn every_figure_is_defined_at_every_budget() {

@@ -104,7 +104,8 @@ pub enum Start {
         out_root: PathBuf,
     },
     /// A run in the given directory: a fresh one if it holds no checkpoint yet, else the run
-    /// there resumed (its `config.toml` must equal `config`). Figures and job files use this so
+    /// there resumed (its `config.toml` must equal `config` in [`RunConfig::keyed`] form: the
+    /// sections of learners the run does not train may differ). Figures and job files use this so
     /// that a run's directory is a function of its configuration.
     At {
         /// The resolved configuration.
@@ -576,7 +577,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             if run_dir.join(CHECKPOINT).exists() {
                 let text = std::fs::read_to_string(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir, e))?;
                 let existing = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
-                if existing != config {
+                if existing.keyed() != config.keyed() {
                     return Err(ExpError::io(
                         &run_dir,
                         "holds a run of another configuration; remove it or choose another directory",

@@ -1,0 +1,40 @@
+//! A run directory is claimed by its configuration: `Start::At` resumes the run there when the
+//! configuration is the same run (the sections of learners it does not train may differ, as
+//! the figures' cache keys ignore them) and refuses one that is not.
+
+use aris_experiment::{Budget, RunConfig, Start, train};
+use std::sync::atomic::AtomicBool;
+
+#[test]
+fn a_run_directory_resumes_the_same_run_and_refuses_another() {
+    let mut config = RunConfig::recipe(Budget::Smoke);
+    config.run.steps = 120;
+    config.run.eval_episodes = 1;
+    config.run.eval_every_steps = 0;
+    config.run.checkpoint_every_episodes = 1;
+    let dir = std::env::temp_dir().join(format!("aris-run-dirs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let at = |c: &RunConfig| {
+        train(
+            Start::At {
+                config: Box::new(c.clone()),
+                run_dir: dir.clone(),
+            },
+            &AtomicBool::new(false),
+            &mut |_| {},
+        )
+    };
+    at(&config).unwrap();
+    // The same SAC-PER run with other DDPG and PPO settings: resumed (nothing left to train).
+    let mut other_learners = config.clone();
+    other_learners.ddpg.preactivation_penalty += 1.0;
+    other_learners.ppo.lr *= 2.0;
+    let resumed = at(&other_learners).unwrap();
+    assert_eq!(resumed.summary.steps, 120);
+    // A setting SAC-PER reads: another run.
+    let mut other_run = config.clone();
+    other_run.sac.lr_actor *= 2.0;
+    let e = at(&other_run).unwrap_err().to_string();
+    assert!(e.contains("holds a run of another configuration"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
