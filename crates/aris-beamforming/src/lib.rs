@@ -16,7 +16,7 @@
 //!
 //! ```
 //! use aris_beamforming::{zf_water_filling, sum_rate};
-//! use nalgebra::DMatrix;
+//! use aris_beamforming::nalgebra::DMatrix;
 //! use num_complex::Complex64 as C;
 //!
 //! // Two users, three antennas, your own channel (any units consistent with the noise).
@@ -48,3 +48,7 @@ pub use zf::{PowerSolver, ZfOptions, ZfSolution, ZfWorkspace, zf_water_filling};
 
 /// Complex scalar type of channels and precoders.
 pub use num_complex::Complex64;
+
+/// The `nalgebra` this crate's matrices come from, so that a downstream crate builds its
+/// channel matrices with the same version without naming it in its own manifest.
+pub use nalgebra;

@@ -13,8 +13,18 @@ pub fn ula_response(direction: &Vec3, out: &mut [C]) {
 /// RIS UPA response with half-wavelength spacing to a unit direction `u_body` given in the
 /// RIS body frame (ũ = Rᵀ u): `a_R(ũ)_{r,c} = exp(jπ (c ũ_x + r ũ_y))` for sub-surface row
 /// r = 0..rows-1 and column c = 0..cols-1, stored at index `r·cols + c`.
+///
+/// # Panics
+///
+/// When `out.len() != rows · cols` (checked in release builds too).
 pub fn upa_response(direction_body: &Vec3, rows: usize, cols: usize, out: &mut [C]) {
-    debug_assert_eq!(out.len(), rows * cols);
+    assert_eq!(
+        out.len(),
+        rows * cols,
+        "upa_response: `out` holds {} entries, the {rows}x{cols} array needs {}",
+        out.len(),
+        rows * cols
+    );
     let col_step = C::from_polar(1.0, PI * direction_body.x);
     let row_step = C::from_polar(1.0, PI * direction_body.y);
     // The response is separable: each row is the column progression times the row phase.
@@ -43,6 +53,18 @@ fn progression(phase: f64, out: &mut [C]) {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    #[should_panic(expected = "`out` holds 7 entries, the 2x4 array needs 8")]
+    fn upa_refuses_a_short_buffer() {
+        upa_response(&Vec3::new(0.3, 0.2, 0.9), 2, 4, &mut [C::default(); 7]);
+    }
+
+    #[test]
+    #[should_panic(expected = "`out` holds 9 entries, the 2x4 array needs 8")]
+    fn upa_refuses_a_long_buffer() {
+        upa_response(&Vec3::new(0.3, 0.2, 0.9), 2, 4, &mut [C::default(); 9]);
+    }
 
     #[test]
     fn responses_match_direct_exponentials() {

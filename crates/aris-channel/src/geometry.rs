@@ -22,12 +22,15 @@ pub fn azimuth_elevation(direction: &Vec3) -> (f64, f64) {
 /// `cos γ = -e⊥ · e_X`, with `e_X` pointing from the node to the RIS.
 ///
 /// Positive when the node is in front of the surface; `<= 0` means behind it (no gain).
-/// Returns 0 (no gain) when the node sits exactly at the RIS.
+/// Returns 0 (no gain) when the node sits exactly at the RIS, and NaN when a position or the
+/// normal is not finite or the normal is zero: a bad input is never a silent 0.
 pub fn cos_incidence(normal: &Vec3, ris_position_m: &Vec3, node_position_m: &Vec3) -> f64 {
-    match unit_direction(node_position_m, ris_position_m) {
-        Some((e, _)) => -normal.dot(&e) / normal.norm(), // (21)
-        None => 0.0,
+    let d = ris_position_m - node_position_m;
+    let dist = d.norm();
+    if dist == 0.0 {
+        return 0.0;
     }
+    -normal.dot(&(d / dist)) / normal.norm() // (21); NaN and ∞ propagate to NaN
 }
 
 /// The closed form of (21), corrected (specification section 12, item 4: the second term
@@ -88,6 +91,22 @@ mod tests {
         let tilted = EulerAngles::new(0.0, 80f64.to_radians(), 0.0);
         assert!(cos_incidence(&tilted.ris_normal(), &ris, &Vec3::new(500.0, 0.0, 100.0)) < 0.0);
         assert_eq!(cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &ris), 0.0);
+        let level = EulerAngles::LEVEL.ris_normal();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(
+                cos_incidence(&level, &ris, &Vec3::new(bad, 0.0, 0.0)).is_nan(),
+                "node {bad}"
+            );
+            assert!(
+                cos_incidence(&level, &Vec3::new(0.0, bad, 100.0), &Vec3::zeros()).is_nan(),
+                "ris {bad}"
+            );
+            assert!(
+                cos_incidence(&Vec3::new(0.0, 0.0, bad), &ris, &Vec3::zeros()).is_nan(),
+                "normal {bad}"
+            );
+        }
+        assert!(cos_incidence(&Vec3::zeros(), &ris, &Vec3::zeros()).is_nan());
         assert_relative_eq!(
             cos_incidence(&EulerAngles::LEVEL.ris_normal(), &ris, &Vec3::new(0.0, 0.0, 0.0)),
             1.0,

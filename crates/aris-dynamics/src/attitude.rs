@@ -4,6 +4,13 @@ use crate::error::{DynamicsError, finite, non_negative, positive};
 use crate::math::{Real, Rot3, Vec3, wrap_two_pi};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
+/// The smallest `cos φ · cos θ` the thrust (6), acceleration (7)-(8) and power (13) models
+/// accept: a tilt of 87°, where holding the height takes 20 times the weight in thrust. No
+/// multirotor flies there, and beyond it the formulas give numbers without physical meaning
+/// (at f64's π/2 pitch, 1.6e17 m/s²); the checked functions return an error instead, and
+/// [`AttitudeLimits::validate`] keeps every reachable attitude inside.
+pub const MIN_TILT_COSINE: Real = 0.05;
+
 /// Attitude of the ARIS: roll φ, pitch θ and yaw ψ in radians (paper Section II-B).
 ///
 /// The rotation applies roll about x, then pitch about y, then yaw about z, all about the
@@ -55,6 +62,21 @@ impl EulerAngles {
     /// `cos φ · cos θ`, the factor by which tilt reduces the vertical thrust (6).
     pub fn tilt_cosine(&self) -> Real {
         self.roll.cos() * self.pitch.cos()
+    }
+
+    /// `cos φ · cos θ` when the attitude is finite and inside the models' domain
+    /// ([`MIN_TILT_COSINE`]), an error naming the field otherwise.
+    pub fn checked_tilt_cosine(&self) -> Result<Real, DynamicsError> {
+        self.validate(AngleRole::Attitude)?;
+        let tilt = self.tilt_cosine();
+        if tilt < MIN_TILT_COSINE {
+            return Err(DynamicsError::OutOfRange {
+                field: "tilt_cosine",
+                value: tilt,
+                rule: "(cos roll * cos pitch) must be at least 0.05: holding the height would take over 20 times the weight in thrust",
+            });
+        }
+        Ok(tilt)
     }
 
     /// Checks that every angle is finite; names the offending field otherwise.
@@ -130,6 +152,14 @@ impl AttitudeLimits {
                     rule: "must be below pi/2",
                 });
             }
+        }
+        let corner = self.max_roll_rad.cos() * self.max_pitch_rad.cos();
+        if corner < MIN_TILT_COSINE {
+            return Err(DynamicsError::OutOfRange {
+                field: "max_roll_rad",
+                value: self.max_roll_rad,
+                rule: "with max_pitch_rad, must keep cos(max_roll) * cos(max_pitch) at least 0.05 (MIN_TILT_COSINE)",
+            });
         }
         for (field, value) in [
             ("max_delta_roll_rad", self.max_delta_roll_rad),

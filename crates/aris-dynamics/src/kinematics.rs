@@ -124,7 +124,7 @@ impl SlotDynamics {
         state.validate()?;
         delta.validate(AngleRole::Change)?;
         let attitude = self.limits.apply(&state.attitude, delta); // (36)
-        let a = self.airframe.horizontal_acceleration(&attitude, state.velocity_mps); // (7), (8)
+        let a = self.airframe.acceleration(&attitude, state.velocity_mps); // (7), (8)
         let dt = self.slot_s;
         let p = state.position_m.xy() + state.velocity_mps * dt + a * (0.5 * dt * dt); // (37)
         let v = state.velocity_mps + a * dt; // (38)

@@ -35,7 +35,7 @@ mod region;
 mod safety;
 
 pub use airframe::Airframe;
-pub use attitude::{AngleRole, AttitudeLimits, EulerAngles};
+pub use attitude::{AngleRole, AttitudeLimits, EulerAngles, MIN_TILT_COSINE};
 pub use error::DynamicsError;
 
 /// Scalar checks shared by the physics crates: each returns the value or a [`DynamicsError`]

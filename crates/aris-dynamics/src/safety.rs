@@ -71,7 +71,7 @@ impl SlotDynamics {
         let air = self.airframe();
         let (dt, v) = (self.slot_s(), state.velocity_mps);
         let requested = lim.apply(&state.attitude, delta);
-        let a_req = air.horizontal_acceleration(&requested, v);
+        let a_req = air.acceleration(&requested, v);
         let (a_max, v_max) = (limits.max_accel_mps2, limits.max_speed_mps);
         let (c_speed, r_speed) = (-v / dt, v_max / dt);
         let (lo, hi) = if limits.keep_region {
@@ -120,7 +120,7 @@ impl SlotDynamics {
         let (pitch_lo, pitch_hi) = reach(s.pitch, lim.max_delta_pitch_rad, lim.max_pitch_rad);
         let yaw_change = lim.clip_change(delta).yaw;
         let at = |roll: Real, pitch: Real| EulerAngles::new(roll - s.roll, pitch - s.pitch, yaw_change);
-        let accel = |roll: Real, pitch: Real| air.horizontal_acceleration(&lim.apply(s, &at(roll, pitch)), v);
+        let accel = |roll: Real, pitch: Real| air.acceleration(&lim.apply(s, &at(roll, pitch)), v);
         let (mut roll, mut pitch) = (roll.clamp(roll_lo, roll_hi), pitch.clamp(pitch_lo, pitch_hi));
         if !inside(accel(roll, pitch)) {
             // The safe attitude is out of reach in one slot: search the reachable box for the

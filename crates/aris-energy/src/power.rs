@@ -1,7 +1,7 @@
 //! Motor constants, power coefficients and the flight power (9)-(13).
 
 use crate::error::{EnergyError, non_negative, positive, rule};
-use aris_dynamics::{Airframe, AngleRole, EulerAngles};
+use aris_dynamics::{Airframe, EulerAngles};
 use std::f64::consts::PI;
 
 /// Rotor and motor constants (paper Table II).
@@ -153,17 +153,10 @@ impl PowerModel {
     }
 
     /// `X = m g / (C_t cφ cθ)`, the sum of ω² over the four rotors (from (5), (6)).
+    /// An error for a non-finite attitude or one outside the models' domain
+    /// ([`MIN_TILT_COSINE`](aris_dynamics::MIN_TILT_COSINE)).
     fn x(&self, attitude: &EulerAngles) -> Result<f64, EnergyError> {
-        attitude.validate(AngleRole::Attitude)?;
-        let tilt = attitude.tilt_cosine();
-        if tilt <= 0.0 {
-            return Err(rule(
-                "tilt_cosine",
-                tilt,
-                "(cos roll * cos pitch) must be positive: the ARIS cannot hold its height",
-            ));
-        }
-        Ok(self.weight_over_ct / tilt)
+        Ok(self.weight_over_ct / attitude.checked_tilt_cosine()?)
     }
 
     /// Total flight power of the four rotors at this attitude, watts (13):
@@ -236,6 +229,10 @@ mod tests {
         fn polynomial_equals_rotor_path(r in -1.5f64..1.5, p in -1.5f64..1.5, y in 0.0f64..6.3) {
             let m = PowerModel::paper_default();
             let a = EulerAngles::new(r, p, y);
+            // Inside the domain a finite power, outside it an error, never a huge number.
+            let inside = a.tilt_cosine() >= aris_dynamics::MIN_TILT_COSINE;
+            prop_assert_eq!(m.flight_power_w(&a).is_ok(), inside);
+            prop_assume!(inside);
             let poly = m.flight_power_w(&a).unwrap();
             let rotor = m.rotor(&a).unwrap();
             prop_assert!((poly - 4.0 * rotor.voltage_v * rotor.current_a).abs() <= 1e-9 * poly);
@@ -244,6 +241,7 @@ mod tests {
         #[test]
         fn power_grows_with_tilt(r in 0.0f64..1.4, p in 0.0f64..1.4, dr in 0.001f64..0.1, dp in 0.001f64..0.1, y in 0.0f64..6.3) {
             let m = PowerModel::paper_default();
+            prop_assume!(EulerAngles::new(r + dr, p + dp, y).tilt_cosine() >= aris_dynamics::MIN_TILT_COSINE);
             let base = m.flight_power_w(&EulerAngles::new(r, p, y)).unwrap();
             prop_assert!(m.flight_power_w(&EulerAngles::new(r + dr, p, y)).unwrap() > base);
             prop_assert!(m.flight_power_w(&EulerAngles::new(-r - dr, p, y)).unwrap() > base);
@@ -261,6 +259,11 @@ mod tests {
         assert_eq!(e.to_string(), "`roll_rad` (NaN) must be finite");
         let e = m.flight_power_w(&EulerAngles::new(2.0, 0.0, 0.0)).unwrap_err();
         assert!(e.to_string().starts_with("`tilt_cosine`"));
+        // At f64's π/2 the cosine is 6e-17, not 0: still outside the domain, not 1.3e34 W.
+        let e = m
+            .flight_power_w(&EulerAngles::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("`tilt_cosine`"), "{e}");
         let bad = MotorParams {
             kv_rpm_per_v: 0.0,
             ..Default::default()
