@@ -449,24 +449,26 @@ impl Ddpg {
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
         let mut r = Reader::open(path)?;
         let magic = r.bytes()?;
+        // Both formats begin with lr_actor, lr_critic, gamma, tau, noise_std and batch_size,
+        // buffer_size, learning_starts, seed, obs_dim, act_dim; the second appends its fields.
+        let common = |f: &[f64], u: &[u64], hidden: Vec<usize>| DdpgConfig {
+            lr_actor: f[0],
+            lr_critic: f[1],
+            gamma: f[2],
+            tau: f[3],
+            noise_std: f[4],
+            batch_size: u[0] as usize,
+            buffer_size: u[1] as usize,
+            learning_starts: u[2],
+            seed: u[3],
+            hidden,
+            ..DdpgConfig::default()
+        };
         let (config, obs_dim, act_dim, updates, last_actor_loss) = match magic.as_slice() {
             b"ddpg" => {
                 let f = r.f64_array::<5>()?;
                 let u = r.u64_array::<6>()?;
-                let config = DdpgConfig {
-                    lr_actor: f[0],
-                    lr_critic: f[1],
-                    gamma: f[2],
-                    tau: f[3],
-                    noise_std: f[4],
-                    batch_size: u[0] as usize,
-                    buffer_size: u[1] as usize,
-                    learning_starts: u[2],
-                    seed: u[3],
-                    hidden: r.usizes()?,
-                    ..DdpgConfig::default()
-                };
-                (config, u[4], u[5], 0, 0.0)
+                (common(&f, &u, r.usizes()?), u[4], u[5], 0, 0.0)
             }
             b"ddpg2" => {
                 let f = r.f64_array::<9>()?;
@@ -475,21 +477,12 @@ impl Ddpg {
                     return Err(r.fail("twin_critics flag is neither 0 nor 1"));
                 }
                 let config = DdpgConfig {
-                    lr_actor: f[0],
-                    lr_critic: f[1],
-                    gamma: f[2],
-                    tau: f[3],
-                    noise_std: f[4],
                     target_noise_std: f[5],
                     target_noise_clip: f[6],
                     preactivation_penalty: f[7],
-                    batch_size: u[0] as usize,
-                    buffer_size: u[1] as usize,
-                    learning_starts: u[2],
-                    seed: u[3],
                     policy_delay: u[6],
                     twin_critics: u[7] == 1,
-                    hidden: r.usizes()?,
+                    ..common(&f, &u, r.usizes()?)
                 };
                 (config, u[4], u[5], u[8], f[8])
             }

@@ -6,9 +6,9 @@ use std::ops::ControlFlow;
 mod common;
 use common::point_score;
 
-#[test]
-fn ddpg_learns_to_steer_a_point() {
-    let cfg = DdpgConfig {
+/// DDPG's point-task settings; `td3` switches on TD3's three remedies.
+fn point_ddpg(td3: bool) -> DdpgConfig {
+    DdpgConfig {
         hidden: vec![64, 64],
         batch_size: 64,
         buffer_size: 20_000,
@@ -18,53 +18,37 @@ fn ddpg_learns_to_steer_a_point() {
         gamma: 0.9,
         tau: 0.02,
         noise_std: 0.2,
+        twin_critics: td3,
+        target_noise_std: if td3 { 0.2 } else { 0.0 },
+        policy_delay: if td3 { 2 } else { 1 },
         seed: 2,
         ..DdpgConfig::default()
-    };
+    }
+}
+
+fn ddpg_steers_a_point(name: &str, cfg: DdpgConfig) {
     let mut agent = Ddpg::new(2, 2, cfg, Backend::default_cpu()).unwrap();
     learn(&mut agent, &mut PointTarget::new(2), 3000, 11, &mut |_| {
         ControlFlow::Continue(())
     })
     .unwrap();
     let score = point_score(&mut agent);
-    eprintln!("DDPG: normalized score {score:.3} after 3000 steps");
+    eprintln!("{name}: normalized score {score:.3} after 3000 steps");
     assert!(
         score >= 0.8,
-        "DDPG: normalized score {score:.3} after 3000 steps (need 0.8)"
+        "{name}: normalized score {score:.3} after 3000 steps (need 0.8)"
     );
+}
+
+#[test]
+fn ddpg_learns_to_steer_a_point() {
+    ddpg_steers_a_point("DDPG", point_ddpg(false));
 }
 
 /// DDPG with all three TD3 switches on learns the same task in the same steps.
 #[test]
 fn td3_learns_to_steer_a_point() {
-    let cfg = DdpgConfig {
-        hidden: vec![64, 64],
-        batch_size: 64,
-        buffer_size: 20_000,
-        learning_starts: 200,
-        lr_actor: 1e-3,
-        lr_critic: 2e-3,
-        gamma: 0.9,
-        tau: 0.02,
-        noise_std: 0.2,
-        twin_critics: true,
-        target_noise_std: 0.2,
-        target_noise_clip: 0.5,
-        policy_delay: 2,
-        preactivation_penalty: 0.0,
-        seed: 2,
-    };
-    let mut agent = Ddpg::new(2, 2, cfg, Backend::default_cpu()).unwrap();
-    learn(&mut agent, &mut PointTarget::new(2), 3000, 11, &mut |_| {
-        ControlFlow::Continue(())
-    })
-    .unwrap();
-    let score = point_score(&mut agent);
-    eprintln!("TD3: normalized score {score:.3} after 3000 steps");
-    assert!(
-        score >= 0.8,
-        "TD3: normalized score {score:.3} after 3000 steps (need 0.8)"
-    );
+    ddpg_steers_a_point("TD3", point_ddpg(true));
 }
 
 /// A checkpoint of the first DDPG format (`ddpg`, committed as written before the TD3 switches
