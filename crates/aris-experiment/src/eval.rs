@@ -2,9 +2,9 @@
 //! same scenario and fading seeds.
 
 use crate::agent::AnyAgent;
-use crate::config::{EVAL_SEED_BASE, RunConfig};
+use crate::config::EVAL_SEED_BASE;
 use crate::error::ExpError;
-use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG};
+use crate::run::{BEST_CHECKPOINT, CHECKPOINT, read_run_config};
 use aris_env::Trajectory;
 use aris_env::references::{CemOptions, Evaluation, Policy, evaluate, reference_table, run_episode};
 use aris_env::{ArisEnv, EnvConfig, EnvPhase};
@@ -157,9 +157,7 @@ pub fn evaluate_run(
     last: bool,
     seed_base: Option<u64>,
 ) -> Result<EvalReport, ExpError> {
-    let config_path = run_dir.join(CONFIG);
-    let text = std::fs::read_to_string(&config_path).map_err(|e| ExpError::io(&config_path, e))?;
-    let config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
+    let config = read_run_config(run_dir)?;
     let episodes = match episodes {
         Some(0) => {
             return Err(ExpError::Invalid {

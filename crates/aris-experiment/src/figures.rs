@@ -13,7 +13,7 @@ use crate::config::{Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
-use crate::run::{SUMMARY, Start, read_metrics, read_summary, train};
+use crate::run::{CONFIG, SUMMARY, Start, read_metrics, read_run_config, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, evaluate, evaluate_plan};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
@@ -617,8 +617,8 @@ pub struct Rekeyed {
 /// Re-files the run directories under `results/runs` whose configuration, read by this
 /// version, has another key, and rewrites their `config.toml` as this version writes it.
 ///
-/// A key hashes the whole resolved configuration, so a version that adds a setting changes
-/// every key although no run changes: a new setting's default keeps the behaviour before it
+/// A key hashes the resolved configuration ([`run_key`]), so a version that adds a setting
+/// changes every key although no run changes: a new setting's default keeps the behaviour before it
 /// (docs/rl.md), and a stored `config.toml` lists every value the run used. Physics or MDP
 /// code changes are not visible in a configuration; after one, delete the cache instead.
 /// A directory whose `config.toml` is missing or does not parse, or whose new key is taken,
@@ -639,14 +639,10 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let file = dir.join("config.toml");
-        let config = std::fs::read_to_string(&file)
-            .map_err(|e| e.to_string())
-            .and_then(|text| RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).map_err(|e| e.to_string()));
-        let config = match config {
+        let config = match read_run_config(&dir) {
             Ok(c) => c,
             Err(e) => {
-                out.skipped.push(format!("runs/{name}: {} ({e})", file.display()));
+                out.skipped.push(format!("runs/{name}: {e}"));
                 continue;
             }
         };
@@ -660,7 +656,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             out.skipped.push(format!("runs/{name}: its key {key} is taken"));
             continue;
         }
-        write_atomic(&file, config.to_toml_string().as_bytes())?;
+        write_atomic(&dir.join(CONFIG), config.to_toml_string().as_bytes())?;
         std::fs::rename(&dir, &target).map_err(|e| ExpError::io(&target, e))?;
         out.moved += 1;
     }

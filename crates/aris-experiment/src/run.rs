@@ -21,6 +21,14 @@ use std::time::Instant;
 
 /// File names inside a run directory.
 pub(crate) const CONFIG: &str = "config.toml";
+
+/// The configuration a run directory holds (its `config.toml`, resolved over the defaults, so
+/// that settings added since the run keep their defaults).
+pub(crate) fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
+    let path = run_dir.join(CONFIG);
+    let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
+    RunConfig::resolve(&RunConfig::default(), Some(&text), &[])
+}
 pub(crate) const METRICS: &str = "metrics.csv";
 pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
 pub(crate) const SUMMARY: &str = "summary.json";
@@ -575,9 +583,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             let config = *config;
             config.validate()?;
             if run_dir.join(CHECKPOINT).exists() {
-                let text = std::fs::read_to_string(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir, e))?;
-                let existing = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
-                if existing.keyed() != config.keyed() {
+                if read_run_config(&run_dir)?.keyed() != config.keyed() {
                     return Err(ExpError::io(
                         &run_dir,
                         "holds a run of another configuration; remove it or choose another directory",
@@ -593,9 +599,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             Ok((config, run_dir, agent, Vec::new()))
         }
         Start::Resume { run_dir, steps } => {
-            let config_path = run_dir.join(CONFIG);
-            let text = std::fs::read_to_string(&config_path).map_err(|e| ExpError::io(&config_path, e))?;
-            let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
+            let mut config = read_run_config(&run_dir)?;
             if let Some(steps) = steps {
                 if steps == 0 {
                     return Err(ExpError::Invalid {
@@ -627,7 +631,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 write_evals(&run_dir.join(EVALS), &evals)?;
             }
             if steps.is_some() {
-                write_atomic(&config_path, config.to_toml_string().as_bytes())?;
+                write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
             }
             Ok((config, run_dir, agent, rows))
         }

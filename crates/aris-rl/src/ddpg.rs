@@ -7,7 +7,7 @@
 //! `policy_delay` (critic updates per actor and target update).
 
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
-use crate::error::RlError;
+use crate::error::{RlError, check_loss};
 use crate::nets::{Mlp, TwinCritic, host, init_rng, scalar, soft_update_mlp, soft_update_twin, tensor2};
 use crate::replay::{Batch, Replay};
 use crate::train::uniform_action;
@@ -347,13 +347,7 @@ impl Ddpg {
         let act = tensor2(&batch.actions, b, a, &self.device);
         let critic_loss = self.critic.loss(obs.clone(), act, y);
         let cl = scalar(critic_loss.clone().inner());
-        if !cl.is_finite() {
-            return Err(RlError::NonFinite {
-                what: "train/critic_loss",
-                value: cl,
-                step: self.steps,
-            });
-        }
+        check_loss("train/critic_loss", cl, self.steps)?;
         self.critic = self
             .critic
             .clone()
@@ -373,13 +367,7 @@ impl Ddpg {
                 actor_loss = actor_loss + u.square().mean().mul_scalar(self.config.preactivation_penalty);
             }
             let al = scalar(actor_loss.clone().inner());
-            if !al.is_finite() {
-                return Err(RlError::NonFinite {
-                    what: "train/actor_loss",
-                    value: al,
-                    step: self.steps,
-                });
-            }
+            check_loss("train/actor_loss", al, self.steps)?;
             let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
             self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
             self.last_actor_loss = al;

@@ -36,6 +36,16 @@ pub enum RlError {
     },
 }
 
+/// Ok when the loss `value` is finite, else [`RlError::NonFinite`] naming it and the step: every
+/// loss is checked before its optimizer step.
+pub(crate) fn check_loss(what: &'static str, value: f64, step: u64) -> Result<(), RlError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(RlError::NonFinite { what, value, step })
+    }
+}
+
 /// `Ok` when `v` is finite and positive, else a [`RlError::Config`] naming `field`.
 pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), RlError> {
     if v.is_finite() && v > 0.0 {

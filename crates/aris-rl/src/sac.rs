@@ -3,7 +3,7 @@
 //! [`Replay`].
 
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
-use crate::error::RlError;
+use crate::error::{RlError, check_loss};
 use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
 use crate::noise::Ar1Noise;
 use crate::replay::{Batch, PerConfig, Replay};
@@ -259,7 +259,7 @@ impl Sac {
         let td = (d1.clone().abs() + d2.clone().abs()).mul_scalar(0.5); // |δ| of (52)
         let critic_loss = ((d1.square() + d2.square()) * w).mean().mul_scalar(0.5);
         let critic_loss_value = scalar(critic_loss.clone().inner());
-        self.guard("train/critic_loss", critic_loss_value)?;
+        check_loss("train/critic_loss", critic_loss_value, self.steps)?;
         let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
         self.replay.update_priorities(&batch.indices, &host(td.inner()));
@@ -269,7 +269,7 @@ impl Sac {
         let (p1, p2) = self.critic.clone().no_grad().forward(obs, new_a);
         let actor_loss = (logp.clone().mul_scalar(alpha) - p1.min_pair(p2)).mean();
         let actor_loss_value = scalar(actor_loss.clone().inner());
-        self.guard("train/actor_loss", actor_loss_value)?;
+        check_loss("train/actor_loss", actor_loss_value, self.steps)?;
         let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
         self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
 
@@ -278,7 +278,7 @@ impl Sac {
         let entropy_gap = scalar(logp_mean) + self.target_entropy;
         let alpha_loss = self.log_alpha.value.val().mul_scalar(-entropy_gap).mean();
         let alpha_loss_value = scalar(alpha_loss.clone().inner());
-        self.guard("train/ent_coef_loss", alpha_loss_value)?;
+        check_loss("train/ent_coef_loss", alpha_loss_value, self.steps)?;
         let grads = GradientsParams::from_grads(alpha_loss.backward(), &self.log_alpha);
         self.log_alpha = self.opt_alpha.step(self.config.lr_alpha, self.log_alpha.clone(), grads);
 
@@ -422,18 +422,6 @@ impl Sac {
         out.extend(crate::checkpoint::param_values(&self.target));
         out.extend(crate::checkpoint::param_values(&self.log_alpha));
         out
-    }
-
-    fn guard(&self, what: &'static str, value: f64) -> Result<(), RlError> {
-        if value.is_finite() {
-            Ok(())
-        } else {
-            Err(RlError::NonFinite {
-                what,
-                value,
-                step: self.steps,
-            })
-        }
     }
 }
 
