@@ -400,9 +400,13 @@ mod tests {
 
     #[test]
     fn the_recipe_departs_and_paper_toml_brings_the_paper_mdp_back() {
-        use aris_env::PhaseControl;
+        use aris_env::{ActionLayer, PhaseControl};
         let recipe = RunConfig::recipe(Budget::Paper);
         assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
+        assert_eq!(
+            (recipe.env.mdp.action_layer, recipe.env.mdp.keep_region),
+            (ActionLayer::Safe, false)
+        );
         assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
         assert_eq!(recipe.run.eval_every_steps, 5000);
         assert_eq!(

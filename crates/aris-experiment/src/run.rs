@@ -240,7 +240,7 @@ pub struct Summary {
     pub finished: bool,
     /// Training wall time over all sittings, seconds.
     pub wall_time_s: f64,
-    /// Training steps per second of the last sitting.
+    /// Training steps per second over all sittings (`steps / wall_time_s`).
     pub steps_per_s: f64,
     /// Deterministic evaluation episodes.
     pub eval_episodes: usize,
@@ -446,7 +446,8 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
         agent.save(&checkpoint)?;
     }
     let wall = prior_wall + sitting.elapsed().as_secs_f64();
-    let steps_per_s = (agent.steps() - steps_at_start) as f64 / sitting.elapsed().as_secs_f64().max(1e-9);
+    // Over all sittings, so a resumed run that was already finished does not report 0.
+    let steps_per_s = agent.steps() as f64 / wall.max(1e-9);
     finish(&config, &run_dir, &mut agent, &rows, &evals, target, wall, steps_per_s).map(|summary| Outcome {
         run_dir,
         summary,

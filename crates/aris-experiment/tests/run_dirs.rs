@@ -31,6 +31,8 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     other_learners.ppo.lr *= 2.0;
     let resumed = at(&other_learners).unwrap();
     assert_eq!(resumed.summary.steps, 120);
+    // Its speed is over all sittings, not the empty last one.
+    assert!(resumed.summary.steps_per_s > 0.0, "{}", resumed.summary.steps_per_s);
     // A setting SAC-PER reads: another run.
     let mut other_run = config.clone();
     other_run.sac.lr_actor *= 2.0;
