@@ -50,7 +50,9 @@ fn filled_sac(cfg: SacConfig) -> (Sac, ArisTask) {
     for _ in 0..5_000 {
         let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
         let s = env.step(&a, &mut next).expect("valid action");
-        agent.observe(&obs, &a, s.reward, &next, s.terminated, s.truncated);
+        agent
+            .observe(&obs, &a, s.reward, &next, s.terminated, s.truncated)
+            .expect("lengths");
         std::mem::swap(&mut obs, &mut next);
         if s.truncated {
             env.reset(None, &mut obs);
@@ -167,9 +169,11 @@ pub fn bench_task(args: &[String]) -> ExitCode {
     let (mut obs, mut next, mut act) = (vec![0.0f32; 11], vec![0.0f32; 11], vec![0.0f32; 7]);
     task.reset(Some(2), &mut obs);
     run("rl/train_loop_step/256x256_b256", &mut || {
-        agent.act(&obs, false, &mut act);
+        agent.act(&obs, false, &mut act).expect("lengths");
         let s = task.step(&act, &mut next).expect("valid action");
-        agent.observe(&obs, &act, s.reward, &next, s.terminated, s.truncated);
+        agent
+            .observe(&obs, &act, s.reward, &next, s.terminated, s.truncated)
+            .expect("lengths");
         black_box(agent.update().expect("finite losses"));
         std::mem::swap(&mut obs, &mut next);
         if s.truncated {

@@ -82,10 +82,16 @@ impl AnyAgent {
 }
 
 impl Agent for AnyAgent {
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-        self.inner().act(obs, deterministic, out)
+    fn obs_dim(&self) -> usize {
+        self.inner_ref().obs_dim()
     }
-    fn observe(
+    fn act_dim(&self) -> usize {
+        self.inner_ref().act_dim()
+    }
+    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        self.inner().write_action(obs, deterministic, out)
+    }
+    fn store_transition(
         &mut self,
         obs: &[f32],
         action: &[f32],
@@ -95,7 +101,7 @@ impl Agent for AnyAgent {
         truncated: bool,
     ) {
         self.inner()
-            .observe(obs, action, reward, next_obs, terminated, truncated)
+            .store_transition(obs, action, reward, next_obs, terminated, truncated)
     }
     fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
         self.inner().update()

@@ -27,7 +27,10 @@ impl Policy for LearnedPolicy<'_> {
         self.obs.clear();
         self.obs.extend(env.observation().iter().map(|&x| x as f32));
         self.action.resize(action.len(), 0.0);
-        self.agent.act(&self.obs, true, &mut self.action);
+        // `run_policy` checked the agent's lengths against the environment's.
+        self.agent
+            .act(&self.obs, true, &mut self.action)
+            .expect("the agent's lengths were checked against the environment's");
         for (d, &a) in action.iter_mut().zip(&self.action) {
             *d = a as f64;
         }
@@ -71,6 +74,15 @@ fn run_policy(
     let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
     let mut env =
         ArisEnv::with_phase(env_config.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    if (agent.obs_dim(), agent.act_dim()) != (env.observation_dim(), env.action_dim()) {
+        return Err(ExpError::Rl(format!(
+            "the agent takes {} observations and gives {} actions; this environment has {} and {}",
+            agent.obs_dim(),
+            agent.act_dim(),
+            env.observation_dim(),
+            env.action_dim()
+        )));
+    }
     let mut policy = LearnedPolicy {
         agent,
         obs: Vec::new(),

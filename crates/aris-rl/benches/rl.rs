@@ -25,7 +25,9 @@ fn filled_agent(backend: Backend) -> Sac {
     for _ in 0..5_000 {
         let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
         let s = env.step(&a, &mut next).unwrap();
-        agent.observe(&obs, &a, s.reward, &next, s.terminated, s.truncated);
+        agent
+            .observe(&obs, &a, s.reward, &next, s.terminated, s.truncated)
+            .unwrap();
         std::mem::swap(&mut obs, &mut next);
         if s.terminated || s.truncated {
             env.reset(None, &mut obs);
@@ -54,9 +56,11 @@ fn bench(c: &mut Criterion) {
         env.reset(Some(1), &mut obs);
         c.bench_function(&format!("rl/train_loop_step/{}", backend.name()), |b| {
             b.iter(|| {
-                agent.act(&obs, false, &mut act);
+                agent.act(&obs, false, &mut act).unwrap();
                 let s = env.step(&act, &mut next).unwrap();
-                agent.observe(&obs, &act, s.reward, &next, s.terminated, s.truncated);
+                agent
+                    .observe(&obs, &act, s.reward, &next, s.terminated, s.truncated)
+                    .unwrap();
                 let m = agent.update().unwrap();
                 std::mem::swap(&mut obs, &mut next);
                 if s.truncated {

@@ -508,7 +508,15 @@ impl Ddpg {
 }
 
 impl Agent for Ddpg {
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+    fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         if !deterministic && self.steps < self.config.learning_starts {
             return uniform_action(&mut self.rng, out);
         }
@@ -528,7 +536,7 @@ impl Agent for Ddpg {
         }
     }
 
-    fn observe(
+    fn store_transition(
         &mut self,
         obs: &[f32],
         action: &[f32],

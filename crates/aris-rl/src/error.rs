@@ -16,6 +16,16 @@ pub enum RlError {
         /// The environment step.
         step: u64,
     },
+    /// A slice given to an agent has another length than the agent was built for.
+    #[error("the {what} has {len} entries; the agent was built for {expected}")]
+    Length {
+        /// Which slice.
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// The agent's.
+        expected: usize,
+    },
     /// A hyperparameter breaks its rule.
     #[error("`{field}` ({value}) {rule}")]
     Config {

@@ -88,7 +88,11 @@ pub struct Ppo {
     rewards: Vec<f32>,
     dones: Vec<f32>,
     last_next_obs: Vec<f32>,
-    pending: (Vec<f32>, f32, f32),
+    // The last sampled action's pre-clip value, log-probability and value estimate, kept for
+    // the transition `observe` stores next (reused: no allocation per step).
+    pending_raw: Vec<f32>,
+    pending_logp: f32,
+    pending_value: f32,
     steps: u64,
     episodes: u64,
 }
@@ -162,7 +166,9 @@ impl Ppo {
             rewards: Vec::new(),
             dones: Vec::new(),
             last_next_obs: vec![0.0; obs_dim],
-            pending: (vec![0.0; act_dim], 0.0, 0.0),
+            pending_raw: vec![0.0; act_dim],
+            pending_logp: 0.0,
+            pending_value: 0.0,
             steps: 0,
             episodes: 0,
             nets,
@@ -366,7 +372,15 @@ impl Ppo {
 }
 
 impl Agent for Ppo {
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+    fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         let nets = self.nets.valid();
         let o = tensor2(obs, 1, self.obs_dim, &self.inner);
         let (mu, log_std) = nets.actor.distribution(o);
@@ -377,19 +391,19 @@ impl Agent for Ppo {
             return;
         }
         let (mu, log_std) = (host(mu), host(log_std));
-        let mut raw = vec![0.0f32; self.act_dim];
         let mut logp = 0.0f64;
         for i in 0..self.act_dim {
             let e = aris_channel::sample_standard_normal(&mut self.rng);
-            raw[i] = mu[i] + (log_std[i] as f64).exp() as f32 * e as f32;
+            let raw = mu[i] + (log_std[i] as f64).exp() as f32 * e as f32;
             logp += -0.5 * e * e - log_std[i] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
-            out[i] = raw[i].clamp(-1.0, 1.0);
+            self.pending_raw[i] = raw;
+            out[i] = raw.clamp(-1.0, 1.0);
         }
-        let v = self.value_of(obs);
-        self.pending = (raw, logp as f32, v);
+        self.pending_logp = logp as f32;
+        self.pending_value = self.value_of(obs);
     }
 
-    fn observe(
+    fn store_transition(
         &mut self,
         obs: &[f32],
         _action: &[f32],
@@ -398,21 +412,21 @@ impl Agent for Ppo {
         terminated: bool,
         truncated: bool,
     ) {
-        let (raw, logp, value) = std::mem::take(&mut self.pending);
         let mut r = reward as f32;
         // A time limit is not a terminal state: bootstrap it into the reward (as SB3 does).
         if truncated && !terminated {
             r += self.config.gamma as f32 * self.value_of(next_obs);
         }
         self.obs.extend_from_slice(obs);
-        self.actions.extend_from_slice(&raw);
-        self.logp.push(logp);
-        self.values.push(value);
+        self.actions.extend_from_slice(&self.pending_raw);
+        self.logp.push(self.pending_logp);
+        self.values.push(self.pending_value);
         self.rewards.push(r);
         self.dones.push(if terminated || truncated { 1.0 } else { 0.0 });
         self.last_next_obs.copy_from_slice(next_obs);
         self.steps += 1;
-        self.pending = (vec![0.0; self.act_dim], 0.0, 0.0);
+        self.pending_raw.fill(0.0);
+        (self.pending_logp, self.pending_value) = (0.0, 0.0);
     }
 
     fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {

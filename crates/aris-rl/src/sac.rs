@@ -435,7 +435,15 @@ impl std::fmt::Debug for Sac {
 }
 
 impl Agent for Sac {
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+    fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         if !deterministic && self.steps < self.config.learning_starts {
             if self.noise.correlation() > 0.0 {
                 self.noise.next(&mut self.rng, out);
@@ -456,7 +464,7 @@ impl Agent for Sac {
         }
     }
 
-    fn observe(
+    fn store_transition(
         &mut self,
         obs: &[f32],
         action: &[f32],

@@ -19,11 +19,45 @@ pub struct UpdateMetrics {
 }
 
 /// What an agent must do for [`learn`].
+///
+/// Callers use [`act`](Agent::act) and [`observe`](Agent::observe), which check the slices'
+/// lengths against [`obs_dim`](Agent::obs_dim) and [`act_dim`](Agent::act_dim) and return
+/// [`RlError::Length`] on a mismatch; an agent implements [`write_action`](Agent::write_action)
+/// and [`store_transition`](Agent::store_transition), which may assume the lengths.
 pub trait Agent {
-    /// Writes an action for `obs`: sampled (exploring) or the policy's mode (`deterministic`).
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
-    /// Records a transition.
+    /// The observation length the agent was built for.
+    fn obs_dim(&self) -> usize;
+    /// The action length.
+    fn act_dim(&self) -> usize;
+    /// Writes an action for `obs` into `out`: sampled (exploring) or the policy's mode
+    /// (`deterministic`). An error names the slice whose length is not the agent's.
+    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
+        check_length("observation", obs.len(), self.obs_dim())?;
+        check_length("action buffer", out.len(), self.act_dim())?;
+        self.write_action(obs, deterministic, out);
+        Ok(())
+    }
+    /// Records a transition. An error names the slice whose length is not the agent's.
     fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), RlError> {
+        check_length("observation", obs.len(), self.obs_dim())?;
+        check_length("action", action.len(), self.act_dim())?;
+        check_length("next observation", next_obs.len(), self.obs_dim())?;
+        self.store_transition(obs, action, reward, next_obs, terminated, truncated);
+        Ok(())
+    }
+    /// [`act`](Agent::act) once the lengths are checked (`obs.len() == obs_dim`,
+    /// `out.len() == act_dim`).
+    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
+    /// [`observe`](Agent::observe) once the lengths are checked.
+    fn store_transition(
         &mut self,
         obs: &[f32],
         action: &[f32],
@@ -40,6 +74,15 @@ pub trait Agent {
     fn episodes(&self) -> u64;
     /// Called by the loop when an episode ends.
     fn end_episode(&mut self);
+}
+
+/// Ok when a slice has the agent's length, else [`RlError::Length`] naming it.
+fn check_length(what: &'static str, len: usize, expected: usize) -> Result<(), RlError> {
+    if len == expected {
+        Ok(())
+    } else {
+        Err(RlError::Length { what, len, expected })
+    }
 }
 
 /// The warm-up action of the off-policy agents: every entry uniform in [-1, 1].
@@ -95,9 +138,9 @@ pub fn learn(
     let mut recent: Vec<f64> = Vec::new();
     let (mut ret, mut rate, mut len) = (0.0, 0.0, 0u64);
     for _ in 0..total_steps {
-        agent.act(&obs, false, &mut action);
+        agent.act(&obs, false, &mut action)?;
         let s = env.step(&action, &mut next)?;
-        agent.observe(&obs, &action, s.reward, &next, s.terminated, s.truncated);
+        agent.observe(&obs, &action, s.reward, &next, s.terminated, s.truncated)?;
         if let Some(u) = agent.update()? {
             m.train = u;
         }
@@ -156,7 +199,7 @@ pub fn evaluate(
         env.reset(Some(seed + e as u64), &mut obs);
         let (mut ret, mut rate) = (0.0, 0.0);
         loop {
-            agent.act(&obs, true, &mut action);
+            agent.act(&obs, true, &mut action)?;
             let s = env.step(&action, &mut next)?;
             ret += s.reward;
             rate += s.sum_rate.unwrap_or(0.0);

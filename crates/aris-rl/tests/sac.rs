@@ -173,7 +173,7 @@ fn short_sac_per_run_beats_random_on_the_aris_env() {
     for e in 0..5 {
         env.reset(Some(500 + e), &mut obs);
         loop {
-            random.act(&obs, false, &mut a);
+            random.act(&obs, false, &mut a).unwrap();
             let s = env.step(&a, &mut obs).unwrap();
             random_rate += s.sum_rate.unwrap();
             if s.truncated {

@@ -23,7 +23,7 @@ pub fn point_score(agent: &mut dyn Agent) -> f64 {
         }
         let mut action = [0.0f32; 2];
         loop {
-            agent.act(&obs, true, &mut action);
+            agent.act(&obs, true, &mut action).unwrap();
             let s = env.step(&action, &mut obs).unwrap();
             got += s.reward;
             if s.truncated {
