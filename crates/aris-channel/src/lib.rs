@@ -12,10 +12,10 @@
 //! phase search re-uses one draw). After the first call neither allocates.
 //!
 //! Dependencies: `nalgebra` and `num-complex` (matrices of complex gains), `rand` and
-//! `rand_chacha` (the seeded fading stream), `thiserror`, and `aris-dynamics` for attitudes.
-//! Normals come from this crate's own ziggurat rather than `rand_distr`: the per-slot draw of
-//! about 1300 normals dominates a slot's cost and the ziggurat measured faster (see
-//! `docs/benchmarks.md`).
+//! `rand_chacha` (the seeded fading stream), `thiserror`, `aris-dynamics` for attitudes, and
+//! `aris-normal` for normals: the workspace's own ziggurat rather than `rand_distr`, since the
+//! per-slot draw of about 1300 normals dominates a slot's cost and the ziggurat measured faster
+//! (see `docs/benchmarks.md`).
 //!
 //! ```
 //! use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng};
@@ -38,15 +38,16 @@ mod error;
 mod gain;
 mod geometry;
 mod model;
-mod normal;
 
+/// One N(0, 1) sample of the fading's sampler (re-exported from `aris-normal`).
+pub use aris_normal::sample_standard_normal;
 pub use arrays::{ula_response, upa_response};
 pub use error::ChannelError;
 pub use gain::ris_gain;
 pub use geometry::{azimuth_elevation, cos_incidence, cos_incidence_closed_form, unit_direction};
 pub use model::{
     ArisPose, CascadedChannel, ChannelModel, ChannelParams, ChannelRng, ChannelWorkspace, DirectLink, RisMount,
-    cascaded_channel, channel_rng, fill_complex_normal, sample_standard_normal,
+    cascaded_channel, channel_rng, fill_complex_normal,
 };
 
 /// Complex scalar type of channels.

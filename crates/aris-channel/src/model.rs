@@ -4,8 +4,8 @@ use crate::arrays::{ula_response, upa_response};
 use crate::error::{ChannelError, check_finite, check_non_negative, check_positive, check_vec3};
 use crate::gain::ris_gain;
 use crate::geometry::unit_direction;
-use crate::normal::{Tables, standard_normal, tables};
 use aris_dynamics::{AngleRole, EulerAngles, FlightState, Rot3, Vec3};
+use aris_normal::{Ziggurat, ziggurat};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
@@ -385,7 +385,7 @@ impl ChannelWorkspace {
         let (n, m) = (p.n_elements, p.m_antennas);
         let (rows, cols) = (p.n_subsurfaces(), p.elements_per_subsurface);
         let d_m = model.d_m;
-        let zig = tables();
+        let zig = ziggurat();
 
         for (i, pose) in aris.iter().enumerate() {
             let rot = match mount {
@@ -588,22 +588,17 @@ pub fn cascaded_channel<R: Rng + ?Sized>(
     Ok(ws.out)
 }
 
-/// One N(0, 1) sample from this crate's ziggurat (the sampler behind the fading).
-pub fn sample_standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    standard_normal(tables(), rng)
-}
-
 /// Fills `out` with i.i.d. CN(0, 1) samples (real and imaginary parts N(0, 1/2)).
 pub fn fill_complex_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [C]) {
-    let zig = tables();
+    let zig = ziggurat();
     for o in out {
         *o = complex_normal(zig, rng);
     }
 }
 
 #[inline(always)]
-fn complex_normal<R: Rng + ?Sized>(t: &Tables, rng: &mut R) -> C {
-    let re = standard_normal(t, rng);
-    let im = standard_normal(t, rng);
+fn complex_normal<R: Rng + ?Sized>(t: &Ziggurat, rng: &mut R) -> C {
+    let re = t.sample(rng);
+    let im = t.sample(rng);
     C::new(re * FRAC_1_SQRT_2, im * FRAC_1_SQRT_2)
 }

@@ -335,7 +335,7 @@ impl Ddpg {
         if self.config.target_noise_std > 0.0 {
             let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
             let eps: Vec<f32> = (0..b * a)
-                .map(|_| (std * aris_channel::sample_standard_normal(&mut self.rng)).clamp(-clip, clip) as f32)
+                .map(|_| (std * aris_normal::sample_standard_normal(&mut self.rng)).clamp(-clip, clip) as f32)
                 .collect();
             next_a = (next_a + tensor2(&eps, b, a, &self.inner)).clamp(-1.0, 1.0);
         }
@@ -530,7 +530,7 @@ impl Agent for Ddpg {
             let noise = if deterministic {
                 0.0
             } else {
-                self.config.noise_std as f32 * aris_channel::sample_standard_normal(&mut self.rng) as f32
+                self.config.noise_std as f32 * aris_normal::sample_standard_normal(&mut self.rng) as f32
             };
             *d = (s + noise).clamp(-1.0, 1.0);
         }

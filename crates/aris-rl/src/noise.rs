@@ -44,7 +44,7 @@ impl Ar1Noise {
     pub fn reset(&mut self, rng: &mut ChaCha8Rng) {
         if self.rho > 0.0 {
             for s in self.state.iter_mut() {
-                *s = aris_channel::sample_standard_normal(rng);
+                *s = aris_normal::sample_standard_normal(rng);
             }
         }
     }
@@ -54,7 +54,7 @@ impl Ar1Noise {
         let keep = self.rho;
         let fresh = (1.0 - keep * keep).sqrt();
         for (s, o) in self.state.iter_mut().zip(out.iter_mut()) {
-            let n = aris_channel::sample_standard_normal(rng);
+            let n = aris_normal::sample_standard_normal(rng);
             *s = if keep > 0.0 { keep * *s + fresh * n } else { n };
             *o = *s as f32;
         }
@@ -107,7 +107,7 @@ mod tests {
         let mut out = [0.0f32; 4];
         p.next(&mut a, &mut out);
         let direct: Vec<f32> = (0..4)
-            .map(|_| aris_channel::sample_standard_normal(&mut b) as f32)
+            .map(|_| aris_normal::sample_standard_normal(&mut b) as f32)
             .collect();
         assert_eq!(out.to_vec(), direct);
     }

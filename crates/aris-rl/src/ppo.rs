@@ -393,7 +393,7 @@ impl Agent for Ppo {
         let (mu, log_std) = (host(mu), host(log_std));
         let mut logp = 0.0f64;
         for i in 0..self.act_dim {
-            let e = aris_channel::sample_standard_normal(&mut self.rng);
+            let e = aris_normal::sample_standard_normal(&mut self.rng);
             let raw = mu[i] + (log_std[i] as f64).exp() as f32 * e as f32;
             logp += -0.5 * e * e - log_std[i] as f64 - 0.5 * (2.0 * std::f64::consts::PI).ln();
             self.pending_raw[i] = raw;

@@ -225,7 +225,7 @@ impl Sac {
 
     fn normals(&mut self, n: usize) -> Vec<f32> {
         (0..n)
-            .map(|_| aris_channel::sample_standard_normal(&mut self.rng) as f32)
+            .map(|_| aris_normal::sample_standard_normal(&mut self.rng) as f32)
             .collect()
     }
 

@@ -1,12 +1,24 @@
-//! Standard normal samples by the ziggurat method, written for the per-slot fading draw.
+//! Standard normal samples by the ziggurat method, written for the per-slot fading draw of
+//! `aris-channel` and used as well by `aris-rl`'s exploration noise (one sampler, one home,
+//! below both).
 //!
 //! Why not `rand_distr::StandardNormal`: one slot of the paper scenario needs about 1300
 //! normals, and that draw dominated the slot's cost. This is the ziggurat of Marsaglia and
 //! Tsang (J. Stat. Softw. 5(8), 2000) in the formulation of Doornik ("An improved ziggurat
 //! method to generate normal random samples", 2005): 128 layers, one 64-bit word per attempt
 //! (7 bits pick the layer, the top 53 bits give the uniform), the tail by Marsaglia's
-//! exponential method. The `channel/normals_1280/ziggurat` benchmark measures it against
-//! `rand_distr` (`channel/normals_1280/rand_distr`) in the same run.
+//! exponential method. The `channel/normals_1280/ziggurat` benchmark (in `aris-channel`)
+//! measures it against `rand_distr` (`channel/normals_1280/rand_distr`) in the same run.
+//!
+//! ```
+//! use rand::SeedableRng;
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+//! let x = aris_normal::sample_standard_normal(&mut rng);
+//! let zig = aris_normal::ziggurat(); // fetched once for a loop of draws
+//! let y = zig.sample(&mut rng);
+//! assert!(x.is_finite() && y.is_finite());
+//! ```
+#![deny(missing_docs)]
 
 use rand::Rng;
 use std::sync::OnceLock;
@@ -17,7 +29,8 @@ const R: f64 = 3.442_619_855_899;
 /// Area of each layer, v, for 128 layers.
 const V: f64 = 9.912_563_035_262_17e-3;
 
-pub(crate) struct Tables {
+/// The ziggurat's tables (built once per process); [`Ziggurat::sample`] draws from them.
+pub struct Ziggurat {
     /// Layer edges X[0..=128]: X[0] = v / f(r) (the base layer's equivalent width), X[1] = r,
     /// decreasing to X[128] = 0.
     x: [f64; LAYERS + 1],
@@ -25,8 +38,18 @@ pub(crate) struct Tables {
     ratio: [f64; LAYERS],
 }
 
-pub(crate) fn tables() -> &'static Tables {
-    static TABLES: OnceLock<Tables> = OnceLock::new();
+impl std::fmt::Debug for Ziggurat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ziggurat")
+            .field("layers", &LAYERS)
+            .field("r", &R)
+            .finish()
+    }
+}
+
+/// The process's ziggurat tables, built on first use.
+pub fn ziggurat() -> &'static Ziggurat {
+    static TABLES: OnceLock<Ziggurat> = OnceLock::new();
     TABLES.get_or_init(|| {
         let mut x = [0.0; LAYERS + 1];
         let mut f = (-0.5 * R * R).exp();
@@ -41,7 +64,7 @@ pub(crate) fn tables() -> &'static Tables {
         for i in 0..LAYERS {
             ratio[i] = x[i + 1] / x[i];
         }
-        Tables { x, ratio }
+        Ziggurat { x, ratio }
     })
 }
 
@@ -51,14 +74,24 @@ fn unit(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// One N(0, 1) sample; `t` is [`tables()`], fetched once by the caller.
-#[inline(always)]
-pub(crate) fn standard_normal<R: Rng + ?Sized>(t: &Tables, rng: &mut R) -> f64 {
-    loop {
-        let bits = rng.next_u64();
-        let i = (bits & (LAYERS as u64 - 1)) as usize;
-        if let Some(x) = attempt(t, i, 2.0 * unit(bits) - 1.0, rng) {
-            return x;
+/// One N(0, 1) sample (fetches the tables; in a loop, fetch [`ziggurat()`] once and call
+/// [`Ziggurat::sample`]).
+#[inline]
+pub fn sample_standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    ziggurat().sample(rng)
+}
+
+impl Ziggurat {
+    /// One N(0, 1) sample. It consumes one 64-bit word of `rng` per attempt (about 1.01 per
+    /// sample), more in the wedges and the tail.
+    #[inline(always)]
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        loop {
+            let bits = rng.next_u64();
+            let i = (bits & (LAYERS as u64 - 1)) as usize;
+            if let Some(x) = attempt(self, i, 2.0 * unit(bits) - 1.0, rng) {
+                return x;
+            }
         }
     }
 }
@@ -66,7 +99,7 @@ pub(crate) fn standard_normal<R: Rng + ?Sized>(t: &Tables, rng: &mut R) -> f64 {
 /// One ziggurat attempt with layer `i` and uniform `u` in (-1, 1): the sample, or `None` when
 /// the attempt is rejected and a new one must be drawn.
 #[inline(always)]
-fn attempt<R: Rng + ?Sized>(t: &Tables, i: usize, u: f64, rng: &mut R) -> Option<f64> {
+fn attempt<R: Rng + ?Sized>(t: &Ziggurat, i: usize, u: f64, rng: &mut R) -> Option<f64> {
     if u.abs() < t.ratio[i] {
         return Some(u * t.x[i]); // inside the rectangle: about 99% of attempts
     }
@@ -111,7 +144,7 @@ mod tests {
 
     #[test]
     fn tables_close_the_ziggurat() {
-        let t = tables();
+        let t = ziggurat();
         // The recurrence must land the last layer's top at the density's peak: the area of
         // the top layer x[127] (1 - f(x[127])) equals v.
         let top = t.x[LAYERS - 1] * (1.0 - (-0.5 * t.x[LAYERS - 1] * t.x[LAYERS - 1]).exp());
@@ -124,7 +157,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2020);
         check_normal(
             &(0..400_000)
-                .map(|_| standard_normal(tables(), &mut rng))
+                .map(|_| sample_standard_normal(&mut rng))
                 .collect::<Vec<_>>(),
         );
     }
