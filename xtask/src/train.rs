@@ -34,6 +34,8 @@ Options:
   --resume RUN_DIR     continue a run from its checkpoint (with --steps: a new total)
   --run-dir DIR        train into DIR exactly (resuming the run there if it has a checkpoint);
                        the job lines of `cargo xtask figure --emit-jobs` use it
+  --allow-unphysical   accept values outside their physical ranges (a mass outside 0.1-100 kg,
+                       say; docs/model.md lists them), which are refused otherwise
 
 Ctrl-C finishes the current episode, writes a checkpoint, the plots and the summary, and
 exits with code 130; --resume continues the run.";
@@ -57,6 +59,10 @@ pub fn train_task(args: &[String]) -> ExitCode {
         if a == "-h" || a == "--help" {
             println!("{TRAIN_HELP}");
             return ExitCode::SUCCESS;
+        }
+        if a == "--allow-unphysical" {
+            named.push("run.allow_unphysical=true".into());
+            continue;
         }
         let Some(v) = it.next() else {
             return usage(format_args!("`{a}` needs a value (see cargo xtask train --help)"));

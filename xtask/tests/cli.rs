@@ -205,8 +205,12 @@ fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
     let out_s = out.to_str().unwrap();
     let cfg = out.join("bad.toml");
     std::fs::write(&cfg, "[scenario]\nn_elementz = 40\n").unwrap();
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["train", "--algo", "a2c"], "a2c"),
+        (
+            &["train", "--set", "uav.mass_kg=1000"],
+            "`uav.mass_kg` (1000) lies outside the physical range",
+        ),
         (&["train", "--steps", "-5"], "--steps"),
         (&["train", "--config", cfg.to_str().unwrap()], "n_elementz"),
         (&["train", "--set", "sac.lr_actor=-1"], "sac.lr_actor"),

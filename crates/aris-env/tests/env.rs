@@ -531,6 +531,51 @@ fn each_invalid_field_has_its_own_error() {
     assert!(EnvConfig::default().validate().is_ok());
 }
 
+#[test]
+fn implausible_values_are_refused_naming_the_field_and_the_range() {
+    assert!(EnvConfig::default().check_plausible().is_ok());
+    type Edit = fn(&mut EnvConfig);
+    let cases: [(&str, Edit, &str); 4] = [
+        (
+            "mass",
+            |c| c.uav.mass_kg = 1000.0,
+            "`uav.mass_kg` (1000) lies outside the physical range [0.1, 100] kg",
+        ),
+        (
+            "power",
+            |c| c.channel.bs_power_w = 2e4,
+            "`channel.bs_power_w` (20000) lies outside the physical range [0, 1000] W",
+        ),
+        (
+            "noise in watts",
+            |c| c.channel.noise_dbm = 1e-12,
+            "`channel.noise_dbm` (0.000000000001) lies outside",
+        ),
+        (
+            "region",
+            |c| c.scenario.region_max_m = [0.5, 150.0],
+            "`scenario.region_max_m` (0.5) lies outside",
+        ),
+    ];
+    for (name, edit, message) in cases {
+        let mut c = EnvConfig::default();
+        edit(&mut c);
+        // The environment computes with it (validate passes); the plausibility check does not.
+        assert!(c.validate().is_ok() || name == "region", "case {name}");
+        let err = c.check_plausible().unwrap_err().to_string();
+        assert!(err.starts_with(message), "case {name}: {err}");
+    }
+    // A NaN is never plausible.
+    let mut c = EnvConfig::default();
+    c.uav.drag_x = f64::NAN;
+    assert!(c.check_plausible().unwrap_err().to_string().contains("uav.drag_x"));
+    // Every range holds the paper's value.
+    for r in PLAUSIBLE_RANGES {
+        let v = r.value(&EnvConfig::default());
+        assert!((r.min..=r.max).contains(&v), "{}: {v}", r.field);
+    }
+}
+
 #[cfg(feature = "serde")]
 mod toml_files {
     use super::*;

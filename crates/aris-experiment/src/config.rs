@@ -93,6 +93,11 @@ pub struct RunSettings {
     pub eval_every_steps: u64,
     /// Episodes of each periodic evaluation.
     pub selection_episodes: usize,
+    /// Accept environment values outside their documented physical ranges
+    /// (`aris_env::PLAUSIBLE_RANGES`; `cargo xtask train --allow-unphysical`). Written to a
+    /// run's `config.toml` only when set, so it keys no run that leaves it off.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub allow_unphysical: bool,
 }
 
 /// Fading seeds of evaluation episodes start here, far from the training episodes' seeds.
@@ -118,6 +123,7 @@ impl Default for RunSettings {
             flush_denormals: true,
             eval_every_steps: 0,
             selection_episodes: 3,
+            allow_unphysical: false,
         }
     }
 }
@@ -300,6 +306,13 @@ impl RunConfig {
         }
         self.backend()?;
         self.env.validate().map_err(|e| ExpError::Env(e.to_string()))?;
+        if !self.run.allow_unphysical {
+            self.env.check_plausible().map_err(|e| {
+                ExpError::Env(format!(
+                    "{e}; to run it anyway: --allow-unphysical (or run.allow_unphysical = true)"
+                ))
+            })?;
+        }
         let prefixed = |section: &str, e: aris_rl::RlError| match e {
             aris_rl::RlError::Config { field, value, rule } => invalid(&format!("{section}.{field}"), value, rule),
             other => ExpError::Rl(other.to_string()),
@@ -419,6 +432,27 @@ mod tests {
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
         let back = RunConfig::resolve(&recipe, Some(&paper_toml), &[]).unwrap();
         assert_eq!(back.env, aris_env::EnvConfig::default());
+    }
+
+    #[test]
+    fn implausible_values_need_allow_unphysical_which_keys_only_runs_that_set_it() {
+        let base = RunConfig::default();
+        let e = RunConfig::resolve(&base, None, &["uav.mass_kg=1000".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`uav.mass_kg` (1000) lies outside the physical range [0.1, 100] kg"),
+            "{e}"
+        );
+        assert!(e.contains("--allow-unphysical"), "{e}");
+        let sets = ["uav.mass_kg=1000".to_string(), "run.allow_unphysical=true".into()];
+        let c = RunConfig::resolve(&base, None, &sets).unwrap();
+        assert_eq!(c.env.uav.mass_kg, 1000.0);
+        // Off, it is not written (so no cached run's key moved); on, it is, and read back.
+        assert!(!base.to_toml_string().contains("allow_unphysical"));
+        let text = c.to_toml_string();
+        assert!(text.contains("allow_unphysical = true"));
+        assert_eq!(RunConfig::resolve(&base, Some(&text), &[]).unwrap(), c);
     }
 
     #[test]
