@@ -19,6 +19,13 @@
 //! feature `serde`, also `serde` and `toml` for configuration files. No `burn`.
 #![deny(missing_docs)]
 
+/// The version of the model: the physics and the MDP as this code computes them. It is
+/// bumped whenever a change makes a seed give another episode (a formula, a default, the
+/// order of random draws, an observation or a reward term), and it is part of every cached
+/// run's and reference's key (`aris-experiment`), so a result of an older model is never
+/// reused. Version 1 is the model of the first published figures.
+pub const MODEL_VERSION: u32 = 1;
+
 mod config;
 mod env;
 mod error;

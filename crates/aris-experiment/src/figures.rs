@@ -13,7 +13,9 @@ use crate::config::{Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
-use crate::run::{CONFIG, SUMMARY, Start, read_metrics, read_run_config, read_summary, train};
+use crate::run::{
+    CONFIG, SUMMARY, Start, config_file_text, read_metrics, read_run_config, read_summary, run_model_version, train,
+};
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, evaluate, evaluate_plan};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
@@ -486,11 +488,13 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
 /// stays within ±5% of it, the last step, and the step where it first entered that band.
 type Convergence = (String, f64, u64, u64, u64);
 
-/// The stable name of a run: 16 hex digits of the FNV-1a hash of its resolved configuration,
-/// with the sections of the learners it does not train at their defaults, so that one
-/// learner's settings (the recipe's `[ddpg]`, say) do not change the other learners' runs.
+/// The stable name of a run: 16 hex digits of the FNV-1a hash of its `config.toml` text (the
+/// model version line, [`aris_env::MODEL_VERSION`], and the resolved configuration) with the
+/// sections of the learners it does not train at their defaults, so that one learner's
+/// settings (the recipe's `[ddpg]`, say) do not change the other learners' runs, and a run of
+/// an older model is never found.
 pub fn run_key(config: &RunConfig) -> String {
-    fnv(&config.keyed().to_toml_string())
+    fnv(&config_file_text(&config.keyed()))
 }
 
 /// 64-bit FNV-1a of `text`, as 16 hex digits.
@@ -504,11 +508,12 @@ fn fnv(text: &str) -> String {
 }
 
 /// Where a reference's evaluation is cached: `results/refs/{key}.csv`, the key hashing
-/// everything the evaluation depends on (the reference and its search settings, the
-/// environment, the evaluation episodes and the planner's settings).
+/// everything the evaluation depends on (the model version, the reference and its search
+/// settings, the environment, the evaluation episodes and the planner's settings).
 pub fn reference_cache(results: &Path, r: Reference, config: &RunConfig, cem: &CemOptions) -> PathBuf {
     let text = format!(
-        "{}\n{:?}\n{:?}\n{:?}\n{:?}\n{}\n{}",
+        "model {}\n{}\n{:?}\n{:?}\n{:?}\n{:?}\n{}\n{}",
+        aris_env::MODEL_VERSION,
         r.name(),
         GoToBestOptions::default(),
         GoToBestOptions::fixed_phases(),
@@ -620,9 +625,10 @@ pub struct Rekeyed {
 /// A key hashes the resolved configuration ([`run_key`]), so a version that adds a setting
 /// changes every key although no run changes: a new setting's default keeps the behaviour before it
 /// (docs/rl.md), and a stored `config.toml` lists every value the run used. Physics or MDP
-/// code changes are not visible in a configuration; after one, delete the cache instead.
-/// A directory whose `config.toml` is missing or does not parse, or whose new key is taken,
-/// stays where it is and is listed in [`Rekeyed::skipped`].
+/// changes bump [`aris_env::MODEL_VERSION`] instead, which is part of the key: a run of
+/// another model version is never re-filed. A directory whose `config.toml` is missing or
+/// does not parse, whose model version is not this build's, or whose new key is taken, stays
+/// where it is and is listed in [`Rekeyed::skipped`].
 pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
     let runs = results.join("runs");
     let mut out = Rekeyed::default();
@@ -639,8 +645,15 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let config = match read_run_config(&dir) {
-            Ok(c) => c,
+        let config = match run_model_version(&dir).and_then(|v| read_run_config(&dir).map(|c| (v, c))) {
+            Ok((v, c)) if v == aris_env::MODEL_VERSION => c,
+            Ok((v, _)) => {
+                out.skipped.push(format!(
+                    "runs/{name}: trained by model version {v}, not this build's {}",
+                    aris_env::MODEL_VERSION
+                ));
+                continue;
+            }
             Err(e) => {
                 out.skipped.push(format!("runs/{name}: {e}"));
                 continue;
@@ -656,7 +669,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             out.skipped.push(format!("runs/{name}: its key {key} is taken"));
             continue;
         }
-        write_atomic(&dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+        write_atomic(&dir.join(CONFIG), config_file_text(&config).as_bytes())?;
         std::fs::rename(&dir, &target).map_err(|e| ExpError::io(&target, e))?;
         out.moved += 1;
     }
@@ -697,7 +710,7 @@ pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, 
             }
             let key = run_key(&config);
             let cfg = jobs_dir.join(format!("{key}.toml"));
-            write_atomic(&cfg, config.to_toml_string().as_bytes())?;
+            write_atomic(&cfg, config_file_text(&config).as_bytes())?;
             lines += &format!(
                 "cargo xtask train --config {} --run-dir {}\n",
                 shell_path(&cfg),
@@ -1667,11 +1680,19 @@ mod tests {
         std::fs::write(old.join("summary.json"), "{}").unwrap();
         let broken = results.join("runs").join("00000000000000bb");
         std::fs::create_dir_all(&broken).unwrap();
+        // A run of another model version: never re-filed, whatever its configuration.
+        let stale = results.join("runs").join("00000000000000cc");
+        std::fs::create_dir_all(&stale).unwrap();
+        std::fs::write(stale.join("config.toml"), format!("# aris model version 999\n{text}")).unwrap();
         let r = rekey_runs(&results).unwrap();
-        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 1), "{r:?}");
+        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 2), "{r:?}");
+        assert!(r.skipped[1].contains("trained by model version 999"), "{r:?}");
         let now = run_dir(&results, &config);
-        assert_eq!(std::fs::read_to_string(now.join("config.toml")).unwrap(), text);
-        assert!(now.join("summary.json").exists() && !old.exists() && broken.exists());
+        assert_eq!(
+            std::fs::read_to_string(now.join("config.toml")).unwrap(),
+            config_file_text(&config)
+        );
+        assert!(now.join("summary.json").exists() && !old.exists() && broken.exists() && stale.exists());
         let again = rekey_runs(&results).unwrap();
         assert_eq!((again.moved, again.kept), (0, 1));
         std::fs::remove_dir_all(&results).unwrap();

@@ -22,12 +22,36 @@ use std::time::Instant;
 /// File names inside a run directory.
 pub(crate) const CONFIG: &str = "config.toml";
 
+/// The first line of a run's `config.toml` (a TOML comment): the model version it was trained
+/// with, followed by the number.
+const VERSION_LINE: &str = "# aris model version ";
+
+/// A run's `config.toml`: the model version line ([`aris_env::MODEL_VERSION`]), then the
+/// resolved configuration. Hashed in keyed form, it is the run's cache key.
+pub(crate) fn config_file_text(config: &RunConfig) -> String {
+    format!("{VERSION_LINE}{}\n{}", aris_env::MODEL_VERSION, config.to_toml_string())
+}
+
 /// The configuration a run directory holds (its `config.toml`, resolved over the defaults, so
 /// that settings added since the run keep their defaults).
 pub(crate) fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
     let path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
     RunConfig::resolve(&RunConfig::default(), Some(&text), &[])
+}
+
+/// The model version a run directory was trained with (its `config.toml`'s first line; runs
+/// written before the line existed are version 1).
+pub(crate) fn run_model_version(run_dir: &Path) -> Result<u32, ExpError> {
+    let path = run_dir.join(CONFIG);
+    let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
+    match text.lines().next().and_then(|l| l.strip_prefix(VERSION_LINE)) {
+        None => Ok(1),
+        Some(v) => v
+            .trim()
+            .parse()
+            .map_err(|_| ExpError::io(&path, format!("unreadable model version `{v}`"))),
+    }
 }
 pub(crate) const METRICS: &str = "metrics.csv";
 pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
@@ -576,7 +600,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 k += 1;
             }
             std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
-            write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+            write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
             Ok((config, run_dir, agent, Vec::new()))
         }
@@ -595,11 +619,22 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
             let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
             std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
-            write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+            write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
             Ok((config, run_dir, agent, Vec::new()))
         }
         Start::Resume { run_dir, steps } => {
+            let version = run_model_version(&run_dir)?;
+            if version != aris_env::MODEL_VERSION {
+                return Err(ExpError::io(
+                    &run_dir,
+                    format!(
+                        "was trained by model version {version}, and this build computes version {} \
+                         (the physics or the MDP changed): it cannot be continued; start a new run",
+                        aris_env::MODEL_VERSION
+                    ),
+                ));
+            }
             let mut config = read_run_config(&run_dir)?;
             if let Some(steps) = steps {
                 if steps == 0 {

@@ -38,5 +38,13 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     other_run.sac.lr_actor *= 2.0;
     let e = at(&other_run).unwrap_err().to_string();
     assert!(e.contains("holds a run of another configuration"), "{e}");
+    // A run of another model version (the physics or the MDP changed since) is not continued.
+    let cfg = dir.join("config.toml");
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    let first = text.lines().next().unwrap();
+    assert_eq!(first, format!("# aris model version {}", aris_env::MODEL_VERSION));
+    std::fs::write(&cfg, text.replacen(first, "# aris model version 999", 1)).unwrap();
+    let e = at(&config).unwrap_err().to_string();
+    assert!(e.contains("was trained by model version 999"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
