@@ -1,7 +1,7 @@
 //! `cargo xtask figure` and `cargo xtask reproduce`: argument parsing around
 //! `aris_experiment::figures`.
 
-use aris_experiment::figures::{FIGURES, FigureBudget, emit_jobs, figure, run_figure};
+use aris_experiment::figures::{FigureBudget, FigureId, emit_jobs, figure, run_figure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -97,13 +97,13 @@ pub fn figure_task(args: &[String], all: bool) -> ExitCode {
         if !ids.is_empty() {
             return usage("`reproduce` takes no figure ids (it makes all of them)");
         }
-        ids = FIGURES.iter().map(|s| s.to_string()).collect();
+        ids = FigureId::ALL.iter().map(|id| id.to_string()).collect();
     } else if ids.len() != 1 {
         return usage("`figure` takes one figure id (see cargo xtask figure --help)");
     }
     let mut figs = Vec::new();
     for id in &ids {
-        match figure(id, o.budget) {
+        match id.parse().and_then(|id| figure(id, o.budget)) {
             Ok(f) => figs.push(f),
             Err(e) => return usage(e),
         }

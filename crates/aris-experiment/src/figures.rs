@@ -185,8 +185,8 @@ pub struct Point {
 /// A figure: what to compute and how to draw it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
-    /// `fig4a`, ...
-    pub id: &'static str,
+    /// Which figure.
+    pub id: FigureId,
     /// The paper's caption, shortened.
     pub title: String,
     /// What it draws.
@@ -197,11 +197,99 @@ pub struct Figure {
     pub points: Vec<Point>,
 }
 
-/// Every figure id, in the paper's order.
-pub const FIGURES: [&str; 14] = [
-    "fig4a", "fig4b", "fig4c", "fig5", "fig6", "fig7a", "fig7b", "fig8", "fig9", "fig10", "fig10b", "fig11", "fig11b",
-    "fig12",
-];
+/// A figure of the paper's Section V. Every id is listed once, here ([`FigureId::ALL`]);
+/// [`figure`] defines each, and its name (`fig4a`, ...) names its directory and CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FigureId {
+    /// `fig4a`.
+    Fig4a,
+    /// `fig4b`.
+    Fig4b,
+    /// `fig4c`.
+    Fig4c,
+    /// `fig5`.
+    Fig5,
+    /// `fig6`.
+    Fig6,
+    /// `fig7a`.
+    Fig7a,
+    /// `fig7b`.
+    Fig7b,
+    /// `fig8`.
+    Fig8,
+    /// `fig9`.
+    Fig9,
+    /// `fig10`.
+    Fig10,
+    /// `fig10b`.
+    Fig10b,
+    /// `fig11`.
+    Fig11,
+    /// `fig11b`.
+    Fig11b,
+    /// `fig12`.
+    Fig12,
+}
+
+impl FigureId {
+    /// Every figure, in the paper's order.
+    pub const ALL: [FigureId; 14] = [
+        FigureId::Fig4a,
+        FigureId::Fig4b,
+        FigureId::Fig4c,
+        FigureId::Fig5,
+        FigureId::Fig6,
+        FigureId::Fig7a,
+        FigureId::Fig7b,
+        FigureId::Fig8,
+        FigureId::Fig9,
+        FigureId::Fig10,
+        FigureId::Fig10b,
+        FigureId::Fig11,
+        FigureId::Fig11b,
+        FigureId::Fig12,
+    ];
+
+    /// The id as the paper numbers it (`fig4a`): the name of its directory and files.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            FigureId::Fig4a => "fig4a",
+            FigureId::Fig4b => "fig4b",
+            FigureId::Fig4c => "fig4c",
+            FigureId::Fig5 => "fig5",
+            FigureId::Fig6 => "fig6",
+            FigureId::Fig7a => "fig7a",
+            FigureId::Fig7b => "fig7b",
+            FigureId::Fig8 => "fig8",
+            FigureId::Fig9 => "fig9",
+            FigureId::Fig10 => "fig10",
+            FigureId::Fig10b => "fig10b",
+            FigureId::Fig11 => "fig11",
+            FigureId::Fig11b => "fig11b",
+            FigureId::Fig12 => "fig12",
+        }
+    }
+}
+
+impl std::fmt::Display for FigureId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for FigureId {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        Self::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "figure".into(),
+                value: s.into(),
+                rule: format!("must be one of {}", Self::ALL.map(FigureId::as_str).join(", ")),
+            })
+    }
+}
 
 /// fig4a's algorithms, in the paper's order (series names are their upper-case forms).
 const ALGORITHMS: [&str; 4] = ["sac-per", "sac", "ppo", "ddpg"];
@@ -219,7 +307,7 @@ fn sets(list: &[&str]) -> Vec<String> {
 }
 
 /// The definition of figure `id` at `budget`.
-pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
+pub fn figure(id: FigureId, budget: FigureBudget) -> Result<Figure, ExpError> {
     let base = budget.base();
     let run = |extra: &[&str]| -> Result<Source, ExpError> { Ok(Source::Run(Box::new(with(&base, &sets(extra))?))) };
     let reference = |r: Reference, extra: &[&str]| -> Result<Source, ExpError> {
@@ -268,8 +356,8 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
         }
     );
     let fig = match id {
-        "fig4a" => Figure {
-            id: "fig4a",
+        FigureId::Fig4a => Figure {
+            id: FigureId::Fig4a,
             title: "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; the hybrid".into(),
             kind: FigureKind::Convergence,
             x_label: "",
@@ -288,8 +376,8 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 pts
             },
         },
-        "fig4b" => Figure {
-            id: "fig4b",
+        FigureId::Fig4b => Figure {
+            id: FigureId::Fig4b,
             title: "SAC-PER at learning rates 1e-4, 1e-3, 1e-2".into(),
             kind: FigureKind::Convergence,
             x_label: "",
@@ -306,8 +394,8 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 })
                 .collect::<Result<_, ExpError>>()?,
         },
-        "fig4c" => Figure {
-            id: "fig4c",
+        FigureId::Fig4c => Figure {
+            id: FigureId::Fig4c,
             title: "SAC-PER over seeds 1, 2, 3".into(),
             kind: FigureKind::Convergence,
             x_label: "",
@@ -321,7 +409,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 })
                 .collect::<Result<_, ExpError>>()?,
         },
-        "fig5" => {
+        FigureId::Fig5 => {
             let mut pts = Vec::new();
             for h in [100.0, 150.0] {
                 for seed in [2019, 2020] {
@@ -337,15 +425,15 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 }
             }
             Figure {
-                id: "fig5",
+                id: FigureId::Fig5,
                 title: "Trajectories, proposed vs no-tilt, H = 100 / 150 m, user seeds 2019 / 2020".into(),
                 kind: FigureKind::Trajectories,
                 x_label: "",
                 points: pts,
             }
         }
-        "fig6" => Figure {
-            id: "fig6",
+        FigureId::Fig6 => Figure {
+            id: FigureId::Fig6,
             title: "Sum-rate vs N (M = K = 8)".into(),
             kind: FigureKind::Sweep,
             x_label: "RIS elements N",
@@ -356,8 +444,8 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 true,
             )?,
         },
-        "fig7a" => Figure {
-            id: "fig7a",
+        FigureId::Fig7a => Figure {
+            id: FigureId::Fig7a,
             title: "Sum-rate vs M (N = 200, K = 8)".into(),
             kind: FigureKind::Sweep,
             x_label: "BS antennas M",
@@ -368,15 +456,15 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 true,
             )?,
         },
-        "fig7b" => Figure {
-            id: "fig7b",
+        FigureId::Fig7b => Figure {
+            id: FigureId::Fig7b,
             title: "Sum-rate vs P_max (M = 8, N = 40)".into(),
             kind: FigureKind::Sweep,
             x_label: "BS power P_max (W)",
             points: sweep("channel.bs_power_w", &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], true)?,
         },
-        "fig8" => Figure {
-            id: "fig8",
+        FigureId::Fig8 => Figure {
+            id: FigureId::Fig8,
             title: "Sum-rate vs K (N = 40, M = 8, user seed 2019)".into(),
             kind: FigureKind::Sweep,
             x_label: "ground users K",
@@ -387,7 +475,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 true,
             )?,
         },
-        "fig9" => {
+        FigureId::Fig9 => {
             let mut pts = Vec::new();
             for h in [20.0, 50.0, 100.0, 150.0] {
                 for scheme in ["proposed", "no-tilt", "ignore-tilt"] {
@@ -401,14 +489,14 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 }
             }
             Figure {
-                id: "fig9",
+                id: FigureId::Fig9,
                 title: "Sum-rate vs flight height H (user seed 2018)".into(),
                 kind: FigureKind::Sweep,
                 x_label: "flight height H (m)",
                 points: pts,
             }
         }
-        "fig10" | "fig10b" => {
+        FigureId::Fig10 | FigureId::Fig10b => {
             let pts = [8500.0, 9000.0, 9500.0]
                 .iter()
                 .map(|e| {
@@ -420,13 +508,13 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 })
                 .collect::<Result<_, ExpError>>()?;
             Figure {
-                id: if id == "fig10" { "fig10" } else { "fig10b" },
-                title: if id == "fig10" {
+                id,
+                title: if id == FigureId::Fig10 {
                     "Trajectories under energy budgets 8500 / 9000 / 9500 J".into()
                 } else {
                     "Sum-rate vs energy budget".into()
                 },
-                kind: if id == "fig10" {
+                kind: if id == FigureId::Fig10 {
                     FigureKind::Trajectories
                 } else {
                     FigureKind::Sweep
@@ -435,7 +523,7 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 points: pts,
             }
         }
-        "fig11" | "fig11b" => {
+        FigureId::Fig11 | FigureId::Fig11b => {
             let pts = [0.0, 1.0, 2.0, 5.0]
                 .iter()
                 .map(|e| {
@@ -447,13 +535,13 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 })
                 .collect::<Result<_, ExpError>>()?;
             Figure {
-                id: if id == "fig11" { "fig11" } else { "fig11b" },
-                title: if id == "fig11" {
+                id,
+                title: if id == FigureId::Fig11 {
                     "Trajectories under position uncertainty ε0".into()
                 } else {
                     "Sum-rate vs position uncertainty ε0".into()
                 },
-                kind: if id == "fig11" {
+                kind: if id == FigureId::Fig11 {
                     FigureKind::Trajectories
                 } else {
                     FigureKind::Sweep
@@ -462,8 +550,8 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 points: pts,
             }
         }
-        "fig12" => Figure {
-            id: "fig12",
+        FigureId::Fig12 => Figure {
+            id: FigureId::Fig12,
             title: "Two ARIS with d_min = 10 m".into(),
             kind: FigureKind::Convergence,
             x_label: "",
@@ -473,13 +561,6 @@ pub fn figure(id: &str, budget: FigureBudget) -> Result<Figure, ExpError> {
                 run(&["scheme.n_aris=2", &steps_400k])?,
             )],
         },
-        other => {
-            return Err(ExpError::Invalid {
-                field: "figure".into(),
-                value: other.into(),
-                rule: format!("must be one of {}", FIGURES.join(", ")),
-            });
-        }
     };
     Ok(fig)
 }
@@ -821,7 +902,7 @@ pub fn run_figure(
             )));
         }
     }
-    let out_dir = results.join(fig.id);
+    let out_dir = results.join(fig.id.as_str());
     std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
     let rows = evaluate_points(fig, budget, results, log)?;
     let csv = out_dir.join(format!("{}.csv", fig.id));
@@ -832,7 +913,7 @@ pub fn run_figure(
         text.push('\n');
     }
     write_atomic(&csv, text.as_bytes())?;
-    let stem = out_dir.join(fig.id);
+    let stem = out_dir.join(fig.id.as_str());
     let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
     match fig.kind {
         FigureKind::Sweep => plot::sweep(&rows, &title, fig.x_label, &stem)?,
@@ -946,7 +1027,7 @@ fn evaluate_points(
                     ),
                 };
                 FigureRow {
-                    figure: fig.id.into(),
+                    figure: fig.id.to_string(),
                     series: p.series.clone(),
                     x: p.x,
                     mean_sum_rate,
@@ -963,7 +1044,7 @@ fn evaluate_points(
                 log(&format!("  {}: {} at x = {}", fig.id, p.series, p.x));
                 let e = reference_evaluation(results, *r, c, &budget.cem())?;
                 FigureRow {
-                    figure: fig.id.into(),
+                    figure: fig.id.to_string(),
                     series: p.series.clone(),
                     x: p.x,
                     mean_sum_rate: e.mean_sum_rate,
@@ -1029,7 +1110,7 @@ fn growth(rows: &[FigureRow], series: &str) -> Option<(usize, usize, f64, f64)> 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Claim {
     /// The figure.
-    pub figure: &'static str,
+    pub figure: FigureId,
     /// The paper's claim.
     pub claim: String,
     /// What we measured.
@@ -1044,7 +1125,7 @@ pub struct Claim {
 /// The spread of SAC-PER's evaluated sum-rate over training seeds at the default point
 /// (fig4c): the sample standard deviation of the seeds' means, and the number of seeds.
 fn seed_spread(results: &Path) -> Option<(f64, usize)> {
-    let rows = read_figure_csv(&results.join("fig4c/fig4c.csv")).ok()?;
+    let rows = read_figure_csv(&figure_csv(results, FigureId::Fig4c)).ok()?;
     let n = rows.len();
     if n < 2 {
         return None;
@@ -1101,11 +1182,11 @@ const HOVER: &str = Reference::Hover.series();
 /// `results`, each with what the runs suggest. Figures not built yet give claims with
 /// `holds: None`.
 pub fn claims(results: &Path) -> Vec<Claim> {
-    let load = |id: &str| read_figure_csv(&results.join(id).join(format!("{id}.csv"))).ok();
+    let load = |id: FigureId| read_figure_csv(&figure_csv(results, id)).ok();
     let spread = seed_spread(results);
     let noise = spread_text(spread);
     let mut out = Vec::new();
-    let mut push = |figure: &'static str, claim: &str, judged: Option<(String, Option<bool>, String)>| {
+    let mut push = |figure: FigureId, claim: &str, judged: Option<(String, Option<bool>, String)>| {
         let (measured, holds, reading) = judged.unwrap_or_else(|| (NOT_BUILT.into(), None, String::new()));
         out.push(Claim {
             figure,
@@ -1116,7 +1197,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         })
     };
     // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
-    let conv: Option<Vec<Convergence>> = load("fig4a").map(|rows| {
+    let conv: Option<Vec<Convergence>> = load(FigureId::Fig4a).map(|rows| {
         rows.iter()
             .filter_map(|r| {
                 let m = read_metrics(&results.join(&r.source).join("metrics.csv")).ok()?;
@@ -1141,7 +1222,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     });
     let conv = conv.filter(|c| !c.is_empty());
     push(
-        "fig4a",
+        FigureId::Fig4a,
         "SAC-PER reaches the highest return of the four algorithms",
         conv.as_ref().map(|c| {
             let four = |n: &str| ALGORITHMS.iter().any(|a| a.to_uppercase() == n);
@@ -1163,7 +1244,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     push(
-        "fig4a",
+        FigureId::Fig4a,
         "SAC-PER converges at about 150K steps, PPO and SAC at about 200K; DDPG does not converge",
         conv.as_ref().map(|c| {
             let text: Vec<String> = c
@@ -1197,9 +1278,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             (text.join("; "), holds, reading)
         }),
     );
-    let f6 = load("fig6");
+    let f6 = load(FigureId::Fig6);
     push(
-        "fig6",
+        FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
         f6.as_ref().and_then(|rows| {
             let gains: Vec<(f64, f64)> = ratios(rows, SAC_PER, "PPO / proposed")?
@@ -1234,10 +1315,10 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     for (id, series, what) in [
-        ("fig6", SAC_PER, "N"),
-        ("fig7a", SAC_PER, "M"),
-        ("fig7b", SAC_PER, "P_max"),
-        ("fig10b", "", "the energy budget"),
+        (FigureId::Fig6, SAC_PER, "N"),
+        (FigureId::Fig7a, SAC_PER, "M"),
+        (FigureId::Fig7b, SAC_PER, "P_max"),
+        (FigureId::Fig10b, "", "the energy budget"),
     ] {
         let rows = load(id);
         let judged = rows.as_ref().and_then(|rows| {
@@ -1280,10 +1361,10 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 reading.join("; "),
             ))
         });
-        push(id_static(id), &format!("sum-rate grows with {what}"), judged);
+        push(id, &format!("sum-rate grows with {what}"), judged);
     }
     push(
-        "fig6",
+        FigureId::Fig6,
         "the proposed scheme beats random phase and fixed RIS",
         f6.as_ref().map(|rows| {
             let p = line(rows, SAC_PER);
@@ -1324,9 +1405,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     push(
-        "fig8",
+        FigureId::Fig8,
         "sum-rate is highest for small K",
-        load("fig8").and_then(|rows| {
+        load(FigureId::Fig8).and_then(|rows| {
             let l = line(&rows, SAC_PER);
             let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
             let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
@@ -1355,9 +1436,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     push(
-        "fig9",
+        FigureId::Fig9,
         "the proposed scheme beats no-tilt and ignore-tilt, most at low altitude",
-        load("fig9").and_then(|rows| {
+        load(FigureId::Fig9).and_then(|rows| {
             let p = line(&rows, SAC_PER);
             let (nt, it) = (line(&rows, "SAC-PER / no-tilt"), line(&rows, "SAC-PER / ignore-tilt"));
             let gaps: Vec<(f64, f64)> = p
@@ -1393,7 +1474,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     push(
-        "fig6",
+        FigureId::Fig6,
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
         f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, HOVER)).map(|v| {
             (
@@ -1427,7 +1508,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         ),
     ] {
         push(
-            "fig6",
+            FigureId::Fig6,
             claim,
             f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, reference)).map(|v| {
                 (
@@ -1439,9 +1520,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         );
     }
     // The hybrid scheme (ours): fig4a's run beside fig6's references at the default point.
-    let hybrid = load("fig4a").and_then(|rows| rows.into_iter().find(|r| r.series == SAC_PER_HYBRID));
+    let hybrid = load(FigureId::Fig4a).and_then(|rows| rows.into_iter().find(|r| r.series == SAC_PER_HYBRID));
     push(
-        "fig4a",
+        FigureId::Fig4a,
         "(ours) the hybrid scheme, learned flight with each slot's phases optimized, against the references that \
          also optimize the phases",
         hybrid.and_then(|h| {
@@ -1472,8 +1553,9 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     out
 }
 
-fn id_static(id: &str) -> &'static str {
-    FIGURES.iter().find(|f| **f == id).copied().unwrap_or("?")
+/// `results/{id}/{id}.csv`.
+fn figure_csv(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join(format!("{id}.csv"))
 }
 
 fn fmt_pairs(p: &[(f64, f64)]) -> String {
@@ -1500,8 +1582,8 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
     }
     // Training time of every run the figures use, from their summaries.
     let mut runs = std::collections::BTreeMap::new();
-    for id in FIGURES {
-        if let Ok(rows) = read_figure_csv(&results.join(id).join(format!("{id}.csv"))) {
+    for id in FigureId::ALL {
+        if let Ok(rows) = read_figure_csv(&figure_csv(results, id)) {
             for r in rows.iter().filter(|r| r.source.starts_with("runs/")) {
                 if let Ok(sum) = read_summary(&results.join(&r.source).join(SUMMARY)) {
                     runs.insert(r.source.clone(), sum.wall_time_s);
@@ -1534,16 +1616,15 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
     s += &figure_sections(results, image_prefix, false);
     // Figures built at the paper budget beside these (`--results {results}/paper`).
     let paper = results.join(FigureBudget::Paper.name());
-    let built: Vec<&str> = FIGURES
-        .iter()
-        .copied()
-        .filter(|id| paper.join(id).join(format!("{id}.csv")).is_file())
+    let built: Vec<FigureId> = FigureId::ALL
+        .into_iter()
+        .filter(|&id| figure_csv(&paper, id).is_file())
         .collect();
     if budget != FigureBudget::Paper && !built.is_empty() {
         s += &format!(
             "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results {}` \
              (150K steps, 256×256, batch 256, 10 evaluation episodes). The claims these figures can judge:\n\n",
-            built.join(", "),
+            built.iter().map(|id| id.as_str()).collect::<Vec<_>>().join(", "),
             paper.display()
         );
         let judged: Vec<Claim> = claims(&paper)
@@ -1584,8 +1665,8 @@ fn claims_table(claims: &[Claim]) -> String {
 /// Each figure under `results` with its plot and rows (`built_only`: skip the missing ones).
 fn figure_sections(results: &Path, image_prefix: &str, built_only: bool) -> String {
     let mut s = String::new();
-    for id in FIGURES {
-        let Ok(rows) = read_figure_csv(&results.join(id).join(format!("{id}.csv"))) else {
+    for id in FigureId::ALL {
+        let Ok(rows) = read_figure_csv(&figure_csv(results, id)) else {
             if !built_only {
                 s += &format!("\n### {id}\n\nNot built yet.\n");
             }
@@ -1613,17 +1694,18 @@ mod tests {
     #[test]
     fn every_figure_is_defined_at_every_budget() {
         for b in [FigureBudget::Smoke, FigureBudget::Quick, FigureBudget::Paper] {
-            for id in FIGURES {
+            for id in FigureId::ALL {
                 let f = figure(id, b).unwrap();
                 assert!(!f.points.is_empty(), "{id}");
+                assert_eq!(f.id, id);
             }
         }
-        assert!(
-            figure("fig99", FigureBudget::Smoke)
-                .unwrap_err()
-                .to_string()
-                .contains("fig99")
-        );
+        // Names round-trip; an unknown one is refused naming it and the list.
+        for id in FigureId::ALL {
+            assert_eq!(id.as_str().parse::<FigureId>().unwrap(), id);
+        }
+        let e = "fig99".parse::<FigureId>().unwrap_err().to_string();
+        assert!(e.contains("fig99") && e.contains("fig4a, fig4b"), "{e}");
     }
 
     #[test]
@@ -1648,8 +1730,8 @@ mod tests {
         e.ddpg.preactivation_penalty = 7.0;
         assert_ne!(run_key(&d), run_key(&e));
         // The shared default point of two sweeps is one run.
-        let f6 = figure("fig6", FigureBudget::Smoke).unwrap();
-        let f7b = figure("fig7b", FigureBudget::Smoke).unwrap();
+        let f6 = figure(FigureId::Fig6, FigureBudget::Smoke).unwrap();
+        let f7b = figure(FigureId::Fig7b, FigureBudget::Smoke).unwrap();
         let key = |f: &Figure, x: f64| match &f.points.iter().find(|p| p.x == x).unwrap().source {
             Source::Run(c) => run_key(c),
             Source::Reference(..) => unreachable!(),
