@@ -7,7 +7,7 @@
 
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_env::{ArisEnv, EnvConfig};
-use aris_rl::{Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Replay, Sac, SacConfig};
+use aris_rl::{Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Replay, Sac, SacConfig, Transition};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
@@ -50,9 +50,7 @@ fn filled_sac(cfg: SacConfig) -> (Sac, ArisTask) {
     for _ in 0..5_000 {
         let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
         let s = env.step(&a, &mut next).expect("valid action");
-        agent
-            .observe(&obs, &a, s.reward, &next, s.terminated, s.truncated)
-            .expect("lengths");
+        agent.observe(Transition::new(&obs, &a, &s, &next)).expect("lengths");
         std::mem::swap(&mut obs, &mut next);
         if s.truncated {
             env.reset(None, &mut obs);
@@ -171,9 +169,7 @@ pub fn bench_task(args: &[String]) -> ExitCode {
     run("rl/train_loop_step/256x256_b256", &mut || {
         agent.act(&obs, false, &mut act).expect("lengths");
         let s = task.step(&act, &mut next).expect("valid action");
-        agent
-            .observe(&obs, &act, s.reward, &next, s.terminated, s.truncated)
-            .expect("lengths");
+        agent.observe(Transition::new(&obs, &act, &s, &next)).expect("lengths");
         black_box(agent.update().expect("finite losses"));
         std::mem::swap(&mut obs, &mut next);
         if s.truncated {

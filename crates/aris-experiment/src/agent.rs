@@ -2,7 +2,7 @@
 
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
-use aris_rl::{Agent, Backend, Ddpg, Ppo, RlError, Sac, UpdateMetrics};
+use aris_rl::{Agent, Backend, Ddpg, Ppo, RlError, Sac, Transition, UpdateMetrics};
 use std::path::Path;
 
 /// A SAC(-PER), PPO or DDPG agent.
@@ -91,17 +91,8 @@ impl Agent for AnyAgent {
     fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         self.inner().write_action(obs, deterministic, out)
     }
-    fn store_transition(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) {
-        self.inner()
-            .store_transition(obs, action, reward, next_obs, terminated, truncated)
+    fn store_transition(&mut self, t: Transition<'_>) {
+        self.inner().store_transition(t)
     }
     fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
         self.inner().update()

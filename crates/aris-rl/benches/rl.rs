@@ -25,9 +25,7 @@ fn filled_agent(backend: Backend) -> Sac {
     for _ in 0..5_000 {
         let a: Vec<f32> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
         let s = env.step(&a, &mut next).unwrap();
-        agent
-            .observe(&obs, &a, s.reward, &next, s.terminated, s.truncated)
-            .unwrap();
+        agent.observe(Transition::new(&obs, &a, &s, &next)).unwrap();
         std::mem::swap(&mut obs, &mut next);
         if s.terminated || s.truncated {
             env.reset(None, &mut obs);
@@ -58,9 +56,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 agent.act(&obs, false, &mut act).unwrap();
                 let s = env.step(&act, &mut next).unwrap();
-                agent
-                    .observe(&obs, &act, s.reward, &next, s.terminated, s.truncated)
-                    .unwrap();
+                agent.observe(Transition::new(&obs, &act, &s, &next)).unwrap();
                 let m = agent.update().unwrap();
                 std::mem::swap(&mut obs, &mut next);
                 if s.truncated {

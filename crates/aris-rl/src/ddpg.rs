@@ -11,7 +11,7 @@ use crate::error::{RlError, check_loss};
 use crate::nets::{Mlp, TwinCritic, host, init_rng, scalar, soft_update_mlp, soft_update_twin, tensor2};
 use crate::replay::{Batch, Replay};
 use crate::train::uniform_action;
-use crate::{Agent, Backend, UpdateMetrics};
+use crate::{Agent, Backend, Transition, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
@@ -536,15 +536,15 @@ impl Agent for Ddpg {
         }
     }
 
-    fn store_transition(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        _truncated: bool,
-    ) {
+    fn store_transition(&mut self, t: Transition<'_>) {
+        let Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated: _,
+        } = t;
         self.replay.push(obs, action, reward as f32, next_obs, terminated);
         self.steps += 1;
     }

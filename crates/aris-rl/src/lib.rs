@@ -40,4 +40,4 @@ pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
 pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
 pub use task::{ArisTask, ContinuousEnv, PointTarget, StepOutcome};
-pub use train::{Agent, EpisodeMetrics, Evaluation, UpdateMetrics, evaluate, learn};
+pub use train::{Agent, EpisodeMetrics, Evaluation, Transition, UpdateMetrics, evaluate, learn};

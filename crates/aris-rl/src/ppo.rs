@@ -4,7 +4,7 @@
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
 use crate::nets::{GaussianActor, Mlp, host, init_rng, scalar, tensor2};
-use crate::{Agent, Backend, UpdateMetrics};
+use crate::{Agent, Backend, Transition, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::Device;
@@ -403,15 +403,15 @@ impl Agent for Ppo {
         self.pending_value = self.value_of(obs);
     }
 
-    fn store_transition(
-        &mut self,
-        obs: &[f32],
-        _action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) {
+    fn store_transition(&mut self, t: Transition<'_>) {
+        let Transition {
+            obs,
+            action: _,
+            reward,
+            next_obs,
+            terminated,
+            truncated,
+        } = t;
         let mut r = reward as f32;
         // A time limit is not a terminal state: bootstrap it into the reward (as SB3 does).
         if truncated && !terminated {

@@ -8,7 +8,7 @@ use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, sof
 use crate::noise::Ar1Noise;
 use crate::replay::{Batch, PerConfig, Replay};
 use crate::train::uniform_action;
-use crate::{Agent, Backend, UpdateMetrics};
+use crate::{Agent, Backend, Transition, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
@@ -464,15 +464,15 @@ impl Agent for Sac {
         }
     }
 
-    fn store_transition(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        _truncated: bool,
-    ) {
+    fn store_transition(&mut self, t: Transition<'_>) {
+        let Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated: _,
+        } = t;
         self.replay.push(obs, action, reward as f32, next_obs, terminated);
         self.steps += 1;
     }

@@ -1,7 +1,7 @@
 //! The training loop shared by every agent, its metrics, and evaluation.
 
 use crate::error::RlError;
-use crate::task::ContinuousEnv;
+use crate::task::{ContinuousEnv, StepOutcome};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -38,34 +38,18 @@ pub trait Agent {
         Ok(())
     }
     /// Records a transition. An error names the slice whose length is not the agent's.
-    fn observe(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) -> Result<(), RlError> {
-        check_length("observation", obs.len(), self.obs_dim())?;
-        check_length("action", action.len(), self.act_dim())?;
-        check_length("next observation", next_obs.len(), self.obs_dim())?;
-        self.store_transition(obs, action, reward, next_obs, terminated, truncated);
+    fn observe(&mut self, t: Transition<'_>) -> Result<(), RlError> {
+        check_length("observation", t.obs.len(), self.obs_dim())?;
+        check_length("action", t.action.len(), self.act_dim())?;
+        check_length("next observation", t.next_obs.len(), self.obs_dim())?;
+        self.store_transition(t);
         Ok(())
     }
     /// [`act`](Agent::act) once the lengths are checked (`obs.len() == obs_dim`,
     /// `out.len() == act_dim`).
     fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
     /// [`observe`](Agent::observe) once the lengths are checked.
-    fn store_transition(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f64,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    );
+    fn store_transition(&mut self, t: Transition<'_>);
     /// Learns after a step if it is time to; the metrics of the last update, if any.
     fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError>;
     /// Environment steps observed so far.
@@ -74,6 +58,37 @@ pub trait Agent {
     fn episodes(&self) -> u64;
     /// Called by the loop when an episode ends.
     fn end_episode(&mut self);
+}
+
+/// One environment step as an agent records it.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// The observation the action was chosen on.
+    pub obs: &'a [f32],
+    /// The action taken.
+    pub action: &'a [f32],
+    /// The reward the step returned.
+    pub reward: f64,
+    /// The observation after the step.
+    pub next_obs: &'a [f32],
+    /// The episode ended in a terminal state (no bootstrap).
+    pub terminated: bool,
+    /// The episode ended at its time limit (bootstrapped).
+    pub truncated: bool,
+}
+
+impl<'a> Transition<'a> {
+    /// The transition of a step from `obs` with `action` to `next_obs`.
+    pub fn new(obs: &'a [f32], action: &'a [f32], step: &StepOutcome, next_obs: &'a [f32]) -> Self {
+        Self {
+            obs,
+            action,
+            reward: step.reward,
+            next_obs,
+            terminated: step.terminated,
+            truncated: step.truncated,
+        }
+    }
 }
 
 /// Ok when a slice has the agent's length, else [`RlError::Length`] naming it.
@@ -140,7 +155,7 @@ pub fn learn(
     for _ in 0..total_steps {
         agent.act(&obs, false, &mut action)?;
         let s = env.step(&action, &mut next)?;
-        agent.observe(&obs, &action, s.reward, &next, s.terminated, s.truncated)?;
+        agent.observe(Transition::new(&obs, &action, &s, &next))?;
         if let Some(u) = agent.update()? {
             m.train = u;
         }

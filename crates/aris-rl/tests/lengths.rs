@@ -1,7 +1,18 @@
 //! A user feeds an agent slices of the wrong length: every agent answers with
 //! `RlError::Length` naming the slice, before burn sees it, and is unchanged by the refused call.
 
-use aris_rl::{Agent, Backend, Ddpg, DdpgConfig, Ppo, PpoConfig, RlError, Sac, SacConfig};
+use aris_rl::{Agent, Backend, Ddpg, DdpgConfig, Ppo, PpoConfig, RlError, Sac, SacConfig, Transition};
+
+fn step<'a>(obs: &'a [f32], action: &'a [f32], next_obs: &'a [f32]) -> Transition<'a> {
+    Transition {
+        obs,
+        action,
+        reward: 1.0,
+        next_obs,
+        terminated: false,
+        truncated: false,
+    }
+}
 
 fn agents() -> Vec<(&'static str, Box<dyn Agent>)> {
     let backend = Backend::default_cpu;
@@ -44,18 +55,14 @@ fn a_wrong_length_is_an_error_naming_the_slice() {
             msg, "the observation has 0 entries; the agent was built for 3",
             "{name}"
         );
-        let e = agent
-            .observe(&[0.0; 3], &[0.0; 1], 1.0, &[0.0; 3], false, false)
-            .unwrap_err();
+        let e = agent.observe(step(&[0.0; 3], &[0.0; 1], &[0.0; 3])).unwrap_err();
         assert_eq!(length_of(e), ("action", 1, 2), "{name}");
-        let e = agent
-            .observe(&[0.0; 3], &[0.0; 2], 1.0, &[0.0; 5], false, false)
-            .unwrap_err();
+        let e = agent.observe(step(&[0.0; 3], &[0.0; 2], &[0.0; 5])).unwrap_err();
         assert_eq!(length_of(e), ("next observation", 5, 3), "{name}");
         // Refused calls store nothing; right lengths still work.
         assert_eq!(agent.steps(), 0, "{name}");
         agent.act(&[0.1; 3], false, &mut out).unwrap();
-        agent.observe(&[0.1; 3], &out, 1.0, &[0.2; 3], false, false).unwrap();
+        agent.observe(step(&[0.1; 3], &out, &[0.2; 3])).unwrap();
         assert_eq!(agent.steps(), 1, "{name}");
         assert!(out.iter().all(|a| (-1.0..=1.0).contains(a)), "{name}: {out:?}");
     }
