@@ -10,8 +10,10 @@ use std::sync::atomic::AtomicBool;
 #[test]
 fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     // Measured in release on 2026-12-15 (5 evaluation episodes, seeds EVAL_SEED_BASE + i),
-    // training seeds 1 to 5 at this budget: 1075, 1243, 1243, 954, 1246 (hover 523, so 1.82×
-    // to 2.38×). The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps (docs/rl.md).
+    // training seeds 1 to 5 at this budget, the recipe with the safe layer: 811, 1212, 1218,
+    // 1200, 1332 (hover 523, so 1.55× to 2.54×; this seed, 2, at 2.32×). Before the layer:
+    // 1075, 1243, 1243, 954, 1246. The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps
+    // (docs/rl.md), so 1.6× fails if the recipe regresses towards it.
     let mut config = RunConfig::recipe(Budget::Smoke);
     config.run.steps = 12_000;
     config.run.seed = 2;
