@@ -13,8 +13,8 @@ pub const TRAIN_HELP: &str = "\
 Usage: cargo xtask train [options]
 
 Trains a policy on the paper's scenario with the aris recipe (configs/aris.toml: attitude held
-within 0.33 rad, phases fixed, best-checkpoint selection; docs/rl.md says why) and leaves a
-run directory
+within 0.33 rad, each change projected to keep |a| <= a_max and |v| <= v_max, phases fixed,
+best-checkpoint selection; docs/rl.md says why) and leaves a run directory
 runs/{scheme}__{algo}__{seed}__{timestamp}/ with config.toml, metrics.csv, checkpoint.ckpt,
 eval_trajectory.csv, learning_curve.{png,svg}, trajectory.{png,svg} and summary.json.
 
