@@ -13,9 +13,7 @@ use crate::config::{Budget, RunConfig};
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
-use crate::run::{
-    CONFIG, SUMMARY, Start, config_file_text, read_metrics, read_run_config, read_summary, run_model_version, train,
-};
+use crate::run::{CONFIG, SUMMARY, Start, config_file_text, read_metrics, read_run_file, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, evaluate, evaluate_plan};
 use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
@@ -726,7 +724,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let config = match run_model_version(&dir).and_then(|v| read_run_config(&dir).map(|c| (v, c))) {
+        let config = match read_run_file(&dir) {
             Ok((v, c)) if v == aris_env::MODEL_VERSION => c,
             Ok((v, _)) => {
                 out.skipped.push(format!(

@@ -32,26 +32,41 @@ pub(crate) fn config_file_text(config: &RunConfig) -> String {
     format!("{VERSION_LINE}{}\n{}", aris_env::MODEL_VERSION, config.to_toml_string())
 }
 
-/// The configuration a run directory holds (its `config.toml`, resolved over the defaults, so
-/// that settings added since the run keep their defaults).
-pub(crate) fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
+/// A run directory's `config.toml`, read once: the model version that trained it (the first
+/// line; runs written before the line existed are version 1) and the configuration, resolved
+/// over the defaults so that settings added since the run keep their defaults.
+pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError> {
     let path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
-    RunConfig::resolve(&RunConfig::default(), Some(&text), &[])
-}
-
-/// The model version a run directory was trained with (its `config.toml`'s first line; runs
-/// written before the line existed are version 1).
-pub(crate) fn run_model_version(run_dir: &Path) -> Result<u32, ExpError> {
-    let path = run_dir.join(CONFIG);
-    let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
-    match text.lines().next().and_then(|l| l.strip_prefix(VERSION_LINE)) {
-        None => Ok(1),
+    let version = match text.lines().next().and_then(|l| l.strip_prefix(VERSION_LINE)) {
+        None => 1,
         Some(v) => v
             .trim()
             .parse()
-            .map_err(|_| ExpError::io(&path, format!("unreadable model version `{v}`"))),
+            .map_err(|_| ExpError::io(&path, format!("unreadable model version `{v}`")))?,
+    };
+    Ok((version, RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?))
+}
+
+/// Ok when a run directory's model version is this build's: a run of another version (the
+/// physics or the MDP changed since) is not continued.
+fn check_model_version(run_dir: &Path, version: u32) -> Result<(), ExpError> {
+    if version == aris_env::MODEL_VERSION {
+        return Ok(());
     }
+    Err(ExpError::io(
+        run_dir,
+        format!(
+            "was trained by model version {version}, and this build computes version {} \
+             (the physics or the MDP changed): it cannot be continued; start a new run",
+            aris_env::MODEL_VERSION
+        ),
+    ))
+}
+
+/// The configuration a run directory holds ([`read_run_file`] without the version).
+pub(crate) fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
+    read_run_file(run_dir).map(|(_, config)| config)
 }
 pub(crate) const METRICS: &str = "metrics.csv";
 pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
@@ -608,7 +623,9 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             let config = *config;
             config.validate()?;
             if run_dir.join(CHECKPOINT).exists() {
-                if read_run_config(&run_dir)?.keyed() != config.keyed() {
+                let (version, existing) = read_run_file(&run_dir)?;
+                check_model_version(&run_dir, version)?;
+                if existing.keyed() != config.keyed() {
                     return Err(ExpError::io(
                         &run_dir,
                         "holds a run of another configuration; remove it or choose another directory",
@@ -624,18 +641,8 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             Ok((config, run_dir, agent, Vec::new()))
         }
         Start::Resume { run_dir, steps } => {
-            let version = run_model_version(&run_dir)?;
-            if version != aris_env::MODEL_VERSION {
-                return Err(ExpError::io(
-                    &run_dir,
-                    format!(
-                        "was trained by model version {version}, and this build computes version {} \
-                         (the physics or the MDP changed): it cannot be continued; start a new run",
-                        aris_env::MODEL_VERSION
-                    ),
-                ));
-            }
-            let mut config = read_run_config(&run_dir)?;
+            let (version, mut config) = read_run_file(&run_dir)?;
+            check_model_version(&run_dir, version)?;
             if let Some(steps) = steps {
                 if steps == 0 {
                     return Err(ExpError::Invalid {
@@ -667,7 +674,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 write_evals(&run_dir.join(EVALS), &evals)?;
             }
             if steps.is_some() {
-                write_atomic(&run_dir.join(CONFIG), config.to_toml_string().as_bytes())?;
+                write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             }
             Ok((config, run_dir, agent, rows))
         }

@@ -38,6 +38,17 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     other_run.sac.lr_actor *= 2.0;
     let e = at(&other_run).unwrap_err().to_string();
     assert!(e.contains("holds a run of another configuration"), "{e}");
+    // Resuming with a new total rewrites config.toml and keeps its model version line.
+    let longer = train(
+        Start::Resume {
+            run_dir: dir.clone(),
+            steps: Some(180),
+        },
+        &AtomicBool::new(false),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(longer.summary.steps, 180);
     // A run of another model version (the physics or the MDP changed since) is not continued.
     let cfg = dir.join("config.toml");
     let text = std::fs::read_to_string(&cfg).unwrap();
