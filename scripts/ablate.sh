@@ -12,7 +12,7 @@ bin=${XTASK_BIN:-target/release/xtask}
 run_seed() {
   local s=$1; shift
   [ -f "$root/seed$s/summary.json" ] && return 0
-  "$bin" train --budget smoke --seed "$s" --run-dir "$root/seed$s" --set run.eval_episodes=10 "$@" \
+  "$bin" train --budget quick --seed "$s" --run-dir "$root/seed$s" --set run.eval_episodes=10 "$@" \
     > "$root/seed$s.log" 2>&1
 }
 seeds=${SEEDS:-"1 2 3"}

@@ -5,6 +5,7 @@
 //! 50 ms each; the median over batches of the time per iteration is reported. The criterion
 //! suites (`cargo xtask bench --criterion`) measure the same code with confidence intervals.
 
+use crate::{Failure, TaskResult};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_env::{ArisEnv, EnvConfig};
 use aris_rl::{Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Replay, Sac, SacConfig, Transition};
@@ -13,8 +14,7 @@ use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use std::path::Path;
-use std::process::ExitCode;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Median seconds per call of `f`.
@@ -59,27 +59,24 @@ fn filled_sac(cfg: SacConfig) -> (Sac, ArisTask) {
     (agent, env)
 }
 
-pub fn bench_task(args: &[String]) -> ExitCode {
-    let mut samples = 30;
-    let mut json: Option<String> = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--quick" => samples = 9,
-            "--json" => match it.next() {
-                Some(f) => json = Some(f.clone()),
-                None => {
-                    eprintln!("error: `--json` needs a file name");
-                    return ExitCode::from(2);
-                }
-            },
-            "--criterion" => return crate::criterion_bench(args),
-            other => {
-                eprintln!("error: unknown option `{other}` for `bench` (known: --quick, --json FILE, --criterion)");
-                return ExitCode::from(2);
-            }
-        }
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// 9 samples per benchmark instead of 30 (with --criterion: 1 s warm-up, 2 s measurement)
+    #[arg(long)]
+    quick: bool,
+    /// also write the medians to FILE
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// run the criterion suites of every crate instead, and tabulate their medians
+    #[arg(long)]
+    criterion: bool,
+}
+
+pub fn bench_task(args: BenchArgs) -> TaskResult {
+    if args.criterion {
+        return criterion_bench(args.quick);
     }
+    let samples = if args.quick { 9 } else { 30 };
     aris_rl::set_flush_denormal(true);
     let mut rows: Vec<(&str, f64)> = Vec::new();
     let mut run = |name: &'static str, f: &mut dyn FnMut()| {
@@ -201,12 +198,99 @@ pub fn bench_task(args: &[String]) -> ExitCode {
     if let Err(e) = aris_experiment::write_atomic(&saved, text.as_bytes()) {
         eprintln!("warning: could not save the results for the next comparison: {e}");
     }
-    if let Some(f) = json {
-        if let Err(e) = aris_experiment::write_atomic(Path::new(&f), text.as_bytes()) {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
-        eprintln!("wrote {f}");
+    if let Some(f) = args.json {
+        aris_experiment::write_atomic(&f, text.as_bytes()).map_err(Failure::runtime)?;
+        eprintln!("wrote {}", f.display());
     }
-    ExitCode::SUCCESS
+    Ok(())
+}
+
+/// The criterion suites of every crate, then a table of their medians read back from
+/// criterion's `estimates.json` files.
+fn criterion_bench(quick: bool) -> TaskResult {
+    let mut cmd = vec![
+        "bench",
+        "-p",
+        "aris-channel",
+        "-p",
+        "aris-beamforming",
+        "-p",
+        "aris-env",
+        "-p",
+        "aris-rl",
+        // Only the criterion targets (`--benches` would include the libs, whose libtest harness
+        // rejects criterion's options).
+        "--bench",
+        "*",
+        "--",
+    ];
+    if quick {
+        cmd.extend(["--warm-up-time", "1", "--measurement-time", "2"]);
+    }
+    let started = std::time::SystemTime::now();
+    if !crate::cargo(&cmd) {
+        return Err(Failure::runtime("cargo bench failed (its output is above)"));
+    }
+    let dir = crate::root().join("target").join("criterion");
+    let mut rows = Vec::new();
+    collect_medians(&dir, started, &mut rows);
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
+    println!("\n{:<45} {:>12}", "benchmark", "median");
+    for (name, ns) in rows {
+        println!("{name:<45} {:>12}", crate::human(ns));
+    }
+    Ok(())
+}
+
+/// Medians of the benchmarks that ran since `since` (criterion keeps results of older runs).
+fn collect_medians(dir: &Path, since: std::time::SystemTime, rows: &mut Vec<(String, f64)>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if !p.is_dir() {
+            continue;
+        }
+        let est = p.join("new").join("estimates.json");
+        let fresh = std::fs::metadata(&est)
+            .and_then(|m| m.modified())
+            .is_ok_and(|t| t >= since);
+        if !fresh && est.exists() {
+            continue;
+        }
+        if let (Ok(estimates), Ok(benchmark)) = (
+            std::fs::read_to_string(&est),
+            std::fs::read_to_string(p.join("new").join("benchmark.json")),
+        ) {
+            if let Some(row) = criterion_median(&estimates, &benchmark) {
+                rows.push(row);
+            }
+        } else if p.file_name().is_some_and(|n| n != "report") {
+            collect_medians(&p, since, rows);
+        }
+    }
+}
+
+/// A benchmark's full id and median (ns) from criterion's `benchmark.json` and
+/// `estimates.json`.
+fn criterion_median(estimates: &str, benchmark: &str) -> Option<(String, f64)> {
+    let estimates: serde_json::Value = serde_json::from_str(estimates).ok()?;
+    let benchmark: serde_json::Value = serde_json::from_str(benchmark).ok()?;
+    let ns = estimates.get("median")?.get("point_estimate")?.as_f64()?;
+    let id = benchmark.get("full_id")?.as_str()?;
+    Some((id.to_string(), ns))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn reads_criterion_estimates() {
+        let est = r#"{"mean":{"point_estimate":10.0},"median":{"confidence_interval":{"lower_bound":1.0},"point_estimate":12345.5,"standard_error":3.0}}"#;
+        assert_eq!(
+            super::criterion_median(est, r#"{"group_id":"g","full_id":"slot/x/N40"}"#),
+            Some(("slot/x/N40".to_string(), 12345.5))
+        );
+        assert_eq!(super::criterion_median(est, "{}"), None);
+    }
 }

@@ -1,164 +1,106 @@
 //! `cargo xtask figure` and `cargo xtask reproduce`: argument parsing around
 //! `aris_experiment::figures`.
 
-use aris_experiment::figures::{FigureBudget, FigureId, emit_jobs, figure, run_figure};
+use crate::{Failure, TaskResult};
+use aris_experiment::Budget;
+use aris_experiment::figures::{Figure, FigureId, emit_jobs, figure, run_figure};
 use std::path::PathBuf;
-use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
-pub const FIGURE_HELP: &str = "\
-Usage: cargo xtask figure ID [--budget smoke|quick|paper] [--jobs N] [--results DIR]
-                             [--emit-jobs FILE] [--collect] [--rekey]
+#[derive(Debug, clap::Args)]
+pub struct FigureArgs {
+    /// fig4a fig4b fig4c fig5 fig6 fig7a fig7b fig8 fig9 fig10 fig10b fig11 fig11b fig12
+    #[arg(value_name = "ID", value_parser = |s: &str| s.parse::<FigureId>().map_err(crate::rule))]
+    id: FigureId,
+    #[command(flatten)]
+    options: Options,
+}
 
-Trains the runs figure ID needs (reusing finished runs of the same resolved configuration),
-evaluates them and the references, and writes results/ID/ID.csv and results/ID/ID.png/.svg.
-IDs: fig4a fig4b fig4c fig5 fig6 fig7a fig7b fig8 fig9 fig10 fig10b fig11 fig11b fig12.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    #[command(flatten)]
+    options: Options,
+}
 
-  --budget B        smoke (tests) | quick (default: 30000 steps, 64x64) | paper (150K, 256x256)
-  --jobs N          runs trained at once (default 1; each uses one core)
-  --results DIR     where runs and figures go (default results/)
-  --emit-jobs FILE  write one self-contained command per missing run instead of training
-                    (run them with GNU parallel or as a Slurm array), then use --collect
-  --collect         build the figure from finished run directories only (no training)
-  --rekey           first re-file the cached runs of DIR/runs under the keys this version
-                    gives their config.toml (after an upgrade that added settings whose
-                    defaults keep the old behaviour; not after physics changes)";
-
+#[derive(Debug, clap::Args)]
 struct Options {
-    budget: FigureBudget,
+    /// smoke (tests: 600 steps, 32x32) | quick (30000 steps, 64x64) | paper (150K, 256x256)
+    #[arg(long, value_name = "B", default_value = "quick",
+          value_parser = |s: &str| s.parse::<Budget>().map_err(crate::rule))]
+    budget: Budget,
+    /// runs trained at once (each uses one core)
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = crate::positive::<usize>,
+          allow_hyphen_values = true)]
     jobs: usize,
+    /// where runs and figures go
+    #[arg(long, value_name = "DIR", default_value = "results")]
     results: PathBuf,
+    /// write one self-contained command per missing run instead of training (run them with
+    /// GNU parallel or as a Slurm array), then use --collect
+    #[arg(long = "emit-jobs", value_name = "FILE")]
     emit: Option<PathBuf>,
+    /// build the figure from finished run directories only (no training)
+    #[arg(long)]
     collect: bool,
+    /// first re-file the cached runs of DIR/runs under the keys this version gives their
+    /// config.toml (after an upgrade that added settings whose defaults keep the old
+    /// behaviour; not after physics changes)
+    #[arg(long)]
     rekey: bool,
 }
 
-fn usage(e: impl std::fmt::Display) -> ExitCode {
-    eprintln!("error: {e}");
-    ExitCode::from(2)
+pub fn figure_task(a: FigureArgs) -> TaskResult {
+    run(&a.options, &[a.id], false)
 }
 
-fn parse(args: &[String], ids: &mut Vec<String>) -> Result<Options, String> {
-    let mut o = Options {
-        budget: FigureBudget::Quick,
-        jobs: 1,
-        results: PathBuf::from("results"),
-        emit: None,
-        collect: false,
-        rekey: false,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = || it.next().cloned().ok_or_else(|| format!("`{a}` needs a value"));
-        match a.as_str() {
-            "--budget" => o.budget = value()?.parse().map_err(|e: aris_experiment::ExpError| e.to_string())?,
-            "--jobs" => {
-                let v = value()?;
-                o.jobs = match v.parse::<usize>() {
-                    Ok(n) if n > 0 => n,
-                    _ => return Err(format!("`--jobs` ({v}) must be a positive integer")),
-                }
-            }
-            "--results" => o.results = PathBuf::from(value()?),
-            "--emit-jobs" => o.emit = Some(PathBuf::from(value()?)),
-            "--collect" => o.collect = true,
-            "--rekey" => o.rekey = true,
-            other if other.starts_with("--") => return Err(format!("unknown option `{other}`")),
-            id => ids.push(id.to_string()),
-        }
-    }
-    Ok(o)
+pub fn reproduce_task(a: ReproduceArgs) -> TaskResult {
+    run(&a.options, &FigureId::ALL, true)
 }
 
-fn stop_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let s = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        if s.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\nCtrl-C: finishing the current episodes and checkpointing (again to quit now)");
-    });
-    stop
-}
-
-pub fn figure_task(args: &[String], all: bool) -> ExitCode {
-    if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!("{FIGURE_HELP}");
-        return ExitCode::SUCCESS;
-    }
-    let mut ids = Vec::new();
-    let o = match parse(args, &mut ids) {
-        Ok(o) => o,
-        Err(e) => return usage(e),
-    };
-    if all {
-        if !ids.is_empty() {
-            return usage("`reproduce` takes no figure ids (it makes all of them)");
-        }
-        ids = FigureId::ALL.iter().map(|id| id.to_string()).collect();
-    } else if ids.len() != 1 {
-        return usage("`figure` takes one figure id (see cargo xtask figure --help)");
-    }
-    let mut figs = Vec::new();
-    for id in &ids {
-        match id.parse().and_then(|id| figure(id, o.budget)) {
-            Ok(f) => figs.push(f),
-            Err(e) => return usage(e),
-        }
-    }
+fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
+    let figs = ids
+        .iter()
+        .map(|&id| figure(id, o.budget))
+        .collect::<Result<Vec<Figure>, _>>()?;
     if o.rekey {
-        match aris_experiment::figures::rekey_runs(&o.results) {
-            Ok(r) => {
-                eprintln!(
-                    "rekey: {} run(s) moved to their current key, {} already there",
-                    r.moved, r.kept
-                );
-                for s in &r.skipped {
-                    eprintln!("rekey: left {s}");
-                }
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::FAILURE;
-            }
+        let r = aris_experiment::figures::rekey_runs(&o.results).map_err(Failure::runtime)?;
+        eprintln!(
+            "rekey: {} run(s) moved to their current key, {} already there",
+            r.moved, r.kept
+        );
+        for s in &r.skipped {
+            eprintln!("rekey: left {s}");
         }
     }
     if let Some(file) = &o.emit {
-        return match emit_jobs(&figs, &o.results, file) {
-            Ok(n) => {
-                println!("wrote {n} job line(s) to {}", file.display());
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        };
+        let n = emit_jobs(&figs, &o.results, file).map_err(Failure::runtime)?;
+        println!("wrote {n} job line(s) to {}", file.display());
+        return Ok(());
     }
-    let stop = stop_flag();
+    let stop = crate::stop_on_ctrl_c("finishing the current episodes and checkpointing");
     let started = std::time::Instant::now();
     let log = |m: &str| eprintln!("{m}");
     for f in &figs {
-        match run_figure(f, o.budget, &o.results, o.jobs, o.collect, &stop, &log) {
-            Ok(r) => println!(
-                "{}: {} ({} run(s) trained, {} reused), {}",
-                f.id,
-                r.csv.display(),
-                r.trained,
-                r.reused,
-                r.png.display()
-            ),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::FAILURE;
+        let r = run_figure(f, o.budget, &o.results, o.jobs, o.collect, &stop, &log).map_err(|e| {
+            if stop.load(Ordering::SeqCst) {
+                eprintln!("{e}");
+                Failure::Interrupted
+            } else {
+                Failure::runtime(e)
             }
-        }
+        })?;
+        println!(
+            "{}: {} ({} run(s) trained, {} reused), {}",
+            f.id,
+            r.csv.display(),
+            r.trained,
+            r.reused,
+            r.png.display()
+        );
     }
     let wall = started.elapsed().as_secs_f64();
     eprintln!("done in {wall:.0} s");
-    if all {
+    if report {
         // The report beside the results, and as docs/reproduction.md for the default folder.
         let here = aris_experiment::figures::report(&o.results, o.budget, "", Some(wall));
         let mut targets = vec![(o.results.join("reproduction.md"), here)];
@@ -167,12 +109,9 @@ pub fn figure_task(args: &[String], all: bool) -> ExitCode {
             targets.push((crate::root().join("docs").join("reproduction.md"), docs));
         }
         for (path, text) in targets {
-            if let Err(e) = aris_experiment::write_atomic(&path, text.as_bytes()) {
-                eprintln!("error: {e}");
-                return ExitCode::FAILURE;
-            }
+            aris_experiment::write_atomic(&path, text.as_bytes()).map_err(Failure::runtime)?;
             println!("report: {}", path.display());
         }
     }
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -3,72 +3,233 @@
 //! xtask only parses arguments and orchestrates; the work lives in the library crates and
 //! `cargo test` stays the single source of truth for correctness. Bare `cargo xtask` lists
 //! the tasks.
+//!
+//! The tasks are declared with clap's derive API; every failure is a [`Failure`], and
+//! [`Failure::exit_code`] is the one place that turns it into the process's exit code
+//! (usage 2, runtime 1, Ctrl-C 130). Error messages are one line naming the option or field.
 
 mod bench;
 mod figure;
 mod train;
 
+use aris_experiment::ExpError;
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// (name, one-line description) of every task.
-const TASKS: &[(&str, &str)] = &[
-    (
-        "train",
-        "train SAC-PER (or --algo) on the paper defaults into runs/...; --budget smoke: about a minute; --help",
-    ),
-    (
-        "eval",
-        "evaluate a run's policy beside the hover, phase-optimized, go-to-best (two kinds) and planned references",
-    ),
-    (
-        "bench",
-        "env-step, beamforming, sum-tree and SAC-update medians in one process; --json F, --quick, --criterion",
-    ),
-    (
-        "figure",
-        "train, evaluate and plot one paper figure into results/ID/ (--budget, --jobs, --emit-jobs, --collect)",
-    ),
-    (
-        "reproduce",
-        "every figure of the paper at a budget, and docs/reproduction.md (see figure --help)",
-    ),
-    (
-        "references",
-        "evaluate hover, phase-optimized, go-to-best (two kinds), CEM planner [--config F] [--scheme S] [--episodes N]",
-    ),
-    (
-        "ci",
-        "what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
-    ),
-];
+/// `cargo xtask <task> [options]`: project automation for aris.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask", disable_version_flag = true)]
+struct Cli {
+    #[command(subcommand)]
+    task: Option<Task>,
+}
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        None | Some("help" | "-h" | "--help") => {
-            print_tasks();
-            ExitCode::SUCCESS
+#[derive(Debug, Subcommand)]
+enum Task {
+    /// train SAC-PER (or --algo) on the paper defaults into runs/...; --budget quick: about a minute
+    ///
+    /// Trains a policy on the paper's scenario with the aris recipe (configs/aris.toml: attitude
+    /// held within 0.33 rad, each change projected to keep |a| <= a_max and |v| <= v_max, phases
+    /// fixed, best-checkpoint selection; docs/rl.md says why) and leaves a run directory
+    /// runs/{scheme}__{algo}__{seed}__{timestamp}/ with config.toml, metrics.csv, checkpoint.ckpt,
+    /// eval_trajectory.csv, learning_curve.{png,svg}, trajectory.{png,svg} and summary.json.
+    Train(train::TrainArgs),
+    /// evaluate a run's policy beside the hover, phase-optimized, go-to-best (two kinds) and planned references
+    ///
+    /// Evaluates the run's policy deterministically beside the hover, hover + phase-optimized,
+    /// go-to-best, go-to-best with fixed phases and planned (CEM) references, on the same scenario
+    /// and fading seeds, and prints the table (mean ± std sum-rate, energy, violations, and the
+    /// policy's ratio to each). The phase-optimized references choose each slot's phases from its
+    /// realized fading, which the policy does not observe; go-to-best with fixed phases is what
+    /// flying alone attains without that knowledge.
+    Eval(train::EvalArgs),
+    /// env-step, beamforming, sum-tree and SAC-update medians in one process; --json F, --quick, --criterion
+    ///
+    /// The env-step, beamforming, sum-tree and SAC-update benchmarks in one process, as a table
+    /// of medians with the ratio to the previous run's (saved in target/xtask-bench.json).
+    Bench(bench::BenchArgs),
+    /// train, evaluate and plot one paper figure into results/ID/ (--budget, --jobs, --emit-jobs, --collect)
+    ///
+    /// Trains the runs figure ID needs (reusing finished runs of the same resolved configuration),
+    /// evaluates them and the references, and writes results/ID/ID.csv and results/ID/ID.png/.svg.
+    Figure(figure::FigureArgs),
+    /// every figure of the paper at a budget, and docs/reproduction.md (see figure --help)
+    ///
+    /// Every figure of the paper at a budget (see `cargo xtask figure --help`), then the report
+    /// results/reproduction.md (and docs/reproduction.md for the default results folder).
+    Reproduce(figure::ReproduceArgs),
+    /// evaluate hover, phase-optimized, go-to-best (two kinds), CEM planner [--config F] [--scheme S] [--episodes N]
+    ///
+    /// Evaluates the non-learning references on a scenario and prints them as a table.
+    References(ReferencesArgs),
+    /// what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace
+    Ci,
+}
+
+/// Why a task did not succeed. [`Failure::exit_code`] maps each kind to its exit code.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Failure {
+    /// The user's input is at fault: an option, a value, a file or a configuration field.
+    Usage(String),
+    /// Something failed while running.
+    Runtime(String),
+    /// Stopped by Ctrl-C after saving what it had (the task printed how to go on).
+    Interrupted,
+}
+
+impl Failure {
+    /// The process exit code of each kind: usage 2, runtime 1, Ctrl-C 130 (128 + SIGINT).
+    pub(crate) const fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Usage(_) => 2,
+            Failure::Runtime(_) => 1,
+            Failure::Interrupted => 130,
         }
-        Some("train") => train::train_task(&args[1..]),
-        Some("eval") => train::eval_task(&args[1..]),
-        Some("bench") => bench::bench_task(&args[1..]),
-        Some("figure") => figure::figure_task(&args[1..], false),
-        Some("reproduce") => figure::figure_task(&args[1..], true),
-        Some("ci") => ci(),
-        Some("references") => references(&args[1..]),
-        Some(other) => {
-            eprintln!("error: unknown task `{other}`\n");
-            print_tasks();
-            ExitCode::from(2)
+    }
+
+    /// A usage failure.
+    pub(crate) fn usage(e: impl std::fmt::Display) -> Self {
+        Failure::Usage(e.to_string())
+    }
+
+    /// A runtime failure.
+    pub(crate) fn runtime(e: impl std::fmt::Display) -> Self {
+        Failure::Runtime(e.to_string())
+    }
+
+    /// The clap error of a command line that did not parse, as one line in the project's style
+    /// (`` `--steps` (-5) must be a positive integer ``).
+    fn from_clap(e: &clap::Error) -> Self {
+        use clap::error::{ContextKind, ContextValue, ErrorKind};
+        if e.kind() == ErrorKind::ValueValidation
+            && let (Some(ContextValue::String(arg)), Some(ContextValue::String(value))) =
+                (e.get(ContextKind::InvalidArg), e.get(ContextKind::InvalidValue))
+        {
+            // "--steps <N>" names the option; a positional "<ID>" is named "ID".
+            let field = arg.split(' ').next().unwrap_or(arg).trim_matches(['<', '>', '[', ']']);
+            let rule = std::error::Error::source(e).map_or_else(|| "is invalid".to_string(), |s| s.to_string());
+            return Failure::usage(ExpError::Invalid {
+                field: field.into(),
+                value: value.clone(),
+                rule,
+            });
+        }
+        // clap's first paragraph, on one line, and the task whose help to read.
+        let rendered = e.render().to_string();
+        let what: Vec<&str> = rendered
+            .lines()
+            .take_while(|l| !l.trim().is_empty())
+            .map(str::trim)
+            .collect();
+        let task = rendered.lines().find_map(|l| l.strip_prefix("Usage: ")).map_or_else(
+            || "cargo xtask".to_string(),
+            |u| {
+                let words: Vec<&str> = u.split(' ').take_while(|w| !w.starts_with(['[', '<', '-'])).collect();
+                words.join(" ")
+            },
+        );
+        Failure::Usage(format!(
+            "{} (see {task} --help)",
+            what.join(" ").trim_start_matches("error: ")
+        ))
+    }
+}
+
+impl From<ExpError> for Failure {
+    fn from(e: ExpError) -> Self {
+        if e.is_usage() {
+            Failure::usage(e)
+        } else {
+            Failure::runtime(e)
         }
     }
 }
 
-fn print_tasks() {
-    println!("Usage: cargo xtask <task> [options]\n\nTasks:");
-    for (name, what) in TASKS {
-        println!("  {name:<11} {what}");
+/// What a task returns.
+pub(crate) type TaskResult = Result<(), Failure>;
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help: clap's text on stdout, success.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => return exit(Err(Failure::from_clap(&e))),
+    };
+    exit(match cli.task {
+        None => {
+            let _ = Cli::command().print_help();
+            Ok(())
+        }
+        Some(Task::Train(a)) => train::train_task(a),
+        Some(Task::Eval(a)) => train::eval_task(a),
+        Some(Task::Bench(a)) => bench::bench_task(a),
+        Some(Task::Figure(a)) => figure::figure_task(a),
+        Some(Task::Reproduce(a)) => figure::reproduce_task(a),
+        Some(Task::References(a)) => references(a),
+        Some(Task::Ci) => ci(),
+    })
+}
+
+/// Prints a failure's message and returns its exit code.
+fn exit(result: TaskResult) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            if let Failure::Usage(m) | Failure::Runtime(m) = &f {
+                eprintln!("error: {m}");
+            }
+            ExitCode::from(f.exit_code())
+        }
+    }
+}
+
+/// The flag long tasks poll to stop cleanly: the first Ctrl-C sets it (and prints `first`),
+/// a second one exits at once with the Ctrl-C code.
+pub(crate) fn stop_on_ctrl_c(first: &'static str) -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if s.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond Ctrl-C: exiting now (the last checkpoint stays)");
+            std::process::exit(i32::from(Failure::Interrupted.exit_code()));
+        }
+        eprintln!("\nCtrl-C: {first} (Ctrl-C again to quit now)");
+    });
+    stop
+}
+
+/// A value parser for a positive integer option.
+pub(crate) fn positive<T: std::str::FromStr + PartialEq + Default>(s: &str) -> Result<T, String> {
+    match s.parse::<T>() {
+        Ok(n) if n != T::default() => Ok(n),
+        _ => Err("must be a positive integer".into()),
+    }
+}
+
+/// A value parser for a non-negative integer option.
+pub(crate) fn non_negative(s: &str) -> Result<u64, String> {
+    s.parse().map_err(|_| "must be a non-negative integer".into())
+}
+
+/// A value parser for a scheme name.
+pub(crate) fn scheme(s: &str) -> Result<aris_env::Scheme, String> {
+    s.parse().map_err(|_| {
+        let names: Vec<_> = aris_env::Scheme::ALL.iter().map(|x| x.name()).collect();
+        format!("must be one of {}", names.join(", "))
+    })
+}
+
+/// The rule an [`ExpError::Invalid`] states (the option and value are named by the caller).
+pub(crate) fn rule(e: ExpError) -> String {
+    match e {
+        ExpError::Invalid { rule, .. } => rule,
+        other => other.to_string(),
     }
 }
 
@@ -90,172 +251,59 @@ fn cargo(args: &[&str]) -> bool {
         .unwrap_or(false)
 }
 
+#[derive(Debug, clap::Args)]
+struct ReferencesArgs {
+    /// environment file (e.g. configs/paper.toml; default: the paper's scenario)
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// proposed | no-tilt | ignore-tilt | fixed | random-phase (default: the file's)
+    #[arg(long, value_name = "S", value_parser = scheme)]
+    scheme: Option<aris_env::Scheme>,
+    /// fading seeds 1..=N
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = positive::<usize>, allow_hyphen_values = true)]
+    episodes: usize,
+}
+
 /// The non-learning references on a scenario, as a table.
-fn references(args: &[String]) -> ExitCode {
+fn references(args: ReferencesArgs) -> TaskResult {
     use aris_env::references::{CemOptions, reference_table};
-    use aris_env::{ArisEnv, EnvConfig, EnvPhase, Scheme};
-    let mut config = EnvConfig::default();
-    let mut scheme: Option<Scheme> = None;
-    let mut episodes = 10usize;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = |name: &str| match it.next() {
-            Some(v) => Ok(v.clone()),
-            None => Err(format!("`{name}` needs a value")),
-        };
-        let r = match a.as_str() {
-            "--config" => value("--config")
-                .and_then(|p| EnvConfig::from_toml_file(&p).map_err(|e| e.to_string()))
-                .map(|c| config = c),
-            "--scheme" => value("--scheme")
-                .and_then(|s| s.parse::<Scheme>())
-                .map(|s| scheme = Some(s)),
-            "--episodes" => value("--episodes").and_then(|n| match n.parse::<usize>() {
-                Ok(n) if n > 0 => {
-                    episodes = n;
-                    Ok(())
-                }
-                _ => Err(format!("`--episodes` ({n}) must be a positive integer")),
-            }),
-            other => Err(format!("unknown option `{other}` for `references`")),
-        };
-        if let Err(e) = r {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    }
-    if let Some(s) = scheme {
+    use aris_env::{ArisEnv, EnvConfig, EnvRole};
+    let mut config = match &args.config {
+        Some(p) => EnvConfig::from_toml_file(p).map_err(Failure::usage)?,
+        None => EnvConfig::default(),
+    };
+    if let Some(s) = args.scheme {
         config.scheme.name = s;
     }
     let scheme_name = config.scheme.name;
-    let mut env = match ArisEnv::with_phase(config, EnvPhase::Evaluate) {
-        Ok(env) => env,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let seeds: Vec<u64> = (1..=episodes as u64).collect();
-    eprintln!("evaluating references on scheme {scheme_name}, {episodes} fading seeds ...");
-    match reference_table(&mut env, &seeds, &CemOptions::default()) {
-        Ok(rows) => {
-            println!("| reference | sum-rate (bit/s/Hz, L slots) | std | energy (J) | violations | time (s) |");
-            println!("|---|---|---|---|---|---|");
-            for r in rows {
-                let e = r.evaluation;
-                println!(
-                    "| {} | {:.1} | {:.1} | {:.0} | {:.1} | {:.2} |",
-                    r.name, e.mean_sum_rate, e.std_sum_rate, e.mean_energy_j, e.mean_violations, r.seconds
-                );
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+    let mut env = ArisEnv::with_role(config, EnvRole::Evaluate).map_err(Failure::usage)?;
+    let seeds: Vec<u64> = (1..=args.episodes as u64).collect();
+    eprintln!(
+        "evaluating references on scheme {scheme_name}, {} fading seeds ...",
+        args.episodes
+    );
+    let rows = reference_table(&mut env, &seeds, &CemOptions::default()).map_err(Failure::runtime)?;
+    println!("| reference | sum-rate (bit/s/Hz, L slots) | std | energy (J) | violations | time (s) |");
+    println!("|---|---|---|---|---|---|");
+    for r in rows {
+        let e = r.evaluation;
+        println!(
+            "| {} | {:.1} | {:.1} | {:.0} | {:.1} | {:.2} |",
+            r.name, e.mean_sum_rate, e.std_sum_rate, e.mean_energy_j, e.mean_violations, r.seconds
+        );
     }
+    Ok(())
 }
 
-fn ci() -> ExitCode {
+fn ci() -> TaskResult {
     let ok = cargo(&["fmt", "--all", "--", "--check"])
         && cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
         && cargo(&["test", "--workspace"]);
-    if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
-}
-
-/// The criterion suites of every crate, then a table of their medians read back from
-/// criterion's `estimates.json` files.
-pub(crate) fn criterion_bench(args: &[String]) -> ExitCode {
-    let mut timing: Vec<&str> = Vec::new();
-    for a in args {
-        match a.as_str() {
-            "--quick" => timing.extend(["--warm-up-time", "1", "--measurement-time", "2"]),
-            "--criterion" => {}
-            other => {
-                eprintln!("error: unknown option `{other}` for `bench --criterion` (known: --quick)");
-                return ExitCode::from(2);
-            }
-        }
+    if ok {
+        Ok(())
+    } else {
+        Err(Failure::runtime("a CI step failed (its output is above)"))
     }
-    let mut cmd = vec![
-        "bench",
-        "-p",
-        "aris-channel",
-        "-p",
-        "aris-beamforming",
-        "-p",
-        "aris-env",
-        "-p",
-        "aris-rl",
-        // Only the criterion targets (`--benches` would include the libs, whose libtest harness
-        // rejects criterion's options).
-        "--bench",
-        "*",
-        "--",
-    ];
-    cmd.extend(timing);
-    let started = std::time::SystemTime::now();
-    if !cargo(&cmd) {
-        return ExitCode::FAILURE;
-    }
-    let dir = root().join("target").join("criterion");
-    let mut rows = Vec::new();
-    collect_medians(&dir, started, &mut rows);
-    rows.sort_by(|a, b| a.0.cmp(&b.0));
-    println!("\n{:<45} {:>12}", "benchmark", "median");
-    for (name, ns) in rows {
-        println!("{name:<45} {:>12}", human(ns));
-    }
-    ExitCode::SUCCESS
-}
-
-/// Medians of the benchmarks that ran since `since` (criterion keeps results of older runs).
-fn collect_medians(dir: &Path, since: std::time::SystemTime, rows: &mut Vec<(String, f64)>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            let est = p.join("new").join("estimates.json");
-            let fresh = std::fs::metadata(&est)
-                .and_then(|m| m.modified())
-                .is_ok_and(|t| t >= since);
-            if !fresh && est.exists() {
-                continue;
-            }
-            if let (Ok(text), Ok(bench_json)) = (
-                std::fs::read_to_string(&est),
-                std::fs::read_to_string(p.join("new").join("benchmark.json")),
-            ) {
-                if let (Some(ns), Some(id)) = (
-                    json_number_after(&text, "\"median\"", "\"point_estimate\":"),
-                    json_string(&bench_json, "\"full_id\":"),
-                ) {
-                    rows.push((id, ns));
-                }
-            } else if p.file_name().is_some_and(|n| n != "report") {
-                collect_medians(&p, since, rows);
-            }
-        }
-    }
-}
-
-/// The first number after `key` that follows `section` in a JSON text (criterion's files are
-/// small and regular; a full JSON parser is not worth a dependency here).
-fn json_number_after(text: &str, section: &str, key: &str) -> Option<f64> {
-    let rest = &text[text.find(section)?..];
-    let rest = &rest[rest.find(key)? + key.len()..];
-    let end = rest.find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))?;
-    rest[..end].trim().parse().ok()
-}
-
-fn json_string(text: &str, key: &str) -> Option<String> {
-    let rest = &text[text.find(key)? + key.len()..];
-    let start = rest.find('"')? + 1;
-    let end = start + rest[start..].find('"')?;
-    Some(rest[start..end].to_string())
 }
 
 pub(crate) fn human(ns: f64) -> String {
@@ -273,26 +321,41 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reads_criterion_estimates() {
-        let est = r#"{"mean":{"point_estimate":10.0},"median":{"confidence_interval":{"lower_bound":1.0},"point_estimate":12345.5,"standard_error":3.0}}"#;
-        assert_eq!(
-            json_number_after(est, "\"median\"", "\"point_estimate\":"),
-            Some(12345.5)
-        );
-        assert_eq!(
-            json_string(r#"{"group_id":"g","full_id":"slot/x/N40"}"#, "\"full_id\":").as_deref(),
-            Some("slot/x/N40")
-        );
-        assert_eq!(human(12345.5), "12.35 µs");
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
     }
 
     #[test]
-    fn every_task_is_dispatched() {
-        for (name, _) in TASKS {
-            assert!(
-                ["train", "eval", "bench", "figure", "reproduce", "ci", "references"].contains(name),
-                "task {name} listed but not dispatched"
-            );
-        }
+    fn each_failure_kind_has_its_exit_code() {
+        assert_eq!(Failure::usage("x").exit_code(), 2);
+        assert_eq!(Failure::runtime("x").exit_code(), 1);
+        assert_eq!(Failure::Interrupted.exit_code(), 130);
+        let bad_field = ExpError::Invalid {
+            field: "f".into(),
+            value: "v".into(),
+            rule: "r".into(),
+        };
+        assert_eq!(Failure::from(bad_field), Failure::Usage("`f` (v) r".into()));
+        assert_eq!(Failure::from(ExpError::Rl("nan".into())).exit_code(), 1);
+    }
+
+    #[test]
+    fn clap_errors_become_one_line_naming_the_option_and_value() {
+        let e = Cli::try_parse_from(["xtask", "train", "--steps", "-5"]).unwrap_err();
+        assert_eq!(
+            Failure::from_clap(&e),
+            Failure::Usage("`--steps` (-5) must be a positive integer".into())
+        );
+        let e = Cli::try_parse_from(["xtask", "figure", "fig99"]).unwrap_err();
+        let Failure::Usage(m) = Failure::from_clap(&e) else {
+            panic!("usage")
+        };
+        assert!(m.starts_with("`ID` (fig99) must be one of fig4a"), "{m}");
+        let e = Cli::try_parse_from(["xtask", "train", "--nope"]).unwrap_err();
+        let Failure::Usage(m) = Failure::from_clap(&e) else {
+            panic!("usage")
+        };
+        assert!(m.contains("--nope") && !m.contains('\n'), "{m}");
+        assert_eq!(human(12345.5), "12.35 µs");
     }
 }

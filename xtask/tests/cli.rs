@@ -55,7 +55,7 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     let o = xtask(&[
         "train",
         "--budget",
-        "smoke",
+        "quick",
         "--steps",
         "1200",
         "--seed",
@@ -238,6 +238,60 @@ fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
 }
 
 #[test]
+#[cfg(unix)]
+fn ctrl_c_checkpoints_and_exits_130_and_usage_and_runtime_errors_have_their_codes() {
+    let out = temp_dir("ctrl-c");
+    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["train", "--budget", "quick", "--steps", "100000", "--out"])
+        .arg(&out)
+        .args([
+            "--set",
+            "run.checkpoint_every_episodes=1",
+            "--set",
+            "run.eval_episodes=1",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("xtask starts");
+    // Wait until two episodes are in metrics.csv (the handler is installed before training).
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    let run = loop {
+        let dirs: Vec<PathBuf> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().path()).collect();
+        let rows = dirs.first().map_or(0, |d| {
+            std::fs::read_to_string(d.join("metrics.csv")).map_or(0, |t| t.lines().count())
+        });
+        if rows >= 3 {
+            break dirs[0].clone();
+        }
+        assert!(std::time::Instant::now() < deadline, "no episode finished in time");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    };
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("interrupted at step"),
+        "{}",
+        text(&o)
+    );
+    assert!(run.join("checkpoint.ckpt").exists());
+    let summary = read_summary(&run.join("summary.json")).unwrap();
+    assert!(!summary.finished && summary.steps < 100_000);
+    // A usage error is 2, a failure while running 1 (here: resuming a run whose checkpoint
+    // file is damaged).
+    assert_eq!(xtask(&["train", "--budget", "huge"]).status.code(), Some(2));
+    std::fs::write(run.join("checkpoint.ckpt"), b"not a checkpoint").unwrap();
+    let o = xtask(&["train", "--resume", run.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
 fn bare_xtask_lists_the_tasks() {
     let o = xtask(&[]);
     assert!(o.status.success());
@@ -294,7 +348,12 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
     let lines = std::fs::read_to_string(&jobs).unwrap();
     assert_eq!(lines.lines().count(), 3);
     let o = xtask(&["figure", "fig10b", "--budget", "smoke", "--results", jr, "--collect"]);
-    assert!(!o.status.success(), "collect before the jobs ran must fail");
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "collect before the jobs ran fails: {}",
+        text(&o)
+    );
     for line in lines.lines() {
         let args: Vec<&str> = line.split_whitespace().collect();
         assert_eq!(&args[..2], ["cargo", "xtask"], "{line}");

@@ -2,7 +2,7 @@
 
 use crate::config::{ActionLayer, AttitudeAction, EnergyObservation, EnvConfig, PhaseControl};
 use crate::error::{ConfigError, EnvError};
-use crate::scheme::{EnvPhase, Scheme};
+use crate::scheme::{EnvRole, Scheme};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_channel::{ArisPose, ChannelModel, ChannelWorkspace, RisMount, sample_standard_normal};
 use aris_dynamics::math::wrap_two_pi;
@@ -201,7 +201,7 @@ pub struct Step<'a> {
 #[derive(Debug, Clone)]
 pub struct ArisEnv {
     config: EnvConfig,
-    phase: EnvPhase,
+    role: EnvRole,
     mount: RisMount,
     phase_mode: PhaseMode,
     dynamics: SlotDynamics,
@@ -238,11 +238,11 @@ pub struct ArisEnv {
 impl ArisEnv {
     /// Validates the configuration and builds the environment in its training physics.
     pub fn new(config: EnvConfig) -> Result<Self, ConfigError> {
-        Self::with_phase(config, EnvPhase::Train)
+        Self::with_role(config, EnvRole::Train)
     }
 
     /// Builds the environment for training or for evaluation (only `ignore-tilt` differs).
-    pub fn with_phase(config: EnvConfig, phase: EnvPhase) -> Result<Self, ConfigError> {
+    pub fn with_role(config: EnvConfig, role: EnvRole) -> Result<Self, ConfigError> {
         config.validate()?;
         let dynamics = config.dynamics()?;
         let power = config.power_model()?;
@@ -284,8 +284,8 @@ impl ArisEnv {
             over_accel: false,
         };
         let mut env = Self {
-            phase,
-            mount: scheme.mount(phase),
+            role,
+            mount: scheme.mount(role),
             phase_mode: if hybrid {
                 PhaseMode::Optimized(PhaseSearch::default())
             } else {
@@ -366,8 +366,8 @@ impl ArisEnv {
         &self.config
     }
     /// Training or evaluation physics.
-    pub fn phase(&self) -> EnvPhase {
-        self.phase
+    pub fn role(&self) -> EnvRole {
+        self.role
     }
     /// The RIS mount in use.
     pub fn mount(&self) -> RisMount {

@@ -39,5 +39,5 @@ pub use config::{
 };
 pub use env::{ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo};
 pub use error::{ConfigError, EnvError};
-pub use scheme::{EnvPhase, Scheme};
+pub use scheme::{EnvRole, Scheme};
 pub use trajectory::{SlotRecord, Trajectory};

@@ -21,10 +21,11 @@ pub enum Scheme {
     RandomPhase,
 }
 
-/// Whether the environment is used for training or for evaluation. Only `ignore-tilt` tells
-/// them apart: it trains in the level-RIS physics and is evaluated in the tilted one.
+/// The role an environment plays: training or evaluation (not to be confused with the RIS
+/// phases). Only `ignore-tilt` tells them apart: it trains in the level-RIS physics and is
+/// evaluated in the tilted one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum EnvPhase {
+pub enum EnvRole {
     /// Training physics.
     #[default]
     Train,
@@ -53,10 +54,10 @@ impl Scheme {
         }
     }
 
-    /// How the RIS is mounted in the physics of `phase`.
-    pub fn mount(self, phase: EnvPhase) -> RisMount {
-        match (self, phase) {
-            (Scheme::NoTilt, _) | (Scheme::IgnoreTilt, EnvPhase::Train) => RisMount::Level,
+    /// How the RIS is mounted in the physics of `role`.
+    pub fn mount(self, role: EnvRole) -> RisMount {
+        match (self, role) {
+            (Scheme::NoTilt, _) | (Scheme::IgnoreTilt, EnvRole::Train) => RisMount::Level,
             _ => RisMount::Tilted,
         }
     }
@@ -98,8 +99,8 @@ mod tests {
             assert_eq!(s.name().parse::<Scheme>().unwrap(), s);
         }
         assert!("tilted".parse::<Scheme>().unwrap_err().contains("known: proposed"));
-        assert_eq!(Scheme::IgnoreTilt.mount(EnvPhase::Train), RisMount::Level);
-        assert_eq!(Scheme::IgnoreTilt.mount(EnvPhase::Evaluate), RisMount::Tilted);
-        assert_eq!(Scheme::NoTilt.mount(EnvPhase::Evaluate), RisMount::Level);
+        assert_eq!(Scheme::IgnoreTilt.mount(EnvRole::Train), RisMount::Level);
+        assert_eq!(Scheme::IgnoreTilt.mount(EnvRole::Evaluate), RisMount::Tilted);
+        assert_eq!(Scheme::NoTilt.mount(EnvRole::Evaluate), RisMount::Level);
     }
 }

@@ -215,8 +215,8 @@ fn no_tilt_gain_ignores_attitude_and_ignore_tilt_switches_physics() {
     for scheme in [Scheme::NoTilt, Scheme::IgnoreTilt] {
         let mut cfg = EnvConfig::default();
         cfg.scheme.name = scheme;
-        let mut train = ArisEnv::with_phase(cfg.clone(), EnvPhase::Train).unwrap();
-        let mut eval = ArisEnv::with_phase(cfg, EnvPhase::Evaluate).unwrap();
+        let mut train = ArisEnv::with_role(cfg.clone(), EnvRole::Train).unwrap();
+        let mut eval = ArisEnv::with_role(cfg, EnvRole::Evaluate).unwrap();
         let mut level = EnvConfig::default();
         level.scheme.name = Scheme::Proposed;
         // Fly a tilted flight, then compare with the level-RIS physics at the same positions.

@@ -2,6 +2,7 @@
 //! backend), every hyperparameter of the agents, and the environment. It is written to the run
 //! directory as `config.toml`, so a run can be reproduced or resumed from that file alone.
 
+use crate::budget::Budget;
 use crate::error::ExpError;
 use aris_env::EnvConfig;
 use aris_rl::{DdpgConfig, PerConfig, PpoConfig, ReplayKind, SacConfig};
@@ -146,34 +147,6 @@ pub struct RunConfig {
     pub env: EnvConfig,
 }
 
-/// The training budgets of `cargo xtask train --budget`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Budget {
-    /// The paper's settings: 150K steps, 256×256 networks, batch 256.
-    Paper,
-    /// Under a minute on 2 cores (28 s measured): 30 000 steps (500 episodes), 64×64 networks,
-    /// batch 64. SAC-PER learns to beat hovering and to respect the constraints, not to
-    /// converge.
-    Smoke,
-}
-
-impl std::str::FromStr for Budget {
-    type Err = ExpError;
-    fn from_str(s: &str) -> Result<Self, ExpError> {
-        match s {
-            "paper" => Ok(Budget::Paper),
-            // `quick` is the figures' name for the same budget: `train --budget quick` trains
-            // exactly the run of a quick-budget figure's default point.
-            "smoke" | "quick" => Ok(Budget::Smoke),
-            _ => Err(ExpError::Invalid {
-                field: "--budget".into(),
-                value: s.into(),
-                rule: "must be paper, quick or smoke".into(),
-            }),
-        }
-    }
-}
-
 /// The environment sections of a config file; a file that has them at the top level is an
 /// environment file (like `configs/paper.toml`) and is read as the `[env]` section.
 const ENV_SECTIONS: [&str; 7] = ["scenario", "uav", "channel", "reward", "scheme", "seeds", "mdp"];
@@ -184,11 +157,13 @@ pub const RECIPE_TOML: &str = include_str!("../../../configs/aris.toml");
 
 impl RunConfig {
     /// The paper's MDP and hyperparameters at a budget, with the recipe of
-    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train`. Reading `configs/paper.toml`
-    /// over it gives the paper's MDP again.
+    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train` and of every figure's runs.
+    /// Reading `configs/paper.toml` over it gives the paper's MDP again.
     pub fn recipe(budget: Budget) -> Self {
-        Self::resolve(&Self::with_budget(budget), Some(RECIPE_TOML), &[])
-            .expect("configs/aris.toml is a valid run configuration")
+        let mut c = Self::resolve(&Self::default(), Some(RECIPE_TOML), &[])
+            .expect("configs/aris.toml is a valid run configuration");
+        budget.apply(&mut c);
+        c
     }
 
     /// This configuration with the sections of the learners `run.algo` does not train reset to
@@ -216,28 +191,8 @@ impl RunConfig {
     /// The paper defaults at a budget.
     pub fn with_budget(budget: Budget) -> Self {
         let mut c = RunConfig::default();
-        if budget == Budget::Smoke {
-            c.apply_smoke();
-        }
+        budget.apply(&mut c);
         c
-    }
-
-    /// Shrinks steps, networks and batches to the smoke budget.
-    pub fn apply_smoke(&mut self) {
-        self.run.steps = 30_000;
-        self.run.eval_episodes = 5;
-        self.run.checkpoint_every_episodes = 25;
-        self.sac.hidden = vec![64, 64];
-        self.sac.batch_size = 64;
-        self.sac.buffer_size = 30_000;
-        self.sac.learning_starts = 500;
-        self.ddpg.hidden = vec![64, 64];
-        self.ddpg.batch_size = 64;
-        self.ddpg.buffer_size = 30_000;
-        self.ddpg.learning_starts = 500;
-        self.ppo.hidden = vec![64, 64];
-        self.ppo.n_steps = 600;
-        self.ppo.batch_size = 60;
     }
 
     /// Reads a run configuration (or an environment file such as `configs/paper.toml`, taken
@@ -426,7 +381,7 @@ mod tests {
             (recipe.run.steps, recipe.sac.hidden.clone()),
             (PAPER_STEPS, vec![256, 256])
         );
-        let quick = RunConfig::recipe(Budget::Smoke);
+        let quick = RunConfig::recipe(Budget::Quick);
         assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
         let paper_toml =
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();

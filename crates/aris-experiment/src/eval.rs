@@ -7,7 +7,7 @@ use crate::error::ExpError;
 use crate::run::{BEST_CHECKPOINT, CHECKPOINT, read_run_config};
 use aris_env::Trajectory;
 use aris_env::references::{CemOptions, Evaluation, Policy, evaluate, reference_table, run_episode};
-use aris_env::{ArisEnv, EnvConfig, EnvPhase};
+use aris_env::{ArisEnv, EnvConfig, EnvRole};
 use aris_rl::Agent;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -73,7 +73,7 @@ fn run_policy(
 ) -> Result<(Evaluation, Option<Trajectory>), ExpError> {
     let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
     let mut env =
-        ArisEnv::with_phase(env_config.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+        ArisEnv::with_role(env_config.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
     if (agent.obs_dim(), agent.act_dim()) != (env.observation_dim(), env.action_dim()) {
         return Err(ExpError::Rl(format!(
             "the agent takes {} observations and gives {} actions; this environment has {} and {}",
@@ -202,7 +202,7 @@ pub fn evaluate_run(
         seconds: t.elapsed().as_secs_f64(),
     };
     let mut env =
-        ArisEnv::with_phase(config.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+        ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
     let references = reference_table(&mut env, &seeds, cem)
         .map_err(|e| ExpError::Env(e.to_string()))?
         .into_iter()

@@ -9,96 +9,18 @@
 //! command per missing run instead, and [`collect`] builds the figure from the run
 //! directories those commands leave.
 
-use crate::config::{Budget, RunConfig};
+use crate::budget::Budget;
+use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::eval::eval_seeds;
 use crate::plot;
 use crate::run::{CONFIG, SUMMARY, Start, config_file_text, read_metrics, read_run_file, read_summary, train};
 use crate::tables::{num, read_csv, write_atomic};
 use aris_env::references::{CemOptions, Evaluation, GoToBest, GoToBestOptions, Hover, evaluate, evaluate_plan};
-use aris_env::{ArisEnv, EnvPhase, PhaseMode, PhaseSearch};
+use aris_env::{ArisEnv, EnvRole, PhaseMode, PhaseSearch};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// The training effort of a figure's runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FigureBudget {
-    /// For tests: 600 steps, 32×32 networks, 2 evaluation episodes, a one-iteration planner.
-    Smoke,
-    /// Every figure within two hours here: the `smoke` training budget of `cargo xtask train`
-    /// (30 000 steps, 64×64, batch 64), 5 evaluation episodes, the default planner.
-    Quick,
-    /// The paper's: 150 000 steps per run (400 000 for two ARIS), 256×256, batch 256,
-    /// 10 evaluation episodes.
-    Paper,
-}
-
-impl std::str::FromStr for FigureBudget {
-    type Err = ExpError;
-    fn from_str(s: &str) -> Result<Self, ExpError> {
-        match s {
-            "smoke" => Ok(FigureBudget::Smoke),
-            "quick" => Ok(FigureBudget::Quick),
-            "paper" => Ok(FigureBudget::Paper),
-            _ => Err(ExpError::Invalid {
-                field: "--budget".into(),
-                value: s.into(),
-                rule: "must be smoke, quick or paper".into(),
-            }),
-        }
-    }
-}
-
-impl FigureBudget {
-    /// The name used in paths and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            FigureBudget::Smoke => "smoke",
-            FigureBudget::Quick => "quick",
-            FigureBudget::Paper => "paper",
-        }
-    }
-
-    /// The base configuration of every run at this budget: the aris recipe
-    /// (`configs/aris.toml`, [`RunConfig::recipe`]), as `cargo xtask train` trains it.
-    pub fn base(self) -> RunConfig {
-        match self {
-            FigureBudget::Paper => RunConfig::recipe(Budget::Paper),
-            FigureBudget::Quick => RunConfig::recipe(Budget::Smoke),
-            FigureBudget::Smoke => {
-                let mut c = RunConfig::recipe(Budget::Smoke);
-                c.run.eval_every_steps = 300;
-                c.run.selection_episodes = 1;
-                c.run.steps = 600;
-                c.run.eval_episodes = 2;
-                c.run.checkpoint_every_episodes = 10;
-                c.sac.hidden = vec![32, 32];
-                c.sac.batch_size = 32;
-                c.sac.learning_starts = 200;
-                c.ppo.hidden = vec![32, 32];
-                c.ppo.n_steps = 300;
-                c.ppo.batch_size = 60;
-                c.ddpg.hidden = vec![32, 32];
-                c.ddpg.batch_size = 32;
-                c.ddpg.learning_starts = 200;
-                c
-            }
-        }
-    }
-
-    fn cem(self) -> CemOptions {
-        match self {
-            FigureBudget::Smoke => CemOptions {
-                iterations: 1,
-                population: 8,
-                elites: 2,
-                ..CemOptions::default()
-            },
-            _ => CemOptions::default(),
-        }
-    }
-}
 
 /// What a figure draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -305,8 +227,8 @@ fn sets(list: &[&str]) -> Vec<String> {
 }
 
 /// The definition of figure `id` at `budget`.
-pub fn figure(id: FigureId, budget: FigureBudget) -> Result<Figure, ExpError> {
-    let base = budget.base();
+pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
+    let base = RunConfig::recipe(budget);
     let run = |extra: &[&str]| -> Result<Source, ExpError> { Ok(Source::Run(Box::new(with(&base, &sets(extra))?))) };
     let reference = |r: Reference, extra: &[&str]| -> Result<Source, ExpError> {
         Ok(Source::Reference(r, Box::new(with(&base, &sets(extra))?)))
@@ -347,7 +269,7 @@ pub fn figure(id: FigureId, budget: FigureBudget) -> Result<Figure, ExpError> {
     };
     let steps_400k = format!(
         "run.steps={}",
-        if budget == FigureBudget::Paper {
+        if budget == Budget::Paper {
             400_000
         } else {
             base.run.steps
@@ -653,7 +575,7 @@ fn reference_evaluation(
     }
     let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
     let mut env =
-        ArisEnv::with_phase(config.env.clone(), EnvPhase::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+        ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
     let seeds = eval_seeds(config.run.eval_episodes);
     let e = match r {
         Reference::Hover => {
@@ -830,7 +752,7 @@ pub struct FigureResult {
 /// end (the runs keep their checkpoints and continue on the next call).
 pub fn run_figure(
     fig: &Figure,
-    budget: FigureBudget,
+    budget: Budget,
     results: &Path,
     jobs: usize,
     collect_only: bool,
@@ -996,7 +918,7 @@ impl FigureRow {
 
 fn evaluate_points(
     fig: &Figure,
-    budget: FigureBudget,
+    budget: Budget,
     results: &Path,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<FigureRow>, ExpError> {
@@ -1565,7 +1487,7 @@ fn fmt_pairs(p: &[(f64, f64)]) -> String {
 
 /// `docs/reproduction.md`: each built figure with its numbers, and the claims table. Every
 /// number comes from the CSVs and run directories under `results`.
-pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: Option<f64>) -> String {
+pub fn report(results: &Path, budget: Budget, image_prefix: &str, wall_s: Option<f64>) -> String {
     let mut s = String::from("# Reproduction of the paper's Section V\n\n");
     s += &format!(
         "Generated by `cargo xtask reproduce --budget {0}` from the CSVs under `results/` (nothing here is typed \
@@ -1613,12 +1535,12 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
     s += "\n## Figures\n";
     s += &figure_sections(results, image_prefix, false);
     // Figures built at the paper budget beside these (`--results {results}/paper`).
-    let paper = results.join(FigureBudget::Paper.name());
+    let paper = results.join(Budget::Paper.name());
     let built: Vec<FigureId> = FigureId::ALL
         .into_iter()
         .filter(|&id| figure_csv(&paper, id).is_file())
         .collect();
-    if budget != FigureBudget::Paper && !built.is_empty() {
+    if budget != Budget::Paper && !built.is_empty() {
         s += &format!(
             "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results {}` \
              (150K steps, 256×256, batch 256, 10 evaluation episodes). The claims these figures can judge:\n\n",
@@ -1634,7 +1556,7 @@ pub fn report(results: &Path, budget: FigureBudget, image_prefix: &str, wall_s: 
         } else {
             s += &claims_table(&judged);
         }
-        s += &figure_sections(&paper, &format!("{image_prefix}{}/", FigureBudget::Paper.name()), true);
+        s += &figure_sections(&paper, &format!("{image_prefix}{}/", Budget::Paper.name()), true);
     }
     s
 }
@@ -1691,7 +1613,7 @@ mod tests {
 
     #[test]
     fn every_figure_is_defined_at_every_budget() {
-        for b in [FigureBudget::Smoke, FigureBudget::Quick, FigureBudget::Paper] {
+        for b in [Budget::Smoke, Budget::Quick, Budget::Paper] {
             for id in FigureId::ALL {
                 let f = figure(id, b).unwrap();
                 assert!(!f.points.is_empty(), "{id}");
@@ -1708,7 +1630,7 @@ mod tests {
 
     #[test]
     fn run_keys_follow_the_configuration() {
-        let a = FigureBudget::Smoke.base();
+        let a = RunConfig::recipe(Budget::Smoke);
         let mut b = a.clone();
         assert_eq!(run_key(&a), run_key(&b));
         b.env.scenario.n_elements = 80;
@@ -1728,8 +1650,8 @@ mod tests {
         e.ddpg.preactivation_penalty = 7.0;
         assert_ne!(run_key(&d), run_key(&e));
         // The shared default point of two sweeps is one run.
-        let f6 = figure(FigureId::Fig6, FigureBudget::Smoke).unwrap();
-        let f7b = figure(FigureId::Fig7b, FigureBudget::Smoke).unwrap();
+        let f6 = figure(FigureId::Fig6, Budget::Smoke).unwrap();
+        let f7b = figure(FigureId::Fig7b, Budget::Smoke).unwrap();
         let key = |f: &Figure, x: f64| match &f.points.iter().find(|p| p.x == x).unwrap().source {
             Source::Run(c) => run_key(c),
             Source::Reference(..) => unreachable!(),
@@ -1782,8 +1704,8 @@ mod tests {
     fn reference_evaluations_are_cached_by_what_they_depend_on() {
         let dir = std::env::temp_dir().join(format!("aris-refs-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let config = FigureBudget::Smoke.base();
-        let cem = FigureBudget::Smoke.cem();
+        let config = RunConfig::recipe(Budget::Smoke);
+        let cem = Budget::Smoke.cem();
         let first = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
         let cache = reference_cache(&dir, Reference::Hover, &config, &cem);
         assert!(cache.exists(), "{cache:?}");
@@ -1878,7 +1800,7 @@ mod tests {
                 .contains("spread over 3 training seeds at the default point is ±20"),
             "{ppo:?}"
         );
-        let report = report(&dir, FigureBudget::Smoke, "../results/", None);
+        let report = report(&dir, Budget::Smoke, "../results/", None);
         assert!(report.contains("| what the runs suggest |"));
         assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
         assert!(report.contains("### fig8\n\nNot built yet."));
@@ -1899,7 +1821,7 @@ mod tests {
         // the claims its data can judge and none of the others.
         std::fs::create_dir_all(dir.join("paper/fig4c")).unwrap();
         std::fs::copy(dir.join("fig4c/fig4c.csv"), dir.join("paper/fig4c/fig4c.csv")).unwrap();
-        let text = super::report(&dir, FigureBudget::Quick, "../results/", None);
+        let text = super::report(&dir, Budget::Quick, "../results/", None);
         let paper = &text[text.find("## At the paper budget: fig4c").expect("paper section")..];
         assert!(paper.contains("![fig4c](../results/paper/fig4c/fig4c.png)"), "{paper}");
         assert!(

@@ -13,6 +13,7 @@
 #![deny(missing_docs)]
 
 mod agent;
+mod budget;
 mod config;
 mod error;
 mod eval;
@@ -22,10 +23,11 @@ mod run;
 mod tables;
 
 pub use agent::AnyAgent;
-pub use config::{Algo, Budget, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE};
+pub use budget::Budget;
+pub use config::{Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE};
 pub use error::ExpError;
 pub use eval::{EvalReport, EvalRow, evaluate_on_seeds, evaluate_policy, evaluate_run};
-pub use figures::{Figure, FigureBudget, FigureId, FigureResult, emit_jobs, figure, run_figure};
+pub use figures::{Figure, FigureId, FigureResult, emit_jobs, figure, run_figure};
 pub use run::{
     BestSummary, EvalPoint, MetricsRow, Outcome, Progress, Start, Summary, read_evals, read_metrics, read_summary,
     train,

@@ -7,7 +7,7 @@ use crate::error::ExpError;
 use crate::eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
 use crate::plot;
 use crate::tables::{num, read_rows, write_atomic};
-use aris_env::{ArisEnv, EnvPhase, Trajectory};
+use aris_env::{ArisEnv, EnvRole, Trajectory};
 use aris_rl::{Agent, ArisTask, ContinuousEnv, RlError, StepOutcome, learn};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
@@ -378,7 +378,7 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
     if config.run.flush_denormals {
         aris_rl::set_flush_denormal(true);
     }
-    let env = ArisEnv::with_phase(config.env.clone(), EnvPhase::Train).map_err(|e| ExpError::Env(e.to_string()))?;
+    let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train).map_err(|e| ExpError::Env(e.to_string()))?;
     let slots = env.episode_slots() as u64;
     // Whole episodes only: the loop seeds episodes by their index, so a checkpoint at an
     // episode end resumes exactly.

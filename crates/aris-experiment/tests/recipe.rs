@@ -3,7 +3,7 @@
 //! MDP, which at the same budget learns "don't move".
 
 use aris_env::references::{Hover, evaluate};
-use aris_env::{ArisEnv, EnvPhase};
+use aris_env::{ArisEnv, EnvRole};
 use aris_experiment::{Budget, EVAL_SEED_BASE, RunConfig, Start, train};
 use std::sync::atomic::AtomicBool;
 
@@ -14,7 +14,7 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     // 1200, 1332 (hover 523, so 1.55× to 2.54×; this seed, 2, at 2.32×). Before the layer:
     // 1075, 1243, 1243, 954, 1246. The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps
     // (docs/rl.md), so 1.6× fails if the recipe regresses towards it.
-    let mut config = RunConfig::recipe(Budget::Smoke);
+    let mut config = RunConfig::recipe(Budget::Quick);
     config.run.steps = 12_000;
     config.run.seed = 2;
     config.run.eval_episodes = 5;
@@ -32,7 +32,7 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
         &mut |_| {},
     )
     .unwrap();
-    let mut env = ArisEnv::with_phase(env_config, EnvPhase::Evaluate).unwrap();
+    let mut env = ArisEnv::with_role(env_config, EnvRole::Evaluate).unwrap();
     let seeds: Vec<u64> = (0..5).map(|i| EVAL_SEED_BASE + i).collect();
     let hover = evaluate(&mut env, &mut Hover, &seeds).unwrap().mean_sum_rate;
     let s = &outcome.summary;

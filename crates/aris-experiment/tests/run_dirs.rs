@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 
 #[test]
 fn a_run_directory_resumes_the_same_run_and_refuses_another() {
-    let mut config = RunConfig::recipe(Budget::Smoke);
+    let mut config = RunConfig::recipe(Budget::Quick);
     config.run.steps = 120;
     config.run.eval_episodes = 1;
     config.run.eval_every_steps = 0;

@@ -1,0 +1,133 @@
+//! The training budgets: one type for `cargo xtask train --budget` and the figures.
+//!
+//! A budget sets the effort fields of a [`RunConfig`] (steps, network widths, batches,
+//! evaluation episodes) and the planner's effort of the references; everything else comes from
+//! the recipe and the user's file and `--set`s, which are read over it.
+
+use crate::config::RunConfig;
+use crate::error::ExpError;
+use aris_env::references::CemOptions;
+
+/// How much training a run (or every run of a figure) gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Budget {
+    /// For tests, seconds a run: 600 steps, 32×32 networks, 2 evaluation episodes, a
+    /// one-iteration planner. Nothing is learned.
+    Smoke,
+    /// About a minute a run on 2 cores, every figure within two hours: 30 000 steps
+    /// (500 episodes), 64×64 networks, batch 64, 5 evaluation episodes, the default planner.
+    /// SAC-PER learns to beat hovering and to respect the constraints, not to converge.
+    Quick,
+    /// The paper's: 150 000 steps (400 000 for two ARIS), 256×256 networks, batch 256,
+    /// 10 evaluation episodes.
+    Paper,
+}
+
+impl Budget {
+    /// Every budget, smallest first.
+    pub const ALL: [Budget; 3] = [Budget::Smoke, Budget::Quick, Budget::Paper];
+
+    /// The name on the command line, in paths and in reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Budget::Smoke => "smoke",
+            Budget::Quick => "quick",
+            Budget::Paper => "paper",
+        }
+    }
+
+    /// Sets the effort fields of `c` to this budget's (the paper's defaults are the paper
+    /// budget, so [`Budget::Paper`] changes nothing).
+    pub fn apply(self, c: &mut RunConfig) {
+        if self == Budget::Paper {
+            return;
+        }
+        c.run.steps = 30_000;
+        c.run.eval_episodes = 5;
+        c.run.checkpoint_every_episodes = 25;
+        c.sac.hidden = vec![64, 64];
+        c.sac.batch_size = 64;
+        c.sac.buffer_size = 30_000;
+        c.sac.learning_starts = 500;
+        c.ddpg.hidden = vec![64, 64];
+        c.ddpg.batch_size = 64;
+        c.ddpg.buffer_size = 30_000;
+        c.ddpg.learning_starts = 500;
+        c.ppo.hidden = vec![64, 64];
+        c.ppo.n_steps = 600;
+        c.ppo.batch_size = 60;
+        if self == Budget::Smoke {
+            c.run.eval_every_steps = 300;
+            c.run.selection_episodes = 1;
+            c.run.steps = 600;
+            c.run.eval_episodes = 2;
+            c.run.checkpoint_every_episodes = 10;
+            c.sac.hidden = vec![32, 32];
+            c.sac.batch_size = 32;
+            c.sac.learning_starts = 200;
+            c.ppo.hidden = vec![32, 32];
+            c.ppo.n_steps = 300;
+            c.ppo.batch_size = 60;
+            c.ddpg.hidden = vec![32, 32];
+            c.ddpg.batch_size = 32;
+            c.ddpg.learning_starts = 200;
+        }
+    }
+
+    /// The planner's effort for the CEM references at this budget.
+    pub fn cem(self) -> CemOptions {
+        match self {
+            Budget::Smoke => CemOptions {
+                iterations: 1,
+                population: 8,
+                elites: 2,
+                ..CemOptions::default()
+            },
+            Budget::Quick | Budget::Paper => CemOptions::default(),
+        }
+    }
+}
+
+impl std::fmt::Display for Budget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Budget {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        Self::ALL
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "--budget".into(),
+                value: s.into(),
+                rule: "must be smoke, quick or paper".into(),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_parse_by_name_and_grow() {
+        for b in Budget::ALL {
+            assert_eq!(b.name().parse::<Budget>().unwrap(), b);
+        }
+        let e = "huge".parse::<Budget>().unwrap_err().to_string();
+        assert!(e.contains("`--budget` (huge)"), "{e}");
+        let steps = Budget::ALL.map(|b| RunConfig::recipe(b).run.steps);
+        assert_eq!(steps, [600, 30_000, crate::PAPER_STEPS]);
+    }
+
+    #[test]
+    fn the_smoke_budget_keeps_the_recipe_but_not_its_evaluation_period() {
+        let (smoke, quick) = (RunConfig::recipe(Budget::Smoke), RunConfig::recipe(Budget::Quick));
+        assert_eq!(smoke.env, quick.env);
+        assert_eq!((quick.run.eval_every_steps, smoke.run.eval_every_steps), (5000, 300));
+        assert_eq!(smoke.sac.hidden, vec![32, 32]);
+    }
+}
