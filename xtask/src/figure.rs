@@ -102,10 +102,10 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     eprintln!("done in {wall:.0} s");
     if report {
         // The report beside the results, and as docs/reproduction.md for the default folder.
-        let here = aris_experiment::figures::report(&o.results, o.budget, "", Some(wall));
+        let here = aris_experiment::report::reproduction(&o.results, o.budget, "", Some(wall));
         let mut targets = vec![(o.results.join("reproduction.md"), here)];
         if o.results == std::path::Path::new("results") {
-            let docs = aris_experiment::figures::report(&o.results, o.budget, "../results/", Some(wall));
+            let docs = aris_experiment::report::reproduction(&o.results, o.budget, "../results/", Some(wall));
             targets.push((crate::root().join("docs").join("reproduction.md"), docs));
         }
         for (path, text) in targets {

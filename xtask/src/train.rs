@@ -19,7 +19,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "FILE.toml")]
     config: Option<PathBuf>,
     /// sac-per (default) | sac | ppo | ddpg
-    #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(crate::rule))]
+    #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(|e| crate::rule(e.into())))]
     algo: Option<Algo>,
     /// proposed (default) | no-tilt | ignore-tilt | fixed | random-phase
     #[arg(long, value_name = "S", value_parser = crate::scheme)]

@@ -4,7 +4,7 @@
 //! evaluation episodes) and the planner's effort of the references; everything else comes from
 //! the recipe and the user's file and `--set`s, which are read over it.
 
-use crate::config::RunConfig;
+use crate::config::{RECIPE_TOML, RunConfig};
 use crate::error::ExpError;
 use aris_env::references::CemOptions;
 
@@ -88,6 +88,25 @@ impl Budget {
     }
 }
 
+impl RunConfig {
+    /// The paper's MDP and hyperparameters at a budget, with the recipe of
+    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train` and of every figure's runs.
+    /// Reading `configs/paper.toml` over it gives the paper's MDP again.
+    pub fn recipe(budget: Budget) -> Self {
+        let mut c = Self::resolve(&Self::default(), Some(RECIPE_TOML), &[])
+            .expect("configs/aris.toml is a valid run configuration");
+        budget.apply(&mut c);
+        c
+    }
+
+    /// The paper defaults at a budget.
+    pub fn with_budget(budget: Budget) -> Self {
+        let mut c = RunConfig::default();
+        budget.apply(&mut c);
+        c
+    }
+}
+
 impl std::fmt::Display for Budget {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
@@ -111,6 +130,29 @@ impl std::str::FromStr for Budget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_recipe_departs_and_paper_toml_brings_the_paper_mdp_back() {
+        use aris_env::{ActionLayer, PhaseControl};
+        let recipe = RunConfig::recipe(Budget::Paper);
+        assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
+        assert_eq!(
+            (recipe.env.mdp.action_layer, recipe.env.mdp.keep_region),
+            (ActionLayer::Safe, false)
+        );
+        assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
+        assert_eq!(recipe.run.eval_every_steps, 5000);
+        assert_eq!(
+            (recipe.run.steps, recipe.sac.hidden.clone()),
+            (crate::PAPER_STEPS, vec![256, 256])
+        );
+        let quick = RunConfig::recipe(Budget::Quick);
+        assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
+        let paper_toml =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
+        let back = RunConfig::resolve(&recipe, Some(&paper_toml), &[]).unwrap();
+        assert_eq!(back.env, aris_env::EnvConfig::default());
+    }
 
     #[test]
     fn budgets_parse_by_name_and_grow() {

@@ -2,70 +2,11 @@
 //! backend), every hyperparameter of the agents, and the environment. It is written to the run
 //! directory as `config.toml`, so a run can be reproduced or resumed from that file alone.
 
-use crate::budget::Budget;
 use crate::error::ExpError;
 use aris_env::EnvConfig;
+pub use aris_rl::Algo;
 use aris_rl::{DdpgConfig, PerConfig, PpoConfig, ReplayKind, SacConfig};
 use serde::{Deserialize, Serialize};
-
-/// The learning algorithms.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algo {
-    /// SAC with prioritized experience replay (the paper's method).
-    SacPer,
-    /// SAC with uniform replay.
-    Sac,
-    /// PPO.
-    Ppo,
-    /// DDPG.
-    Ddpg,
-}
-
-impl Algo {
-    /// Every algorithm.
-    pub const ALL: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
-
-    /// The command-line name (`sac-per`, `sac`, `ppo`, `ddpg`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::SacPer => "sac-per",
-            Algo::Sac => "sac",
-            Algo::Ppo => "ppo",
-            Algo::Ddpg => "ddpg",
-        }
-    }
-
-    /// The name in plot titles and tables.
-    pub fn label(self) -> &'static str {
-        match self {
-            Algo::SacPer => "SAC-PER",
-            Algo::Sac => "SAC",
-            Algo::Ppo => "PPO",
-            Algo::Ddpg => "DDPG",
-        }
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = ExpError;
-    fn from_str(s: &str) -> Result<Self, ExpError> {
-        Algo::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| ExpError::Invalid {
-                field: "run.algo".into(),
-                value: s.into(),
-                rule: "must be one of sac-per, sac, ppo, ddpg".into(),
-            })
-    }
-}
 
 /// What to train and how long.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -156,16 +97,6 @@ const ENV_SECTIONS: [&str; 7] = ["scenario", "uav", "channel", "reward", "scheme
 pub const RECIPE_TOML: &str = include_str!("../../../configs/aris.toml");
 
 impl RunConfig {
-    /// The paper's MDP and hyperparameters at a budget, with the recipe of
-    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train` and of every figure's runs.
-    /// Reading `configs/paper.toml` over it gives the paper's MDP again.
-    pub fn recipe(budget: Budget) -> Self {
-        let mut c = Self::resolve(&Self::default(), Some(RECIPE_TOML), &[])
-            .expect("configs/aris.toml is a valid run configuration");
-        budget.apply(&mut c);
-        c
-    }
-
     /// This configuration with the sections of the learners `run.algo` does not train reset to
     /// their defaults: two runs are the same run when their keyed forms are equal (what the
     /// figures' cache keys hash, and what resuming into a run directory compares).
@@ -186,13 +117,6 @@ impl RunConfig {
             keyed.ddpg = d.ddpg;
         }
         keyed
-    }
-
-    /// The paper defaults at a budget.
-    pub fn with_budget(budget: Budget) -> Self {
-        let mut c = RunConfig::default();
-        budget.apply(&mut c);
-        c
     }
 
     /// Reads a run configuration (or an environment file such as `configs/paper.toml`, taken
@@ -364,29 +288,6 @@ mod tests {
         let c = RunConfig::default();
         let back = RunConfig::resolve(&RunConfig::default(), Some(&c.to_toml_string()), &[]).unwrap();
         assert_eq!(back, c);
-    }
-
-    #[test]
-    fn the_recipe_departs_and_paper_toml_brings_the_paper_mdp_back() {
-        use aris_env::{ActionLayer, PhaseControl};
-        let recipe = RunConfig::recipe(Budget::Paper);
-        assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
-        assert_eq!(
-            (recipe.env.mdp.action_layer, recipe.env.mdp.keep_region),
-            (ActionLayer::Safe, false)
-        );
-        assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
-        assert_eq!(recipe.run.eval_every_steps, 5000);
-        assert_eq!(
-            (recipe.run.steps, recipe.sac.hidden.clone()),
-            (PAPER_STEPS, vec![256, 256])
-        );
-        let quick = RunConfig::recipe(Budget::Quick);
-        assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
-        let paper_toml =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
-        let back = RunConfig::resolve(&recipe, Some(&paper_toml), &[]).unwrap();
-        assert_eq!(back.env, aris_env::EnvConfig::default());
     }
 
     #[test]

@@ -50,6 +50,14 @@ impl ExpError {
 
 impl From<aris_rl::RlError> for ExpError {
     fn from(e: aris_rl::RlError) -> Self {
-        ExpError::Rl(e.to_string())
+        match e {
+            // A hyperparameter's rule is the user's input, named as the configuration names it.
+            aris_rl::RlError::Config { field, value, rule } => ExpError::Invalid {
+                field: field.into(),
+                value,
+                rule: rule.into(),
+            },
+            other => ExpError::Rl(other.to_string()),
+        }
     }
 }

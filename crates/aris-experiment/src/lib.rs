@@ -19,17 +19,19 @@ mod error;
 mod eval;
 pub mod figures;
 pub mod plot;
+mod policy_eval;
+pub mod report;
+mod rows;
 mod run;
 mod tables;
 
-pub use agent::AnyAgent;
+pub use aris_rl::AnyAgent;
 pub use budget::Budget;
 pub use config::{Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE};
 pub use error::ExpError;
-pub use eval::{EvalReport, EvalRow, evaluate_on_seeds, evaluate_policy, evaluate_run};
+pub use eval::{EvalReport, evaluate_run};
 pub use figures::{Figure, FigureId, FigureResult, emit_jobs, figure, run_figure};
-pub use run::{
-    BestSummary, EvalPoint, MetricsRow, Outcome, Progress, Start, Summary, read_evals, read_metrics, read_summary,
-    train,
-};
-pub use tables::{read_csv, write_atomic};
+pub use policy_eval::{evaluate_on_seeds, evaluate_policy};
+pub use rows::{EvalPoint, FigureRow, MetricsRow, TrajectoryRow, read_csv, read_rows};
+pub use run::{BestSummary, Outcome, Progress, Start, Summary, read_evals, read_metrics, read_summary, train};
+pub use tables::write_atomic;

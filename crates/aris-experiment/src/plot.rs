@@ -2,8 +2,9 @@
 //! against steps, raw and smoothed) and the evaluation flight over the region. Text uses the
 //! bundled DejaVu Sans, so no system font is needed.
 
+use crate::config::RunConfig;
 use crate::error::ExpError;
-use crate::run::{EvalPoint, MetricsRow};
+use crate::rows::{EvalPoint, FigureRow, MetricsRow, TrajectoryRow};
 use aris_env::EnvConfig;
 use aris_env::Trajectory;
 use plotters::coord::Shift;
@@ -310,13 +311,13 @@ const PALETTE: [RGBColor; 8] = [
 
 /// A sweep figure: mean Σ sum-rate against the swept value, one line per series, error bars of
 /// one standard deviation over the evaluation episodes.
-pub fn sweep(rows: &[crate::figures::FigureRow], title: &str, x_label: &str, stem: &Path) -> Result<(), ExpError> {
+pub fn sweep(rows: &[FigureRow], title: &str, x_label: &str, stem: &Path) -> Result<(), ExpError> {
     render!(stem, (1000, 700), draw_sweep(rows, title, x_label))
 }
 
 fn draw_sweep<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    rows: &[crate::figures::FigureRow],
+    rows: &[FigureRow],
     title: &str,
     x_label: &str,
 ) -> Result<(), String> {
@@ -344,7 +345,7 @@ fn draw_sweep<DB: DrawingBackend>(
         let color = PALETTE[k % PALETTE.len()];
         // References are drawn thinner than the learned schemes.
         let width = if name.ends_with("(reference)") { 1 } else { 3 };
-        let mut pts: Vec<&crate::figures::FigureRow> = rows.iter().filter(|r| r.series == *name).collect();
+        let mut pts: Vec<&FigureRow> = rows.iter().filter(|r| r.series == *name).collect();
         pts.sort_by(|a, b| a.x.total_cmp(&b.x));
         chart
             .draw_series(LineSeries::new(
@@ -416,15 +417,22 @@ fn draw_convergence<DB: DrawingBackend>(
     Ok(())
 }
 
-/// One run's flight for [`flights`]: its label, the rows of its `eval_trajectory.csv` and its
-/// configuration.
-pub type Flight = (String, Vec<Vec<String>>, crate::config::RunConfig);
+/// One run's flight for [`flights`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight {
+    /// The legend's label.
+    pub series: String,
+    /// The rows of its `eval_trajectory.csv`.
+    pub slots: Vec<TrajectoryRow>,
+    /// Its configuration (the scenario to draw).
+    pub config: RunConfig,
+}
 
 /// A trajectory figure: the evaluation flights of several runs (rows of their
 /// `eval_trajectory.csv`), one panel per scenario (user seed and height), one colour per run.
 pub fn flights(runs: &[Flight], title: &str, stem: &Path) -> Result<(), ExpError> {
     let mut groups: Vec<(u64, u64)> = Vec::new();
-    for (_, _, c) in runs {
+    for Flight { config: c, .. } in runs {
         let g = (c.env.seeds.scenario, c.env.scenario.height_m.to_bits());
         if !groups.contains(&g) {
             groups.push(g);
@@ -450,16 +458,24 @@ fn draw_flights<DB: DrawingBackend>(
         let members: Vec<(usize, &Flight)> = runs
             .iter()
             .enumerate()
-            .filter(|(_, (_, _, c))| (c.env.seeds.scenario, c.env.scenario.height_m.to_bits()) == *g)
+            .filter(|(_, f)| (f.config.env.seeds.scenario, f.config.env.scenario.height_m.to_bits()) == *g)
             .collect();
-        let cfg = &members[0].1.2;
+        let cfg = &members[0].1.config;
         let env = aris_env::ArisEnv::new(cfg.env.clone()).map_err(e2s)?;
         let caption = format!(
             "users of seed {}, H = {} m",
             cfg.env.seeds.scenario, cfg.env.scenario.height_m
         );
         let mut chart = region_chart(panel, &cfg.env, &caption, 17)?;
-        for (k, (name, cells, c)) in &members {
+        for (
+            k,
+            Flight {
+                series: name,
+                slots,
+                config: c,
+            },
+        ) in &members
+        {
             let color = PALETTE[*k % PALETTE.len()];
             let n_aris = c.env.scheme.n_aris;
             for i in 1..=n_aris {
@@ -470,12 +486,7 @@ fn draw_flights<DB: DrawingBackend>(
                     .get(i - 1)
                     .map(|p| vec![(p[0], p[1])])
                     .unwrap_or_default();
-                path.extend(
-                    cells
-                        .iter()
-                        .filter(|r| r[1] == i.to_string())
-                        .filter_map(|r| Some((r[2].parse::<f64>().ok()?, r[3].parse::<f64>().ok()?))),
-                );
+                path.extend(slots.iter().filter(|r| r.aris == i).map(|r| (r.x_m, r.y_m)));
                 let series = chart
                     .draw_series(LineSeries::new(path, color.stroke_width(3)))
                     .map_err(e2s)?;

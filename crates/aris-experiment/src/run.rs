@@ -1,21 +1,20 @@
 //! A training run in its directory: fresh or resumed, metrics flushed every episode, periodic
 //! atomic checkpoints, a clean stop on request, and the files a researcher looks at afterwards.
 
-use crate::agent::AnyAgent;
 use crate::config::{EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
-use crate::eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
 use crate::plot;
-use crate::tables::{num, read_rows, write_atomic};
-use aris_env::{ArisEnv, EnvRole, Trajectory};
-use aris_rl::{Agent, ArisTask, ContinuousEnv, RlError, StepOutcome, learn};
+use crate::policy_eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
+use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, csv_line, read_rows, write_rows};
+use crate::tables::write_atomic;
+use aris_env::{ArisEnv, EnvRole};
+use aris_rl::AnyAgent;
+use aris_rl::{Agent, ArisTask, learn};
 use serde::{Deserialize, Serialize};
-use std::cell::Cell;
 use std::collections::VecDeque;
 use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -75,70 +74,18 @@ pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
 pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
 pub(crate) const EVALS: &str = "evals.csv";
 
-const EVALS_HEADER: &str = "step,episode,mean_return,mean_sum_rate,std_sum_rate,mean_violations,mean_energy_j";
-
-/// One row of `evals.csv`: a periodic deterministic evaluation on the selection seeds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EvalPoint {
-    /// Environment steps trained when evaluated.
-    pub step: u64,
-    /// Episodes trained.
-    pub episode: u64,
-    /// Mean return over the selection episodes (what `best.ckpt` maximizes).
-    pub mean_return: f64,
-    /// Mean Σ sum-rate, bit/s/Hz.
-    pub mean_sum_rate: f64,
-    /// Its standard deviation.
-    pub std_sum_rate: f64,
-    /// Mean violations per episode.
-    pub mean_violations: f64,
-    /// Mean energy, J.
-    pub mean_energy_j: f64,
-}
-
-impl EvalPoint {
-    fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{}",
-            self.step,
-            self.episode,
-            num(self.mean_return),
-            num(self.mean_sum_rate),
-            num(self.std_sum_rate),
-            num(self.mean_violations),
-            num(self.mean_energy_j)
-        )
-    }
-}
-
 /// Reads `evals.csv` (empty when the file does not exist).
 pub fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, ExpError> {
     if !path.exists() {
         return Ok(Vec::new());
     }
-    read_rows(path, EVALS_HEADER, |r| {
-        Ok(EvalPoint {
-            step: r.u(0)?,
-            episode: r.u(1)?,
-            mean_return: r.f(2)?,
-            mean_sum_rate: r.f(3)?,
-            std_sum_rate: r.f(4)?,
-            mean_violations: r.f(5)?,
-            mean_energy_j: r.f(6)?,
-        })
-    })
+    read_rows(path)
 }
 
-fn write_evals(path: &Path, evals: &[EvalPoint]) -> Result<(), ExpError> {
-    let mut csv = format!("{EVALS_HEADER}\n");
-    for e in evals {
-        csv += &e.csv();
-        csv.push('\n');
-    }
-    write_atomic(path, csv.as_bytes())
+/// Reads `metrics.csv`.
+pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>, ExpError> {
+    read_rows(path)
 }
-
-const METRICS_HEADER: &str = "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,ent_coef_loss,fps,wall_s";
 
 /// How a run starts.
 #[derive(Debug, Clone)]
@@ -185,79 +132,6 @@ pub struct Progress {
     pub sum_rate: f64,
     /// Steps per second in this sitting.
     pub steps_per_s: f64,
-}
-
-/// One row of `metrics.csv`: one training episode.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MetricsRow {
-    /// Episodes finished (1 for the first).
-    pub episode: u64,
-    /// Environment steps at the end of the episode.
-    pub step: u64,
-    /// Return of the episode.
-    pub episode_return: f64,
-    /// Mean return of the last 10 episodes.
-    pub ep_rew_mean: f64,
-    /// Σ over the slots of the sum-rate, bit/s/Hz.
-    pub sum_rate: f64,
-    /// Energy used by all ARIS, J.
-    pub energy_j: f64,
-    /// Constraint violations in the episode.
-    pub violations: u64,
-    /// Last update's critic (PPO: value) loss.
-    pub critic_loss: f64,
-    /// Last update's actor loss.
-    pub actor_loss: f64,
-    /// SAC temperature α (0 for PPO and DDPG).
-    pub ent_coef: f64,
-    /// SAC temperature loss.
-    pub ent_coef_loss: f64,
-    /// Steps per second in the sitting so far.
-    pub fps: f64,
-    /// Seconds of training so far, over all sittings.
-    pub wall_s: f64,
-}
-
-impl MetricsRow {
-    fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.episode,
-            self.step,
-            num(self.episode_return),
-            num(self.ep_rew_mean),
-            num(self.sum_rate),
-            num(self.energy_j),
-            self.violations,
-            num(self.critic_loss),
-            num(self.actor_loss),
-            num(self.ent_coef),
-            num(self.ent_coef_loss),
-            num(self.fps),
-            num(self.wall_s),
-        )
-    }
-}
-
-/// Reads `metrics.csv`.
-pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>, ExpError> {
-    read_rows(path, METRICS_HEADER, |r| {
-        Ok(MetricsRow {
-            episode: r.u(0)?,
-            step: r.u(1)?,
-            episode_return: r.f(2)?,
-            ep_rew_mean: r.f(3)?,
-            sum_rate: r.f(4)?,
-            energy_j: r.f(5)?,
-            violations: r.u(6)?,
-            critic_loss: r.f(7)?,
-            actor_loss: r.f(8)?,
-            ent_coef: r.f(9)?,
-            ent_coef_loss: r.f(10)?,
-            fps: r.f(11)?,
-            wall_s: r.f(12)?,
-        })
-    })
 }
 
 /// `summary.json`: the run's final evaluation and speed.
@@ -337,36 +211,6 @@ pub struct Outcome {
     pub interrupted: bool,
 }
 
-/// The ARIS task, remembering the energy and violations of the last finished episode for the
-/// metrics rows (the training loop reports returns and sum-rates only).
-struct Tracked {
-    task: ArisTask,
-    violations: u64,
-    last: Rc<Cell<(f64, u64)>>,
-}
-
-impl ContinuousEnv for Tracked {
-    fn observation_dim(&self) -> usize {
-        self.task.observation_dim()
-    }
-    fn action_dim(&self) -> usize {
-        self.task.action_dim()
-    }
-    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
-        self.violations = 0;
-        self.task.reset(seed, obs)
-    }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
-        let s = self.task.step(action, obs)?;
-        let info = self.task.env().info();
-        self.violations += info.violations() as u64;
-        if s.terminated || s.truncated {
-            self.last.set((info.energy_used_j(), self.violations));
-        }
-        Ok(s)
-    }
-}
-
 /// Trains (or resumes) a run, writing every file of the run directory; see the crate docs.
 /// `stop` is polled after every episode: when set, the run checkpoints, writes its plots and
 /// summary and returns with `interrupted`. `on_progress` sees every episode.
@@ -383,12 +227,7 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
     // Whole episodes only: the loop seeds episodes by their index, so a checkpoint at an
     // episode end resumes exactly.
     let target = config.run.steps.div_ceil(slots) * slots;
-    let last = Rc::new(Cell::new((0.0, 0)));
-    let mut task = Tracked {
-        task: ArisTask::new(env),
-        violations: 0,
-        last: last.clone(),
-    };
+    let mut task = ArisTask::new(env);
     let metrics_path = run_dir.join(METRICS);
     let mut metrics = std::fs::OpenOptions::new()
         .append(true)
@@ -415,7 +254,6 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
         let mut since_checkpoint = 0;
         let remaining = target - agent.steps();
         learn(&mut agent, &mut task, remaining, config.run.seed, &mut |m| {
-            let (energy_j, violations) = last.get();
             recent.push_back(m.episode_return);
             if recent.len() > 10 {
                 recent.pop_front();
@@ -427,9 +265,9 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 step: m.step,
                 episode_return: m.episode_return,
                 ep_rew_mean: recent.iter().sum::<f64>() / recent.len() as f64,
-                sum_rate: m.sum_rate,
-                energy_j,
-                violations,
+                sum_rate: m.info.sum_rate,
+                energy_j: m.info.energy_j,
+                violations: m.info.violations,
                 critic_loss: m.train.critic_loss,
                 actor_loss: m.train.actor_loss,
                 ent_coef: m.train.ent_coef,
@@ -437,8 +275,12 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 fps: steps_per_s,
                 wall_s: prior_wall + elapsed,
             };
-            if let Err(e) = writeln!(metrics, "{}", row.csv()).and_then(|_| metrics.flush()) {
-                write_error = Some(ExpError::io(&metrics_path, e));
+            if let Err(e) = csv_line(&row).and_then(|line| {
+                writeln!(metrics, "{line}")
+                    .and_then(|_| metrics.flush())
+                    .map_err(|e| ExpError::io(&metrics_path, e))
+            }) {
+                write_error = Some(e);
                 return ControlFlow::Break(());
             }
             rows.push(row);
@@ -447,7 +289,7 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 total_steps: target,
                 episode: m.episode,
                 ep_rew_mean: row.ep_rew_mean,
-                sum_rate: m.sum_rate,
+                sum_rate: m.info.sum_rate,
                 steps_per_s,
             });
             since_checkpoint += 1;
@@ -479,7 +321,7 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 agent.save(&run_dir.join(BEST_CHECKPOINT))?;
             }
             evals.push(point);
-            write_evals(&evals_path, &evals)?;
+            write_rows(&evals_path, &evals)?;
             next_eval = next_after(agent.steps());
         }
         agent.save(&checkpoint)?;
@@ -507,7 +349,7 @@ fn finish(
     steps_per_s: f64,
 ) -> Result<Summary, ExpError> {
     let (evaluation, trajectory) = evaluate_policy(agent, &config.env, config.run.eval_episodes)?;
-    write_atomic(&run_dir.join(EVAL_TRAJECTORY), trajectory_csv(&trajectory).as_bytes())?;
+    write_rows(&run_dir.join(EVAL_TRAJECTORY), &TrajectoryRow::of(&trajectory))?;
     let title = format!(
         "{}, {}, seed {}",
         config.env.scheme.name,
@@ -562,36 +404,6 @@ fn finish(
     Ok(summary)
 }
 
-/// The per-slot CSV of a recorded episode: one row per slot and ARIS.
-pub(crate) fn trajectory_csv(t: &Trajectory) -> String {
-    let mut s = String::from(
-        "slot,aris,x_m,y_m,z_m,vx_mps,vy_mps,roll_rad,pitch_rad,yaw_rad,flight_power_w,energy_left_j,sum_rate_bps_hz,reward\n",
-    );
-    for r in &t.slots {
-        for (i, p) in r.positions_m.iter().enumerate() {
-            let (v, a) = (r.velocities_mps[i], r.attitudes[i]);
-            s += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                r.slot,
-                i + 1,
-                num(p.x),
-                num(p.y),
-                num(p.z),
-                num(v.x),
-                num(v.y),
-                num(a.roll),
-                num(a.pitch),
-                num(a.yaw),
-                num(r.flight_power_w[i]),
-                num(r.energy_left_j[i]),
-                num(r.terms.sum_rate),
-                num(r.reward),
-            );
-        }
-    }
-    s
-}
-
 /// Sets up a fresh run directory or reopens one to resume.
 fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>), ExpError> {
     match start {
@@ -599,7 +411,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             let config = *config;
             config.validate()?;
             let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
-            let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
+            let agent = config.agent(env.observation_dim(), env.action_dim())?;
             let name = format!(
                 "{}__{}__{}__{}",
                 config.env.scheme.name,
@@ -616,7 +428,7 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             }
             std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
-            write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
+            write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
             Ok((config, run_dir, agent, Vec::new()))
         }
         Start::At { config, run_dir } => {
@@ -634,10 +446,10 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 return open(Start::Resume { run_dir, steps: None });
             }
             let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
-            let agent = AnyAgent::new(&config, env.observation_dim(), env.action_dim())?;
+            let agent = config.agent(env.observation_dim(), env.action_dim())?;
             std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
-            write_atomic(&run_dir.join(METRICS), format!("{METRICS_HEADER}\n").as_bytes())?;
+            write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
             Ok((config, run_dir, agent, Vec::new()))
         }
         Start::Resume { run_dir, steps } => {
@@ -662,16 +474,11 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             // trained again, so their rows go.
             let mut rows = read_metrics(&run_dir.join(METRICS))?;
             rows.retain(|r| r.episode <= agent.episodes());
-            let mut csv = format!("{METRICS_HEADER}\n");
-            for r in &rows {
-                csv += &r.csv();
-                csv.push('\n');
-            }
-            write_atomic(&run_dir.join(METRICS), csv.as_bytes())?;
+            write_rows(&run_dir.join(METRICS), &rows)?;
             let mut evals = read_evals(&run_dir.join(EVALS))?;
             if evals.iter().any(|e| e.step > agent.steps()) {
                 evals.retain(|e| e.step <= agent.steps());
-                write_evals(&run_dir.join(EVALS), &evals)?;
+                write_rows(&run_dir.join(EVALS), &evals)?;
             }
             if steps.is_some() {
                 write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
@@ -719,34 +526,5 @@ mod tests {
         assert_eq!(civil_from_days(19_722), (2023, 12, 31));
         assert_eq!(civil_from_days(20_801), (2026, 12, 14));
         assert_eq!(civil_from_days(11_016), (2000, 2, 29));
-    }
-
-    #[test]
-    fn metrics_rows_round_trip() {
-        let row = MetricsRow {
-            episode: 3,
-            step: 180,
-            episode_return: -12.5,
-            ep_rew_mean: 4.25,
-            sum_rate: 812.0,
-            energy_j: 8123.4,
-            violations: 2,
-            critic_loss: 0.1,
-            actor_loss: -3.0,
-            ent_coef: 0.5,
-            ent_coef_loss: f64::NAN,
-            fps: 150.0,
-            wall_s: 1.5,
-        };
-        let dir = std::env::temp_dir().join(format!("aris-exp-metrics-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("m.csv");
-        std::fs::write(&p, format!("{METRICS_HEADER}\n{}\n", row.csv())).unwrap();
-        let back = read_metrics(&p).unwrap();
-        assert_eq!(back.len(), 1);
-        assert_eq!(back[0].sum_rate, 812.0);
-        assert!(back[0].ent_coef_loss.is_nan());
-        assert_eq!(back[0].violations, 2);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -76,6 +76,11 @@ impl Writer {
         self.u64(r.get_stream());
         self.u128(r.get_word_pos());
     }
+    /// Writes `v` as a length-prefixed JSON document: a configuration with named fields, so a
+    /// field added later reads as its default from an older file instead of shifting the rest.
+    pub fn json<T: serde::Serialize>(&mut self, v: &T) {
+        self.bytes(&serde_json::to_vec(v).expect("configurations serialize to JSON"));
+    }
     /// Writes a module's float parameters (id, shape, values) in visiting order.
     pub fn module<M: Module>(&mut self, m: &M) {
         let mut v = Collect { out: Vec::new() };
@@ -161,6 +166,12 @@ impl Reader {
         let s = &self.buf[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
+    }
+    /// Reads a document written by [`Writer::json`]; a missing field takes its default, an
+    /// unknown or ill-typed one is an error naming it.
+    pub fn json<T: serde::de::DeserializeOwned>(&mut self) -> Result<T, RlError> {
+        let bytes = self.bytes()?;
+        serde_json::from_slice(&bytes).map_err(|e| self.fail(&format!("configuration header: {e}")))
     }
     /// Reads a u32.
     pub fn u32(&mut self) -> Result<u32, RlError> {

@@ -19,12 +19,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// DDPG hyperparameters.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct DdpgConfig {
     /// Actor learning rate.
     pub lr_actor: f64,
@@ -59,8 +55,76 @@ pub struct DdpgConfig {
     /// deterministic actor stays at a bound (bang-bang flight). 0 is DDPG.
     pub preactivation_penalty: f64,
     /// Seed.
-    #[cfg_attr(feature = "serde", serde(skip))]
+    #[serde(skip)]
     pub seed: u64,
+}
+
+/// The tag of a DDPG checkpoint whose configuration is a named-field header ([`DdpgHeader`]).
+const DDPG_JSON: &[u8] = b"ddpg.json";
+
+/// What a DDPG checkpoint stores before the networks.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DdpgHeader {
+    config: DdpgConfig,
+    seed: u64,
+    obs_dim: usize,
+    act_dim: usize,
+    steps: u64,
+    episodes: u64,
+    updates: u64,
+    last_actor_loss: f64,
+}
+
+impl DdpgHeader {
+    /// The header of a positional format: `ddpg` (`td3` false) or `ddpg2`. Both begin with
+    /// lr_actor, lr_critic, gamma, tau, noise_std and batch_size, buffer_size,
+    /// learning_starts, seed, obs_dim, act_dim; the second appends its fields.
+    fn read_positional(r: &mut Reader, td3: bool) -> Result<Self, RlError> {
+        let common = |f: &[f64], u: &[u64], hidden: Vec<usize>| DdpgConfig {
+            lr_actor: f[0],
+            lr_critic: f[1],
+            gamma: f[2],
+            tau: f[3],
+            noise_std: f[4],
+            batch_size: u[0] as usize,
+            buffer_size: u[1] as usize,
+            learning_starts: u[2],
+            seed: u[3],
+            hidden,
+            ..DdpgConfig::default()
+        };
+        let (config, u, updates, last_actor_loss) = if td3 {
+            let f = r.f64_array::<9>()?;
+            let u = r.u64_array::<9>()?;
+            if u[7] > 1 {
+                return Err(r.fail("twin_critics flag is neither 0 nor 1"));
+            }
+            let config = DdpgConfig {
+                target_noise_std: f[5],
+                target_noise_clip: f[6],
+                preactivation_penalty: f[7],
+                policy_delay: u[6],
+                twin_critics: u[7] == 1,
+                ..common(&f, &u, r.usizes()?)
+            };
+            (config, u.to_vec(), u[8], f[8])
+        } else {
+            let f = r.f64_array::<5>()?;
+            let u = r.u64_array::<6>()?;
+            (common(&f, &u, r.usizes()?), u.to_vec(), 0, 0.0)
+        };
+        Ok(DdpgHeader {
+            seed: config.seed,
+            config,
+            obs_dim: u[4] as usize,
+            act_dim: u[5] as usize,
+            steps: r.u64()?,
+            episodes: r.u64()?,
+            updates,
+            last_actor_loss,
+        })
+    }
 }
 
 impl Default for DdpgConfig {
@@ -386,41 +450,22 @@ impl Ddpg {
     }
 
     /// Writes everything needed to resume exactly (networks, targets, optimizer states, replay,
-    /// generator, counters, configuration), atomically. The format is `ddpg2`: the configuration
-    /// first (the critic's kind decides what follows); [`Ddpg::load`] also reads the older `ddpg`.
+    /// generator, counters, configuration), atomically. The configuration comes first, by name
+    /// (the critic's kind decides what follows); [`Ddpg::load`] also reads the older positional
+    /// formats `ddpg` and `ddpg2`.
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = Writer::new();
-        w.bytes(b"ddpg2");
-        let c = &self.config;
-        for v in [
-            c.lr_actor,
-            c.lr_critic,
-            c.gamma,
-            c.tau,
-            c.noise_std,
-            c.target_noise_std,
-            c.target_noise_clip,
-            c.preactivation_penalty,
-            self.last_actor_loss,
-        ] {
-            w.f64(v);
-        }
-        for v in [
-            c.batch_size as u64,
-            c.buffer_size as u64,
-            c.learning_starts,
-            c.seed,
-            self.obs_dim as u64,
-            self.act_dim as u64,
-            c.policy_delay,
-            u64::from(c.twin_critics),
-            self.updates,
-        ] {
-            w.u64(v);
-        }
-        w.usizes(&c.hidden);
-        w.u64(self.steps);
-        w.u64(self.episodes);
+        w.bytes(DDPG_JSON);
+        w.json(&DdpgHeader {
+            config: self.config.clone(),
+            seed: self.config.seed,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            steps: self.steps,
+            episodes: self.episodes,
+            updates: self.updates,
+            last_actor_loss: self.last_actor_loss,
+        });
         w.rng(&self.rng);
         w.module(&self.actor);
         self.critic.write(&mut w);
@@ -432,55 +477,26 @@ impl Ddpg {
         w.save(path)
     }
 
-    /// Restores an agent saved by [`Ddpg::save`], or one of the first format (`ddpg`: a single
-    /// critic, no TD3 fields and no updates counter, which only a policy delay above 1 reads).
+    /// Restores an agent saved by [`Ddpg::save`], or one of the positional formats: `ddpg2`, or the
+    /// first, `ddpg` (a single critic, no TD3 fields and no updates counter, which only a policy
+    /// delay above 1 reads).
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
         let mut r = Reader::open(path)?;
-        let magic = r.bytes()?;
-        // Both formats begin with lr_actor, lr_critic, gamma, tau, noise_std and batch_size,
-        // buffer_size, learning_starts, seed, obs_dim, act_dim; the second appends its fields.
-        let common = |f: &[f64], u: &[u64], hidden: Vec<usize>| DdpgConfig {
-            lr_actor: f[0],
-            lr_critic: f[1],
-            gamma: f[2],
-            tau: f[3],
-            noise_std: f[4],
-            batch_size: u[0] as usize,
-            buffer_size: u[1] as usize,
-            learning_starts: u[2],
-            seed: u[3],
-            hidden,
-            ..DdpgConfig::default()
-        };
-        let (config, obs_dim, act_dim, updates, last_actor_loss) = match magic.as_slice() {
-            b"ddpg" => {
-                let f = r.f64_array::<5>()?;
-                let u = r.u64_array::<6>()?;
-                (common(&f, &u, r.usizes()?), u[4], u[5], 0, 0.0)
-            }
-            b"ddpg2" => {
-                let f = r.f64_array::<9>()?;
-                let u = r.u64_array::<9>()?;
-                if u[7] > 1 {
-                    return Err(r.fail("twin_critics flag is neither 0 nor 1"));
-                }
-                let config = DdpgConfig {
-                    target_noise_std: f[5],
-                    target_noise_clip: f[6],
-                    preactivation_penalty: f[7],
-                    policy_delay: u[6],
-                    twin_critics: u[7] == 1,
-                    ..common(&f, &u, r.usizes()?)
-                };
-                (config, u[4], u[5], u[8], f[8])
-            }
+        let header = match r.bytes()?.as_slice() {
+            DDPG_JSON => r.json::<DdpgHeader>()?,
+            b"ddpg" => DdpgHeader::read_positional(&mut r, false)?,
+            b"ddpg2" => DdpgHeader::read_positional(&mut r, true)?,
             _ => return Err(r.fail("not a DDPG checkpoint")),
         };
-        let mut agent = Ddpg::new(obs_dim as usize, act_dim as usize, config, backend)?;
-        agent.updates = updates;
-        agent.last_actor_loss = last_actor_loss;
-        agent.steps = r.u64()?;
-        agent.episodes = r.u64()?;
+        let config = DdpgConfig {
+            seed: header.seed,
+            ..header.config
+        };
+        let mut agent = Ddpg::new(header.obs_dim, header.act_dim, config, backend)?;
+        agent.updates = header.updates;
+        agent.last_actor_loss = header.last_actor_loss;
+        agent.steps = header.steps;
+        agent.episodes = header.episodes;
         agent.rng = r.rng()?;
         agent.actor = r.module(agent.actor, &agent.device)?;
         agent.critic = agent.critic.read(&mut r, &agent.device)?;

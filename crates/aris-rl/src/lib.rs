@@ -12,6 +12,7 @@
 //! from its seed.
 #![deny(missing_docs)]
 
+mod any;
 mod backend;
 #[cfg(feature = "burn-rl")]
 mod burn_env;
@@ -28,6 +29,7 @@ mod sumtree;
 mod task;
 mod train;
 
+pub use any::{Algo, AnyAgent};
 pub use backend::Backend;
 #[cfg(feature = "burn-rl")]
 pub use burn_env::BurnArisEnv;
@@ -39,5 +41,5 @@ pub use ppo::{Ppo, PpoConfig};
 pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
 pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
-pub use task::{ArisTask, ContinuousEnv, PointTarget, StepOutcome};
-pub use train::{Agent, EpisodeMetrics, Evaluation, Transition, UpdateMetrics, evaluate, learn};
+pub use task::{ArisEpisodeInfo, ArisTask, ContinuousEnv, PointTarget, StepOutcome};
+pub use train::{Agent, EpisodeMetrics, EvalEpisodes, Transition, UpdateMetrics, evaluate, learn};

@@ -13,12 +13,8 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 /// PPO hyperparameters (Stable-Baselines3's defaults).
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct PpoConfig {
     /// Learning rate of policy and value networks.
     pub lr: f64,
@@ -41,8 +37,55 @@ pub struct PpoConfig {
     /// Hidden widths.
     pub hidden: Vec<usize>,
     /// Seed.
-    #[cfg_attr(feature = "serde", serde(skip))]
+    #[serde(skip)]
     pub seed: u64,
+}
+
+/// The tag of a PPO checkpoint whose configuration is a named-field header ([`PpoHeader`]);
+/// the first format's tag, `ppo`, stored the fields by position.
+const PPO_JSON: &[u8] = b"ppo.json";
+
+/// What a PPO checkpoint stores before the networks.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PpoHeader {
+    config: PpoConfig,
+    seed: u64,
+    obs_dim: usize,
+    act_dim: usize,
+    steps: u64,
+    episodes: u64,
+}
+
+impl PpoHeader {
+    /// The header of the first format (`ppo`), by position.
+    fn read_positional(r: &mut Reader) -> Result<Self, RlError> {
+        let f = r.f64_array::<6>()?;
+        let u = r.u64_array::<5>()?.map(|x| x as usize);
+        let seed = r.u64()?;
+        let hidden = r.usizes()?;
+        let config = PpoConfig {
+            lr: f[0],
+            gamma: f[1],
+            gae_lambda: f[2],
+            clip: f[3],
+            vf_coef: f[4],
+            ent_coef: f[5],
+            n_steps: u[0],
+            batch_size: u[1],
+            n_epochs: u[2],
+            hidden,
+            seed,
+        };
+        Ok(PpoHeader {
+            config,
+            seed,
+            obs_dim: u[3],
+            act_dim: u[4],
+            steps: r.u64()?,
+            episodes: r.u64()?,
+        })
+    }
 }
 
 impl Default for PpoConfig {
@@ -297,18 +340,15 @@ impl Ppo {
     /// collected so far, generator, counters, configuration), atomically.
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = Writer::new();
-        w.bytes(b"ppo");
-        let c = &self.config;
-        for v in [c.lr, c.gamma, c.gae_lambda, c.clip, c.vf_coef, c.ent_coef] {
-            w.f64(v);
-        }
-        for v in [c.n_steps, c.batch_size, c.n_epochs, self.obs_dim, self.act_dim] {
-            w.u64(v as u64);
-        }
-        w.u64(c.seed);
-        w.usizes(&c.hidden);
-        w.u64(self.steps);
-        w.u64(self.episodes);
+        w.bytes(PPO_JSON);
+        w.json(&PpoHeader {
+            config: self.config.clone(),
+            seed: self.config.seed,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            steps: self.steps,
+            episodes: self.episodes,
+        });
         w.rng(&self.rng);
         w.module(&self.nets);
         write_optimizer(&mut w, &self.opt, path)?;
@@ -329,29 +369,18 @@ impl Ppo {
     /// Restores an agent saved by [`Ppo::save`].
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
         let mut r = Reader::open(path)?;
-        if r.bytes()? != b"ppo" {
-            return Err(r.fail("not a PPO checkpoint"));
-        }
-        let f = r.f64_array::<6>()?;
-        let u = r.u64_array::<5>()?.map(|x| x as usize);
-        let seed = r.u64()?;
-        let hidden = r.usizes()?;
-        let config = PpoConfig {
-            lr: f[0],
-            gamma: f[1],
-            gae_lambda: f[2],
-            clip: f[3],
-            vf_coef: f[4],
-            ent_coef: f[5],
-            n_steps: u[0],
-            batch_size: u[1],
-            n_epochs: u[2],
-            hidden,
-            seed,
+        let header = match r.bytes()?.as_slice() {
+            PPO_JSON => r.json::<PpoHeader>()?,
+            b"ppo" => PpoHeader::read_positional(&mut r)?,
+            _ => return Err(r.fail("not a PPO checkpoint")),
         };
-        let mut agent = Ppo::new(u[3], u[4], config, backend)?;
-        agent.steps = r.u64()?;
-        agent.episodes = r.u64()?;
+        let config = PpoConfig {
+            seed: header.seed,
+            ..header.config
+        };
+        let mut agent = Ppo::new(header.obs_dim, header.act_dim, config, backend)?;
+        agent.steps = header.steps;
+        agent.episodes = header.episodes;
         agent.rng = r.rng()?;
         agent.nets = r.module(agent.nets, &agent.device)?;
         agent.opt = read_adam(&mut r)?;

@@ -112,12 +112,8 @@ impl Storage {
 }
 
 /// Settings of prioritized replay (spec section 11).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct PerConfig {
     /// β_1, priority exponent: P(i) = p_i^β1 / Σ p^β1.
     pub beta1: f64,

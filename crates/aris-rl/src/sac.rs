@@ -25,12 +25,8 @@ pub enum ReplayKind {
 }
 
 /// SAC hyperparameters; `Default` is spec section 11.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SacConfig {
     /// Learning rate of the actor.
     pub lr_actor: f64,
@@ -62,11 +58,65 @@ pub struct SacConfig {
     /// flights) instead of uniform.
     pub noise_correlation: f64,
     /// Replay kind.
-    #[cfg_attr(feature = "serde", serde(skip))]
+    #[serde(skip)]
     pub replay: ReplayKind,
     /// Seed of networks, exploration and sampling.
-    #[cfg_attr(feature = "serde", serde(skip))]
+    #[serde(skip)]
     pub seed: u64,
+}
+
+/// The tag of a SAC checkpoint whose configuration is a named-field header ([`SacHeader`]);
+/// the first format's tag, `sac`, stored the fields by position.
+const SAC_JSON: &[u8] = b"sac.json";
+
+/// What a SAC checkpoint stores before the networks: the configuration by name, the
+/// dimensions and the counters.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SacHeader {
+    config: SacConfig,
+    seed: u64,
+    obs_dim: usize,
+    act_dim: usize,
+    steps: u64,
+    episodes: u64,
+    updates: u64,
+}
+
+impl SacHeader {
+    /// The header of the first format (`sac`): nine floats, six integers, the widths and the
+    /// counters, by position.
+    fn read_positional(r: &mut Reader) -> Result<Self, RlError> {
+        let f = r.f64_array::<9>()?;
+        let u = r.u64_array::<6>()?;
+        let hidden = r.usizes()?;
+        let config = SacConfig {
+            lr_actor: f[0],
+            lr_critic: f[1],
+            lr_alpha: f[2],
+            gamma: f[3],
+            tau: f[4],
+            init_alpha: f[5],
+            log_std_range: (f[6], f[7]),
+            noise_correlation: 0.0,
+            target_entropy: if f[8].is_nan() { None } else { Some(f[8]) },
+            batch_size: u[0] as usize,
+            buffer_size: u[1] as usize,
+            learning_starts: u[2],
+            seed: u[3],
+            hidden,
+            replay: ReplayKind::Uniform,
+        };
+        Ok(SacHeader {
+            config,
+            seed: u[3],
+            obs_dim: u[4] as usize,
+            act_dim: u[5] as usize,
+            steps: r.u64()?,
+            episodes: r.u64()?,
+            updates: r.u64()?,
+        })
+    }
 }
 
 impl Default for SacConfig {
@@ -302,35 +352,16 @@ impl Sac {
     /// configuration. Atomic (temporary file, then rename).
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = Writer::new();
-        w.bytes(b"sac");
-        let c = &self.config;
-        for v in [
-            c.lr_actor,
-            c.lr_critic,
-            c.lr_alpha,
-            c.gamma,
-            c.tau,
-            c.init_alpha,
-            c.log_std_range.0,
-            c.log_std_range.1,
-        ] {
-            w.f64(v);
-        }
-        w.f64(c.target_entropy.unwrap_or(f64::NAN));
-        for v in [
-            c.batch_size as u64,
-            c.buffer_size as u64,
-            c.learning_starts,
-            c.seed,
-            self.obs_dim as u64,
-            self.act_dim as u64,
-        ] {
-            w.u64(v);
-        }
-        w.usizes(&c.hidden);
-        w.u64(self.steps);
-        w.u64(self.episodes);
-        w.u64(self.updates);
+        w.bytes(SAC_JSON);
+        w.json(&SacHeader {
+            config: self.config.clone(),
+            seed: self.config.seed,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            steps: self.steps,
+            episodes: self.episodes,
+            updates: self.updates,
+        });
         w.rng(&self.rng);
         w.module(&self.actor);
         w.module(&self.critic);
@@ -340,8 +371,6 @@ impl Sac {
             write_optimizer(&mut w, opt, path)?;
         }
         self.replay.write(&mut w);
-        // Appended fields (absent from older checkpoints, which load as white noise).
-        w.f64(self.config.noise_correlation);
         w.f64s(self.noise.state());
         w.save(path)
     }
@@ -349,37 +378,24 @@ impl Sac {
     /// Restores an agent saved by [`Sac::save`] on `backend`.
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
         let mut r = Reader::open(path)?;
-        if r.bytes()? != b"sac" {
-            return Err(RlError::Checkpoint {
-                path: path.display().to_string(),
-                message: "not a SAC checkpoint".into(),
-            });
-        }
-        let f = r.f64_array::<9>()?;
-        let u = r.u64_array::<6>()?;
-        let hidden = r.usizes()?;
-        let steps = r.u64()?;
-        let episodes = r.u64()?;
-        let updates = r.u64()?;
-        let rng = r.rng()?;
-        let mut config = SacConfig {
-            lr_actor: f[0],
-            lr_critic: f[1],
-            lr_alpha: f[2],
-            gamma: f[3],
-            tau: f[4],
-            init_alpha: f[5],
-            log_std_range: (f[6], f[7]),
-            noise_correlation: 0.0,
-            target_entropy: if f[8].is_nan() { None } else { Some(f[8]) },
-            batch_size: u[0] as usize,
-            buffer_size: u[1] as usize,
-            learning_starts: u[2],
-            seed: u[3],
-            hidden,
-            replay: ReplayKind::Uniform,
+        let tag = r.bytes()?;
+        let header = match tag.as_slice() {
+            SAC_JSON => r.json::<SacHeader>()?,
+            b"sac" => SacHeader::read_positional(&mut r)?,
+            _ => {
+                return Err(RlError::Checkpoint {
+                    path: path.display().to_string(),
+                    message: "not a SAC checkpoint".into(),
+                });
+            }
         };
-        let (obs_dim, act_dim) = (u[4] as usize, u[5] as usize);
+        let rng = r.rng()?;
+        let (obs_dim, act_dim) = (header.obs_dim, header.act_dim);
+        let mut config = SacConfig {
+            seed: header.seed,
+            replay: ReplayKind::Uniform,
+            ..header.config
+        };
         let mut agent = Sac::new(obs_dim, act_dim, config.clone(), backend)?;
         agent.actor = r.module(agent.actor, &agent.device)?;
         agent.critic = r.module(agent.critic, &agent.device)?;
@@ -392,8 +408,17 @@ impl Sac {
         if let Replay::Prioritized(p) = &agent.replay {
             config.replay = ReplayKind::Prioritized(p.config);
         }
-        if !r.at_end() {
+        // The noise state: always in the named-field format, appended to the positional one
+        // only by its later writers (an older file loads as white noise).
+        let has_noise = if tag.as_slice() == SAC_JSON {
+            true
+        } else if !r.at_end() {
             config.noise_correlation = r.f64()?;
+            true
+        } else {
+            false
+        };
+        if has_noise {
             let state = r.f64s()?;
             if state.len() != act_dim {
                 return Err(r.fail("noise state of the wrong length"));
@@ -403,9 +428,9 @@ impl Sac {
         }
         agent.config = config;
         agent.rng = rng;
-        agent.steps = steps;
-        agent.episodes = episodes;
-        agent.updates = updates;
+        agent.steps = header.steps;
+        agent.episodes = header.episodes;
+        agent.updates = header.updates;
         Ok(agent)
     }
 

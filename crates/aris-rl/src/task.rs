@@ -16,12 +16,16 @@ pub struct StepOutcome {
     pub terminated: bool,
     /// The episode was cut by a time limit (bootstrapping continues).
     pub truncated: bool,
-    /// The slot's sum-rate (bits/s/Hz) for the ARIS environment; `None` elsewhere.
-    pub sum_rate: Option<f64>,
 }
 
 /// A task with continuous observations and actions in [-1, 1].
 pub trait ContinuousEnv {
+    /// What the task reports about an episode besides its return (the ARIS task:
+    /// [`ArisEpisodeInfo`]; `()` for a task with nothing to add). The training loop hands it
+    /// to its caller at every episode end.
+    type Info: Copy + Default + std::fmt::Debug;
+    /// The info of the episode so far (after its last step: the whole episode's).
+    fn episode_info(&self) -> Self::Info;
     /// Observation length.
     fn observation_dim(&self) -> usize;
     /// Action length.
@@ -32,18 +36,35 @@ pub trait ContinuousEnv {
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError>;
 }
 
-/// [`ArisEnv`] as a [`ContinuousEnv`] (f32 in and out, the sum-rate reported).
+/// What [`ArisTask`] reports about an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArisEpisodeInfo {
+    /// Σ over the slots so far of the sum-rate, bits/s/Hz.
+    pub sum_rate: f64,
+    /// Energy used by all ARIS so far, J.
+    pub energy_j: f64,
+    /// Constraint violations so far.
+    pub violations: u64,
+}
+
+/// [`ArisEnv`] as a [`ContinuousEnv`] (f32 in and out; each episode's sum-rate, energy and
+/// violations reported as [`ArisEpisodeInfo`]).
 #[derive(Debug, Clone)]
 pub struct ArisTask {
     env: ArisEnv,
     action: Vec<f64>,
+    episode: ArisEpisodeInfo,
 }
 
 impl ArisTask {
     /// Wraps an environment.
     pub fn new(env: ArisEnv) -> Self {
         let action = vec![0.0; env.action_dim()];
-        Self { env, action }
+        Self {
+            env,
+            action,
+            episode: ArisEpisodeInfo::default(),
+        }
     }
     /// The environment.
     pub fn env(&self) -> &ArisEnv {
@@ -56,6 +77,13 @@ impl ArisTask {
 }
 
 impl ContinuousEnv for ArisTask {
+    type Info = ArisEpisodeInfo;
+    fn episode_info(&self) -> ArisEpisodeInfo {
+        ArisEpisodeInfo {
+            energy_j: self.env.info().energy_used_j(),
+            ..self.episode
+        }
+    }
     fn observation_dim(&self) -> usize {
         self.env.observation_dim()
     }
@@ -63,6 +91,7 @@ impl ContinuousEnv for ArisTask {
         self.env.action_dim()
     }
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        self.episode = ArisEpisodeInfo::default();
         let (o, _) = self.env.reset(seed);
         for (d, s) in obs.iter_mut().zip(o) {
             *d = *s as f32;
@@ -76,11 +105,12 @@ impl ContinuousEnv for ArisTask {
         for (d, x) in obs.iter_mut().zip(s.observation) {
             *d = *x as f32;
         }
+        self.episode.sum_rate += s.info.terms.sum_rate;
+        self.episode.violations += s.info.violations() as u64;
         Ok(StepOutcome {
             reward: s.reward,
             terminated: s.terminated,
             truncated: s.truncated,
-            sum_rate: Some(s.info.terms.sum_rate),
         })
     }
 }
@@ -131,6 +161,8 @@ impl PointTarget {
 }
 
 impl ContinuousEnv for PointTarget {
+    type Info = ();
+    fn episode_info(&self) {}
     fn observation_dim(&self) -> usize {
         2
     }
@@ -160,7 +192,6 @@ impl ContinuousEnv for PointTarget {
             reward: -(self.p[0] * self.p[0] + self.p[1] * self.p[1]).sqrt(),
             terminated: false,
             truncated: self.t >= Self::HORIZON,
-            sum_rate: None,
         })
     }
 }

@@ -108,9 +108,10 @@ pub(crate) fn uniform_action(rng: &mut rand_chacha::ChaCha8Rng, out: &mut [f32])
     }
 }
 
-/// Metrics reported at the end of every episode, with the names SB3 and CleanRL users know.
+/// Metrics reported at the end of every episode, with the names SB3 and CleanRL users know,
+/// and the task's own [`ContinuousEnv::Info`] about the episode.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct EpisodeMetrics {
+pub struct EpisodeMetrics<I = ()> {
     /// `time/total_timesteps`: environment steps so far.
     pub step: u64,
     /// `time/episodes`: episodes finished so far.
@@ -119,14 +120,15 @@ pub struct EpisodeMetrics {
     pub episode_return: f64,
     /// `rollout/ep_rew_mean`: the mean return of the last 10 episodes.
     pub ep_rew_mean: f64,
-    /// `rollout/sum_rate`: Σ of the slots' sum-rates of this episode (ARIS env; else 0).
-    pub sum_rate: f64,
     /// `rollout/ep_len`: steps in this episode.
     pub length: u64,
     /// `time/fps`: environment steps per second since `learn` started.
     pub fps: f64,
     /// The last update's metrics (`train/*`).
     pub train: UpdateMetrics,
+    /// What the task reports about the episode (the ARIS task: Σ sum-rate, energy,
+    /// violations).
+    pub info: I,
 }
 
 /// Trains `agent` on `env` for `total_steps` environment steps. `on_episode` sees the metrics
@@ -135,12 +137,12 @@ pub struct EpisodeMetrics {
 /// Episode e (counted over the agent's life, so across resumed runs) starts from
 /// `env.reset(Some(seed + e))`: a run saved at an episode end and resumed continues exactly as
 /// if it had never stopped.
-pub fn learn(
+pub fn learn<E: ContinuousEnv + ?Sized>(
     agent: &mut dyn Agent,
-    env: &mut dyn ContinuousEnv,
+    env: &mut E,
     total_steps: u64,
     seed: u64,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics) -> ControlFlow<()>,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics<E::Info>) -> ControlFlow<()>,
 ) -> Result<(), RlError> {
     let (od, ad) = (env.observation_dim(), env.action_dim());
     let mut obs = vec![0.0f32; od];
@@ -151,7 +153,7 @@ pub fn learn(
     let start_steps = agent.steps();
     let mut m = EpisodeMetrics::default();
     let mut recent: Vec<f64> = Vec::new();
-    let (mut ret, mut rate, mut len) = (0.0, 0.0, 0u64);
+    let (mut ret, mut len) = (0.0, 0u64);
     for _ in 0..total_steps {
         agent.act(&obs, false, &mut action)?;
         let s = env.step(&action, &mut next)?;
@@ -160,7 +162,6 @@ pub fn learn(
             m.train = u;
         }
         ret += s.reward;
-        rate += s.sum_rate.unwrap_or(0.0);
         len += 1;
         std::mem::swap(&mut obs, &mut next);
         if s.terminated || s.truncated {
@@ -168,7 +169,7 @@ pub fn learn(
             m.episode = agent.episodes();
             m.step = agent.steps();
             m.episode_return = ret;
-            m.sum_rate = rate;
+            m.info = env.episode_info();
             m.length = len;
             recent.push(ret);
             if recent.len() > 10 {
@@ -176,7 +177,7 @@ pub fn learn(
             }
             m.ep_rew_mean = recent.iter().sum::<f64>() / recent.len() as f64;
             m.fps = (agent.steps() - start_steps) as f64 / start.elapsed().as_secs_f64().max(1e-9);
-            (ret, rate, len) = (0.0, 0.0, 0);
+            (ret, len) = (0.0, 0);
             env.reset(Some(seed.wrapping_add(agent.episodes())), &mut obs);
             if on_episode(&m).is_break() {
                 break;
@@ -186,57 +187,50 @@ pub fn learn(
     Ok(())
 }
 
-/// Mean and spread of deterministic evaluation episodes.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Evaluation {
-    /// Mean return.
-    pub mean_return: f64,
-    /// Standard deviation of the return.
-    pub std_return: f64,
-    /// Mean Σ sum-rate (ARIS env).
-    pub mean_sum_rate: f64,
-    /// Standard deviation of the Σ sum-rate.
-    pub std_sum_rate: f64,
+/// The outcome of deterministic evaluation episodes: each episode's return and the task's
+/// info about it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EvalEpisodes<I = ()> {
+    /// The return of each episode.
+    pub returns: Vec<f64>,
+    /// The task's info about each episode.
+    pub infos: Vec<I>,
+}
+
+impl<I> EvalEpisodes<I> {
+    /// The mean return.
+    pub fn mean_return(&self) -> f64 {
+        self.returns.iter().sum::<f64>() / self.returns.len().max(1) as f64
+    }
 }
 
 /// Runs `n_episodes` deterministic episodes from seeds `seed, seed+1, ...`.
-pub fn evaluate(
+pub fn evaluate<E: ContinuousEnv + ?Sized>(
     agent: &mut dyn Agent,
-    env: &mut dyn ContinuousEnv,
+    env: &mut E,
     n_episodes: usize,
     seed: u64,
-) -> Result<Evaluation, RlError> {
+) -> Result<EvalEpisodes<E::Info>, RlError> {
     let (od, ad) = (env.observation_dim(), env.action_dim());
     let (mut obs, mut next, mut action) = (vec![0.0f32; od], vec![0.0f32; od], vec![0.0f32; ad]);
-    let mut returns = Vec::new();
-    let mut rates = Vec::new();
+    let mut out = EvalEpisodes {
+        returns: Vec::with_capacity(n_episodes),
+        infos: Vec::with_capacity(n_episodes),
+    };
     for e in 0..n_episodes {
         env.reset(Some(seed + e as u64), &mut obs);
-        let (mut ret, mut rate) = (0.0, 0.0);
+        let mut ret = 0.0;
         loop {
             agent.act(&obs, true, &mut action)?;
             let s = env.step(&action, &mut next)?;
             ret += s.reward;
-            rate += s.sum_rate.unwrap_or(0.0);
             std::mem::swap(&mut obs, &mut next);
             if s.terminated || s.truncated {
                 break;
             }
         }
-        returns.push(ret);
-        rates.push(rate);
+        out.returns.push(ret);
+        out.infos.push(env.episode_info());
     }
-    let stats = |v: &[f64]| {
-        let n = v.len().max(1) as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        (mean, (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt())
-    };
-    let (mean_return, std_return) = stats(&returns);
-    let (mean_sum_rate, std_sum_rate) = stats(&rates);
-    Ok(Evaluation {
-        mean_return,
-        std_return,
-        mean_sum_rate,
-        std_sum_rate,
-    })
+    Ok(out)
 }

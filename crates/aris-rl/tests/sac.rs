@@ -84,6 +84,8 @@ fn resume_equals_straight(noise_correlation: f64) {
 struct Poisoned(PointTarget, u64);
 
 impl ContinuousEnv for Poisoned {
+    type Info = ();
+    fn episode_info(&self) {}
     fn observation_dim(&self) -> usize {
         2
     }
@@ -175,11 +177,11 @@ fn short_sac_per_run_beats_random_on_the_aris_env() {
         loop {
             random.act(&obs, false, &mut a).unwrap();
             let s = env.step(&a, &mut obs).unwrap();
-            random_rate += s.sum_rate.unwrap();
             if s.truncated {
                 break;
             }
         }
+        random_rate += env.episode_info().sum_rate;
     }
     random_rate /= 5.0;
     let cfg = SacConfig {
@@ -191,11 +193,10 @@ fn short_sac_per_run_beats_random_on_the_aris_env() {
     let mut env = make();
     learn(&mut agent, &mut env, 6000, 1, &mut |_| ControlFlow::Continue(())).unwrap();
     let eval = evaluate(&mut agent, &mut make(), 5, 500).unwrap();
-    eprintln!("SAC-PER {:.1} vs random {:.1}", eval.mean_sum_rate, random_rate);
+    let mean_sum_rate = eval.infos.iter().map(|i| i.sum_rate).sum::<f64>() / eval.infos.len() as f64;
+    eprintln!("SAC-PER {mean_sum_rate:.1} vs random {random_rate:.1}");
     assert!(
-        eval.mean_sum_rate > random_rate,
-        "SAC-PER after 6000 steps: {:.1} vs random {:.1}",
-        eval.mean_sum_rate,
-        random_rate
+        mean_sum_rate > random_rate,
+        "SAC-PER after 6000 steps: {mean_sum_rate:.1} vs random {random_rate:.1}"
     );
 }

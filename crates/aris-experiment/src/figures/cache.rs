@@ -1,0 +1,360 @@
+//! The figures' caches: a run directory per resolved configuration (`results/runs/{key}`),
+//! a reference evaluation per everything it depends on (`results/refs/{key}.csv`), re-filing
+//! runs under the keys of this version, and the job lines of the runs still missing.
+//!
+//! Invariant: a key hashes the model version ([`aris_env::MODEL_VERSION`]) and everything the
+//! result depends on, so a cached result is reused only where recomputing it would give the
+//! same numbers.
+
+use super::catalog::{Figure, Source};
+use crate::config::RunConfig;
+use crate::error::ExpError;
+use crate::policy_eval::eval_seeds;
+use crate::rows::{ReferenceCacheRow, read_rows, write_rows};
+use crate::run::{CONFIG, SUMMARY, config_file_text, read_run_file, read_summary};
+use crate::tables::write_atomic;
+use aris_env::references::{CemOptions, Evaluation, GoToBestOptions, Reference};
+use aris_env::{ArisEnv, EnvRole, PhaseSearch};
+use std::path::{Path, PathBuf};
+
+/// The stable name of a run: 16 hex digits of the FNV-1a hash of its `config.toml` text (the
+/// model version line, [`aris_env::MODEL_VERSION`], and the resolved configuration) with the
+/// sections of the learners it does not train at their defaults, so that one learner's
+/// settings (the recipe's `[ddpg]`, say) do not change the other learners' runs, and a run of
+/// an older model is never found.
+pub fn run_key(config: &RunConfig) -> String {
+    fnv(&config_file_text(&config.keyed()))
+}
+
+/// 64-bit FNV-1a of `text`, as 16 hex digits.
+fn fnv(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Where a reference's evaluation is cached: `results/refs/{key}.csv`, the key hashing
+/// everything the evaluation depends on (the model version, the reference and its search
+/// settings, the environment, the evaluation episodes and the planner's settings).
+pub fn reference_cache(results: &Path, r: Reference, config: &RunConfig, cem: &CemOptions) -> PathBuf {
+    let text = format!(
+        "model {}\n{}\n{:?}\n{:?}\n{:?}\n{:?}\n{}\n{}",
+        aris_env::MODEL_VERSION,
+        r.id(),
+        GoToBestOptions::default(),
+        GoToBestOptions::fixed_phases(),
+        PhaseSearch::default(),
+        cem,
+        config.run.eval_episodes,
+        config.env.to_toml_string()
+    );
+    results.join("refs").join(format!("{}.csv", fnv(&text)))
+}
+
+/// The cached evaluation at `path`, if it is one of reference `r` (a damaged or foreign file
+/// is recomputed, not trusted).
+fn read_reference(path: &Path, r: Reference) -> Option<Evaluation> {
+    let rows: Vec<ReferenceCacheRow> = read_rows(path).ok()?;
+    match rows.as_slice() {
+        [row] if row.reference == r.id() => Some(Evaluation {
+            episodes: row.episodes,
+            mean_sum_rate: row.mean_sum_rate,
+            std_sum_rate: row.std_sum_rate,
+            mean_return: row.mean_return,
+            mean_energy_j: row.mean_energy_j,
+            mean_violations: row.mean_violations,
+        }),
+        _ => None,
+    }
+}
+
+fn write_reference(path: &Path, r: Reference, e: &Evaluation) -> Result<(), ExpError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| ExpError::io(dir, e))?;
+    }
+    let row = ReferenceCacheRow {
+        reference: r.id().to_string(),
+        episodes: e.episodes,
+        mean_sum_rate: e.mean_sum_rate,
+        std_sum_rate: e.std_sum_rate,
+        mean_return: e.mean_return,
+        mean_energy_j: e.mean_energy_j,
+        mean_violations: e.mean_violations,
+    };
+    write_rows(path, &[row])
+}
+
+/// Evaluates reference `r` on `config`'s environment (in its evaluation role, on the run's
+/// evaluation seeds), or reads it from the cache.
+pub(crate) fn reference_evaluation(
+    results: &Path,
+    r: Reference,
+    config: &RunConfig,
+    cem: &CemOptions,
+) -> Result<Evaluation, ExpError> {
+    let cache = reference_cache(results, r, config, cem);
+    if let Some(e) = read_reference(&cache, r) {
+        return Ok(e);
+    }
+    let mut env =
+        ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    let seeds = eval_seeds(config.run.eval_episodes);
+    let e = r
+        .evaluate(&mut env, &seeds, cem)
+        .map_err(|e| ExpError::Env(e.to_string()))?
+        .evaluation;
+    write_reference(&cache, r, &e)?;
+    Ok(e)
+}
+
+/// The run directory of `config` under `results`.
+pub fn run_dir(results: &Path, config: &RunConfig) -> PathBuf {
+    results.join("runs").join(run_key(config))
+}
+
+/// What [`rekey_runs`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rekeyed {
+    /// Runs moved to the key of their configuration as this version reads it.
+    pub moved: usize,
+    /// Runs already under that key.
+    pub kept: usize,
+    /// Directories left where they are, with the reason.
+    pub skipped: Vec<String>,
+}
+
+/// Re-files the run directories under `results/runs` whose configuration, read by this
+/// version, has another key, and rewrites their `config.toml` as this version writes it.
+///
+/// A key hashes the resolved configuration ([`run_key`]), so a version that adds a setting
+/// changes every key although no run changes: a new setting's default keeps the behaviour before it
+/// (docs/rl.md), and a stored `config.toml` lists every value the run used. Physics or MDP
+/// changes bump [`aris_env::MODEL_VERSION`] instead, which is part of the key: a run of
+/// another model version is never re-filed. A directory whose `config.toml` is missing or
+/// does not parse, whose model version is not this build's, or whose new key is taken, stays
+/// where it is and is listed in [`Rekeyed::skipped`].
+pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
+    let runs = results.join("runs");
+    let mut out = Rekeyed::default();
+    let Ok(entries) = std::fs::read_dir(&runs) else {
+        return Ok(out);
+    };
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let config = match read_run_file(&dir) {
+            Ok((v, c)) if v == aris_env::MODEL_VERSION => c,
+            Ok((v, _)) => {
+                out.skipped.push(format!(
+                    "runs/{name}: trained by model version {v}, not this build's {}",
+                    aris_env::MODEL_VERSION
+                ));
+                continue;
+            }
+            Err(e) => {
+                out.skipped.push(format!("runs/{name}: {e}"));
+                continue;
+            }
+        };
+        let key = run_key(&config);
+        if key == name {
+            out.kept += 1;
+            continue;
+        }
+        let target = runs.join(&key);
+        if target.exists() {
+            out.skipped.push(format!("runs/{name}: its key {key} is taken"));
+            continue;
+        }
+        write_atomic(&dir.join(CONFIG), config_file_text(&config).as_bytes())?;
+        std::fs::rename(&dir, &target).map_err(|e| ExpError::io(&target, e))?;
+        out.moved += 1;
+    }
+    Ok(out)
+}
+
+pub(crate) fn finished(dir: &Path) -> bool {
+    read_summary(&dir.join(SUMMARY)).is_ok_and(|s| s.finished)
+}
+
+/// The training runs of `fig` that have not finished, without duplicates.
+pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
+    let mut out: Vec<(PathBuf, RunConfig)> = Vec::new();
+    for p in &fig.points {
+        if let Source::Run(c) = &p.source {
+            let dir = run_dir(results, c);
+            if !finished(&dir) && !out.iter().any(|(d, _)| *d == dir) {
+                out.push((dir, (**c).clone()));
+            }
+        }
+    }
+    out
+}
+
+/// Writes one self-contained shell command per missing run of the figures to `file`: each
+/// trains its run into its directory (resuming if a checkpoint is there), so the lines can
+/// run in any order, in parallel, or as a Slurm array. Returns the number of lines.
+pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, ExpError> {
+    let jobs_dir = results.join("jobs");
+    std::fs::create_dir_all(&jobs_dir).map_err(|e| ExpError::io(&jobs_dir, e))?;
+    let mut lines = String::new();
+    let mut n = 0;
+    let mut seen = Vec::new();
+    for fig in figs {
+        for (dir, config) in missing_runs(fig, results) {
+            if seen.contains(&dir) {
+                continue;
+            }
+            let key = run_key(&config);
+            let cfg = jobs_dir.join(format!("{key}.toml"));
+            write_atomic(&cfg, config_file_text(&config).as_bytes())?;
+            lines += &format!(
+                "cargo xtask train --config {} --run-dir {}\n",
+                shell_path(&cfg),
+                shell_path(&dir)
+            );
+            seen.push(dir);
+            n += 1;
+        }
+    }
+    write_atomic(file, lines.as_bytes())?;
+    Ok(n)
+}
+
+fn shell_path(p: &Path) -> String {
+    let s = p.display().to_string();
+    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+".contains(c)) {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::budget::Budget;
+    use crate::config::Algo;
+    use crate::figures::{FigureId, figure};
+
+    #[test]
+    fn run_keys_follow_the_configuration() {
+        let a = RunConfig::recipe(Budget::Smoke);
+        let mut b = a.clone();
+        assert_eq!(run_key(&a), run_key(&b));
+        b.env.scenario.n_elements = 80;
+        assert_ne!(run_key(&a), run_key(&b));
+        // A learner's settings key its runs only.
+        let mut c = a.clone();
+        c.ddpg.preactivation_penalty = 7.0;
+        c.ppo.lr = 1e-2;
+        assert_eq!(run_key(&a), run_key(&c));
+        c.sac.lr_actor = 1e-2;
+        assert_ne!(run_key(&a), run_key(&c));
+        let mut d = a.clone();
+        d.run.algo = Algo::Ddpg;
+        let mut e = d.clone();
+        e.sac.lr_actor = 1e-2;
+        assert_eq!(run_key(&d), run_key(&e));
+        e.ddpg.preactivation_penalty = 7.0;
+        assert_ne!(run_key(&d), run_key(&e));
+        // The shared default point of two sweeps is one run.
+        let f6 = figure(FigureId::Fig6, Budget::Smoke).unwrap();
+        let f7b = figure(FigureId::Fig7b, Budget::Smoke).unwrap();
+        let key = |f: &Figure, x: f64| match &f.points.iter().find(|p| p.x == x).unwrap().source {
+            Source::Run(c) => run_key(c),
+            Source::Reference(..) => unreachable!(),
+        };
+        assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
+    }
+
+    /// A run filed under the key an older version gave it (its config.toml lacks a setting
+    /// added since) moves to its key now; a second pass moves nothing; a directory without a
+    /// readable configuration stays.
+    #[test]
+    fn rekey_refiles_runs_under_the_current_key() {
+        let results = std::env::temp_dir().join(format!("aris-rekey-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&results);
+        // A DDPG run on the paper's settings, whose configuration predates the pre-tanh penalty.
+        let mut config = RunConfig::default();
+        config.run.algo = Algo::Ddpg;
+        let text = config.to_toml_string();
+        let older: String = text
+            .lines()
+            .filter(|l| !l.starts_with("preactivation_penalty"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(older, text, "the test drops a line that exists");
+        let old = results.join("runs").join("00000000000000aa");
+        std::fs::create_dir_all(&old).unwrap();
+        std::fs::write(old.join("config.toml"), &older).unwrap();
+        std::fs::write(old.join("summary.json"), "{}").unwrap();
+        let broken = results.join("runs").join("00000000000000bb");
+        std::fs::create_dir_all(&broken).unwrap();
+        // A run of another model version: never re-filed, whatever its configuration.
+        let stale = results.join("runs").join("00000000000000cc");
+        std::fs::create_dir_all(&stale).unwrap();
+        std::fs::write(stale.join("config.toml"), format!("# aris model version 999\n{text}")).unwrap();
+        let r = rekey_runs(&results).unwrap();
+        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 2), "{r:?}");
+        assert!(r.skipped[1].contains("trained by model version 999"), "{r:?}");
+        let now = run_dir(&results, &config);
+        assert_eq!(
+            std::fs::read_to_string(now.join("config.toml")).unwrap(),
+            config_file_text(&config)
+        );
+        assert!(now.join("summary.json").exists() && !old.exists() && broken.exists() && stale.exists());
+        let again = rekey_runs(&results).unwrap();
+        assert_eq!((again.moved, again.kept), (0, 1));
+        std::fs::remove_dir_all(&results).unwrap();
+    }
+
+    #[test]
+    fn reference_evaluations_are_cached_by_what_they_depend_on() {
+        let dir = std::env::temp_dir().join(format!("aris-refs-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let config = RunConfig::recipe(Budget::Smoke);
+        let cem = Budget::Smoke.cem();
+        let first = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
+        let cache = reference_cache(&dir, Reference::Hover, &config, &cem);
+        assert!(cache.exists(), "{cache:?}");
+        // A second call reads the file: doctor it and see the doctored value come back.
+        let text = std::fs::read_to_string(&cache).unwrap();
+        let doctored = text.replace(&crate::rows::num(first.mean_sum_rate), "12345");
+        assert_ne!(text, doctored);
+        std::fs::write(&cache, doctored).unwrap();
+        let again = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
+        assert_eq!(again.mean_sum_rate, 12345.0);
+        assert_eq!(again.episodes, first.episodes);
+        // Another reference, environment or episode count has another key.
+        let mut other = config.clone();
+        other.env.scenario.height_m = 150.0;
+        let mut more = config.clone();
+        more.run.eval_episodes += 1;
+        for key in [
+            reference_cache(&dir, Reference::GoToBestFixed, &config, &cem),
+            reference_cache(&dir, Reference::Hover, &other, &cem),
+            reference_cache(&dir, Reference::Hover, &more, &cem),
+            reference_cache(&dir, Reference::Hover, &config, &CemOptions::default()),
+        ] {
+            assert_ne!(key, cache);
+        }
+        // A damaged cache file is recomputed, not trusted.
+        std::fs::write(&cache, "garbage").unwrap();
+        assert_eq!(
+            reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap(),
+            first
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

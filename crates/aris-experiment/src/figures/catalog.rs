@@ -1,0 +1,593 @@
+//! The paper's figures as data: [`FigureId`] lists them, [`figure`] defines each as points,
+//! every point a [`Series`] at an x value with its [`Source`]: a training run (a [`RunConfig`]:
+//! the recipe at the budget with typed [`Edit`]s) or a non-learning [`Reference`] on a run
+//! configuration's environment.
+//!
+//! Invariant: a point's configuration is the budget's recipe with its edits applied in order
+//! and validated; two points with equal configurations are one run (the cache keys them).
+
+use crate::budget::Budget;
+use crate::config::{Algo, RunConfig};
+use crate::error::ExpError;
+use aris_env::references::Reference;
+use aris_env::{PhaseControl, Scheme};
+
+/// What a figure draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigureKind {
+    /// Episode return against steps, one curve per run.
+    Convergence,
+    /// Evaluated sum-rate (mean ± std) against a swept parameter, one line per series.
+    Sweep,
+    /// Evaluation flights over the region.
+    Trajectories,
+}
+
+/// The references a sweep compares with, in the order figures list them (hover with
+/// phase-optimized phases is in `cargo xtask eval`'s table, not in the figures).
+pub const FIGURE_REFERENCES: [Reference; 5] = [
+    Reference::Hover,
+    Reference::GoToBest,
+    Reference::GoToBestFixed,
+    Reference::Planned,
+    Reference::PlannedFixed,
+];
+
+/// One arm of a comparison between learned runs: a scheme, the hybrid, or two ARIS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Arm {
+    /// A scheme of the environment.
+    Scheme(Scheme),
+    /// The proposed scheme with each slot's phases from the phase search (`mdp.phases =
+    /// "optimized"`): learned flight, optimized phases.
+    Hybrid,
+    /// The proposed scheme with two ARIS.
+    TwoAris,
+}
+
+impl Arm {
+    /// The name in series ("proposed", "random phase", "fixed RIS", ...).
+    pub const fn label(self) -> &'static str {
+        match self {
+            Arm::Scheme(Scheme::Proposed) => "proposed",
+            Arm::Scheme(Scheme::NoTilt) => "no-tilt",
+            Arm::Scheme(Scheme::IgnoreTilt) => "ignore-tilt",
+            Arm::Scheme(Scheme::Fixed) => "fixed RIS",
+            Arm::Scheme(Scheme::RandomPhase) => "random phase",
+            Arm::Hybrid => "hybrid (optimized phases)",
+            Arm::TwoAris => "two ARIS",
+        }
+    }
+}
+
+/// A line or curve of a figure. Its [`Display`](std::fmt::Display) is the name in the figure
+/// CSV's `series` column and the plot's legend, so a claim names the series it judges by value,
+/// not by retyping the text.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Series {
+    /// fig4a: one algorithm on the recipe ("SAC-PER", "SAC", "PPO", "DDPG").
+    Algorithm(Algo),
+    /// fig4a: SAC-PER on the paper's exact MDP (`configs/paper.toml`).
+    PaperMdp,
+    /// An algorithm on one arm of a comparison ("SAC-PER / proposed", "PPO / proposed",
+    /// "SAC-PER / random phase", "SAC-PER / two ARIS", ...).
+    Learned(Algo, Arm),
+    /// A non-learning reference ("hover (reference)", ...).
+    Reference(Reference),
+    /// A labelled variant of the default run ("lr 1e-4", "seed 2", "E_max = 8500 J", ...).
+    Variant(String),
+}
+
+impl std::fmt::Display for Series {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Series::Algorithm(a) => f.write_str(a.label()),
+            Series::PaperMdp => f.write_str("SAC-PER (paper MDP)"),
+            Series::Learned(a, arm) => write!(f, "{} / {}", a.label(), arm.label()),
+            Series::Reference(r) => write!(f, "{} (reference)", r.label()),
+            Series::Variant(name) => f.write_str(name),
+        }
+    }
+}
+
+/// SAC-PER on the proposed scheme: the paper's method, the line every sweep is about.
+pub const SAC_PER: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::Proposed));
+/// fig4a's hybrid: learned flight, phases optimized per slot.
+pub const SAC_PER_HYBRID: Series = Series::Learned(Algo::SacPer, Arm::Hybrid);
+
+/// A typed change of a run configuration: what distinguishes a figure's point from the
+/// budget's recipe.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Edit {
+    /// `run.algo`.
+    Algo(Algo),
+    /// `run.seed`.
+    Seed(u64),
+    /// `run.steps`.
+    Steps(u64),
+    /// SAC's three learning rates (`sac.lr_actor`, `lr_critic`, `lr_alpha`).
+    SacLearningRate(f64),
+    /// `scheme.name`.
+    Scheme(Scheme),
+    /// `scheme.n_aris`.
+    NAris(usize),
+    /// `scheme.position_error_std_m`.
+    PositionErrorStdM(f64),
+    /// `scenario.n_elements`.
+    Elements(usize),
+    /// `scenario.m_antennas`.
+    Antennas(usize),
+    /// `scenario.k_users`.
+    Users(usize),
+    /// `scenario.height_m`.
+    HeightM(f64),
+    /// `seeds.scenario`: the user positions.
+    ScenarioSeed(u64),
+    /// `channel.bs_power_w`.
+    BsPowerW(f64),
+    /// `uav.energy_budget_j`.
+    EnergyBudgetJ(f64),
+    /// `mdp.phases`.
+    Phases(PhaseControl),
+    /// The whole environment back to the paper's MDP (`configs/paper.toml` over the recipe:
+    /// the run settings stay).
+    PaperMdp,
+}
+
+impl Edit {
+    /// Applies the edit to `c`.
+    pub fn apply(&self, c: &mut RunConfig) {
+        match *self {
+            Edit::Algo(a) => c.run.algo = a,
+            Edit::Seed(s) => c.run.seed = s,
+            Edit::Steps(n) => c.run.steps = n,
+            Edit::SacLearningRate(lr) => {
+                c.sac.lr_actor = lr;
+                c.sac.lr_critic = lr;
+                c.sac.lr_alpha = lr;
+            }
+            Edit::Scheme(s) => c.env.scheme.name = s,
+            Edit::NAris(n) => c.env.scheme.n_aris = n,
+            Edit::PositionErrorStdM(e) => c.env.scheme.position_error_std_m = e,
+            Edit::Elements(n) => c.env.scenario.n_elements = n,
+            Edit::Antennas(m) => c.env.scenario.m_antennas = m,
+            Edit::Users(k) => c.env.scenario.k_users = k,
+            Edit::HeightM(h) => c.env.scenario.height_m = h,
+            Edit::ScenarioSeed(s) => c.env.seeds.scenario = s,
+            Edit::BsPowerW(p) => c.env.channel.bs_power_w = p,
+            Edit::EnergyBudgetJ(e) => c.env.uav.energy_budget_j = e,
+            Edit::Phases(p) => c.env.mdp.phases = p,
+            Edit::PaperMdp => c.env = aris_env::EnvConfig::default(),
+        }
+    }
+}
+
+/// `base` with `edits` applied in order, validated.
+pub fn edited(base: &RunConfig, edits: &[Edit]) -> Result<RunConfig, ExpError> {
+    let mut c = base.clone();
+    for e in edits {
+        e.apply(&mut c);
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+/// Where a point's numbers come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A training run.
+    Run(Box<RunConfig>),
+    /// A reference on a run configuration's environment.
+    Reference(Reference, Box<RunConfig>),
+}
+
+/// One point of a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// The curve or line it belongs to.
+    pub series: Series,
+    /// The swept value (0 for convergence and trajectory figures).
+    pub x: f64,
+    /// Its source.
+    pub source: Source,
+}
+
+/// A figure: what to compute and how to draw it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Which figure.
+    pub id: FigureId,
+    /// The paper's caption, shortened.
+    pub title: String,
+    /// What it draws.
+    pub kind: FigureKind,
+    /// The swept quantity with its unit (sweeps).
+    pub x_label: &'static str,
+    /// Its points.
+    pub points: Vec<Point>,
+}
+
+/// A figure of the paper's Section V. Every id is listed once, here ([`FigureId::ALL`]);
+/// [`figure`] defines each, and its name (`fig4a`, ...) names its directory and CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FigureId {
+    /// `fig4a`.
+    Fig4a,
+    /// `fig4b`.
+    Fig4b,
+    /// `fig4c`.
+    Fig4c,
+    /// `fig5`.
+    Fig5,
+    /// `fig6`.
+    Fig6,
+    /// `fig7a`.
+    Fig7a,
+    /// `fig7b`.
+    Fig7b,
+    /// `fig8`.
+    Fig8,
+    /// `fig9`.
+    Fig9,
+    /// `fig10`.
+    Fig10,
+    /// `fig10b`.
+    Fig10b,
+    /// `fig11`.
+    Fig11,
+    /// `fig11b`.
+    Fig11b,
+    /// `fig12`.
+    Fig12,
+}
+
+impl FigureId {
+    /// Every figure, in the paper's order.
+    pub const ALL: [FigureId; 14] = [
+        FigureId::Fig4a,
+        FigureId::Fig4b,
+        FigureId::Fig4c,
+        FigureId::Fig5,
+        FigureId::Fig6,
+        FigureId::Fig7a,
+        FigureId::Fig7b,
+        FigureId::Fig8,
+        FigureId::Fig9,
+        FigureId::Fig10,
+        FigureId::Fig10b,
+        FigureId::Fig11,
+        FigureId::Fig11b,
+        FigureId::Fig12,
+    ];
+
+    /// The id as the paper numbers it (`fig4a`): the name of its directory and files.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            FigureId::Fig4a => "fig4a",
+            FigureId::Fig4b => "fig4b",
+            FigureId::Fig4c => "fig4c",
+            FigureId::Fig5 => "fig5",
+            FigureId::Fig6 => "fig6",
+            FigureId::Fig7a => "fig7a",
+            FigureId::Fig7b => "fig7b",
+            FigureId::Fig8 => "fig8",
+            FigureId::Fig9 => "fig9",
+            FigureId::Fig10 => "fig10",
+            FigureId::Fig10b => "fig10b",
+            FigureId::Fig11 => "fig11",
+            FigureId::Fig11b => "fig11b",
+            FigureId::Fig12 => "fig12",
+        }
+    }
+}
+
+impl std::fmt::Display for FigureId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for FigureId {
+    type Err = ExpError;
+    fn from_str(s: &str) -> Result<Self, ExpError> {
+        Self::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "figure".into(),
+                value: s.into(),
+                rule: format!("must be one of {}", Self::ALL.map(FigureId::as_str).join(", ")),
+            })
+    }
+}
+
+/// fig4a's algorithms, in the paper's order.
+const ALGORITHMS: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
+
+/// The definition of figure `id` at `budget`.
+pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
+    let base = RunConfig::recipe(budget);
+    let run = |edits: &[Edit]| -> Result<Source, ExpError> { Ok(Source::Run(Box::new(edited(&base, edits)?))) };
+    let point = |series: Series, x: f64, source: Source| Point { series, x, source };
+    // The schemes a sweep compares at each value: the paper's lines, then the references.
+    let sweep =
+        |edit: fn(f64) -> Edit, values: &[f64], fixed: &[Edit], with_refs: bool| -> Result<Vec<Point>, ExpError> {
+            let mut pts = Vec::new();
+            for &v in values {
+                let mut edits = fixed.to_vec();
+                edits.push(edit(v));
+                let with = |extra: Edit| {
+                    let mut e = edits.clone();
+                    e.push(extra);
+                    e
+                };
+                pts.push(point(SAC_PER, v, run(&edits)?));
+                pts.push(point(
+                    Series::Learned(Algo::Ppo, Arm::Scheme(Scheme::Proposed)),
+                    v,
+                    run(&with(Edit::Algo(Algo::Ppo)))?,
+                ));
+                for scheme in [Scheme::RandomPhase, Scheme::Fixed] {
+                    pts.push(point(
+                        Series::Learned(Algo::SacPer, Arm::Scheme(scheme)),
+                        v,
+                        run(&with(Edit::Scheme(scheme)))?,
+                    ));
+                }
+                if with_refs {
+                    let config = edited(&base, &edits)?;
+                    for r in FIGURE_REFERENCES {
+                        pts.push(point(
+                            Series::Reference(r),
+                            v,
+                            Source::Reference(r, Box::new(config.clone())),
+                        ));
+                    }
+                }
+            }
+            Ok(pts)
+        };
+    let fig = |kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>| Figure {
+        id,
+        title: title.into(),
+        kind,
+        x_label,
+        points,
+    };
+    Ok(match id {
+        FigureId::Fig4a => {
+            let mut pts = ALGORITHMS
+                .iter()
+                .map(|&a| Ok(point(Series::Algorithm(a), 0.0, run(&[Edit::Algo(a)])?)))
+                .collect::<Result<Vec<_>, ExpError>>()?;
+            pts.push(point(Series::PaperMdp, 0.0, run(&[Edit::PaperMdp])?));
+            pts.push(point(
+                SAC_PER_HYBRID,
+                0.0,
+                run(&[Edit::Phases(PhaseControl::Optimized)])?,
+            ));
+            fig(
+                FigureKind::Convergence,
+                "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; the hybrid",
+                "",
+                pts,
+            )
+        }
+        FigureId::Fig4b => {
+            let pts = [("1e-4", 1e-4), ("1e-3", 1e-3), ("1e-2", 1e-2)]
+                .iter()
+                .map(|&(name, lr)| {
+                    Ok(point(
+                        Series::Variant(format!("lr {name}")),
+                        0.0,
+                        run(&[Edit::SacLearningRate(lr)])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            fig(
+                FigureKind::Convergence,
+                "SAC-PER at learning rates 1e-4, 1e-3, 1e-2",
+                "",
+                pts,
+            )
+        }
+        FigureId::Fig4c => {
+            let pts = (1..=3)
+                .map(|seed| {
+                    Ok(point(
+                        Series::Variant(format!("seed {seed}")),
+                        0.0,
+                        run(&[Edit::Seed(seed)])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            fig(FigureKind::Convergence, "SAC-PER over seeds 1, 2, 3", "", pts)
+        }
+        FigureId::Fig5 => {
+            let mut pts = Vec::new();
+            for h in [100.0, 150.0] {
+                for seed in [2019, 2020] {
+                    for scheme in [Scheme::Proposed, Scheme::NoTilt] {
+                        pts.push(point(
+                            Series::Variant(format!("{scheme} / H = {h} m / users {seed}")),
+                            h,
+                            run(&[Edit::HeightM(h), Edit::ScenarioSeed(seed), Edit::Scheme(scheme)])?,
+                        ));
+                    }
+                }
+            }
+            fig(
+                FigureKind::Trajectories,
+                "Trajectories, proposed vs no-tilt, H = 100 / 150 m, user seeds 2019 / 2020",
+                "",
+                pts,
+            )
+        }
+        FigureId::Fig6 => fig(
+            FigureKind::Sweep,
+            "Sum-rate vs N (M = K = 8)",
+            "RIS elements N",
+            sweep(
+                |v| Edit::Elements(v as usize),
+                &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+                &[],
+                true,
+            )?,
+        ),
+        FigureId::Fig7a => fig(
+            FigureKind::Sweep,
+            "Sum-rate vs M (N = 200, K = 8)",
+            "BS antennas M",
+            sweep(
+                |v| Edit::Antennas(v as usize),
+                &[8.0, 10.0, 12.0, 14.0, 16.0],
+                &[Edit::Elements(200)],
+                true,
+            )?,
+        ),
+        FigureId::Fig7b => fig(
+            FigureKind::Sweep,
+            "Sum-rate vs P_max (M = 8, N = 40)",
+            "BS power P_max (W)",
+            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], true)?,
+        ),
+        FigureId::Fig8 => fig(
+            FigureKind::Sweep,
+            "Sum-rate vs K (N = 40, M = 8, user seed 2019)",
+            "ground users K",
+            sweep(
+                |v| Edit::Users(v as usize),
+                &[2.0, 4.0, 6.0, 8.0],
+                &[Edit::ScenarioSeed(2019)],
+                true,
+            )?,
+        ),
+        FigureId::Fig9 => {
+            let mut pts = Vec::new();
+            for h in [20.0, 50.0, 100.0, 150.0] {
+                for scheme in [Scheme::Proposed, Scheme::NoTilt, Scheme::IgnoreTilt] {
+                    pts.push(point(
+                        Series::Learned(Algo::SacPer, Arm::Scheme(scheme)),
+                        h,
+                        run(&[Edit::HeightM(h), Edit::ScenarioSeed(2018), Edit::Scheme(scheme)])?,
+                    ));
+                }
+            }
+            fig(
+                FigureKind::Sweep,
+                "Sum-rate vs flight height H (user seed 2018)",
+                "flight height H (m)",
+                pts,
+            )
+        }
+        FigureId::Fig10 | FigureId::Fig10b => {
+            let pts = [8500.0, 9000.0, 9500.0]
+                .iter()
+                .map(|&e| {
+                    Ok(point(
+                        Series::Variant(format!("E_max = {e} J")),
+                        e,
+                        run(&[Edit::EnergyBudgetJ(e)])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            let (kind, title) = if id == FigureId::Fig10 {
+                (
+                    FigureKind::Trajectories,
+                    "Trajectories under energy budgets 8500 / 9000 / 9500 J",
+                )
+            } else {
+                (FigureKind::Sweep, "Sum-rate vs energy budget")
+            };
+            fig(kind, title, "energy budget E_max (J)", pts)
+        }
+        FigureId::Fig11 | FigureId::Fig11b => {
+            let pts = [0.0, 1.0, 2.0, 5.0]
+                .iter()
+                .map(|&e| {
+                    Ok(point(
+                        Series::Variant(format!("ε0 = {e} m")),
+                        e,
+                        run(&[Edit::PositionErrorStdM(e)])?,
+                    ))
+                })
+                .collect::<Result<_, ExpError>>()?;
+            let (kind, title) = if id == FigureId::Fig11 {
+                (FigureKind::Trajectories, "Trajectories under position uncertainty ε0")
+            } else {
+                (FigureKind::Sweep, "Sum-rate vs position uncertainty ε0")
+            };
+            fig(kind, title, "position error ε0 (m, per axis)", pts)
+        }
+        FigureId::Fig12 => {
+            // Two ARIS train for 400 000 steps at the paper budget.
+            let steps = if budget == Budget::Paper {
+                400_000
+            } else {
+                base.run.steps
+            };
+            fig(
+                FigureKind::Convergence,
+                "Two ARIS with d_min = 10 m",
+                "",
+                vec![point(
+                    Series::Learned(Algo::SacPer, Arm::TwoAris),
+                    0.0,
+                    run(&[Edit::NAris(2), Edit::Steps(steps)])?,
+                )],
+            )
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_figure_is_defined_at_every_budget() {
+        for b in [Budget::Smoke, Budget::Quick, Budget::Paper] {
+            for id in FigureId::ALL {
+                let f = figure(id, b).unwrap();
+                assert!(!f.points.is_empty(), "{id}");
+                assert_eq!(f.id, id);
+            }
+        }
+        // Names round-trip; an unknown one is refused naming it and the list.
+        for id in FigureId::ALL {
+            assert_eq!(id.as_str().parse::<FigureId>().unwrap(), id);
+        }
+        let e = "fig99".parse::<FigureId>().unwrap_err().to_string();
+        assert!(e.contains("fig99") && e.contains("fig4a, fig4b"), "{e}");
+    }
+
+    #[test]
+    fn series_names_are_the_csv_names() {
+        assert_eq!(SAC_PER.to_string(), "SAC-PER / proposed");
+        assert_eq!(SAC_PER_HYBRID.to_string(), "SAC-PER / hybrid (optimized phases)");
+        assert_eq!(Series::PaperMdp.to_string(), "SAC-PER (paper MDP)");
+        assert_eq!(Series::Algorithm(Algo::Ddpg).to_string(), "DDPG");
+        assert_eq!(
+            Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::RandomPhase)).to_string(),
+            "SAC-PER / random phase"
+        );
+        assert_eq!(
+            Series::Reference(Reference::GoToBestFixed).to_string(),
+            "go-to-best with fixed phases (reference)"
+        );
+    }
+
+    #[test]
+    fn edits_change_only_their_field() {
+        let base = RunConfig::recipe(Budget::Quick);
+        let e = edited(&base, &[Edit::Elements(80), Edit::ScenarioSeed(2019)]).unwrap();
+        assert_eq!((e.env.scenario.n_elements, e.env.seeds.scenario), (80, 2019));
+        let mut back = e.clone();
+        back.env.scenario = base.env.scenario.clone();
+        back.env.seeds = base.env.seeds.clone();
+        assert_eq!(back, base);
+        // An edit that breaks a rule is refused, naming the field.
+        let err = edited(&base, &[Edit::Users(0)]).unwrap_err().to_string();
+        assert!(err.contains("scenario.k_users"), "{err}");
+    }
+}

@@ -1,0 +1,25 @@
+//! The paper's figures as sets of independent training runs and reference evaluations.
+//!
+//! - [`catalog`](self): what each figure is ([`FigureId`], [`figure`]): points of a
+//!   [`Series`] at an x value, each a training run (the recipe at a [`Budget`](crate::Budget)
+//!   with typed [`Edit`]s) or a [`Reference`](aris_env::references::Reference).
+//! - `cache`: where results live. A run's directory `results/runs/{key}` is named by a hash of
+//!   its resolved configuration, so a run is trained once and reused by every figure and every
+//!   later call that needs it; a reference's evaluation is cached the same way. [`emit_jobs`]
+//!   writes one self-contained command per missing run instead of training.
+//! - `runner`: [`run_figure`] trains what is missing (several runs at once with `jobs > 1`),
+//!   evaluates, and writes `results/{id}/{id}.csv` and `{id}.png`/`.svg`; with `collect_only`
+//!   it builds the figure from the run directories the emitted jobs left.
+//!
+//! The modules import one way: catalog ← cache ← runner.
+
+mod cache;
+mod catalog;
+mod runner;
+
+pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
+pub use catalog::{
+    Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_HYBRID, Series, Source, edited,
+    figure,
+};
+pub use runner::{FigureResult, figure_csv, read_figure_csv, run_figure};

@@ -1,0 +1,219 @@
+//! Building a figure: train the runs it is missing (several at once), evaluate its points,
+//! write `results/{id}/{id}.csv` and draw it.
+
+use super::cache::{missing_runs, reference_evaluation, run_dir, run_key};
+use super::catalog::{Figure, FigureId, FigureKind, Source};
+use crate::budget::Budget;
+use crate::error::ExpError;
+use crate::plot;
+use crate::rows::{FigureRow, TrajectoryRow, read_rows, write_rows};
+use crate::run::{EVAL_TRAJECTORY, METRICS, SUMMARY, Start, read_metrics, read_summary, train};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A figure's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureResult {
+    /// `results/{id}/{id}.csv`.
+    pub csv: PathBuf,
+    /// `results/{id}/{id}.png` (and `.svg`).
+    pub png: PathBuf,
+    /// Runs trained by this call.
+    pub trained: usize,
+    /// Runs reused from earlier calls.
+    pub reused: usize,
+}
+
+/// Trains what `fig` needs (`jobs` runs at a time; none if `collect_only`), evaluates the
+/// references, and writes the figure's CSV and plot. `stop` ends training at the next episode
+/// end (the runs keep their checkpoints and continue on the next call).
+pub fn run_figure(
+    fig: &Figure,
+    budget: Budget,
+    results: &Path,
+    jobs: usize,
+    collect_only: bool,
+    stop: &AtomicBool,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<FigureResult, ExpError> {
+    let missing = missing_runs(fig, results);
+    let total_runs = fig
+        .points
+        .iter()
+        .filter(|p| matches!(p.source, Source::Run(_)))
+        .map(|p| match &p.source {
+            Source::Run(c) => run_dir(results, c),
+            Source::Reference(..) => unreachable!(),
+        })
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    if collect_only && !missing.is_empty() {
+        let names: Vec<String> = missing.iter().map(|(d, _)| d.display().to_string()).collect();
+        return Err(ExpError::Io {
+            path: names.join(", "),
+            message: format!(
+                "{} run(s) of {} have not finished; run the emitted jobs first",
+                missing.len(),
+                fig.id
+            ),
+        });
+    }
+    let trained = missing.len();
+    if !missing.is_empty() {
+        log(&format!(
+            "{}: training {} run(s) with {} job(s)",
+            fig.id,
+            trained,
+            jobs.max(1)
+        ));
+        let queue = Mutex::new(missing.into_iter().enumerate());
+        let errors: Mutex<Vec<ExpError>> = Mutex::new(Vec::new());
+        std::thread::scope(|scope| {
+            for _ in 0..jobs.max(1) {
+                scope.spawn(|| {
+                    loop {
+                        let next = queue.lock().expect("queue lock").next();
+                        let Some((i, (dir, config))) = next else { break };
+                        if stop.load(Ordering::SeqCst) {
+                            break;
+                        }
+                        log(&format!("  run {} of {trained}: {}", i + 1, dir.display()));
+                        let started = Start::At {
+                            config: Box::new(config),
+                            run_dir: dir.clone(),
+                        };
+                        if let Err(e) = train(started, stop, &mut |_| {}) {
+                            errors.lock().expect("error lock").push(e);
+                        }
+                    }
+                });
+            }
+        });
+        if let Some(e) = errors.into_inner().expect("error lock").into_iter().next() {
+            return Err(e);
+        }
+        if stop.load(Ordering::SeqCst) {
+            return Err(ExpError::Rl(format!(
+                "{}: stopped; finished runs are kept and the next call continues",
+                fig.id
+            )));
+        }
+    }
+    let out_dir = results.join(fig.id.as_str());
+    std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
+    let rows = evaluate_points(fig, budget, results, log)?;
+    let csv = figure_csv(results, fig.id);
+    write_rows(&csv, &rows)?;
+    let stem = out_dir.join(fig.id.as_str());
+    let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
+    match fig.kind {
+        FigureKind::Sweep => plot::sweep(&rows, &title, fig.x_label, &stem)?,
+        FigureKind::Convergence => {
+            let mut curves = Vec::new();
+            for r in &rows {
+                curves.push((r.series.clone(), read_metrics(&results.join(&r.source).join(METRICS))?));
+            }
+            plot::convergence(&curves, &title, &stem)?;
+        }
+        FigureKind::Trajectories => {
+            let mut flights = Vec::new();
+            for (p, r) in fig.points.iter().zip(&rows) {
+                if let Source::Run(c) = &p.source {
+                    let slots: Vec<TrajectoryRow> = read_rows(&results.join(&r.source).join(EVAL_TRAJECTORY))?;
+                    flights.push(plot::Flight {
+                        series: r.series.clone(),
+                        slots,
+                        config: (**c).clone(),
+                    });
+                }
+            }
+            plot::flights(&flights, &title, &stem)?;
+        }
+    }
+    Ok(FigureResult {
+        csv,
+        png: stem.with_extension("png"),
+        trained,
+        reused: total_runs - trained,
+    })
+}
+
+/// The figure's rows: each run's evaluation from its summary, each reference evaluated (or
+/// read from its cache).
+fn evaluate_points(
+    fig: &Figure,
+    budget: Budget,
+    results: &Path,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<FigureRow>, ExpError> {
+    let mut rows = Vec::new();
+    for p in &fig.points {
+        let row = match &p.source {
+            Source::Run(c) => {
+                let dir = run_dir(results, c);
+                let s = read_summary(&dir.join(SUMMARY))?;
+                // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept one
+                // (chosen on the selection seeds, never on the evaluation seeds), else the last.
+                let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
+                    Some(b) => (
+                        b.mean_sum_rate,
+                        b.std_sum_rate,
+                        b.mean_return,
+                        b.mean_energy_j,
+                        b.mean_violations,
+                    ),
+                    None => (
+                        s.mean_sum_rate,
+                        s.std_sum_rate,
+                        s.mean_return,
+                        s.mean_energy_j,
+                        s.mean_violations,
+                    ),
+                };
+                FigureRow {
+                    figure: fig.id.to_string(),
+                    series: p.series.to_string(),
+                    x: p.x,
+                    mean_sum_rate,
+                    std_sum_rate,
+                    episodes: s.eval_episodes,
+                    mean_return,
+                    mean_energy_j,
+                    mean_violations,
+                    steps: s.steps,
+                    source: format!("runs/{}", run_key(c)),
+                }
+            }
+            Source::Reference(r, c) => {
+                log(&format!("  {}: {} at x = {}", fig.id, p.series, p.x));
+                let e = reference_evaluation(results, *r, c, &budget.cem())?;
+                FigureRow {
+                    figure: fig.id.to_string(),
+                    series: p.series.to_string(),
+                    x: p.x,
+                    mean_sum_rate: e.mean_sum_rate,
+                    std_sum_rate: e.std_sum_rate,
+                    episodes: e.episodes,
+                    mean_return: e.mean_return,
+                    mean_energy_j: e.mean_energy_j,
+                    mean_violations: e.mean_violations,
+                    steps: 0,
+                    source: r.id().into(),
+                }
+            }
+        };
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// Reads a figure's CSV back (columns by name).
+pub fn read_figure_csv(path: &Path) -> Result<Vec<FigureRow>, ExpError> {
+    read_rows(path)
+}
+
+/// `results/{id}/{id}.csv`.
+pub fn figure_csv(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join(format!("{id}.csv"))
+}

@@ -1,0 +1,8 @@
+//! The reproduction report: the paper's claims judged on the figures' numbers
+//! ([`claims`]) and the Markdown of `docs/reproduction.md` ([`reproduction`]).
+
+mod claims;
+mod markdown;
+
+pub use claims::{Claim, claims};
+pub use markdown::reproduction;
