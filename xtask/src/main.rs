@@ -61,7 +61,7 @@ enum Task {
     /// Every figure of the paper at a budget (see `cargo xtask figure --help`), then the report
     /// results/reproduction.md (and docs/reproduction.md for the default results folder).
     Reproduce(figure::ReproduceArgs),
-    /// evaluate hover, phase-optimized, go-to-best (two kinds), CEM planner [--config F] [--scheme S] [--episodes N]
+    /// evaluate hover, phase-optimized, go-to-best (two kinds), CEM planner [--config F] [--scheme S] [--episodes N] [--cem-iterations N]
     ///
     /// Evaluates the non-learning references on a scenario and prints them as a table.
     References(ReferencesArgs),
@@ -262,6 +262,14 @@ struct ReferencesArgs {
     /// fading seeds 1..=N
     #[arg(long, value_name = "N", default_value_t = 10, value_parser = positive::<usize>, allow_hyphen_values = true)]
     episodes: usize,
+    /// the planner's effort
+    #[arg(long, value_name = "N", default_value_t = aris_env::references::CemOptions::default().iterations,
+          value_parser = positive::<usize>, allow_hyphen_values = true)]
+    cem_iterations: usize,
+    /// also print every number in full (`exact ID mean_sum_rate std_sum_rate mean_return
+    /// mean_energy_j mean_violations`)
+    #[arg(long)]
+    exact: bool,
 }
 
 /// The non-learning references on a scenario, as a table.
@@ -282,15 +290,30 @@ fn references(args: ReferencesArgs) -> TaskResult {
         "evaluating references on scheme {scheme_name}, {} fading seeds ...",
         args.episodes
     );
-    let rows = reference_table(&mut env, &seeds, &CemOptions::default()).map_err(Failure::runtime)?;
+    let cem = CemOptions {
+        iterations: args.cem_iterations,
+        ..CemOptions::default()
+    };
+    let rows = reference_table(&mut env, &seeds, &cem).map_err(Failure::runtime)?;
     println!("| reference | sum-rate (bit/s/Hz, L slots) | std | energy (J) | violations | time (s) |");
     println!("|---|---|---|---|---|---|");
-    for r in rows {
+    for r in &rows {
         let e = r.evaluation;
         println!(
             "| {} | {:.1} | {:.1} | {:.0} | {:.1} | {:.2} |",
             r.name, e.mean_sum_rate, e.std_sum_rate, e.mean_energy_j, e.mean_violations, r.seconds
         );
+    }
+    if args.exact {
+        // Every number in full, for bit-for-bit comparisons (the Python package's tests).
+        println!();
+        for (id, r) in aris_env::references::Reference::ALL.iter().map(|r| r.id()).zip(&rows) {
+            let e = r.evaluation;
+            println!(
+                "exact {id} {:?} {:?} {:?} {:?} {:?}",
+                e.mean_sum_rate, e.std_sum_rate, e.mean_return, e.mean_energy_j, e.mean_violations
+            );
+        }
     }
     Ok(())
 }

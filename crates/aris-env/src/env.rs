@@ -381,6 +381,17 @@ impl ArisEnv {
     pub fn observation_dim(&self) -> usize {
         self.n_aris * OBS_PER_ARIS
     }
+    /// The bounds of each observation entry (the table of docs/model.md section 8): sin ψ,
+    /// cos ψ, the attitude over its limits and the position over the region (the dynamics
+    /// project it into the region) lie in [-1, 1]; the velocity over v_max, the cumulative
+    /// sum-rate and the energy entry are unbounded (a policy may fly faster than v_max or
+    /// overdraw its budget); the slot counter lies in [0, 1].
+    pub fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let inf = f64::INFINITY;
+        let low = [-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -inf, -inf, 0.0, -inf, 0.0];
+        let high = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, inf, inf, inf, inf, 1.0];
+        (low.repeat(self.n_aris), high.repeat(self.n_aris))
+    }
     /// Length of the action, all entries in [-1, 1]. Per ARIS, concatenated: `[Δφ, Δθ, Δψ]`
     /// (scaled by the per-slot limits) unless the scheme is `fixed`, then the N̄ phases
     /// (`φ = π (a + 1)`) unless the scheme is `random-phase` or `mdp.phases` is `fixed` or

@@ -29,6 +29,8 @@ pub const MODEL_VERSION: u32 = 1;
 mod config;
 mod env;
 mod error;
+#[cfg(feature = "serde")]
+pub mod overrides;
 pub mod references;
 mod scheme;
 mod trajectory;

@@ -4,6 +4,7 @@
 
 use crate::error::ExpError;
 use aris_env::EnvConfig;
+use aris_env::overrides::{self, ENV_SECTIONS, merge, one_line, parse_value};
 pub use aris_rl::Algo;
 use aris_rl::{DdpgConfig, PerConfig, PpoConfig, ReplayKind, SacConfig};
 use serde::{Deserialize, Serialize};
@@ -87,10 +88,6 @@ pub struct RunConfig {
     /// The environment.
     pub env: EnvConfig,
 }
-
-/// The environment sections of a config file; a file that has them at the top level is an
-/// environment file (like `configs/paper.toml`) and is read as the `[env]` section.
-const ENV_SECTIONS: [&str; 7] = ["scenario", "uav", "channel", "reward", "scheme", "seeds", "mdp"];
 
 /// The aris recipe (`configs/aris.toml`): the departures from the paper's MDP that made
 /// SAC-PER learn to fly (docs/rl.md), the base of `cargo xtask train`.
@@ -229,54 +226,12 @@ impl RunConfig {
     }
 }
 
-fn one_line(e: &toml::de::Error) -> String {
-    let text = e.to_string();
-    let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-    // toml's messages are "TOML parse error at line.., column..", a source excerpt, then the
-    // reason: keep the location and the reason.
-    match (lines.first(), lines.last()) {
-        (Some(first), Some(last)) if lines.len() > 1 => format!("{first}: {last}"),
-        _ => lines.join(" "),
-    }
-}
-
-fn merge(into: &mut toml::Table, from: toml::Table) {
-    for (k, v) in from {
-        match (into.get_mut(&k), v) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
-            (_, v) => {
-                into.insert(k, v);
-            }
-        }
-    }
-}
-
-fn parse_value(text: &str) -> toml::Value {
-    let doc = format!("v = {text}");
-    match doc.parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.into())),
-        Err(_) => toml::Value::String(text.into()),
-    }
-}
-
 fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value, raw: &str) -> Result<(), ExpError> {
-    let unknown = |at: &str| ExpError::Invalid {
+    overrides::set_path(table, path, value).map_err(|at| ExpError::Invalid {
         field: path.join("."),
         value: raw.split_once('=').map(|(_, v)| v.trim()).unwrap_or(raw).into(),
         rule: format!("unknown configuration key (no `{at}`)"),
-    };
-    let (last, parents) = path.split_last().expect("split gives at least one part");
-    let mut t = table;
-    for p in parents {
-        t = match t.get_mut(*p) {
-            Some(toml::Value::Table(inner)) => inner,
-            _ => return Err(unknown(p)),
-        };
-    }
-    // Optional fields absent from the defaults (e.g. `channel.max_directivity`) may be set;
-    // the deserializer then rejects names that do not exist.
-    t.insert((*last).to_string(), value);
-    Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,212 @@
+"""aris: the aerial-RIS environment of the aris workspace as a Gymnasium package.
+
+A quadrotor UAV carries a reconfigurable intelligent surface (RIS) that reflects a
+multi-antenna base station's signal to ground users. The physics (Euler-angle flight,
+rotor energy, tilt-dependent RIS gain, Rician channels, zero forcing with water-filling) and
+the MDP run in Rust; this package gives them Gymnasium's interfaces:
+
+- :class:`ArisEnv`: a ``gymnasium.Env`` (``gymnasium.make("aris/Paper-v0")``).
+- :class:`VectorArisEnv`: a ``gymnasium.vector.VectorEnv`` stepping ``n`` environments in
+  Rust in one call, with the GIL released.
+- :func:`references`: the non-learning references (hover, go-to-best, planned) on the same
+  scenario and fading seeds, as ``cargo xtask references`` computes them.
+
+A configuration is ``None`` (the paper's defaults), a path to a TOML file (an environment
+file such as ``configs/paper.toml``, or a run configuration such as ``configs/aris.toml``,
+whose ``[env]`` section is taken), or a dict with the keys of ``cargo xtask train --set``
+(``{"scenario.n_elements": 80, "scheme.name": "no-tilt"}``). Keyword overrides use ``__``
+for the dot (``ArisEnv(scenario__n_elements=80)``). A bad key or value raises ``ValueError``
+naming the field and the value, as the command line does.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Mapping, Optional, Union
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+
+from ._aris import MODEL_VERSION, Env as _Env, VectorEnv as _VectorEnv, references as _references
+
+__all__ = ["ArisEnv", "VectorArisEnv", "references", "MODEL_VERSION", "SCHEMES"]
+
+Config = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
+
+#: The schemes of the paper, by the name ``scheme.name`` takes.
+SCHEMES = ("proposed", "no-tilt", "ignore-tilt", "fixed", "random-phase")
+
+
+def _toml_value(v: Any) -> str:
+    """A Python value as the TOML text ``--set`` takes."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ValueError(f"`{v!r}` is not a configuration value (number, bool, string or list)")
+
+
+def _split(config: Config, overrides: Mapping[str, Any]) -> tuple[Optional[str], list[tuple[str, str]], bool]:
+    """(TOML path or None, the (dotted key, TOML value) overrides, allow_unphysical)."""
+    path: Optional[str] = None
+    pairs: list[tuple[str, str]] = []
+    allow = False
+    if config is None:
+        pass
+    elif isinstance(config, (str, os.PathLike)):
+        path = os.fspath(config)
+    elif isinstance(config, Mapping):
+        for k, v in config.items():
+            if k in ("allow_unphysical", "run.allow_unphysical"):
+                allow = bool(v)
+            else:
+                pairs.append((str(k), _toml_value(v)))
+    else:
+        raise ValueError(f"`config` ({config!r}) must be None, a TOML path or a dict of --set keys")
+    for k, v in overrides.items():
+        if k == "allow_unphysical":
+            allow = bool(v)
+        else:
+            pairs.append((k.replace("__", "."), _toml_value(v)))
+    return path, pairs, allow
+
+
+class ArisEnv(gym.Env):
+    """One aerial-RIS environment (the MDP of docs/model.md section 8).
+
+    Observation: ``Box`` of float32, 11 entries per ARIS (attitude, position, velocity,
+    cumulative sum-rate, energy, slot). Action: ``Box`` of float32 in [-1, 1]: per ARIS the
+    attitude change, then the phases where the scheme and ``mdp.phases`` put them in the
+    action. ``info`` carries the step's sum-rate, per-user rates, energy, penalty terms and
+    violations. ``role="evaluate"`` gives the evaluation physics (differs for ``ignore-tilt``).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: Config = None, *, role: str = "train", **overrides: Any) -> None:
+        super().__init__()
+        path, pairs, allow = _split(config, overrides)
+        self._env = _Env(path, pairs, allow, role)
+        low, high = self._env.observation_bounds()
+        self.observation_space = spaces.Box(
+            low=np.asarray(low, dtype=np.float32), high=np.asarray(high, dtype=np.float32), dtype=np.float32
+        )
+        self.action_space = spaces.Box(low=-1.0, high=1.0, shape=(self._env.action_dim,), dtype=np.float32)
+        self._obs = np.zeros(self._env.observation_dim, dtype=np.float32)
+
+    @property
+    def config_toml(self) -> str:
+        """The resolved environment configuration as TOML."""
+        return self._env.config_toml()
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        # With a seed, the episode's fading restarts from it (as in the Rust env); without,
+        # the next episode seed comes from the environment's own stream.
+        info = self._env.reset(self._obs, seed)
+        return self._obs.copy(), info
+
+    def step(self, action):
+        a = np.ascontiguousarray(action, dtype=np.float32).reshape(-1)
+        reward, terminated, truncated, info = self._env.step(a, self._obs)
+        return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
+
+
+class VectorArisEnv(gym.vector.VectorEnv):
+    """``n`` aerial-RIS environments stepped in Rust in one call (the GIL released).
+
+    Autoreset follows Gymnasium 1.x's next-step mode: after an episode ends, the next
+    ``step`` resets that environment and reports its first observation with reward 0.
+    ``reset(seed=s)`` seeds environment i with fading seed ``s + i``. ``infos`` carries each
+    environment's step sum-rate. With ``copy=False`` the observation array returned is the
+    preallocated buffer itself (overwritten by the next call).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int, config: Config = None, *, role: str = "train", copy: bool = True, **overrides: Any) -> None:
+        path, pairs, allow = _split(config, overrides)
+        self._env = _VectorEnv(int(num_envs), path, pairs, allow, role)
+        self.num_envs = self._env.num_envs
+        low, high = self._env.observation_bounds()
+        self.single_observation_space = spaces.Box(
+            low=np.asarray(low, dtype=np.float32), high=np.asarray(high, dtype=np.float32), dtype=np.float32
+        )
+        self.single_action_space = spaces.Box(low=-1.0, high=1.0, shape=(self._env.action_dim,), dtype=np.float32)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        n, od = self.num_envs, self._env.observation_dim
+        self._obs = np.zeros((n, od), dtype=np.float32)
+        self._rewards = np.zeros(n, dtype=np.float64)
+        self._terminated = np.zeros(n, dtype=np.bool_)
+        self._truncated = np.zeros(n, dtype=np.bool_)
+        self._sum_rates = np.zeros(n, dtype=np.float64)
+        self._copy = copy
+
+    def _out(self, a: np.ndarray) -> np.ndarray:
+        return a.copy() if self._copy else a
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        self._env.reset(self._obs, seed)
+        return self._out(self._obs), {}
+
+    def step(self, actions):
+        a = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
+        self._env.step(a, self._obs, self._rewards, self._terminated, self._truncated, self._sum_rates)
+        infos = {"sum_rate": self._sum_rates.copy()}
+        return (
+            self._out(self._obs),
+            self._rewards.copy(),
+            self._terminated.copy(),
+            self._truncated.copy(),
+            infos,
+        )
+
+
+def references(config: Config = None, *, seeds=range(1, 11), cem_iterations: Optional[int] = None, **overrides: Any) -> list[dict]:
+    """The non-learning references on the evaluation physics of a configuration and the
+    fading ``seeds`` (default 1..10, those of ``cargo xtask references``): hover, hover +
+    phase-optimized, go-to-best (optimized and fixed phases), planned (optimized and fixed
+    phases). One dict per reference with ``id``, ``name``, ``episodes``, ``mean_sum_rate``,
+    ``std_sum_rate``, ``mean_return``, ``mean_energy_j``, ``mean_violations``, ``seconds``.
+    """
+    path, pairs, allow = _split(config, overrides)
+    return _references([int(s) for s in seeds], path, pairs, allow, cem_iterations)
+
+
+def _register() -> None:
+    """``aris/Paper-v0`` (the paper's MDP) and one id per scheme on it, plus
+    ``aris/Recipe-v0`` (the environment of the aris recipe, configs/aris.toml)."""
+    names = {
+        "proposed": "Paper",
+        "no-tilt": "NoTilt",
+        "ignore-tilt": "IgnoreTilt",
+        "fixed": "Fixed",
+        "random-phase": "RandomPhase",
+    }
+    for scheme, name in names.items():
+        kwargs = {} if scheme == "proposed" else {"config": {"scheme.name": scheme}}
+        gym.register(id=f"aris/{name}-v0", entry_point="aris:ArisEnv", kwargs=kwargs)
+    gym.register(
+        id="aris/Recipe-v0",
+        entry_point="aris:ArisEnv",
+        kwargs={
+            "config": {
+                "uav.max_roll_rad": 0.33,
+                "uav.max_pitch_rad": 0.33,
+                "mdp.phases": "fixed",
+                "mdp.action_layer": "safe",
+                "mdp.keep_region": False,
+            }
+        },
+    )
+
+
+_register()

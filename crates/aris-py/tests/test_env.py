@@ -1,0 +1,177 @@
+"""The Python package against Gymnasium's checker and against the Rust side, bit for bit."""
+
+import os
+import pathlib
+import subprocess
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import aris
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parents[2]
+
+
+def test_check_env_passes():
+    env = aris.ArisEnv()
+    check_env(env, skip_render_check=True)
+    check_env(gym.make("aris/Paper-v0").unwrapped, skip_render_check=True)
+
+
+def test_spaces_and_dtypes():
+    env = gym.make("aris/Paper-v0")
+    assert env.observation_space.shape == (11,) and env.observation_space.dtype == np.float32
+    assert env.action_space.shape == (7,) and env.action_space.dtype == np.float32
+    assert np.all(env.action_space.low == -1.0) and np.all(env.action_space.high == 1.0)
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == (11,)
+    assert env.observation_space.contains(obs)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert isinstance(reward, float) and not terminated and not truncated
+    for key in ("sum_rate", "rates", "energy_used_j", "penalty_region", "penalty_speed",
+                "penalty_accel", "penalty_energy", "penalty_separation", "violations"):
+        assert key in info, key
+    assert len(info["rates"]) == 8 and info["sum_rate"] == pytest.approx(sum(info["rates"]))
+    # The fixed RIS has only phases to act; random-phase only attitude; two ARIS double both.
+    assert gym.make("aris/Fixed-v0").action_space.shape == (4,)
+    assert gym.make("aris/RandomPhase-v0").action_space.shape == (3,)
+    two = aris.ArisEnv({"scheme.n_aris": 2})
+    assert two.observation_space.shape == (22,) and two.action_space.shape == (14,)
+
+
+def test_an_episode_is_sixty_slots_and_seeding_is_deterministic():
+    env = aris.ArisEnv()
+    actions = [env.action_space.sample() for _ in range(60)]
+
+    def run(seed):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for t, a in enumerate(actions):
+            obs, r, term, trunc, info = env.step(a)
+            out.append(obs)
+            assert trunc == (t == 59) and not term
+            assert env.observation_space.contains(obs), (t, obs)
+        return np.array(out)
+
+    a, b, c = run(5), run(5), run(6)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_the_rust_episode_is_replayed_bit_for_bit():
+    """The rewards of `crates/aris-env/tests/python_episode.rs`'s episode, committed as bits."""
+    lines = (HERE / "fixtures" / "paper_seed7_rewards.txt").read_text().split("\n")
+    assert lines[0] == f"# aris model version {aris.MODEL_VERSION}"
+    want = [int(x, 16) for x in lines[1:] if x]
+    env = aris.ArisEnv()
+    env.reset(seed=7)
+    got = []
+    for t in range(60):
+        a = np.array([((7 * t + 3 * k) % 9) / 4.0 - 1.0 for k in range(7)], dtype=np.float32)
+        _, r, _, _, _ = env.step(a)
+        got.append(np.float64(r).view(np.uint64).item())
+    assert got == want
+
+
+def test_bad_config_and_bad_actions_raise_named_errors():
+    with pytest.raises(ValueError, match=r"`scenario.k_users` \(0\)"):
+        aris.ArisEnv({"scenario.k_users": 0})
+    with pytest.raises(ValueError, match="nosuch"):
+        aris.ArisEnv({"nosuch.key": 1})
+    with pytest.raises(ValueError, match="n_elementz"):
+        aris.ArisEnv(scenario__n_elementz=40)
+    with pytest.raises(ValueError, match=r"`uav.mass_kg` \(1000"):
+        aris.ArisEnv({"uav.mass_kg": 1000})
+    assert aris.ArisEnv({"uav.mass_kg": 1000, "allow_unphysical": True}).action_space.shape == (7,)
+    with pytest.raises(ValueError, match="no-such-file.toml"):
+        aris.ArisEnv("no-such-file.toml")
+    env = aris.ArisEnv()
+    env.reset(seed=1)
+    bad = np.zeros(7, dtype=np.float32)
+    bad[2] = 2.0
+    with pytest.raises(ValueError, match=r"2"):
+        env.step(bad)
+    with pytest.raises(ValueError, match="has 3 entries"):
+        env.step(np.zeros(3, dtype=np.float32))
+
+
+def test_config_files_and_overrides():
+    paper = aris.ArisEnv(str(ROOT / "configs" / "paper.toml"))
+    assert paper.config_toml == aris.ArisEnv().config_toml
+    # The recipe's environment, from its run configuration file or its registered id.
+    recipe = aris.ArisEnv(str(ROOT / "configs" / "aris.toml"))
+    assert gym.make("aris/Recipe-v0").unwrapped.config_toml == recipe.config_toml
+    assert recipe.action_space.shape == (3,), "the recipe fixes the phases"
+    big = aris.ArisEnv(scenario__n_elements=80)
+    assert "n_elements = 80" in big.config_toml
+
+
+def test_the_vector_env_equals_n_single_envs_with_next_step_autoreset():
+    n = 3
+    venv = aris.VectorArisEnv(n)
+    singles = [aris.ArisEnv() for _ in range(n)]
+    obs, _ = venv.reset(seed=10)
+    for i, e in enumerate(singles):
+        o, _ = e.reset(seed=10 + i)
+        assert np.array_equal(obs[i], o)
+    rng = np.random.default_rng(0)
+    done = [False] * n
+    for t in range(62):
+        a = rng.uniform(-1, 1, size=(n, 7)).astype(np.float32)
+        obs, rew, term, trunc, infos = venv.step(a)
+        for i, e in enumerate(singles):
+            if done[i]:
+                o, _ = e.reset()
+                assert rew[i] == 0.0 and not term[i] and not trunc[i]
+                done[i] = False
+            else:
+                o, r, te, tr, info = e.step(a[i])
+                assert rew[i] == r and term[i] == te and trunc[i] == tr
+                assert infos["sum_rate"][i] == info["sum_rate"]
+                done[i] = te or tr
+            assert np.array_equal(obs[i], o), (t, i)
+    assert t == 61 and not any(done)
+
+
+def test_the_vector_env_refuses_bad_shapes():
+    venv = aris.VectorArisEnv(2)
+    venv.reset(seed=1)
+    with pytest.raises(ValueError, match="actions array"):
+        venv.step(np.zeros((2, 6), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"`n` \(0\)"):
+        aris.VectorArisEnv(0)
+
+
+def _xtask():
+    for profile in ("debug", "release"):
+        p = ROOT / "target" / profile / "xtask"
+        if p.exists():
+            return p
+    return None
+
+
+def test_references_equal_the_rust_numbers():
+    rows = aris.references(seeds=[1, 2], cem_iterations=1)
+    ids = [r["id"] for r in rows]
+    assert ids == ["hover", "hover-phase-optimized", "go-to-best", "go-to-best-fixed-phases",
+                   "planned", "planned-fixed-phases"]
+    by_id = {r["id"]: r for r in rows}
+    assert by_id["go-to-best"]["mean_sum_rate"] > by_id["hover"]["mean_sum_rate"]
+    xtask = _xtask()
+    if xtask is None:
+        if os.environ.get("CI"):
+            pytest.fail("target/*/xtask is missing: .ci/run builds it with cargo test first")
+        pytest.skip("no xtask binary under target/ (run cargo test --workspace first)")
+    out = subprocess.run(
+        [str(xtask), "references", "--episodes", "2", "--cem-iterations", "1", "--exact"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    exact = [line.split() for line in out.splitlines() if line.startswith("exact ")]
+    assert [e[1] for e in exact] == ids
+    keys = ("mean_sum_rate", "std_sum_rate", "mean_return", "mean_energy_j", "mean_violations")
+    for e in exact:
+        for k, v in zip(keys, e[2:]):
+            assert by_id[e[1]][k] == float(v), (e[1], k)
