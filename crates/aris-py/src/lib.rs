@@ -11,7 +11,7 @@
 //! environment's own message, which names the field or the index and the value.
 
 use aris_env::references::{CemOptions, Reference};
-use aris_env::{ArisEnv, EnvConfig, EnvRole, StepInfo};
+use aris_env::{ArisEnv, EnvConfig, EnvError, EnvRole, StepInfo};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -282,6 +282,14 @@ impl VectorEnv {
         check_len("truncated buffer", truncated.len(), n)?;
         check_len("sum_rates buffer", sum_rates.len(), n)?;
         let a = actions.as_slice().map_err(value_error)?;
+        // Checked before any environment steps, so a bad action leaves all n untouched.
+        if let Some((k, &x)) = a.iter().enumerate().find(|(_, x)| !(x.is_finite() && x.abs() <= 1.0)) {
+            let e = EnvError::ActionRange {
+                index: k % ad,
+                value: f64::from(x),
+            };
+            return Err(value_error(format!("environment {}: {e}", k / ad)));
+        }
         for (d, &x) in self.actions.iter_mut().zip(a) {
             *d = f64::from(x);
         }

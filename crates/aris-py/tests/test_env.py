@@ -145,6 +145,20 @@ def test_the_vector_env_refuses_bad_shapes():
         aris.VectorArisEnv(0)
 
 
+def test_a_bad_action_in_the_vector_env_names_it_and_steps_nothing():
+    venv, single = aris.VectorArisEnv(2), aris.ArisEnv()
+    venv.reset(seed=4)
+    single.reset(seed=4)
+    bad = np.zeros((2, 7), dtype=np.float32)
+    bad[1, 3] = 1.5
+    with pytest.raises(ValueError, match=r"environment 1: `action\[3\]` \(1.5\) must be finite"):
+        venv.step(bad)
+    # Environment 0 did not step: its next step is still the episode's first.
+    obs, *_ = venv.step(np.zeros((2, 7), dtype=np.float32))
+    o, *_ = single.step(np.zeros(7, dtype=np.float32))
+    assert np.array_equal(obs[0], o)
+
+
 def _xtask():
     for profile in ("debug", "release"):
         p = ROOT / "target" / profile / "xtask"
