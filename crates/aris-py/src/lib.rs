@@ -242,15 +242,28 @@ impl VectorEnv {
         self.envs[0].observation_bounds()
     }
 
-    /// Resets every environment: environment i from fading seed `seed + i` (`None`: each
-    /// continues its stream), observations into `obs` (n × observation_dim).
-    #[pyo3(signature = (obs, seed=None))]
-    fn reset(&mut self, mut obs: PyReadwriteArray2<'_, f32>, seed: Option<u64>) -> PyResult<()> {
-        let od = self.envs[0].observation_dim();
-        check_len("observation buffer", obs.len(), self.envs.len() * od)?;
+    /// Resets every environment, observations into `obs` (n × observation_dim): environment
+    /// i from fading seed `seed + i`, or from `seeds[i]` when a list is given (`None`: it
+    /// continues its own stream).
+    #[pyo3(signature = (obs, seed=None, seeds=None))]
+    fn reset(
+        &mut self,
+        mut obs: PyReadwriteArray2<'_, f32>,
+        seed: Option<u64>,
+        seeds: Option<Vec<Option<u64>>>,
+    ) -> PyResult<()> {
+        let (n, od) = (self.envs.len(), self.envs[0].observation_dim());
+        check_len("observation buffer", obs.len(), n * od)?;
+        if let Some(list) = &seeds {
+            check_len("seed list", list.len(), n)?;
+        }
         let out = obs.as_slice_mut().map_err(value_error)?;
         for (i, (env, o)) in self.envs.iter_mut().zip(out.chunks_mut(od)).enumerate() {
-            let (x, _) = env.reset(seed.map(|s| s + i as u64));
+            let s = match &seeds {
+                Some(list) => list[i],
+                None => seed.map(|s| s + i as u64),
+            };
+            let (x, _) = env.reset(s);
             write_obs(o, x);
         }
         self.needs_reset.iter_mut().for_each(|r| *r = false);

@@ -136,6 +136,20 @@ def test_the_vector_env_equals_n_single_envs_with_next_step_autoreset():
     assert t == 61 and not any(done)
 
 
+def test_the_vector_env_takes_a_list_of_seeds():
+    venv = aris.VectorArisEnv(3)
+    venv.reset(seed=[5, 9, 2])
+    # The start observation does not depend on the seed; the first slot's fading does.
+    _, rewards, _, _, _ = venv.step(np.zeros((3, 7), dtype=np.float32))
+    for i, s in enumerate([5, 9, 2]):
+        single = aris.ArisEnv()
+        single.reset(seed=s)
+        assert rewards[i] == single.step(np.zeros(7, dtype=np.float32))[1]
+    assert len(set(rewards)) == 3
+    with pytest.raises(ValueError, match="seed list has 2 entries; the environment takes 3"):
+        venv.reset(seed=[1, 2])
+
+
 def test_the_vector_env_refuses_bad_shapes():
     venv = aris.VectorArisEnv(2)
     venv.reset(seed=1)

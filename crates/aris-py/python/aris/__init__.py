@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Mapping, Optional, Union
+from typing import Any, Mapping, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
@@ -124,7 +124,9 @@ class VectorArisEnv(gym.vector.VectorEnv):
 
     Autoreset follows Gymnasium 1.x's next-step mode: after an episode ends, the next
     ``step`` resets that environment and reports its first observation with reward 0.
-    ``reset(seed=s)`` seeds environment i with fading seed ``s + i``. ``infos`` carries each
+    ``reset(seed=s)`` seeds environment i with fading seed ``s + i``; ``reset(seed=[s0, s1,
+    ...])`` gives each its own (``None``: it continues its stream), as Gymnasium's vector
+    environments take them. ``infos`` carries each
     environment's step sum-rate. With ``copy=False`` the observation array returned is the
     preallocated buffer itself (overwritten by the next call).
     """
@@ -153,8 +155,11 @@ class VectorArisEnv(gym.vector.VectorEnv):
     def _out(self, a: np.ndarray) -> np.ndarray:
         return a.copy() if self._copy else a
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        self._env.reset(self._obs, seed)
+    def reset(self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None):
+        if seed is None or isinstance(seed, (int, np.integer)):
+            self._env.reset(self._obs, None if seed is None else int(seed))
+        else:
+            self._env.reset(self._obs, None, [None if s is None else int(s) for s in seed])
         return self._out(self._obs), {}
 
     def step(self, actions):

@@ -1,7 +1,7 @@
 """Type stubs of :mod:`aris`."""
 
 import os
-from typing import Any, Iterable, Mapping, Optional, Union
+from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
@@ -29,7 +29,7 @@ class VectorArisEnv(gym.vector.VectorEnv):
         self, num_envs: int, config: Config = None, *, role: str = "train", copy: bool = True, **overrides: Any
     ) -> None: ...
     def reset(
-        self, *, seed: Optional[int] = None, options: Optional[dict] = None
+        self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None
     ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]: ...
     def step(
         self, actions: npt.ArrayLike
