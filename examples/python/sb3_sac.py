@@ -8,6 +8,7 @@ policy, 10 episodes on the evaluation physics, fading seeds 1000000 + i.
 
     pip install stable-baselines3 torch        # not in CI: torch is heavy
     python examples/python/sb3_sac.py --steps 30000 --seeds 1 2 3 --out sb3.json
+    python examples/python/sb3_sac.py --env aris/Recipe-v0 --out sb3_recipe.json   # the recipe's MDP
 
 Prints one row per seed and the references on the same seeds, and writes them as JSON.
 """
@@ -26,9 +27,10 @@ import aris
 EVAL_SEED_BASE = 1_000_000
 
 
-def evaluate(act, episodes: int, config=None) -> dict:
-    """Deterministic episodes of ``act(obs) -> action`` on the evaluation seeds."""
-    env = aris.ArisEnv(config, role="evaluate")
+def evaluate(act, episodes: int, env_id: str) -> dict:
+    """Deterministic episodes of ``act(obs) -> action`` on the evaluation physics of
+    ``env_id`` and the evaluation seeds."""
+    env = gym.make(env_id, role="evaluate").unwrapped
     rates, energy, violations, returns = [], [], [], []
     for i in range(episodes):
         obs, _ = env.reset(seed=EVAL_SEED_BASE + i)
@@ -55,6 +57,7 @@ def evaluate(act, episodes: int, config=None) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--env", default="aris/Paper-v0", help="a registered aris id")
     p.add_argument("--steps", type=int, default=30_000)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     p.add_argument("--episodes", type=int, default=10)
@@ -64,7 +67,7 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     rows = []
     for seed in args.seeds:
-        env = gym.make("aris/Paper-v0")
+        env = gym.make(args.env)
         model = SAC(
             "MlpPolicy",
             env,
@@ -83,13 +86,13 @@ def main() -> None:
         t = time.time()
         model.learn(total_timesteps=args.steps)
         wall = time.time() - t
-        result = evaluate(lambda o: model.predict(o, deterministic=True)[0], args.episodes)
-        result.update(seed=seed, steps=args.steps, train_wall_s=wall, steps_per_s=args.steps / wall)
+        result = evaluate(lambda o: model.predict(o, deterministic=True)[0], args.episodes, args.env)
+        result.update(env=args.env, seed=seed, steps=args.steps, train_wall_s=wall, steps_per_s=args.steps / wall)
         rows.append(result)
         print(f"SB3 SAC seed {seed}: {result['mean_sum_rate']:.1f} ± {result['std_sum_rate']:.1f}, "
               f"{result['mean_violations']:.2f} violations, {wall:.0f} s ({args.steps / wall:.0f} steps/s)", flush=True)
     seeds = [EVAL_SEED_BASE + i for i in range(args.episodes)]
-    refs = aris.references(seeds=seeds)
+    refs = aris.references(gym.spec(args.env).kwargs.get("config"), seeds=seeds)
     for r in refs:
         print(f"{r['name']}: {r['mean_sum_rate']:.1f} ± {r['std_sum_rate']:.1f}")
     with open(args.out, "w") as f:
