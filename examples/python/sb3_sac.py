@@ -92,7 +92,7 @@ def main() -> None:
         print(f"SB3 SAC seed {seed}: {result['mean_sum_rate']:.1f} ± {result['std_sum_rate']:.1f}, "
               f"{result['mean_violations']:.2f} violations, {wall:.0f} s ({args.steps / wall:.0f} steps/s)", flush=True)
     seeds = [EVAL_SEED_BASE + i for i in range(args.episodes)]
-    refs = aris.references(gym.spec(args.env).kwargs.get("config"), seeds=seeds)
+    refs = aris.references(**gym.spec(args.env).kwargs, seeds=seeds)
     for r in refs:
         print(f"{r['name']}: {r['mean_sum_rate']:.1f} ± {r['std_sum_rate']:.1f}")
     with open(args.out, "w") as f:

@@ -208,8 +208,14 @@ impl VectorEnv {
         }
         let config = resolve(config_path, &overrides, allow_unphysical)?;
         let role = self::role(role)?;
+        // Environment i's own episode-seed stream starts from `seeds.episode + i`, so n
+        // environments reset without a seed do not replay one another's fading.
         let envs = (0..n)
-            .map(|_| ArisEnv::with_role(config.clone(), role).map_err(value_error))
+            .map(|i| {
+                let mut c = config.clone();
+                c.seeds.episode = c.seeds.episode.wrapping_add(i as u64);
+                ArisEnv::with_role(c, role).map_err(value_error)
+            })
             .collect::<PyResult<Vec<_>>>()?;
         let actions = vec![0.0; n * envs[0].action_dim()];
         Ok(Self {
@@ -244,7 +250,7 @@ impl VectorEnv {
 
     /// Resets every environment, observations into `obs` (n × observation_dim): environment
     /// i from fading seed `seed + i`, or from `seeds[i]` when a list is given (`None`: it
-    /// continues its own stream).
+    /// continues its own stream, which starts from the config's `seeds.episode + i`).
     #[pyo3(signature = (obs, seed=None, seeds=None))]
     fn reset(
         &mut self,
@@ -258,6 +264,14 @@ impl VectorEnv {
             check_len("seed list", list.len(), n)?;
         }
         let out = obs.as_slice_mut().map_err(value_error)?;
+        if let Some(s) = seed
+            && s.checked_add(n as u64 - 1).is_none()
+        {
+            return Err(value_error(format!(
+                "`seed` ({s}) + {} (the last environment's) exceeds 2^64 - 1",
+                n - 1
+            )));
+        }
         for (i, (env, o)) in self.envs.iter_mut().zip(out.chunks_mut(od)).enumerate() {
             let s = match &seeds {
                 Some(list) => list[i],

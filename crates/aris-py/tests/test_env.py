@@ -203,3 +203,47 @@ def test_references_equal_the_rust_numbers():
     for e in exact:
         for k, v in zip(keys, e[2:]):
             assert by_id[e[1]][k] == float(v), (e[1], k)
+
+
+def test_an_ids_own_settings_survive_a_config_given_to_make():
+    nt = gym.make("aris/NoTilt-v0", config={"scenario.height_m": 150.0}).unwrapped
+    assert 'name = "no-tilt"' in nt.config_toml and "height_m = 150.0" in nt.config_toml
+    recipe = gym.make("aris/Recipe-v0", config={"scenario.height_m": 150.0})
+    assert recipe.action_space.shape == (3,), "the recipe's fixed phases are kept"
+    # A config dict overrides the id's settings where both name a key.
+    paper = gym.make("aris/NoTilt-v0", config={"scheme.name": "proposed"}).unwrapped
+    assert 'name = "proposed"' in paper.config_toml
+
+
+def test_numpy_scalars_are_configuration_values():
+    env = aris.ArisEnv({"scenario.height_m": np.float64(150.0), "scenario.n_elements": np.int64(80)})
+    assert "height_m = 150.0" in env.config_toml and "n_elements = 80" in env.config_toml
+
+
+def test_vector_envs_reset_without_a_seed_differ_and_env_0_is_the_single_env():
+    venv, single = aris.VectorArisEnv(3), aris.ArisEnv()
+    venv.reset()
+    single.reset()
+    _, rewards, _, _, _ = venv.step(np.zeros((3, 7), dtype=np.float32))
+    assert len(set(rewards)) == 3, rewards
+    assert rewards[0] == single.step(np.zeros(7, dtype=np.float32))[1]
+
+
+def test_seeds_and_action_shapes_are_checked():
+    env, venv = aris.ArisEnv(), aris.VectorArisEnv(3)
+    for bad in (-1, 2**64, 1.5, "7"):
+        with pytest.raises(ValueError, match="`seed`"):
+            env.reset(seed=bad)
+        with pytest.raises(ValueError, match="`seed`"):
+            venv.reset(seed=bad)
+    env.reset(seed=2**64 - 1)
+    with pytest.raises(ValueError, match=r"`seed` \(18446744073709551615\) \+ 2"):
+        venv.reset(seed=2**64 - 1)
+    with pytest.raises(ValueError, match=r"`seed\[1\]` \(-3\)"):
+        venv.reset(seed=[1, -3, 2])
+    venv.reset(seed=1)
+    for shape in ((7, 3), (21,)):
+        with pytest.raises(ValueError, match=r"shape \(.*\); the environments take \(3, 7\)"):
+            venv.step(np.zeros(shape, dtype=np.float32))
+    _, _, _, _, infos = venv.step(np.zeros((3, 7), dtype=np.float32))
+    assert infos["_sum_rate"].dtype == np.bool_ and infos["_sum_rate"].all()

@@ -22,6 +22,7 @@ naming the field and the value, as the command line does.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 from typing import Any, Mapping, Optional, Sequence, Union
 
@@ -41,11 +42,13 @@ SCHEMES = ("proposed", "no-tilt", "ignore-tilt", "fixed", "random-phase")
 
 
 def _toml_value(v: Any) -> str:
-    """A Python value as the TOML text ``--set`` takes."""
-    if isinstance(v, bool):
+    """A Python value (NumPy scalars included) as the TOML text ``--set`` takes."""
+    if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
+    if isinstance(v, numbers.Integral):
+        return str(int(v))
+    if isinstance(v, numbers.Real):
+        return repr(float(v))
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, (list, tuple)):
@@ -53,10 +56,30 @@ def _toml_value(v: Any) -> str:
     raise ValueError(f"`{v!r}` is not a configuration value (number, bool, string or list)")
 
 
-def _split(config: Config, overrides: Mapping[str, Any]) -> tuple[Optional[str], list[tuple[str, str]], bool]:
-    """(TOML path or None, the (dotted key, TOML value) overrides, allow_unphysical)."""
+_SEED_MAX = 2**64 - 1
+
+
+def _seed(seed: Any, what: str = "seed") -> Optional[int]:
+    """A fading seed as an int in [0, 2^64 - 1], or None; else a ValueError naming it."""
+    if seed is None:
+        return None
+    if isinstance(seed, np.ndarray) and seed.ndim == 0:
+        seed = seed.item()
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral):
+        raise ValueError(f"`{what}` ({seed!r}) must be an integer in [0, 2^64 - 1] or None")
+    s = int(seed)
+    if not 0 <= s <= _SEED_MAX:
+        raise ValueError(f"`{what}` ({s}) must lie in [0, 2^64 - 1]")
+    return s
+
+
+def _split(
+    config: Config, overrides: Mapping[str, Any], base: Optional[Mapping[str, Any]] = None
+) -> tuple[Optional[str], list[tuple[str, str]], bool]:
+    """(TOML path or None, the (dotted key, TOML value) overrides, allow_unphysical): a
+    registered id's ``base`` settings first, then a ``config`` dict, then the keywords."""
     path: Optional[str] = None
-    pairs: list[tuple[str, str]] = []
+    pairs: list[tuple[str, str]] = [(str(k), _toml_value(v)) for k, v in (base or {}).items()]
     allow = False
     if config is None:
         pass
@@ -86,13 +109,17 @@ class ArisEnv(gym.Env):
     attitude change, then the phases where the scheme and ``mdp.phases`` put them in the
     action. ``info`` carries the step's sum-rate, per-user rates, energy, penalty terms and
     violations. ``role="evaluate"`` gives the evaluation physics (differs for ``ignore-tilt``).
+    ``base`` holds a registered id's own settings (``--set`` keys); ``config`` and the keyword
+    overrides apply over them, a TOML file under them.
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, config: Config = None, *, role: str = "train", **overrides: Any) -> None:
+    def __init__(
+        self, config: Config = None, *, role: str = "train", base: Optional[Mapping[str, Any]] = None, **overrides: Any
+    ) -> None:
         super().__init__()
-        path, pairs, allow = _split(config, overrides)
+        path, pairs, allow = _split(config, overrides, base)
         self._env = _Env(path, pairs, allow, role)
         low, high = self._env.observation_bounds()
         self.observation_space = spaces.Box(
@@ -107,9 +134,11 @@ class ArisEnv(gym.Env):
         return self._env.config_toml()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        seed = _seed(seed)
         super().reset(seed=seed)
         # With a seed, the episode's fading restarts from it (as in the Rust env); without,
-        # the next episode seed comes from the environment's own stream.
+        # the next episode seed comes from the environment's own stream (deterministic: it
+        # starts from the config's `seeds.episode`).
         info = self._env.reset(self._obs, seed)
         return self._obs.copy(), info
 
@@ -127,14 +156,25 @@ class VectorArisEnv(gym.vector.VectorEnv):
     ``reset(seed=s)`` seeds environment i with fading seed ``s + i``; ``reset(seed=[s0, s1,
     ...])`` gives each its own (``None``: it continues its stream), as Gymnasium's vector
     environments take them. ``infos`` carries each
-    environment's step sum-rate. With ``copy=False`` the observation array returned is the
+    environment's step sum-rate (with Gymnasium's ``_sum_rate`` mask, all true). Without a
+    seed, environment i's own stream starts from the config's ``seeds.episode + i``, so the n
+    environments differ. With ``copy=False`` the observation array returned is the
     preallocated buffer itself (overwritten by the next call).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int, config: Config = None, *, role: str = "train", copy: bool = True, **overrides: Any) -> None:
-        path, pairs, allow = _split(config, overrides)
+    def __init__(
+        self,
+        num_envs: int,
+        config: Config = None,
+        *,
+        role: str = "train",
+        copy: bool = True,
+        base: Optional[Mapping[str, Any]] = None,
+        **overrides: Any,
+    ) -> None:
+        path, pairs, allow = _split(config, overrides, base)
         self._env = _VectorEnv(int(num_envs), path, pairs, allow, role)
         self.num_envs = self._env.num_envs
         low, high = self._env.observation_bounds()
@@ -156,16 +196,21 @@ class VectorArisEnv(gym.vector.VectorEnv):
         return a.copy() if self._copy else a
 
     def reset(self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None):
-        if seed is None or isinstance(seed, (int, np.integer)):
-            self._env.reset(self._obs, None if seed is None else int(seed))
+        if seed is None or not isinstance(seed, (list, tuple, range, np.ndarray)) or np.ndim(seed) == 0:
+            self._env.reset(self._obs, _seed(seed))
         else:
-            self._env.reset(self._obs, None, [None if s is None else int(s) for s in seed])
+            self._env.reset(self._obs, None, [_seed(s, f"seed[{i}]") for i, s in enumerate(seed)])
         return self._out(self._obs), {}
 
     def step(self, actions):
-        a = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
+        a = np.ascontiguousarray(actions, dtype=np.float32)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"the actions array has shape {a.shape}; the environments take {self.action_space.shape} "
+                "(one row per environment)"
+            )
         self._env.step(a, self._obs, self._rewards, self._terminated, self._truncated, self._sum_rates)
-        infos = {"sum_rate": self._sum_rates.copy()}
+        infos = {"sum_rate": self._sum_rates.copy(), "_sum_rate": np.ones(self.num_envs, dtype=np.bool_)}
         return (
             self._out(self._obs),
             self._rewards.copy(),
@@ -175,15 +220,23 @@ class VectorArisEnv(gym.vector.VectorEnv):
         )
 
 
-def references(config: Config = None, *, seeds=range(1, 11), cem_iterations: Optional[int] = None, **overrides: Any) -> list[dict]:
+def references(
+    config: Config = None,
+    *,
+    seeds=range(1, 11),
+    cem_iterations: Optional[int] = None,
+    base: Optional[Mapping[str, Any]] = None,
+    **overrides: Any,
+) -> list[dict]:
     """The non-learning references on the evaluation physics of a configuration and the
     fading ``seeds`` (default 1..10, those of ``cargo xtask references``): hover, hover +
     phase-optimized, go-to-best (optimized and fixed phases), planned (optimized and fixed
     phases). One dict per reference with ``id``, ``name``, ``episodes``, ``mean_sum_rate``,
     ``std_sum_rate``, ``mean_return``, ``mean_energy_j``, ``mean_violations``, ``seconds``.
+    A registered id's configuration: ``references(**gymnasium.spec(id).kwargs, seeds=...)``.
     """
-    path, pairs, allow = _split(config, overrides)
-    return _references([int(s) for s in seeds], path, pairs, allow, cem_iterations)
+    path, pairs, allow = _split(config, overrides, base)
+    return _references([_seed(s, "seeds[]") for s in seeds], path, pairs, allow, cem_iterations)
 
 
 def _register() -> None:
@@ -197,13 +250,13 @@ def _register() -> None:
         "random-phase": "RandomPhase",
     }
     for scheme, name in names.items():
-        kwargs = {} if scheme == "proposed" else {"config": {"scheme.name": scheme}}
+        kwargs = {} if scheme == "proposed" else {"base": {"scheme.name": scheme}}
         gym.register(id=f"aris/{name}-v0", entry_point="aris:ArisEnv", kwargs=kwargs)
     gym.register(
         id="aris/Recipe-v0",
         entry_point="aris:ArisEnv",
         kwargs={
-            "config": {
+            "base": {
                 "uav.max_roll_rad": 0.33,
                 "uav.max_pitch_rad": 0.33,
                 "mdp.phases": "fixed",

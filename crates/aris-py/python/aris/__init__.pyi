@@ -13,7 +13,9 @@ SCHEMES: tuple[str, ...]
 Config = Union[None, str, os.PathLike[str], Mapping[str, Any]]
 
 class ArisEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
-    def __init__(self, config: Config = None, *, role: str = "train", **overrides: Any) -> None: ...
+    def __init__(
+        self, config: Config = None, *, role: str = "train", base: Optional[Mapping[str, Any]] = None, **overrides: Any
+    ) -> None: ...
     @property
     def config_toml(self) -> str: ...
     def reset(
@@ -26,7 +28,14 @@ class ArisEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
 class VectorArisEnv(gym.vector.VectorEnv):
     num_envs: int
     def __init__(
-        self, num_envs: int, config: Config = None, *, role: str = "train", copy: bool = True, **overrides: Any
+        self,
+        num_envs: int,
+        config: Config = None,
+        *,
+        role: str = "train",
+        copy: bool = True,
+        base: Optional[Mapping[str, Any]] = None,
+        **overrides: Any,
     ) -> None: ...
     def reset(
         self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None
@@ -38,5 +47,10 @@ class VectorArisEnv(gym.vector.VectorEnv):
     ]: ...
 
 def references(
-    config: Config = None, *, seeds: Iterable[int] = ..., cem_iterations: Optional[int] = None, **overrides: Any
+    config: Config = None,
+    *,
+    seeds: Iterable[int] = ...,
+    cem_iterations: Optional[int] = None,
+    base: Optional[Mapping[str, Any]] = None,
+    **overrides: Any,
 ) -> list[dict[str, Any]]: ...
