@@ -83,6 +83,24 @@ fn write_obs(out: &mut [f32], obs: &[f64]) {
     }
 }
 
+/// The first action entry that is NaN, infinite or outside [-1, 1]: its row (environment)
+/// and the environment's error for it, with the index within the row of `row_len` entries and
+/// the value as the float32 it was given (1.1, not 1.100000023841858).
+fn first_bad_entry(actions: &[f32], row_len: usize) -> Option<(usize, EnvError)> {
+    let (k, &x) = actions
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && x.abs() <= 1.0))?;
+    let value = x.to_string().parse().unwrap_or(f64::from(x));
+    Some((
+        k / row_len,
+        EnvError::ActionRange {
+            index: k % row_len,
+            value,
+        },
+    ))
+}
+
 fn check_len(what: &str, got: usize, want: usize) -> PyResult<()> {
     if got == want {
         Ok(())
@@ -170,6 +188,9 @@ impl Env {
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
         let a = action.as_slice().map_err(value_error)?;
         check_len("action", a.len(), self.action.len())?;
+        if let Some((_, e)) = first_bad_entry(a, a.len()) {
+            return Err(value_error(e));
+        }
         let out = obs.as_slice_mut().map_err(value_error)?;
         check_len("observation buffer", out.len(), self.env.observation_dim())?;
         for (d, &x) in self.action.iter_mut().zip(a) {
@@ -310,12 +331,8 @@ impl VectorEnv {
         check_len("sum_rates buffer", sum_rates.len(), n)?;
         let a = actions.as_slice().map_err(value_error)?;
         // Checked before any environment steps, so a bad action leaves all n untouched.
-        if let Some((k, &x)) = a.iter().enumerate().find(|(_, x)| !(x.is_finite() && x.abs() <= 1.0)) {
-            let e = EnvError::ActionRange {
-                index: k % ad,
-                value: f64::from(x),
-            };
-            return Err(value_error(format!("environment {}: {e}", k / ad)));
+        if let Some((row, e)) = first_bad_entry(a, ad) {
+            return Err(value_error(format!("environment {row}: {e}")));
         }
         for (d, &x) in self.actions.iter_mut().zip(a) {
             *d = f64::from(x);

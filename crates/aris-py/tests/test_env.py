@@ -92,7 +92,10 @@ def test_bad_config_and_bad_actions_raise_named_errors():
     env.reset(seed=1)
     bad = np.zeros(7, dtype=np.float32)
     bad[2] = 2.0
-    with pytest.raises(ValueError, match=r"2"):
+    with pytest.raises(ValueError, match=r"`action\[2\]` \(2\) must be finite and lie in \[-1, 1\]"):
+        env.step(bad)
+    bad[2] = 1.1  # named as given, not as the float32's widening 1.100000023841858
+    with pytest.raises(ValueError, match=r"`action\[2\]` \(1.1\) must"):
         env.step(bad)
     with pytest.raises(ValueError, match="has 3 entries"):
         env.step(np.zeros(3, dtype=np.float32))
@@ -164,8 +167,8 @@ def test_a_bad_action_in_the_vector_env_names_it_and_steps_nothing():
     venv.reset(seed=4)
     single.reset(seed=4)
     bad = np.zeros((2, 7), dtype=np.float32)
-    bad[1, 3] = 1.5
-    with pytest.raises(ValueError, match=r"environment 1: `action\[3\]` \(1.5\) must be finite"):
+    bad[1, 3] = 1.1
+    with pytest.raises(ValueError, match=r"environment 1: `action\[3\]` \(1.1\) must be finite"):
         venv.step(bad)
     # Environment 0 did not step: its next step is still the episode's first.
     obs, *_ = venv.step(np.zeros((2, 7), dtype=np.float32))
