@@ -223,13 +223,31 @@ def test_numpy_scalars_are_configuration_values():
     assert "height_m = 150.0" in env.config_toml and "n_elements = 80" in env.config_toml
 
 
-def test_vector_envs_reset_without_a_seed_differ_and_env_0_is_the_single_env():
-    venv, single = aris.VectorArisEnv(3), aris.ArisEnv()
+def test_unseeded_first_resets_draw_from_entropy_so_copies_differ():
+    zeros = np.zeros(7, dtype=np.float32)
+
+    def first_reward(env):
+        env.reset()
+        return env.step(zeros)[1]
+
+    assert len({first_reward(aris.ArisEnv()) for _ in range(3)}) == 3
+    venv = aris.VectorArisEnv(3)
     venv.reset()
-    single.reset()
     _, rewards, _, _, _ = venv.step(np.zeros((3, 7), dtype=np.float32))
     assert len(set(rewards)) == 3, rewards
-    assert rewards[0] == single.step(np.zeros(7, dtype=np.float32))[1]
+    # Gymnasium's own vectorization and SB3's make_vec_env reset each copy without a seed.
+    sync = gym.make_vec("aris/Paper-v0", num_envs=3, vectorization_mode="sync")
+    sync.reset()
+    _, rewards, _, _, _ = sync.step(np.zeros((3, 7), dtype=np.float32))
+    assert len(set(rewards)) == 3, rewards
+    # After the first reset, seedless resets continue the environment's own stream.
+    env = aris.ArisEnv()
+    env.reset(seed=11)
+    env.reset()
+    again = aris.ArisEnv()
+    again.reset(seed=11)
+    again.reset()
+    assert env.step(zeros)[1] == again.step(zeros)[1]
 
 
 def test_seeds_and_action_shapes_are_checked():

@@ -127,6 +127,7 @@ class ArisEnv(gym.Env):
         )
         self.action_space = spaces.Box(low=-1.0, high=1.0, shape=(self._env.action_dim,), dtype=np.float32)
         self._obs = np.zeros(self._env.observation_dim, dtype=np.float32)
+        self._seeded = False
 
     @property
     def config_toml(self) -> str:
@@ -136,9 +137,13 @@ class ArisEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         seed = _seed(seed)
         super().reset(seed=seed)
-        # With a seed, the episode's fading restarts from it (as in the Rust env); without,
-        # the next episode seed comes from the environment's own stream (deterministic: it
-        # starts from the config's `seeds.episode`).
+        # With a seed, the episode's fading restarts from it (as in the Rust env). Without one,
+        # the first reset draws it from `np_random` (OS entropy, as Gymnasium does: n copies
+        # made by SyncVectorEnv or SB3's make_vec_env then differ); later ones continue the
+        # environment's own stream.
+        if seed is None and not self._seeded:
+            seed = int(self.np_random.integers(0, 2**63))
+        self._seeded = True
         info = self._env.reset(self._obs, seed)
         return self._obs.copy(), info
 
@@ -156,9 +161,9 @@ class VectorArisEnv(gym.vector.VectorEnv):
     ``reset(seed=s)`` seeds environment i with fading seed ``s + i``; ``reset(seed=[s0, s1,
     ...])`` gives each its own (``None``: it continues its stream), as Gymnasium's vector
     environments take them. ``infos`` carries each
-    environment's step sum-rate (with Gymnasium's ``_sum_rate`` mask, all true). Without a
-    seed, environment i's own stream starts from the config's ``seeds.episode + i``, so the n
-    environments differ. With ``copy=False`` the observation array returned is the
+    environment's step sum-rate (with Gymnasium's ``_sum_rate`` mask, all true). The first
+    reset without a seed takes one from OS entropy (environment i: that + i), as Gymnasium
+    does. With ``copy=False`` the observation array returned is the
     preallocated buffer itself (overwritten by the next call).
     """
 
@@ -191,11 +196,16 @@ class VectorArisEnv(gym.vector.VectorEnv):
         self._truncated = np.zeros(n, dtype=np.bool_)
         self._sum_rates = np.zeros(n, dtype=np.float64)
         self._copy = copy
+        self._seeded = False
 
     def _out(self, a: np.ndarray) -> np.ndarray:
         return a.copy() if self._copy else a
 
     def reset(self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None):
+        if seed is None and not self._seeded:
+            # As ArisEnv: the first reset without a seed takes one from OS entropy.
+            seed = int(np.random.default_rng().integers(0, 2**63))
+        self._seeded = True
         if seed is None or not isinstance(seed, (list, tuple, range, np.ndarray)) or np.ndim(seed) == 0:
             self._env.reset(self._obs, _seed(seed))
         else:
