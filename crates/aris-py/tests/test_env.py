@@ -268,3 +268,16 @@ def test_seeds_and_action_shapes_are_checked():
             venv.step(np.zeros(shape, dtype=np.float32))
     _, _, _, _, infos = venv.step(np.zeros((3, 7), dtype=np.float32))
     assert infos["_sum_rate"].dtype == np.bool_ and infos["_sum_rate"].all()
+
+
+def test_make_vec_gives_the_rust_vector_env_with_the_ids_settings():
+    venv = gym.make_vec("aris/Recipe-v0", num_envs=4)
+    assert isinstance(venv, aris.VectorArisEnv) and venv.num_envs == 4
+    assert venv.single_action_space.shape == (3,), "the recipe's settings reach the vector env"
+    nt = gym.make_vec("aris/NoTilt-v0", num_envs=2, config={"scenario.height_m": 150.0})
+    assert isinstance(nt, aris.VectorArisEnv)
+    nt.reset(seed=3)
+    _, rewards, _, _, _ = nt.step(np.zeros((2, 7), dtype=np.float32))
+    single = gym.make("aris/NoTilt-v0", config={"scenario.height_m": 150.0})
+    single.reset(seed=4)
+    assert rewards[1] == single.step(np.zeros(7, dtype=np.float32))[1]

@@ -251,7 +251,9 @@ def references(
 
 def _register() -> None:
     """``aris/Paper-v0`` (the paper's MDP) and one id per scheme on it, plus
-    ``aris/Recipe-v0`` (the environment of the aris recipe, configs/aris.toml)."""
+    ``aris/Recipe-v0`` (the environment of the aris recipe, configs/aris.toml). Each has
+    :class:`VectorArisEnv` as its vector entry point: ``gymnasium.make_vec(id, n)`` steps the
+    n environments in Rust unless ``vectorization_mode="sync"`` or ``"async"`` is asked."""
     names = {
         "proposed": "Paper",
         "no-tilt": "NoTilt",
@@ -261,10 +263,13 @@ def _register() -> None:
     }
     for scheme, name in names.items():
         kwargs = {} if scheme == "proposed" else {"base": {"scheme.name": scheme}}
-        gym.register(id=f"aris/{name}-v0", entry_point="aris:ArisEnv", kwargs=kwargs)
+        gym.register(
+            id=f"aris/{name}-v0", entry_point="aris:ArisEnv", vector_entry_point="aris:VectorArisEnv", kwargs=kwargs
+        )
     gym.register(
         id="aris/Recipe-v0",
         entry_point="aris:ArisEnv",
+        vector_entry_point="aris:VectorArisEnv",
         kwargs={
             "base": {
                 "uav.max_roll_rad": 0.33,
