@@ -229,14 +229,8 @@ impl VectorEnv {
         }
         let config = resolve(config_path, &overrides, allow_unphysical)?;
         let role = self::role(role)?;
-        // Environment i's own episode-seed stream starts from `seeds.episode + i`, so n
-        // environments reset without a seed do not replay one another's fading.
         let envs = (0..n)
-            .map(|i| {
-                let mut c = config.clone();
-                c.seeds.episode = c.seeds.episode.wrapping_add(i as u64);
-                ArisEnv::with_role(c, role).map_err(value_error)
-            })
+            .map(|_| ArisEnv::with_role(config.clone(), role).map_err(value_error))
             .collect::<PyResult<Vec<_>>>()?;
         let actions = vec![0.0; n * envs[0].action_dim()];
         Ok(Self {
@@ -271,7 +265,8 @@ impl VectorEnv {
 
     /// Resets every environment, observations into `obs` (n × observation_dim): environment
     /// i from fading seed `seed + i`, or from `seeds[i]` when a list is given (`None`: it
-    /// continues its own stream, which starts from the config's `seeds.episode + i`).
+    /// continues its own stream; the Python wrapper seeds the first reset, so the n streams
+    /// differ).
     #[pyo3(signature = (obs, seed=None, seeds=None))]
     fn reset(
         &mut self,

@@ -347,6 +347,14 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             }
             Ok(pts)
         };
+    // One SAC-PER run per value, each its own labelled series (the trajectory figures and
+    // their sweeps).
+    let variants = |values: &[f64], label: fn(f64) -> String, edit: fn(f64) -> Edit| {
+        values
+            .iter()
+            .map(|&v| Ok(point(Series::Variant(label(v)), v, run(&[edit(v)])?)))
+            .collect::<Result<Vec<_>, ExpError>>()
+    };
     let fig = |kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>| Figure {
         id,
         title: title.into(),
@@ -481,16 +489,11 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             )
         }
         FigureId::Fig10 | FigureId::Fig10b => {
-            let pts = [8500.0, 9000.0, 9500.0]
-                .iter()
-                .map(|&e| {
-                    Ok(point(
-                        Series::Variant(format!("E_max = {e} J")),
-                        e,
-                        run(&[Edit::EnergyBudgetJ(e)])?,
-                    ))
-                })
-                .collect::<Result<_, ExpError>>()?;
+            let pts = variants(
+                &[8500.0, 9000.0, 9500.0],
+                |e| format!("E_max = {e} J"),
+                Edit::EnergyBudgetJ,
+            )?;
             let (kind, title) = if id == FigureId::Fig10 {
                 (
                     FigureKind::Trajectories,
@@ -502,16 +505,11 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             fig(kind, title, "energy budget E_max (J)", pts)
         }
         FigureId::Fig11 | FigureId::Fig11b => {
-            let pts = [0.0, 1.0, 2.0, 5.0]
-                .iter()
-                .map(|&e| {
-                    Ok(point(
-                        Series::Variant(format!("ε0 = {e} m")),
-                        e,
-                        run(&[Edit::PositionErrorStdM(e)])?,
-                    ))
-                })
-                .collect::<Result<_, ExpError>>()?;
+            let pts = variants(
+                &[0.0, 1.0, 2.0, 5.0],
+                |e| format!("ε0 = {e} m"),
+                Edit::PositionErrorStdM,
+            )?;
             let (kind, title) = if id == FigureId::Fig11 {
                 (FigureKind::Trajectories, "Trajectories under position uncertainty ε0")
             } else {
