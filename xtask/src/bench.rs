@@ -8,7 +8,10 @@
 use crate::{Failure, TaskResult};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_env::{ArisEnv, EnvConfig};
-use aris_rl::{Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Replay, Sac, SacConfig, Transition};
+use aris_rl::{
+    Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Population, Replay, Sac, SacConfig, Transition,
+    UpdateMetrics,
+};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
 use rand::{Rng, SeedableRng};
@@ -57,6 +60,57 @@ fn filled_sac(cfg: SacConfig) -> (Sac, ArisTask) {
         }
     }
     (agent, env)
+}
+
+/// One training step of a SAC-PER population of `members` seeds on the environment `env`, its
+/// buffers first filled with 5000 random transitions each: every call acts for all members,
+/// steps each member's environment, stores each transition and runs the batched update.
+fn population_step(cfg: SacConfig, env: &EnvConfig, members: usize) -> impl FnMut() {
+    let seeds: Vec<u64> = (1..=members as u64).collect();
+    let mut tasks: Vec<ArisTask> = (0..members)
+        .map(|_| ArisTask::new(ArisEnv::new(env.clone()).expect("recipe config")))
+        .collect();
+    let (o, a) = (tasks[0].observation_dim(), tasks[0].action_dim());
+    let mut agent = Sac::population(o, a, cfg, &seeds, Backend::default_cpu()).expect("valid config");
+    let (mut obs, mut next, mut act) = (
+        vec![0.0f32; members * o],
+        vec![0.0f32; members * o],
+        vec![0.0f32; members * a],
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for (i, t) in tasks.iter_mut().enumerate() {
+        t.reset(Some(seeds[i]), &mut obs[i * o..(i + 1) * o]);
+    }
+    let mut step = move |random: bool| {
+        if random {
+            act.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
+        } else {
+            agent.act_all(&obs, false, &mut act).expect("lengths");
+        }
+        for (i, t) in tasks.iter_mut().enumerate() {
+            let (ob, nx, ac) = (
+                &obs[i * o..(i + 1) * o],
+                &mut next[i * o..(i + 1) * o],
+                &act[i * a..(i + 1) * a],
+            );
+            let s = t.step(ac, nx).expect("valid action");
+            agent
+                .observe_member(i, Transition::new(ob, ac, &s, nx))
+                .expect("lengths");
+            if s.truncated {
+                t.reset(None, nx);
+            }
+        }
+        if !random {
+            let mut m = [UpdateMetrics::default(); 16];
+            black_box(agent.update_all(&mut m[..members]).expect("finite losses"));
+        }
+        std::mem::swap(&mut obs, &mut next);
+    };
+    for _ in 0..5_000 {
+        step(true);
+    }
+    move || step(false)
 }
 
 #[derive(Debug, clap::Args)]
@@ -159,7 +213,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     };
     let (mut agent, mut task) = filled_sac(cfg);
     run("rl/sac_per_update/256x256_b256", &mut || {
-        black_box(agent.train_step().expect("finite losses").critic_loss);
+        black_box(agent.train_step().expect("finite losses")[0].critic_loss);
     });
     let (mut obs, mut next, mut act) = (vec![0.0f32; 11], vec![0.0f32; 11], vec![0.0f32; 7]);
     task.reset(Some(2), &mut obs);
@@ -173,6 +227,28 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
             task.reset(None, &mut obs);
         }
     });
+
+    // The whole training step of a population of S seeds (S env steps of the recipe, S PER
+    // samples, one batched update), at the quick budget's networks and the paper's: seed-steps
+    // per second are S / median.
+    let recipe = aris_experiment::RunConfig::recipe(aris_experiment::Budget::Quick);
+    for (name, hidden, batch, members) in [
+        ("rl/population_step/64x64_b64/S1", 64, 64, 1),
+        ("rl/population_step/64x64_b64/S5", 64, 64, 5),
+        ("rl/population_step/64x64_b64/S16", 64, 64, 16),
+        ("rl/population_step/256x256_b256/S1", 256, 256, 1),
+        ("rl/population_step/256x256_b256/S5", 256, 256, 5),
+    ] {
+        let cfg = SacConfig {
+            hidden: vec![hidden, hidden],
+            batch_size: batch,
+            learning_starts: 0,
+            buffer_size: 50_000,
+            ..recipe.sac_config()
+        };
+        let mut step = population_step(cfg, &recipe.env, members);
+        run(name, &mut || step());
+    }
 
     let saved = crate::root().join("target").join("xtask-bench.json");
     let previous: Option<serde_json::Value> = std::fs::read_to_string(&saved)

@@ -74,7 +74,10 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     }
     if let Some(file) = &o.emit {
         let n = emit_jobs(&figs, &o.results, file).map_err(Failure::runtime)?;
-        println!("wrote {n} job line(s) to {}", file.display());
+        println!(
+            "wrote the job lines of {n} run(s) to {} (a point's seeds in one line)",
+            file.display()
+        );
         return Ok(());
     }
     let stop = crate::stop_on_ctrl_c("finishing the current episodes and checkpointing");

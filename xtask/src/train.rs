@@ -3,7 +3,7 @@
 
 use crate::{Failure, TaskResult};
 use aris_env::references::CemOptions;
-use aris_experiment::{Algo, Budget, ExpError, Progress, RunConfig, Start, evaluate_run, train};
+use aris_experiment::{Algo, Budget, ExpError, MAX_MEMBERS, Progress, RunConfig, Start, evaluate_run, train_many};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -11,7 +11,12 @@ use std::time::{Duration, Instant};
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "Ctrl-C finishes the current episode, writes a checkpoint, the plots and the summary, and
-exits with code 130; --resume continues the run."
+exits with code 130; --resume continues the run.
+
+--seeds 1-5 (or 1,4,9, or 1-3,7) trains one run per seed, each in an ordinary run directory
+of its own, as one population in this process: every network layer of all seeds is one
+batched matrix product, and each seed computes bit for bit what its single run computes.
+--resume takes every directory of such a population (repeat it)."
 )]
 pub struct TrainArgs {
     /// run configuration, or an environment file, read over the recipe; configs/paper.toml
@@ -30,6 +35,9 @@ pub struct TrainArgs {
     /// agent and training-fading seed (default 1)
     #[arg(long, value_name = "S", value_parser = crate::non_negative, allow_hyphen_values = true)]
     seed: Option<u64>,
+    /// train one run per seed as one population: a range 1-5, a list 1,4,9, or both 1-3,7
+    #[arg(long, value_name = "LIST", value_parser = seed_list, conflicts_with = "seed", allow_hyphen_values = true)]
+    seeds: Option<SeedList>,
     /// flex (default) | ndarray (when compiled in)
     #[arg(long, value_name = "B")]
     backend: Option<String>,
@@ -44,31 +52,74 @@ pub struct TrainArgs {
     /// scenario.height_m=150 (repeatable; see the run's config.toml)
     #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
     sets: Vec<String>,
-    /// continue a run from its checkpoint (with --steps: a new total)
+    /// continue a run from its checkpoint (with --steps: a new total); repeat it for every
+    /// run of a population
     #[arg(long, value_name = "RUN_DIR")]
-    resume: Option<PathBuf>,
-    /// train into DIR exactly (resuming the run there if it has a checkpoint); the job lines
-    /// of `cargo xtask figure --emit-jobs` use it
+    resume: Vec<PathBuf>,
+    /// train into DIR exactly (resuming the run there if it has a checkpoint); with --seeds,
+    /// once per seed in order; the job lines of `cargo xtask figure --emit-jobs` use it
     #[arg(long, value_name = "DIR")]
-    run_dir: Option<PathBuf>,
+    run_dir: Vec<PathBuf>,
     /// accept values outside their physical ranges (a mass outside 0.1-100 kg, say;
     /// docs/model.md lists them), which are refused otherwise
     #[arg(long)]
     allow_unphysical: bool,
 }
 
+/// The seeds of `--seeds`, in the order given.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SeedList(pub Vec<u64>);
+
+/// Parses `--seeds`: comma-separated seeds and inclusive ranges `a-b`; at least one, none
+/// twice, ranges ascending, at most [`MAX_MEMBERS`] in all.
+pub(crate) fn seed_list(s: &str) -> Result<SeedList, String> {
+    let mut out: Vec<u64> = Vec::new();
+    let parse = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("`{}` is not a non-negative integer", t.trim()))
+    };
+    for part in s.split(',') {
+        if part.trim().is_empty() {
+            return Err("must list at least one seed, with none empty between commas".into());
+        }
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (parse(a)?, parse(b)?),
+            None => {
+                let a = parse(part)?;
+                (a, a)
+            }
+        };
+        if a > b {
+            return Err(format!("the range {a}-{b} is reversed (write {b}-{a})"));
+        }
+        if b - a >= MAX_MEMBERS as u64 || out.len() + (b - a) as usize >= MAX_MEMBERS {
+            return Err(format!("at most {MAX_MEMBERS} seeds train in one population"));
+        }
+        for x in a..=b {
+            if out.contains(&x) {
+                return Err(format!("seed {x} is listed twice"));
+            }
+            out.push(x);
+        }
+    }
+    Ok(SeedList(out))
+}
+
 impl TrainArgs {
-    /// Where the run starts: a resumed run directory, or a configuration resolved from the
-    /// recipe at the budget, the file, the named options and the `--set`s (in that order).
-    fn start(self) -> Result<Start, Failure> {
-        if let Some(run_dir) = self.resume {
+    /// Where the runs start: resumed run directories, or a configuration resolved from the
+    /// recipe at the budget, the file, the named options and the `--set`s (in that order), one
+    /// per seed.
+    fn starts(self) -> Result<Vec<Start>, Failure> {
+        if !self.resume.is_empty() {
             let others = self.config.is_some()
                 || self.algo.is_some()
                 || self.scheme.is_some()
                 || self.seed.is_some()
+                || self.seeds.is_some()
                 || self.backend.is_some()
                 || self.budget.is_some()
-                || self.run_dir.is_some()
+                || !self.run_dir.is_empty()
                 || self.allow_unphysical
                 || !self.sets.is_empty();
             if others {
@@ -76,17 +127,37 @@ impl TrainArgs {
                     "`--resume` takes only `--steps`: the run's config.toml decides the rest",
                 ));
             }
-            if !run_dir.join("config.toml").is_file() {
+            for run_dir in &self.resume {
+                if !run_dir.join("config.toml").is_file() {
+                    return Err(Failure::usage(format_args!(
+                        "`--resume` ({}): not a run directory (no config.toml)",
+                        run_dir.display()
+                    )));
+                }
+            }
+            return Ok(self
+                .resume
+                .into_iter()
+                .map(|run_dir| Start::Resume {
+                    run_dir,
+                    steps: self.steps,
+                })
+                .collect());
+        }
+        let seeds = match (self.seeds.as_ref().map(|s| &s.0), self.run_dir.len()) {
+            (Some(seeds), n) if n > 0 && n != seeds.len() => {
                 return Err(Failure::usage(format_args!(
-                    "`--resume` ({}): not a run directory (no config.toml)",
-                    run_dir.display()
+                    "`--run-dir` is given {n} time(s) and `--seeds` lists {} seed(s): give one directory per seed",
+                    seeds.len()
                 )));
             }
-            return Ok(Start::Resume {
-                run_dir,
-                steps: self.steps,
-            });
-        }
+            (None, n) if n > 1 => {
+                return Err(Failure::usage(format_args!(
+                    "`--run-dir` is given {n} times: several directories need `--seeds`, one seed per directory"
+                )));
+            }
+            (seeds, _) => seeds.cloned(),
+        };
         let text = match &self.config {
             Some(f) => Some(
                 std::fs::read_to_string(f)
@@ -115,56 +186,91 @@ impl TrainArgs {
         }
         named.extend(self.sets);
         let budget = self.budget.unwrap_or(Budget::Paper);
-        let config = Box::new(RunConfig::resolve(&RunConfig::recipe(budget), text.as_deref(), &named)?);
-        Ok(match self.run_dir {
-            Some(run_dir) => Start::At { config, run_dir },
-            None => Start::Fresh {
-                config,
-                out_root: self.out,
-            },
-        })
+        let config = RunConfig::resolve(&RunConfig::recipe(budget), text.as_deref(), &named)?;
+        let configs: Vec<RunConfig> = match seeds {
+            None => vec![config],
+            Some(seeds) => seeds
+                .into_iter()
+                .map(|seed| {
+                    let mut c = config.clone();
+                    c.run.seed = seed;
+                    c
+                })
+                .collect(),
+        };
+        let mut dirs = self.run_dir.into_iter();
+        Ok(configs
+            .into_iter()
+            .map(|config| {
+                let config = Box::new(config);
+                match dirs.next() {
+                    Some(run_dir) => Start::At { config, run_dir },
+                    None => Start::Fresh {
+                        config,
+                        out_root: self.out.clone(),
+                    },
+                }
+            })
+            .collect())
     }
 }
 
 pub fn train_task(args: TrainArgs) -> TaskResult {
-    let start = args.start()?;
+    let starts = args.starts()?;
+    let members = starts.len();
     let stop = crate::stop_on_ctrl_c("finishing the episode, then checkpoint, plots and summary");
-    let mut display = Display::new();
-    let result = train(start, &stop, &mut |p| display.update(p));
+    let mut display = Display::new(members);
+    let result = train_many(starts, &stop, &mut |i, p| {
+        if i == 0 {
+            display.update(p)
+        }
+    });
     display.finish();
-    let outcome = result?;
-    let s = &outcome.summary;
-    println!("run directory: {}", outcome.run_dir.display());
-    println!(
-        "{} steps ({} episodes) in {:.0} s, {:.0} steps/s; evaluation over {} episodes: sum-rate {:.1} ± {:.1} bit/s/Hz, energy {:.0} J, {:.2} violations/episode",
-        s.steps,
-        s.episodes,
-        s.wall_time_s,
-        s.steps_per_s,
-        s.eval_episodes,
-        s.mean_sum_rate,
-        s.std_sum_rate,
-        s.mean_energy_j,
-        s.mean_violations
-    );
-    if let Some(b) = &s.best {
+    let outcomes = result?;
+    for outcome in &outcomes {
+        let s = &outcome.summary;
+        println!("run directory: {}", outcome.run_dir.display());
         println!(
-            "best.ckpt (step {}, the best of the periodic evaluations): sum-rate {:.1} ± {:.1} bit/s/Hz, energy {:.0} J, {:.2} violations/episode",
-            b.step, b.mean_sum_rate, b.std_sum_rate, b.mean_energy_j, b.mean_violations
+            "{} steps ({} episodes) in {:.0} s, {:.0} steps/s{}; evaluation over {} episodes: sum-rate {:.1} ± {:.1} bit/s/Hz, energy {:.0} J, {:.2} violations/episode",
+            s.steps,
+            s.episodes,
+            s.wall_time_s,
+            s.steps_per_s,
+            if s.population > 1 {
+                format!(" (seed {} of a population of {})", s.seed, s.population)
+            } else {
+                String::new()
+            },
+            s.eval_episodes,
+            s.mean_sum_rate,
+            s.std_sum_rate,
+            s.mean_energy_j,
+            s.mean_violations
         );
+        if let Some(b) = &s.best {
+            println!(
+                "best.ckpt (step {}, the best of the periodic evaluations): sum-rate {:.1} ± {:.1} bit/s/Hz, energy {:.0} J, {:.2} violations/episode",
+                b.step, b.mean_sum_rate, b.std_sum_rate, b.mean_energy_j, b.mean_violations
+            );
+        }
     }
-    if outcome.interrupted {
+    let resume: Vec<String> = outcomes
+        .iter()
+        .map(|o| format!("--resume {}", o.run_dir.display()))
+        .collect();
+    if outcomes.iter().any(|o| o.interrupted) {
+        let s = &outcomes[0].summary;
         println!(
-            "interrupted at step {} of {}: continue with cargo xtask train --resume {}",
+            "interrupted at step {} of {}: continue with cargo xtask train {}",
             s.steps,
             s.target_steps,
-            outcome.run_dir.display()
+            resume.join(" ")
         );
         return Err(Failure::Interrupted);
     }
     println!(
         "next: cargo xtask eval {} (the policy beside the references)",
-        outcome.run_dir.display()
+        outcomes[0].run_dir.display()
     );
     Ok(())
 }
@@ -173,10 +279,11 @@ pub fn train_task(args: TrainArgs) -> TaskResult {
 struct Display {
     bar: Option<indicatif::ProgressBar>,
     last_log: Instant,
+    members: usize,
 }
 
 impl Display {
-    fn new() -> Self {
+    fn new(members: usize) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = indicatif::ProgressBar::new(1);
             bar.set_style(
@@ -191,14 +298,22 @@ impl Display {
         Self {
             bar,
             last_log: Instant::now(),
+            members,
         }
     }
 
     fn update(&mut self, p: &Progress) {
-        let msg = format!(
-            "ep {}  ep_rew_mean {:.1}  sum-rate {:.1}  {:.0} steps/s",
-            p.episode, p.ep_rew_mean, p.sum_rate, p.steps_per_s
-        );
+        let msg = if self.members > 1 {
+            format!(
+                "{} seeds, first: ep {}  ep_rew_mean {:.1}  sum-rate {:.1}  {:.0} steps/s of each",
+                self.members, p.episode, p.ep_rew_mean, p.sum_rate, p.steps_per_s
+            )
+        } else {
+            format!(
+                "ep {}  ep_rew_mean {:.1}  sum-rate {:.1}  {:.0} steps/s",
+                p.episode, p.ep_rew_mean, p.sum_rate, p.steps_per_s
+            )
+        };
         match &self.bar {
             Some(bar) => {
                 bar.set_length(p.total_steps);

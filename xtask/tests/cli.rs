@@ -370,3 +370,144 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
     std::fs::remove_dir_all(&results).unwrap();
     std::fs::remove_dir_all(&jobs_results).unwrap();
 }
+
+#[test]
+fn bad_seed_lists_exit_2_naming_the_option_and_write_nothing() {
+    let out = temp_dir("bad-seeds");
+    let out_s = out.to_str().unwrap();
+    let d = out.join("d");
+    let d_s = d.to_str().unwrap();
+    let cases: [(&[&str], &str); 8] = [
+        (&["--seeds", ""], "at least one seed"),
+        (&["--seeds", "1,,2"], "at least one seed"),
+        (&["--seeds", "3,1-4"], "seed 3 is listed twice"),
+        (&["--seeds", "5-1"], "the range 5-1 is reversed"),
+        (&["--seeds", "0-100"], "at most 64 seeds"),
+        (&["--seeds", "one"], "`one` is not a non-negative integer"),
+        (&["--seeds", "1,2", "--run-dir", d_s], "one directory per seed"),
+        (&["--seeds", "1,2", "--seed", "3"], "--seed"),
+    ];
+    for (args, named) in cases {
+        let mut args: Vec<&str> = [&["train", "--budget", "smoke"], args].concat();
+        args.extend(["--out", out_s]);
+        let o = xtask(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(named), "{args:?} names {named}: {err}");
+        assert!(err.contains("--seeds") || err.contains("--run-dir"), "{args:?}: {err}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
+    assert!(left.is_empty(), "nothing was written: {left:?}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The files of a run that training determines (no wall times): the checkpoint, and the
+/// metrics without their speed and wall-time columns.
+fn trained_state(run: &Path) -> (Vec<u8>, Vec<Vec<String>>) {
+    let (header, rows) = csv_rows(&run.join("metrics.csv"));
+    let keep: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| !matches!(h.as_str(), "fps" | "wall_s"))
+        .map(|(i, _)| i)
+        .collect();
+    let rows = rows
+        .into_iter()
+        .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
+        .collect();
+    (std::fs::read(run.join("checkpoint.ckpt")).unwrap(), rows)
+}
+
+#[test]
+#[cfg(unix)]
+fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_sigkill() {
+    let out = temp_dir("seeds");
+    let dirs = |tag: &str| -> Vec<PathBuf> { (1..=2).map(|i| out.join(format!("{tag}{i}"))).collect() };
+    let args = |dirs: &[PathBuf]| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "train",
+            "--budget",
+            "smoke",
+            "--steps",
+            "900",
+            "--seeds",
+            "4,7",
+            "--set",
+            "run.checkpoint_every_episodes=1",
+            "--set",
+            "run.eval_episodes=1",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for d in dirs {
+            a.extend(["--run-dir".to_string(), d.display().to_string()]);
+        }
+        a
+    };
+    // Uninterrupted.
+    let straight = dirs("a");
+    let a = args(&straight);
+    let o = xtask(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o));
+    for (d, seed) in straight.iter().zip([4, 7]) {
+        let s = read_summary(&d.join("summary.json")).unwrap();
+        assert!(s.finished && s.seed == seed && s.population == 2, "{s:?}");
+        let text = std::fs::read_to_string(d.join("config.toml")).unwrap();
+        let config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).unwrap();
+        assert_eq!(config.run.seed, seed, "each directory holds its seed's configuration");
+    }
+    // Killed after a checkpoint, then resumed.
+    let killed = dirs("b");
+    let b = args(&killed);
+    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(&b)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("xtask starts");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    loop {
+        let rows = std::fs::read_to_string(killed[1].join("metrics.csv")).map_or(0, |t| t.lines().count());
+        if rows >= 4 && killed[1].join("checkpoint.ckpt").exists() {
+            break;
+        }
+        assert!(std::time::Instant::now() < deadline, "no episode finished in time");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let sent = Command::new("kill")
+        .args(["-KILL", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let mut child = child;
+    child.wait().unwrap();
+    let summary = read_summary(&killed[0].join("summary.json"));
+    assert!(summary.is_err() || !summary.unwrap().finished, "killed before the end");
+    let resume: Vec<String> = killed
+        .iter()
+        .flat_map(|d| ["--resume".to_string(), d.display().to_string()])
+        .collect();
+    let mut r = vec!["train".to_string()];
+    r.extend(resume);
+    let o = xtask(&r.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o));
+    for (s, k) in straight.iter().zip(&killed) {
+        let (ckpt_s, rows_s) = trained_state(s);
+        let (ckpt_k, rows_k) = trained_state(k);
+        assert_eq!(rows_s, rows_k, "{k:?}: metrics differ from the uninterrupted run");
+        assert!(ckpt_s == ckpt_k, "{k:?}: checkpoint differs from the uninterrupted run");
+        let agent = AnyAgent::load(
+            aris_rl::Algo::SacPer,
+            &k.join("checkpoint.ckpt"),
+            aris_rl::Backend::default_cpu(),
+        );
+        let steps = read_summary(&s.join("summary.json")).unwrap().steps;
+        assert_eq!(
+            agent.unwrap().steps(),
+            steps,
+            "a member's checkpoint is an ordinary run's"
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}

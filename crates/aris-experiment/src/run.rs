@@ -9,7 +9,7 @@ use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, csv_line, read_rows, wri
 use crate::tables::write_atomic;
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::AnyAgent;
-use aris_rl::{Agent, ArisTask, learn};
+use aris_rl::{Agent, ArisTask, Population, learn_population};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::io::Write;
@@ -173,6 +173,44 @@ pub struct Summary {
     /// evaluations).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub best: Option<BestSummary>,
+    /// Runs trained together in the last sitting's population (1: alone; written only above
+    /// 1). The wall time is the population's: S runs trained in it.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub population: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
+impl Summary {
+    /// The summary of a run that has not trained yet.
+    fn empty(config: &RunConfig) -> Self {
+        Summary {
+            scheme: config.env.scheme.name.to_string(),
+            algo: config.run.algo.name().into(),
+            seed: config.run.seed,
+            steps: 0,
+            target_steps: config.run.steps,
+            episodes: 0,
+            finished: false,
+            wall_time_s: 0.0,
+            steps_per_s: 0.0,
+            eval_episodes: 0,
+            eval_seed_base: EVAL_SEED_BASE,
+            mean_sum_rate: 0.0,
+            std_sum_rate: 0.0,
+            mean_return: 0.0,
+            mean_energy_j: 0.0,
+            mean_violations: 0.0,
+            best: None,
+            population: 1,
+        }
+    }
 }
 
 /// The evaluation of `best.ckpt` in `summary.json`.
@@ -216,44 +254,187 @@ pub struct Outcome {
 /// summary and returns with `interrupted`. `on_progress` sees every episode.
 ///
 /// Errors in the configuration are reported before anything is written. A non-finite loss
-/// stops training with an error and leaves the last checkpoint as it was.
+/// stops training with an error and leaves the last checkpoint as it was. This is
+/// [`train_many`] with one run.
 pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progress)) -> Result<Outcome, ExpError> {
-    let (config, run_dir, mut agent, mut rows) = open(start)?;
+    let mut out = train_many(vec![start], stop, &mut |_, p| on_progress(p))?;
+    Ok(out.remove(0))
+}
+
+/// The most runs [`train_many`] trains as one population (and `--seeds` accepts).
+pub const MAX_MEMBERS: usize = 64;
+
+/// Trains (or resumes) several runs, each in its own ordinary run directory, as populations:
+/// runs whose configurations differ only in `run.seed` and that stand at the same step train
+/// together in lockstep (one batched network pass for all of them, `aris_rl::Population`);
+/// the others form groups of their own, trained one after another. Member i of a population
+/// computes bit for bit what the single run of its seed computes, so how runs are grouped
+/// changes no result, only the wall time (which each run's summary reports as the time of
+/// its population, with the population's size).
+///
+/// Every configuration is checked before any directory is written. `on_progress(i, p)` sees
+/// run `i`'s episodes (the index into `starts`). The outcomes come back in `starts`' order.
+pub fn train_many(
+    starts: Vec<Start>,
+    stop: &AtomicBool,
+    on_progress: &mut dyn FnMut(usize, &Progress),
+) -> Result<Vec<Outcome>, ExpError> {
+    if starts.is_empty() {
+        return Ok(Vec::new());
+    }
+    for start in &starts {
+        check_start(start)?;
+    }
+    let mut dirs = std::collections::BTreeSet::new();
+    let mut opened = Vec::with_capacity(starts.len());
+    for start in starts {
+        let o = open(start)?;
+        if !dirs.insert(o.run_dir.clone()) {
+            return Err(ExpError::io(
+                &o.run_dir,
+                "is named twice: each run needs its own directory",
+            ));
+        }
+        opened.push(o);
+    }
+    // Groups: the configuration without its seed, and the step the run stands at.
+    let key = |o: &Opened| {
+        let mut c = o.config.keyed();
+        c.run.seed = 0;
+        (c.to_toml_string(), o.agent.as_ref().map_or(0, |a| a.population_steps()))
+    };
+    let mut groups: Vec<(String, u64, Vec<usize>)> = Vec::new();
+    for (i, o) in opened.iter().enumerate() {
+        let (k, steps) = key(o);
+        match groups.iter_mut().find(|g| g.0 == k && g.1 == steps) {
+            Some(g) if g.2.len() < MAX_MEMBERS => g.2.push(i),
+            _ => groups.push((k, steps, vec![i])),
+        }
+    }
+    let mut slots: Vec<Option<Opened>> = opened.into_iter().map(Some).collect();
+    let mut outcomes: Vec<Option<Outcome>> = (0..slots.len()).map(|_| None).collect();
+    for (_, _, members) in groups {
+        let runs: Vec<Opened> = members
+            .iter()
+            .map(|&i| slots[i].take().expect("each run once"))
+            .collect();
+        let out = train_group(runs, stop, &mut |j, p| on_progress(members[j], p))?;
+        for (&i, o) in members.iter().zip(out) {
+            outcomes[i] = Some(o);
+        }
+        if stop.load(Ordering::SeqCst) {
+            break;
+        }
+    }
+    // Runs of groups not reached after a stop are reported as interrupted where they stand.
+    Ok(outcomes
+        .into_iter()
+        .zip(slots)
+        .map(|(o, left)| {
+            o.unwrap_or_else(|| {
+                let left = left.expect("a run not trained is still here");
+                Outcome {
+                    summary: read_summary(&left.run_dir.join(SUMMARY)).unwrap_or_else(|_| Summary::empty(&left.config)),
+                    run_dir: left.run_dir,
+                    interrupted: true,
+                }
+            })
+        })
+        .collect())
+}
+
+/// One run opened for training: its configuration and directory, its metrics so far, and its
+/// agent when it resumes from a checkpoint (a fresh run's agent is built with its group).
+struct Opened {
+    config: RunConfig,
+    run_dir: PathBuf,
+    agent: Option<AnyAgent>,
+    rows: Vec<MetricsRow>,
+}
+
+/// Trains runs of one configuration (but the seed) standing at one step as one population.
+fn train_group(
+    mut runs: Vec<Opened>,
+    stop: &AtomicBool,
+    on_progress: &mut dyn FnMut(usize, &Progress),
+) -> Result<Vec<Outcome>, ExpError> {
+    let s = runs.len();
+    let config = runs[0].config.clone();
+    let seeds: Vec<u64> = runs.iter().map(|r| r.config.run.seed).collect();
+    let mut agent = if s == 1 {
+        match runs[0].agent.take() {
+            Some(a) => a,
+            None => {
+                let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+                config.agent(env.observation_dim(), env.action_dim())?
+            }
+        }
+    } else if runs[0].agent.is_some() {
+        runs.iter_mut().for_each(|r| r.agent = None);
+        let paths: Vec<PathBuf> = runs.iter().map(|r| r.run_dir.join(CHECKPOINT)).collect();
+        let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+        AnyAgent::load_members(config.run.algo, &refs, config.backend()?)?
+    } else {
+        let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+        config.population(env.observation_dim(), env.action_dim(), &seeds)?
+    };
     if config.run.flush_denormals {
         aris_rl::set_flush_denormal(true);
     }
-    let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train).map_err(|e| ExpError::Env(e.to_string()))?;
-    let slots = env.episode_slots() as u64;
+    let mut tasks = Vec::with_capacity(s);
+    for _ in 0..s {
+        let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train).map_err(|e| ExpError::Env(e.to_string()))?;
+        tasks.push(ArisTask::new(env));
+    }
+    let slots = tasks[0].env().episode_slots() as u64;
     // Whole episodes only: the loop seeds episodes by their index, so a checkpoint at an
     // episode end resumes exactly.
     let target = config.run.steps.div_ceil(slots) * slots;
-    let mut task = ArisTask::new(env);
-    let metrics_path = run_dir.join(METRICS);
-    let mut metrics = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&metrics_path)
-        .map_err(|e| ExpError::io(&metrics_path, e))?;
-    let checkpoint = run_dir.join(CHECKPOINT);
+    let mut metrics = Vec::with_capacity(s);
+    for r in &runs {
+        let path = r.run_dir.join(METRICS);
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| ExpError::io(&path, e))?;
+        metrics.push((path, file));
+    }
     let sitting = Instant::now();
-    let prior_wall = rows.last().map_or(0.0, |r| r.wall_s);
-    let steps_at_start = agent.steps();
-    let mut recent: VecDeque<f64> = rows.iter().rev().take(10).rev().map(|r| r.episode_return).collect();
+    let prior_wall: Vec<f64> = runs
+        .iter()
+        .map(|r| r.rows.last().map_or(0.0, |row| row.wall_s))
+        .collect();
+    let steps_at_start = agent.population_steps();
+    let mut recent: Vec<VecDeque<f64>> = runs
+        .iter()
+        .map(|r| {
+            r.rows
+                .iter()
+                .rev()
+                .take(10)
+                .rev()
+                .map(|row| row.episode_return)
+                .collect()
+        })
+        .collect();
     let mut interrupted = false;
     let mut write_error = None;
     let every = config.run.checkpoint_every_episodes;
     let eval_every = config.run.eval_every_steps;
-    let evals_path = run_dir.join(EVALS);
-    let mut evals = read_evals(&evals_path)?;
+    let evals_paths: Vec<PathBuf> = runs.iter().map(|r| r.run_dir.join(EVALS)).collect();
+    let mut evals: Vec<Vec<EvalPoint>> = evals_paths.iter().map(|p| read_evals(p)).collect::<Result<_, _>>()?;
     // The first multiple of `eval_every` after `step` (never, when it is 0).
     let next_after = |step: u64| step.checked_div(eval_every).map_or(u64::MAX, |q| (q + 1) * eval_every);
-    let mut next_eval = next_after(evals.last().map_or(0, |e| e.step));
+    let mut next_eval = next_after(evals[0].last().map_or(0, |e| e.step));
     let selection: Vec<u64> = (0..config.run.selection_episodes as u64)
         .map(|i| SELECTION_SEED_BASE + i)
         .collect();
-    while agent.steps() < target && !interrupted {
+    while agent.population_steps() < target && !interrupted {
         let mut since_checkpoint = 0;
-        let remaining = target - agent.steps();
-        learn(&mut agent, &mut task, remaining, config.run.seed, &mut |m| {
+        let remaining = target - agent.population_steps();
+        let mut refs: Vec<&mut ArisTask> = tasks.iter_mut().collect();
+        learn_population(&mut agent, &mut refs, remaining, &seeds, &mut |i, m| {
+            let recent = &mut recent[i];
             recent.push_back(m.episode_return);
             if recent.len() > 10 {
                 recent.pop_front();
@@ -273,26 +454,32 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
                 ent_coef: m.train.ent_coef,
                 ent_coef_loss: m.train.ent_coef_loss,
                 fps: steps_per_s,
-                wall_s: prior_wall + elapsed,
+                wall_s: prior_wall[i] + elapsed,
             };
+            let (path, file) = &mut metrics[i];
             if let Err(e) = csv_line(&row).and_then(|line| {
-                writeln!(metrics, "{line}")
-                    .and_then(|_| metrics.flush())
-                    .map_err(|e| ExpError::io(&metrics_path, e))
+                writeln!(file, "{line}")
+                    .and_then(|_| file.flush())
+                    .map_err(|e| ExpError::io(path, e))
             }) {
                 write_error = Some(e);
                 return ControlFlow::Break(());
             }
-            rows.push(row);
-            on_progress(&Progress {
-                step: m.step,
-                total_steps: target,
-                episode: m.episode,
-                ep_rew_mean: row.ep_rew_mean,
-                sum_rate: m.info.sum_rate,
-                steps_per_s,
-            });
-            since_checkpoint += 1;
+            runs[i].rows.push(row);
+            on_progress(
+                i,
+                &Progress {
+                    step: m.step,
+                    total_steps: target,
+                    episode: m.episode,
+                    ep_rew_mean: row.ep_rew_mean,
+                    sum_rate: m.info.sum_rate,
+                    steps_per_s,
+                },
+            );
+            if i == 0 {
+                since_checkpoint += 1;
+            }
             if stop.load(Ordering::SeqCst) {
                 interrupted = true;
                 return ControlFlow::Break(());
@@ -306,34 +493,78 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
         if let Some(e) = write_error.take() {
             return Err(e);
         }
-        if eval_every > 0 && (agent.steps() >= next_eval || agent.steps() >= target) {
-            let e = evaluate_on_seeds(&mut agent, &config.env, &selection)?;
-            let point = EvalPoint {
-                step: agent.steps(),
-                episode: agent.episodes(),
-                mean_return: e.mean_return,
-                mean_sum_rate: e.mean_sum_rate,
-                std_sum_rate: e.std_sum_rate,
-                mean_violations: e.mean_violations,
-                mean_energy_j: e.mean_energy_j,
-            };
-            if evals.iter().all(|b| point.mean_return > b.mean_return) {
-                agent.save(&run_dir.join(BEST_CHECKPOINT))?;
+        let step = agent.population_steps();
+        if eval_every > 0 && (step >= next_eval || step >= target) {
+            for i in 0..s {
+                let e = {
+                    let mut policy = agent.member_policy(i)?;
+                    evaluate_on_seeds(policy.agent(), &config.env, &selection)?
+                };
+                let point = EvalPoint {
+                    step,
+                    episode: agent.member_episodes(i),
+                    mean_return: e.mean_return,
+                    mean_sum_rate: e.mean_sum_rate,
+                    std_sum_rate: e.std_sum_rate,
+                    mean_violations: e.mean_violations,
+                    mean_energy_j: e.mean_energy_j,
+                };
+                if evals[i].iter().all(|b| point.mean_return > b.mean_return) {
+                    agent.save_member(i, &runs[i].run_dir.join(BEST_CHECKPOINT))?;
+                }
+                evals[i].push(point);
+                write_rows(&evals_paths[i], &evals[i])?;
             }
-            evals.push(point);
-            write_rows(&evals_path, &evals)?;
-            next_eval = next_after(agent.steps());
+            next_eval = next_after(step);
         }
-        agent.save(&checkpoint)?;
+        for (i, r) in runs.iter().enumerate() {
+            agent.save_member(i, &r.run_dir.join(CHECKPOINT))?;
+        }
     }
-    let wall = prior_wall + sitting.elapsed().as_secs_f64();
-    // Over all sittings, so a resumed run that was already finished does not report 0.
-    let steps_per_s = agent.steps() as f64 / wall.max(1e-9);
-    finish(&config, &run_dir, &mut agent, &rows, &evals, target, wall, steps_per_s).map(|summary| Outcome {
-        run_dir,
-        summary,
-        interrupted,
-    })
+    let wall = sitting.elapsed().as_secs_f64();
+    let mut out = Vec::with_capacity(s);
+    for (i, r) in runs.iter().enumerate() {
+        let wall = prior_wall[i] + wall;
+        // Over all sittings, so a resumed run that was already finished does not report 0.
+        let steps_per_s = agent.population_steps() as f64 / wall.max(1e-9);
+        let mut policy = agent.member_policy(i)?;
+        let summary = finish(
+            &r.config,
+            &r.run_dir,
+            policy.agent(),
+            &r.rows,
+            &evals[i],
+            target,
+            wall,
+            steps_per_s,
+            s,
+        )?;
+        out.push(Outcome {
+            run_dir: r.run_dir.clone(),
+            summary,
+            interrupted,
+        });
+    }
+    Ok(out)
+}
+
+/// Checks a start's configuration (or, to resume, its run directory's) without writing.
+fn check_start(start: &Start) -> Result<(), ExpError> {
+    match start {
+        Start::Fresh { config, .. } | Start::At { config, .. } => config.validate(),
+        Start::Resume { run_dir, steps } => {
+            let (version, _) = read_run_file(run_dir)?;
+            check_model_version(run_dir, version)?;
+            if *steps == Some(0) {
+                return Err(ExpError::Invalid {
+                    field: "--steps".into(),
+                    value: "0".into(),
+                    rule: "must be at least 1".into(),
+                });
+            }
+            Ok(())
+        }
+    }
 }
 
 /// Evaluation, plots and summary at the end of a sitting.
@@ -341,12 +572,13 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
 fn finish(
     config: &RunConfig,
     run_dir: &Path,
-    agent: &mut AnyAgent,
+    agent: &mut dyn Agent,
     rows: &[MetricsRow],
     evals: &[EvalPoint],
     target: u64,
     wall_time_s: f64,
     steps_per_s: f64,
+    population: usize,
 ) -> Result<Summary, ExpError> {
     let (evaluation, trajectory) = evaluate_policy(agent, &config.env, config.run.eval_episodes)?;
     write_rows(&run_dir.join(EVAL_TRAJECTORY), &TrajectoryRow::of(&trajectory))?;
@@ -398,6 +630,7 @@ fn finish(
         mean_energy_j: evaluation.mean_energy_j,
         mean_violations: evaluation.mean_violations,
         best,
+        population,
     };
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     write_atomic(&run_dir.join(SUMMARY), json.as_bytes())?;
@@ -405,13 +638,12 @@ fn finish(
 }
 
 /// Sets up a fresh run directory or reopens one to resume.
-fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>), ExpError> {
+fn open(start: Start) -> Result<Opened, ExpError> {
     match start {
         Start::Fresh { config, out_root } => {
             let config = *config;
             config.validate()?;
-            let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
-            let agent = config.agent(env.observation_dim(), env.action_dim())?;
+            ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
             let name = format!(
                 "{}__{}__{}__{}",
                 config.env.scheme.name,
@@ -429,7 +661,12 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
-            Ok((config, run_dir, agent, Vec::new()))
+            Ok(Opened {
+                config,
+                run_dir,
+                agent: None,
+                rows: Vec::new(),
+            })
         }
         Start::At { config, run_dir } => {
             let config = *config;
@@ -445,12 +682,16 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
                 }
                 return open(Start::Resume { run_dir, steps: None });
             }
-            let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
-            let agent = config.agent(env.observation_dim(), env.action_dim())?;
+            ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
             std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
-            Ok((config, run_dir, agent, Vec::new()))
+            Ok(Opened {
+                config,
+                run_dir,
+                agent: None,
+                rows: Vec::new(),
+            })
         }
         Start::Resume { run_dir, steps } => {
             let (version, mut config) = read_run_file(&run_dir)?;
@@ -483,7 +724,12 @@ fn open(start: Start) -> Result<(RunConfig, PathBuf, AnyAgent, Vec<MetricsRow>),
             if steps.is_some() {
                 write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             }
-            Ok((config, run_dir, agent, rows))
+            Ok(Opened {
+                config,
+                run_dir,
+                agent: Some(agent),
+                rows,
+            })
         }
     }
 }

@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
     for backend in Backend::available() {
         let mut agent = filled_agent(backend);
         c.bench_function(&format!("rl/sac_per_update/{}", backend.name()), |b| {
-            b.iter(|| black_box(agent.train_step().unwrap().critic_loss))
+            b.iter(|| black_box(agent.train_step().unwrap()[0].critic_loss))
         });
     }
     for backend in Backend::available() {

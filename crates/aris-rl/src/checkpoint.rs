@@ -96,6 +96,28 @@ impl Writer {
         }
     }
 
+    /// Writes member `member`'s share of a module whose parameters stack `members` members
+    /// along their first dimension (each parameter `[members·k, ...]` → `[k, ...]`), in the
+    /// format of [`module`](Self::module) (a single agent's checkpoint), with each parameter's
+    /// position in place of its id.
+    pub fn member_module<M: Module>(&mut self, m: &M, member: usize, members: usize) {
+        let mut v = Collect { out: Vec::new() };
+        m.visit(&mut v);
+        self.u64(v.out.len() as u64);
+        // The parameters' position stands in for burn's `ParamId`s (random per process), so
+        // that a checkpoint's bytes are a function of the training alone.
+        for (j, (_, mut shape, data)) in v.out.into_iter().enumerate() {
+            let per = data.len() / members;
+            shape[0] /= members;
+            self.u64(j as u64);
+            self.u64(shape.len() as u64);
+            for s in shape {
+                self.u64(s as u64);
+            }
+            self.f32s(&data[member * per..(member + 1) * per]);
+        }
+    }
+
     /// Writes the buffer to `path` atomically: a temporary file beside it, fsync, rename.
     pub fn save(self, path: &Path) -> Result<(), RlError> {
         let err = |e: std::io::Error| RlError::Checkpoint {
@@ -268,6 +290,87 @@ impl Reader {
             device: device.clone(),
         };
         Ok(m.map(&mut loader))
+    }
+}
+
+/// Loads one module's parameters from each member's checkpoint (written by
+/// [`Writer::member_module`] or, for a single agent, [`Writer::module`]) into `m`, whose
+/// parameters stack the members along their first dimension. A member's parameter may have
+/// been stored without the stacking dimensions of size 1 (the 2-D layers of earlier versions):
+/// shapes are compared with their 1s dropped. Returns the stacked module and each member's
+/// stored parameter ids (in visiting order).
+pub fn read_stacked<M: Module>(readers: &mut [Reader], m: M, device: &Device) -> Result<(M, Vec<Vec<u64>>), RlError> {
+    let members = readers.len();
+    let mut target = Collect { out: Vec::new() };
+    m.visit(&mut target);
+    let squeeze = |s: &[usize]| s.iter().copied().filter(|&d| d != 1).collect::<Vec<_>>();
+    let mut data: Vec<Vec<f32>> = vec![Vec::new(); target.out.len()];
+    let mut ids = Vec::with_capacity(members);
+    for r in readers.iter_mut() {
+        let n = r.u64()? as usize;
+        if n != target.out.len() {
+            return Err(r.fail("the networks in the checkpoint have another architecture"));
+        }
+        let mut member_ids = Vec::with_capacity(n);
+        for (j, (_, tshape, _)) in target.out.iter().enumerate() {
+            let id = r.u64()?;
+            let rank = r.u64()? as usize;
+            let mut shape = Vec::with_capacity(rank);
+            for _ in 0..rank {
+                shape.push(r.u64()? as usize);
+            }
+            let mut per = tshape.clone();
+            per[0] /= members;
+            if squeeze(&shape) != squeeze(&per) {
+                return Err(r.fail("the networks in the checkpoint have another architecture"));
+            }
+            data[j].extend(r.f32s()?);
+            member_ids.push(id);
+        }
+        ids.push(member_ids);
+    }
+    let params: Vec<_> = target
+        .out
+        .into_iter()
+        .zip(data)
+        .map(|((id, shape, _), d)| (id, shape, d))
+        .collect();
+    let mut loader = Load {
+        params: params.into_iter(),
+        device: device.clone(),
+    };
+    Ok((m.map(&mut loader), ids))
+}
+
+/// Member `member`'s parameter values of a module stacking `members` members, flattened in
+/// visiting order (what [`param_values`] gives for that member alone).
+pub fn member_values<M: Module>(m: &M, member: usize, members: usize) -> Vec<f32> {
+    let mut v = Collect { out: Vec::new() };
+    m.visit(&mut v);
+    v.out
+        .into_iter()
+        .flat_map(|(_, _, d)| {
+            let per = d.len() / members;
+            d[member * per..(member + 1) * per].to_vec()
+        })
+        .collect()
+}
+
+/// Cuts member `member`'s share out of every parameter of a module stacking `members` members
+/// (a stack of one, created on `device`).
+pub(crate) struct SliceMember {
+    pub member: usize,
+    pub members: usize,
+    pub device: Device,
+}
+
+impl ModuleMapper for SliceMember {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, t, mapper) = param.consume();
+        let k = t.dims()[0] / self.members;
+        let data = t.narrow(0, self.member * k, k).into_data();
+        let t = Tensor::<D>::from_data(data, &self.device).require_grad();
+        Param::from_mapped_value(id, t, mapper)
     }
 }
 

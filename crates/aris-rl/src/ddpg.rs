@@ -6,16 +6,24 @@
 //! the smaller of two critics), `target_noise_std` (clipped noise on the target action) and
 //! `policy_delay` (critic updates per actor and target update).
 
-use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
+//!
+//! Like [`Sac`](crate::Sac), a [`Ddpg`] is a population of S members trained in lockstep on the
+//! shared off-policy core; its critic is `n` Q networks per member (SB3's `n_critics`: 1 for
+//! DDPG, 2 for TD3).
+
+use crate::adam::Adam;
+use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
-use crate::nets::{Mlp, TwinCritic, host, init_rng, scalar, soft_update_mlp, soft_update_twin, tensor2};
-use crate::replay::{Batch, Replay};
-use crate::train::uniform_action;
-use crate::{Agent, Backend, Transition, UpdateMetrics};
+use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
+use crate::offpolicy::{
+    Core, OffPolicy, check_members, host_values, open_members, population_via_core, read_optimizers,
+};
+use crate::replay::Replay;
+
+use crate::{Backend, UpdateMetrics};
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::tensor::{Device, Tensor};
-use rand::SeedableRng;
+use burn::optim::GradientsParams;
+use burn::tensor::Tensor;
 use rand_chacha::ChaCha8Rng;
 
 /// DDPG hyperparameters.
@@ -59,7 +67,10 @@ pub struct DdpgConfig {
     pub seed: u64,
 }
 
-/// The tag of a DDPG checkpoint whose configuration is a named-field header ([`DdpgHeader`]).
+/// The tag of a DDPG checkpoint whose configuration is a named-field header ([`DdpgHeader`]) and
+/// whose optimizer states are [`Adam`]'s; `ddpg.json` had the same header and burn's optimizer
+/// records, `ddpg` and `ddpg2` their fields by position.
+const DDPG_V3: &[u8] = b"ddpg.v3";
 const DDPG_JSON: &[u8] = b"ddpg.json";
 
 /// What a DDPG checkpoint stores before the networks.
@@ -149,157 +160,28 @@ impl Default for DdpgConfig {
     }
 }
 
-/// The DDPG agent.
+/// The DDPG agent: a population of [`members`](Ddpg::members) members (one for a single run).
 pub struct Ddpg {
     config: DdpgConfig,
-    device: Device,
-    inner: Device,
-    obs_dim: usize,
-    act_dim: usize,
-    actor: Mlp,
-    critic: Critic,
-    target_actor: Mlp,
-    target_critic: Critic,
-    opt_actor: ModuleOptimizer,
-    opt_critic: ModuleOptimizer,
-    replay: Replay,
-    rng: ChaCha8Rng,
-    batch: Batch,
-    steps: u64,
-    episodes: u64,
-    /// Critic updates done (the policy delay counts them).
-    updates: u64,
-    /// The last actor loss, reported on the updates that skip the actor.
-    last_actor_loss: f64,
-}
-
-/// DDPG's single Q network, or TD3's two.
-#[derive(Clone)]
-enum Critic {
-    One(Mlp),
-    Two(TwinCritic),
-}
-
-impl Critic {
-    fn new(
-        obs_dim: usize,
-        act_dim: usize,
-        hidden: &[usize],
-        twin: bool,
-        device: &Device,
-        rng: &mut ChaCha8Rng,
-    ) -> Self {
-        if twin {
-            Critic::Two(TwinCritic::new(obs_dim, act_dim, hidden, device, rng))
-        } else {
-            Critic::One(Mlp::new(&sizes(obs_dim + act_dim, hidden, 1), device, rng))
-        }
-    }
-
-    /// The value used in the target: Q, or min(Q1, Q2).
-    fn target_value(&self, obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
-        match self {
-            Critic::One(q) => q.forward(Tensor::cat(vec![obs, act], 1)),
-            Critic::Two(q) => {
-                let (q1, q2) = q.forward(obs, act);
-                q1.min_pair(q2)
-            }
-        }
-    }
-
-    /// The value the actor climbs: Q, or Q1.
-    fn actor_value(&self, obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
-        match self {
-            Critic::One(q) => q.forward(Tensor::cat(vec![obs, act], 1)),
-            Critic::Two(q) => q.forward(obs, act).0,
-        }
-    }
-
-    /// Mean squared error against `y` (averaged over both critics for the twin).
-    fn loss(&self, obs: Tensor<2>, act: Tensor<2>, y: Tensor<2>) -> Tensor<1> {
-        match self {
-            Critic::One(q) => (q.forward(Tensor::cat(vec![obs, act], 1)) - y).square().mean(),
-            Critic::Two(q) => {
-                let (q1, q2) = q.forward(obs, act);
-                ((q1 - y.clone()).square() + (q2 - y).square()).mean().mul_scalar(0.5)
-            }
-        }
-    }
-
-    fn valid(&self) -> Self {
-        match self {
-            Critic::One(q) => Critic::One(q.valid()),
-            Critic::Two(q) => Critic::Two(q.valid()),
-        }
-    }
-
-    fn no_grad(self) -> Self {
-        match self {
-            Critic::One(q) => Critic::One(q.no_grad()),
-            Critic::Two(q) => Critic::Two(q.no_grad()),
-        }
-    }
-
-    /// One optimizer step from `loss`.
-    fn step(self, loss: Tensor<1>, opt: &mut ModuleOptimizer, lr: f64) -> Self {
-        let grads = loss.backward();
-        match self {
-            Critic::One(q) => {
-                let g = GradientsParams::from_grads(grads, &q);
-                Critic::One(opt.step(lr, q, g))
-            }
-            Critic::Two(q) => {
-                let g = GradientsParams::from_grads(grads, &q);
-                Critic::Two(opt.step(lr, q, g))
-            }
-        }
-    }
-
-    /// Polyak averaging of a target toward `source` (same kind).
-    fn soft_update(self, source: &Critic, tau: f64) -> Self {
-        match (self, source) {
-            (Critic::One(t), Critic::One(s)) => Critic::One(soft_update_mlp(t, s, tau)),
-            (Critic::Two(t), Critic::Two(s)) => Critic::Two(soft_update_twin(t, s, tau)),
-            _ => unreachable!("a target critic has its source's kind"),
-        }
-    }
-
-    fn write(&self, w: &mut Writer) {
-        match self {
-            Critic::One(q) => w.module(q),
-            Critic::Two(q) => w.module(q),
-        }
-    }
-
-    fn read(self, r: &mut Reader, device: &Device) -> Result<Self, RlError> {
-        Ok(match self {
-            Critic::One(q) => Critic::One(r.module(q, device)?),
-            Critic::Two(q) => Critic::Two(r.module(q, device)?),
-        })
-    }
-
-    fn parameters(&self) -> Vec<f32> {
-        match self {
-            Critic::One(q) => crate::checkpoint::param_values(q),
-            Critic::Two(q) => crate::checkpoint::param_values(q),
-        }
-    }
+    core: Core,
+    actor: StackedMlp,
+    critic: Critics,
+    target_actor: StackedMlp,
+    target_critic: Critics,
+    opt_actor: Adam,
+    opt_critic: Adam,
+    /// Each member's last actor loss, reported on the updates that skip the actor.
+    last_actor_loss: Vec<f64>,
 }
 
 impl std::fmt::Debug for Ddpg {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Ddpg")
             .field("config", &self.config)
-            .field("steps", &self.steps)
+            .field("members", &self.members())
+            .field("steps", &self.core.steps())
             .finish_non_exhaustive()
     }
-}
-
-fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
-    let mut s = vec![input];
-    s.extend_from_slice(hidden);
-    s.push(output);
-    s
 }
 
 impl DdpgConfig {
@@ -351,234 +233,304 @@ impl DdpgConfig {
 }
 
 impl Ddpg {
-    /// A fresh agent.
+    /// A fresh agent (a population of one, seeded by `config.seed`).
     pub fn new(obs_dim: usize, act_dim: usize, config: DdpgConfig, backend: Backend) -> Result<Self, RlError> {
+        let seed = config.seed;
+        Self::population(obs_dim, act_dim, config, &[seed], backend)
+    }
+
+    /// A population of `seeds.len()` fresh agents with the same hyperparameters; member i is
+    /// what `Ddpg::new` with `config.seed = seeds[i]` builds.
+    pub fn population(
+        obs_dim: usize,
+        act_dim: usize,
+        config: DdpgConfig,
+        seeds: &[u64],
+        backend: Backend,
+    ) -> Result<Self, RlError> {
         config.validate()?;
-        let inner = backend.device();
-        let device = inner.clone().autodiff();
-        let mut init = init_rng(config.seed);
-        let actor = Mlp::new(&sizes(obs_dim, &config.hidden, act_dim), &device, &mut init);
-        let critic = Critic::new(
+        let core = Core::new(
             obs_dim,
             act_dim,
-            &config.hidden,
-            config.twin_critics,
-            &device,
-            &mut init,
-        );
+            seeds,
+            config.batch_size,
+            config.learning_starts,
+            || Replay::uniform(config.buffer_size, obs_dim, act_dim),
+            backend,
+        )?;
+        let mut init: Vec<ChaCha8Rng> = seeds.iter().map(|&s| init_rng(s)).collect();
+        let actor_sizes = sizes(obs_dim, &config.hidden, act_dim);
+        let nets: Vec<_> = init.iter_mut().map(|r| draw_mlp(&actor_sizes, r)).collect();
+        let actor = StackedMlp::from_draws(&actor_sizes, &nets, &core.device);
+        let n = if config.twin_critics { 2 } else { 1 };
+        let critic = Critics::new(obs_dim, act_dim, &config.hidden, n, &core.device, &mut init);
         Ok(Self {
             target_actor: actor.valid(),
             target_critic: critic.valid(),
-            replay: Replay::uniform(config.buffer_size, obs_dim, act_dim),
-            rng: ChaCha8Rng::seed_from_u64(config.seed),
-            opt_actor: AdamConfig::new().init(),
-            opt_critic: AdamConfig::new().init(),
-            batch: Batch::default(),
-            steps: 0,
-            episodes: 0,
-            updates: 0,
-            last_actor_loss: 0.0,
+            opt_actor: Adam::new(),
+            opt_critic: Adam::new(),
+            last_actor_loss: vec![0.0; seeds.len()],
             actor,
             critic,
-            config,
-            device,
-            inner,
-            obs_dim,
-            act_dim,
+            config: DdpgConfig {
+                seed: seeds[0],
+                ..config
+            },
+            core,
         })
     }
 
-    /// One gradient step of the critic(s), and of the actor and the targets every
-    /// `policy_delay` calls.
-    pub fn train_step(&mut self) -> Result<UpdateMetrics, RlError> {
-        let (b, o, a) = (self.config.batch_size, self.obs_dim, self.act_dim);
-        let mut batch = std::mem::take(&mut self.batch);
-        self.replay.sample(b, &mut self.rng, &mut batch);
-        let next_obs = tensor2(&batch.next_obs, b, o, &self.inner);
-        let mut next_a = self.target_actor.forward(next_obs.clone()).tanh();
-        if self.config.target_noise_std > 0.0 {
-            let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
-            let eps: Vec<f32> = (0..b * a)
-                .map(|_| (std * aris_normal::sample_standard_normal(&mut self.rng)).clamp(-clip, clip) as f32)
-                .collect();
-            next_a = (next_a + tensor2(&eps, b, a, &self.inner)).clamp(-1.0, 1.0);
-        }
-        let tq = self.target_critic.target_value(next_obs, next_a);
-        let not_done = tensor2(&batch.dones, b, 1, &self.inner).neg().add_scalar(1.0);
-        let y = tensor2(&batch.rewards, b, 1, &self.inner) + (not_done * tq).mul_scalar(self.config.gamma);
-        let y = Tensor::from_inner(y);
-        let obs = tensor2(&batch.obs, b, o, &self.device);
-        let act = tensor2(&batch.actions, b, a, &self.device);
-        let critic_loss = self.critic.loss(obs.clone(), act, y);
-        let cl = scalar(critic_loss.clone().inner());
-        check_loss("train/critic_loss", cl, self.steps)?;
-        self.critic = self
-            .critic
-            .clone()
-            .step(critic_loss, &mut self.opt_critic, self.config.lr_critic);
-        self.updates += 1;
+    /// Members of the population.
+    pub fn members(&self) -> usize {
+        self.core.len()
+    }
 
-        if self.updates.is_multiple_of(self.config.policy_delay) {
-            let u = self.actor.forward(obs.clone());
-            let mut actor_loss = self
+    /// One gradient step of the critics of every member, and of the actors and the targets
+    /// every `policy_delay` calls; member i's metrics at index i.
+    pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
+        let inner = self.core.inner.clone();
+        let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
+        let mut eps = vec![0.0f32; if std > 0.0 { s * b * a } else { 0 }];
+        let n = b * a;
+        let batch = self.core.sample(|i, rng| {
+            if std > 0.0 {
+                for x in &mut eps[i * n..(i + 1) * n] {
+                    *x = (std * aris_normal::sample_standard_normal(rng)).clamp(-clip, clip) as f32;
+                }
+            }
+        });
+        let mut next_a = self.target_actor.forward(batch.next_obs.clone()).tanh();
+        if std > 0.0 {
+            next_a = (next_a + tensor3(&eps, s, b, a, &inner)).clamp(-1.0, 1.0);
+        }
+        let tq = self.target_critic.min(batch.next_obs, next_a);
+        let y = batch.rewards + (batch.not_done * tq).mul_scalar(self.config.gamma);
+        let y = Tensor::from_inner(y);
+        // Mean squared error against y, averaged over the critics.
+        let q = self.critic.forward(batch.obs.clone(), batch.actions);
+        let k = q.len();
+        let mut sq = q.into_iter().map(|q| (q - y.clone()).square());
+        let first = sq.next().expect("at least one critic");
+        let mut critic_loss = sq.fold(first, |acc, x| acc + x).mean_dim(1);
+        if k > 1 {
+            critic_loss = critic_loss.mul_scalar(1.0 / k as f64);
+        }
+        let critic_values = host_values(critic_loss.clone().inner());
+        for &v in &critic_values {
+            check_loss("train/critic_loss", v, self.core.steps())?;
+        }
+        let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
+        self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
+        self.core.updates += 1;
+
+        if self.core.updates.is_multiple_of(self.config.policy_delay) {
+            let u = self.actor.forward(batch.obs.clone());
+            let q1 = self
                 .critic
                 .clone()
                 .no_grad()
-                .actor_value(obs, u.clone().tanh())
-                .mean()
-                .neg();
+                .forward(batch.obs, u.clone().tanh())
+                .swap_remove(0);
+            let mut actor_loss = q1.mean_dim(1).neg();
             if self.config.preactivation_penalty > 0.0 {
-                actor_loss = actor_loss + u.square().mean().mul_scalar(self.config.preactivation_penalty);
+                let penalty = u.square().reshape([s, b * a]).mean_dim(1).reshape([s, 1, 1]);
+                actor_loss = actor_loss + penalty.mul_scalar(self.config.preactivation_penalty);
             }
-            let al = scalar(actor_loss.clone().inner());
-            check_loss("train/actor_loss", al, self.steps)?;
-            let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
+            let actor_values = host_values(actor_loss.clone().inner());
+            for &v in &actor_values {
+                check_loss("train/actor_loss", v, self.core.steps())?;
+            }
+            let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
             self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
-            self.last_actor_loss = al;
+            self.last_actor_loss = actor_values;
 
             let tau = self.config.tau;
-            self.target_actor = soft_update_mlp(self.target_actor.clone(), &self.actor, tau);
-            self.target_critic = self.target_critic.clone().soft_update(&self.critic, tau);
+            self.target_actor = soft_update(self.target_actor.clone(), &self.actor, tau);
+            self.target_critic = soft_update(self.target_critic.clone(), &self.critic, tau);
         }
-        self.batch = batch;
-        Ok(UpdateMetrics {
-            critic_loss: cl,
-            actor_loss: self.last_actor_loss,
-            ent_coef: 0.0,
-            ent_coef_loss: 0.0,
-        })
+        Ok((0..s)
+            .map(|i| UpdateMetrics {
+                critic_loss: critic_values[i],
+                actor_loss: self.last_actor_loss[i],
+                ent_coef: 0.0,
+                ent_coef_loss: 0.0,
+            })
+            .collect())
     }
 
-    /// Writes everything needed to resume exactly (networks, targets, optimizer states, replay,
-    /// generator, counters, configuration), atomically. The configuration comes first, by name
-    /// (the critic's kind decides what follows); [`Ddpg::load`] also reads the older positional
-    /// formats `ddpg` and `ddpg2`.
+    /// Writes everything member 0 needs to resume exactly (see [`save_member`](Self::save_member)).
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+        self.save_member(0, path)
+    }
+
+    /// Writes everything member `member` needs to resume exactly (networks, targets, optimizer
+    /// states, replay, generator, counters, configuration with its seed) as a single agent's
+    /// checkpoint, atomically. The configuration comes first, by name (the critic count decides
+    /// what follows); [`Ddpg::load`] also reads the earlier formats `ddpg.json`, `ddpg2`, `ddpg`.
+    pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let (s, m) = (self.members(), &self.core.members[member]);
         let mut w = Writer::new();
-        w.bytes(DDPG_JSON);
+        w.bytes(DDPG_V3);
         w.json(&DdpgHeader {
-            config: self.config.clone(),
-            seed: self.config.seed,
-            obs_dim: self.obs_dim,
-            act_dim: self.act_dim,
-            steps: self.steps,
-            episodes: self.episodes,
-            updates: self.updates,
-            last_actor_loss: self.last_actor_loss,
+            config: DdpgConfig {
+                seed: m.seed,
+                ..self.config.clone()
+            },
+            seed: m.seed,
+            obs_dim: self.core.obs_dim,
+            act_dim: self.core.act_dim,
+            steps: m.steps,
+            episodes: m.episodes,
+            updates: self.core.updates,
+            last_actor_loss: self.last_actor_loss[member],
         });
-        w.rng(&self.rng);
-        w.module(&self.actor);
-        self.critic.write(&mut w);
-        w.module(&self.target_actor);
-        self.target_critic.write(&mut w);
-        write_optimizer(&mut w, &self.opt_actor, path)?;
-        write_optimizer(&mut w, &self.opt_critic, path)?;
-        self.replay.write(&mut w);
+        w.rng(&m.rng);
+        w.member_module(&self.actor, member, s);
+        w.member_module(&self.critic, member, s);
+        w.member_module(&self.target_actor, member, s);
+        w.member_module(&self.target_critic, member, s);
+        self.opt_actor.write_member(&mut w, member, s);
+        self.opt_critic.write_member(&mut w, member, s);
+        m.replay.write(&mut w);
         w.save(path)
     }
 
-    /// Restores an agent saved by [`Ddpg::save`], or one of the positional formats: `ddpg2`, or the
-    /// first, `ddpg` (a single critic, no TD3 fields and no updates counter, which only a policy
-    /// delay above 1 reads).
+    /// Restores an agent saved by [`Ddpg::save`], or one of the earlier formats: `ddpg.json`,
+    /// `ddpg2`, or the first, `ddpg` (a single critic, no TD3 fields and no updates counter,
+    /// which only a policy delay above 1 reads).
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let mut r = Reader::open(path)?;
-        let header = match r.bytes()?.as_slice() {
-            DDPG_JSON => r.json::<DdpgHeader>()?,
-            b"ddpg" => DdpgHeader::read_positional(&mut r, false)?,
-            b"ddpg2" => DdpgHeader::read_positional(&mut r, true)?,
-            _ => return Err(r.fail("not a DDPG checkpoint")),
-        };
+        Self::load_population(&[path], backend)
+    }
+
+    /// Restores a population from one checkpoint per member, in member order; the members must
+    /// share every hyperparameter but the seed, and their step and update counts.
+    pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
+        let (mut readers, tag) = open_members(paths, &[DDPG_V3, DDPG_JSON, b"ddpg", b"ddpg2"])?;
+        let mut headers = Vec::with_capacity(readers.len());
+        let mut rngs = Vec::with_capacity(readers.len());
+        for r in readers.iter_mut() {
+            let h = match tag.as_slice() {
+                b"ddpg" => DdpgHeader::read_positional(r, false)?,
+                b"ddpg2" => DdpgHeader::read_positional(r, true)?,
+                _ => r.json::<DdpgHeader>()?,
+            };
+            rngs.push(r.rng()?);
+            headers.push(h);
+        }
+        check_members(&headers, &readers, |h| {
+            let c = DdpgConfig {
+                seed: 0,
+                ..h.config.clone()
+            };
+            (c, h.obs_dim, h.act_dim, h.steps, h.updates)
+        })?;
+        let first = &headers[0];
+        let seeds: Vec<u64> = headers.iter().map(|h| h.seed).collect();
         let config = DdpgConfig {
-            seed: header.seed,
-            ..header.config
+            seed: first.seed,
+            ..first.config.clone()
         };
-        let mut agent = Ddpg::new(header.obs_dim, header.act_dim, config, backend)?;
-        agent.updates = header.updates;
-        agent.last_actor_loss = header.last_actor_loss;
-        agent.steps = header.steps;
-        agent.episodes = header.episodes;
-        agent.rng = r.rng()?;
-        agent.actor = r.module(agent.actor, &agent.device)?;
-        agent.critic = agent.critic.read(&mut r, &agent.device)?;
-        agent.target_actor = r.module(agent.target_actor, &agent.inner)?;
-        agent.target_critic = agent.target_critic.read(&mut r, &agent.inner)?;
-        agent.opt_actor = read_adam(&mut r)?;
-        agent.opt_critic = read_adam(&mut r)?;
-        agent.replay = Replay::read(&mut r)?;
+        let mut agent = Ddpg::population(first.obs_dim, first.act_dim, config, &seeds, backend)?;
+        let (device, inner) = (agent.core.device.clone(), agent.core.inner.clone());
+        let (actor, actor_ids) = read_stacked(&mut readers, agent.actor, &device)?;
+        let (critic, critic_ids) = read_stacked(&mut readers, agent.critic, &device)?;
+        let (target_actor, _) = read_stacked(&mut readers, agent.target_actor, &inner)?;
+        let (target_critic, _) = read_stacked(&mut readers, agent.target_critic, &inner)?;
+        (agent.actor, agent.critic, agent.target_actor, agent.target_critic) =
+            (actor, critic, target_actor, target_critic);
+        [agent.opt_actor, agent.opt_critic] =
+            read_optimizers(&mut readers, tag == DDPG_V3, &[&actor_ids, &critic_ids], &inner)?
+                .try_into()
+                .expect("two optimizers");
+        for (i, r) in readers.iter_mut().enumerate() {
+            let h = &headers[i];
+            agent
+                .core
+                .restore(i, Replay::read(r)?, rngs[i].clone(), h.steps, h.episodes);
+            agent.last_actor_loss[i] = h.last_actor_loss;
+        }
+        agent.core.updates = first.updates;
         Ok(agent)
     }
 
-    /// The configuration.
+    /// Member `member` alone, for acting (deterministic evaluation): its actor and generator,
+    /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
+    pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
+        let m = &self.core.members[member];
+        let config = DdpgConfig {
+            seed: m.seed,
+            buffer_size: self.config.batch_size,
+            ..self.config.clone()
+        };
+        let mut one = Ddpg::population(
+            self.core.obs_dim,
+            self.core.act_dim,
+            config,
+            &[m.seed],
+            self.core.backend,
+        )?;
+        one.actor = self.core.slice(&self.actor, member, &one.core.device);
+        one.core.members[0].steps = m.steps;
+        one.core.members[0].episodes = m.episodes;
+        Ok(one)
+    }
+
+    /// The configuration (its `seed` is member 0's).
     pub fn config(&self) -> &DdpgConfig {
         &self.config
     }
 
-    /// All parameter values (actor, critic, targets), flattened.
+    /// All parameter values (actor, critic, targets) of member 0, flattened.
     pub fn parameters(&self) -> Vec<f32> {
-        let mut v = crate::checkpoint::param_values(&self.actor);
-        v.extend(self.critic.parameters());
-        v.extend(crate::checkpoint::param_values(&self.target_actor));
-        v.extend(self.target_critic.parameters());
+        self.member_parameters(0)
+    }
+
+    /// [`parameters`](Self::parameters) of member `member`.
+    pub fn member_parameters(&self, member: usize) -> Vec<f32> {
+        let s = self.members();
+        let mut v = crate::checkpoint::member_values(&self.actor, member, s);
+        v.extend(crate::checkpoint::member_values(&self.critic, member, s));
+        v.extend(crate::checkpoint::member_values(&self.target_actor, member, s));
+        v.extend(crate::checkpoint::member_values(&self.target_critic, member, s));
         v
     }
 }
 
-impl Agent for Ddpg {
-    fn obs_dim(&self) -> usize {
-        self.obs_dim
+impl OffPolicy for Ddpg {
+    fn core(&self) -> &Core {
+        &self.core
     }
 
-    fn act_dim(&self) -> usize {
-        self.act_dim
+    fn core_mut(&mut self) -> &mut Core {
+        &mut self.core
     }
 
-    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-        if !deterministic && self.steps < self.config.learning_starts {
-            return uniform_action(&mut self.rng, out);
-        }
-        let a = host(
+    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
+        let act = host3(
             self.actor
                 .valid()
-                .forward(tensor2(obs, 1, self.obs_dim, &self.inner))
+                .forward(tensor3(obs, s, 1, o, &self.core.inner))
                 .tanh(),
         );
-        for (d, s) in out.iter_mut().zip(a) {
-            let noise = if deterministic {
-                0.0
-            } else {
-                self.config.noise_std as f32 * aris_normal::sample_standard_normal(&mut self.rng) as f32
-            };
-            *d = (s + noise).clamp(-1.0, 1.0);
+        let noise_std = self.config.noise_std as f32;
+        let members = self.core.members.iter_mut().zip(out.chunks_exact_mut(a));
+        for ((m, out), act) in members.zip(act.chunks_exact(a)) {
+            for (d, &x) in out.iter_mut().zip(act) {
+                let noise = if deterministic {
+                    0.0
+                } else {
+                    noise_std * aris_normal::sample_standard_normal(&mut m.rng) as f32
+                };
+                *d = (x + noise).clamp(-1.0, 1.0);
+            }
         }
     }
 
-    fn store_transition(&mut self, t: Transition<'_>) {
-        let Transition {
-            obs,
-            action,
-            reward,
-            next_obs,
-            terminated,
-            truncated: _,
-        } = t;
-        self.replay.push(obs, action, reward as f32, next_obs, terminated);
-        self.steps += 1;
-    }
-
-    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
-        if self.steps < self.config.learning_starts || self.replay.len() < self.config.batch_size {
-            return Ok(None);
-        }
-        self.train_step().map(Some)
-    }
-
-    fn steps(&self) -> u64 {
-        self.steps
-    }
-    fn episodes(&self) -> u64 {
-        self.episodes
-    }
-    fn end_episode(&mut self) {
-        self.episodes += 1;
+    fn train(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        self.train_step()
     }
 }
+
+population_via_core!(Ddpg);

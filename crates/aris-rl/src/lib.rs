@@ -5,13 +5,16 @@
 //! [`ArisTask`] adapts `aris_env::ArisEnv`, [`PointTarget`] is a small task with a known best
 //! return for tests. The prioritized buffer sits on this crate's own [`SumTree`].
 //!
-//! Main design decision: one [`Agent`] trait (`act`, `observe`, `update`) and one [`learn`]
-//! loop serve every algorithm; SAC and SAC-PER are the same [`Sac`] with a different
-//! [`Replay`]. All randomness the agent uses (exploration, minibatches, reparameterization
+//! Main design decision: one [`Population`] trait (S members stepped in lockstep) and one
+//! [`learn_population`] loop serve every algorithm; a single [`Agent`] is a population of one
+//! ([`learn`]). [`Sac`] and [`Ddpg`] are populations with a leading member dimension in every
+//! network and optimizer state, on one shared off-policy core (replay, warm-up, update gate,
+//! counters); SAC and SAC-PER are the same [`Sac`] with a different [`Replay`]. All randomness the agent uses (exploration, minibatches, reparameterization
 //! noise) comes from its own ChaCha8 generator, not burn's global one, so a run is reproducible
 //! from its seed.
 #![deny(missing_docs)]
 
+mod adam;
 mod any;
 mod backend;
 #[cfg(feature = "burn-rl")]
@@ -22,6 +25,7 @@ mod error;
 mod fpenv;
 pub mod nets;
 mod noise;
+mod offpolicy;
 mod ppo;
 mod replay;
 mod sac;
@@ -42,4 +46,6 @@ pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
 pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
 pub use task::{ArisEpisodeInfo, ArisTask, ContinuousEnv, PointTarget, StepOutcome};
-pub use train::{Agent, EpisodeMetrics, EvalEpisodes, Transition, UpdateMetrics, evaluate, learn};
+pub use train::{
+    Agent, EpisodeMetrics, EvalEpisodes, Population, Transition, UpdateMetrics, evaluate, learn, learn_population,
+};

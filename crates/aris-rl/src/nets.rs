@@ -62,8 +62,8 @@ impl Mlp {
     }
 }
 
-/// The tanh-squashed Gaussian policy of SAC: the trunk outputs the mean and log-std of each
-/// action dimension; actions are `tanh(mean + std ε)`.
+/// PPO's Gaussian policy head on one [`Mlp`]: the trunk outputs the mean and log-std of each
+/// action dimension.
 #[derive(Module, Debug)]
 pub struct GaussianActor {
     net: Mlp,
@@ -82,11 +82,8 @@ impl GaussianActor {
         device: &Device,
         rng: &mut ChaCha8Rng,
     ) -> Self {
-        let mut sizes = vec![obs_dim];
-        sizes.extend_from_slice(hidden);
-        sizes.push(2 * act_dim);
         Self {
-            net: Mlp::new(&sizes, device, rng),
+            net: Mlp::new(&sizes(obs_dim, hidden, 2 * act_dim), device, rng),
             act_dim,
             log_std_min: log_std.0,
             log_std_max: log_std.1,
@@ -102,155 +99,283 @@ impl GaussianActor {
             .clamp(self.log_std_min, self.log_std_max);
         (mean, log_std)
     }
-
-    /// A reparameterized sample `a = tanh(mean + std ε)` with its log-probability `[batch, 1]`.
-    /// `eps` is standard normal noise of shape `[batch, act]`, drawn by the caller so that
-    /// training is reproducible from the agent's own generator.
-    pub fn sample(&self, obs: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let (mean, log_std) = self.distribution(obs);
-        let u = mean + log_std.clone().exp() * eps.clone();
-        let gauss = (eps.square().mul_scalar(-0.5) - log_std)
-            .sum_dim(1)
-            .add_scalar(-0.5 * (2.0 * std::f64::consts::PI).ln() * self.act_dim as f64);
-        // log(1 - tanh(u)²) = 2 (log 2 - u - softplus(-2u)), stable for large |u|.
-        let squash = (u.clone().neg() - softplus(u.clone().mul_scalar(-2.0), 1.0))
-            .add_scalar(std::f64::consts::LN_2)
-            .mul_scalar(2.0)
-            .sum_dim(1);
-        (u.tanh(), gauss - squash)
-    }
-
-    /// The deterministic action `tanh(mean)`.
-    pub fn mode(&self, obs: Tensor<2>) -> Tensor<2> {
-        self.distribution(obs).0.tanh()
-    }
 }
 
-/// One layer of both critics: weights `[2, in, out]` and biases `[2, 1, out]`, so that both
-/// critics' layer is one batched matrix product.
+/// `[input, hidden..., output]`.
+pub fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
+    let mut s = vec![input];
+    s.extend_from_slice(hidden);
+    s.push(output);
+    s
+}
+
+/// The parameters of one MLP of the given sizes, drawn from `rng` exactly as [`Mlp::new`]
+/// draws them: per layer the weights (`fan_in × fan_out`, row-major), then the biases, uniform
+/// in ±1/sqrt(fan_in).
+pub fn draw_mlp(sizes: &[usize], rng: &mut ChaCha8Rng) -> Vec<(Vec<f32>, Vec<f32>)> {
+    sizes
+        .windows(2)
+        .map(|w| {
+            let bound = 1.0 / (w[0] as f32).sqrt();
+            let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
+            (draw(w[0] * w[1]), draw(w[1]))
+        })
+        .collect()
+}
+
+/// One layer of N networks: weights `[N, in, out]`, biases `[N, 1, out]`, so that the layer
+/// of all N is one batched matrix product.
 #[derive(Module, Debug)]
 pub struct StackedLinear {
     weight: Param<Tensor<3>>,
     bias: Param<Tensor<3>>,
 }
 
-/// Two Q networks `Q_i(s, a)` trained together (one backward pass, one optimizer). Their
-/// layers are stacked (`[2, in, out]`), so each layer of both critics is one batched matmul;
-/// critic i computes exactly what an [`Mlp`] with critic i's weights computes (tested).
+/// N MLPs of the same sizes evaluated as one: input `[N, batch, in]`, output
+/// `[N, batch, out]`, one batched matmul per layer. Network j computes exactly what an
+/// [`Mlp`] with network j's weights computes (tested), and nothing mixes two networks: the
+/// gradient of network j's parameters comes from network j's slice of the input alone.
+///
+/// A population of S agents stacks its members' networks along the first dimension: the
+/// actors as `N = S`, the critics as `N = S·n` (member s, critic k at index `s·n + k`).
 #[derive(Module, Debug)]
-pub struct TwinCritic {
+pub struct StackedMlp {
     layers: Vec<StackedLinear>,
 }
 
-impl TwinCritic {
-    /// Two critics `obs + act → hidden... → 1`. The generator is drawn from exactly as for
-    /// two [`Mlp`]s built one after the other (critic 1's layers, then critic 2's).
-    pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], device: &Device, rng: &mut ChaCha8Rng) -> Self {
-        let mut sizes = vec![obs_dim + act_dim];
-        sizes.extend_from_slice(hidden);
-        sizes.push(1);
-        let draws: Vec<Vec<(Vec<f32>, Vec<f32>)>> = (0..2)
-            .map(|_| {
-                sizes
-                    .windows(2)
-                    .map(|w| {
-                        let bound = 1.0 / (w[0] as f32).sqrt();
-                        let mut draw =
-                            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
-                        (draw(w[0] * w[1]), draw(w[1]))
-                    })
-                    .collect()
-            })
-            .collect();
+impl StackedMlp {
+    /// The stack of `nets.len()` networks whose parameters `nets[j]` were drawn by
+    /// [`draw_mlp`] with these `sizes`.
+    pub fn from_draws(sizes: &[usize], nets: &[Vec<(Vec<f32>, Vec<f32>)>], device: &Device) -> Self {
+        let n = nets.len();
         let layers = sizes
             .windows(2)
             .enumerate()
             .map(|(l, w)| {
-                let weight = [draws[0][l].0.as_slice(), draws[1][l].0.as_slice()].concat();
-                let bias = [draws[0][l].1.as_slice(), draws[1][l].1.as_slice()].concat();
+                let weight: Vec<f32> = nets.iter().flat_map(|net| net[l].0.iter().copied()).collect();
+                let bias: Vec<f32> = nets.iter().flat_map(|net| net[l].1.iter().copied()).collect();
                 StackedLinear {
                     weight: Param::from_tensor(Tensor::<3>::from_data(
-                        TensorData::new(weight, [2, w[0], w[1]]),
+                        TensorData::new(weight, [n, w[0], w[1]]),
                         device,
                     )),
-                    bias: Param::from_tensor(Tensor::<3>::from_data(TensorData::new(bias, [2, 1, w[1]]), device)),
+                    bias: Param::from_tensor(Tensor::<3>::from_data(TensorData::new(bias, [n, 1, w[1]]), device)),
                 }
             })
             .collect();
         Self { layers }
     }
 
-    /// `(Q1, Q2)`, each `[batch, 1]`.
-    pub fn forward(&self, obs: Tensor<2>, act: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let b = obs.shape().dims::<2>()[0];
-        let x = Tensor::cat(vec![obs, act], 1).unsqueeze_dim::<3>(0);
-        let mut x = Tensor::cat(vec![x.clone(), x], 0);
+    /// Forward pass: `[N, batch, in] → [N, batch, out]`, ReLU between layers.
+    pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
         let last = self.layers.len() - 1;
+        let mut x = x;
         for (i, l) in self.layers.iter().enumerate() {
             x = x.matmul(l.weight.val()) + l.bias.val();
             if i < last {
                 x = relu(x);
             }
         }
-        let q1 = x.clone().narrow(0, 0, 1).reshape([b, 1]);
-        let q2 = x.narrow(0, 1, 1).reshape([b, 1]);
-        (q1, q2)
+        x
     }
 }
 
-/// A scalar trainable parameter (SAC's log-temperature).
+/// The tanh-squashed Gaussian policies of a population of SAC agents: for each member the
+/// trunk outputs the mean and log-std of each action dimension; actions are
+/// `tanh(mean + std ε)`. Tensors are `[members, batch, ·]`.
 #[derive(Module, Debug)]
-pub struct Scalar {
-    /// The value, shape `[1]`.
-    pub value: Param<Tensor<1>>,
+pub struct SquashedGaussian {
+    net: StackedMlp,
+    act_dim: usize,
+    log_std_min: f64,
+    log_std_max: f64,
 }
 
-impl Scalar {
-    /// A parameter holding `v`.
-    pub fn new(v: f32, device: &Device) -> Self {
+impl SquashedGaussian {
+    /// One actor `obs → hidden... → 2·act` per generator in `rngs` (member order), each drawn
+    /// from its member's generator as a single agent draws it.
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        hidden: &[usize],
+        log_std: (f64, f64),
+        device: &Device,
+        rngs: &mut [ChaCha8Rng],
+    ) -> Self {
+        let sizes = sizes(obs_dim, hidden, 2 * act_dim);
+        let nets: Vec<_> = rngs.iter_mut().map(|r| draw_mlp(&sizes, r)).collect();
         Self {
-            value: Param::from_tensor(Tensor::<1>::from_data(TensorData::new(vec![v], [1]), device)),
+            net: StackedMlp::from_draws(&sizes, &nets, device),
+            act_dim,
+            log_std_min: log_std.0,
+            log_std_max: log_std.1,
+        }
+    }
+
+    /// Mean and clamped log-std, each `[members, batch, act]`.
+    pub fn distribution(&self, obs: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
+        let out = self.net.forward(obs);
+        let mean = out.clone().narrow(2, 0, self.act_dim);
+        let log_std = out
+            .narrow(2, self.act_dim, self.act_dim)
+            .clamp(self.log_std_min, self.log_std_max);
+        (mean, log_std)
+    }
+
+    /// A reparameterized sample `a = tanh(mean + std ε)` with its log-probability
+    /// `[members, batch, 1]`. `eps` is standard normal noise of the actions' shape, drawn by
+    /// the caller from each member's own generator.
+    pub fn sample(&self, obs: Tensor<3>, eps: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
+        let (mean, log_std) = self.distribution(obs);
+        let u = mean + log_std.clone().exp() * eps.clone();
+        let gauss = (eps.square().mul_scalar(-0.5) - log_std)
+            .sum_dim(2)
+            .add_scalar(-0.5 * (2.0 * std::f64::consts::PI).ln() * self.act_dim as f64);
+        // log(1 - tanh(u)²) = 2 (log 2 - u - softplus(-2u)), stable for large |u|.
+        let squash = (u.clone().neg() - softplus(u.clone().mul_scalar(-2.0), 1.0))
+            .add_scalar(std::f64::consts::LN_2)
+            .mul_scalar(2.0)
+            .sum_dim(2);
+        (u.tanh(), gauss - squash)
+    }
+
+    /// The deterministic action `tanh(mean)`.
+    pub fn mode(&self, obs: Tensor<3>) -> Tensor<3> {
+        self.distribution(obs).0.tanh()
+    }
+}
+
+/// The Q networks of a population: `n` per member (SB3's `n_critics`: 1 for DDPG, 2 for SAC's
+/// and TD3's clipped double Q), stacked as `N = members·n`, trained together (one backward
+/// pass, one optimizer).
+#[derive(Module, Debug)]
+pub struct Critics {
+    net: StackedMlp,
+    n: usize,
+}
+
+impl Critics {
+    /// `n` critics `obs + act → hidden... → 1` per generator in `rngs`; each member's are drawn
+    /// one after the other from its generator, as a single agent draws them.
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        hidden: &[usize],
+        n: usize,
+        device: &Device,
+        rngs: &mut [ChaCha8Rng],
+    ) -> Self {
+        let sizes = sizes(obs_dim + act_dim, hidden, 1);
+        let nets: Vec<_> = rngs
+            .iter_mut()
+            .flat_map(|r| (0..n).map(|_| draw_mlp(&sizes, r)).collect::<Vec<_>>())
+            .collect();
+        Self {
+            net: StackedMlp::from_draws(&sizes, &nets, device),
+            n,
+        }
+    }
+
+    /// Critics per member.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// `Q_k(s, a)` for k = 1..n, each `[members, batch, 1]`.
+    pub fn forward(&self, obs: Tensor<3>, act: Tensor<3>) -> Vec<Tensor<3>> {
+        let [s, b, _] = obs.dims();
+        let x = Tensor::cat(vec![obs, act], 2);
+        if self.n == 1 {
+            return vec![self.net.forward(x)];
+        }
+        let [_, _, input] = x.dims();
+        let x = x.unsqueeze_dim::<4>(1);
+        let x = Tensor::cat(vec![x; self.n], 1).reshape([s * self.n, b, input]);
+        let q = self.net.forward(x).reshape([s, self.n, b, 1]);
+        (0..self.n)
+            .map(|k| q.clone().narrow(1, k, 1).reshape([s, b, 1]))
+            .collect()
+    }
+
+    /// The value a target uses: `min_k Q_k`.
+    pub fn min(&self, obs: Tensor<3>, act: Tensor<3>) -> Tensor<3> {
+        let mut q = self.forward(obs, act).into_iter();
+        let first = q.next().expect("at least one critic");
+        q.fold(first, |m, x| m.min_pair(x))
+    }
+}
+
+/// A scalar trainable parameter per member (SAC's log-temperature), shape `[members, 1, 1]`.
+#[derive(Module, Debug)]
+pub struct Scalars {
+    /// The values.
+    pub value: Param<Tensor<3>>,
+}
+
+impl Scalars {
+    /// `members` parameters holding `v`.
+    pub fn new(v: f32, members: usize, device: &Device) -> Self {
+        Self {
+            value: Param::from_tensor(Tensor::<3>::from_data(
+                TensorData::new(vec![v; members], [members, 1, 1]),
+                device,
+            )),
         }
     }
 }
 
-/// Polyak averaging `target ← τ·source + (1-τ)·target` of two MLPs of the same shape.
-/// `source` may live on the autodiff device; `target` holds plain tensors.
-pub fn soft_update_mlp(target: Mlp, source: &Mlp, tau: f64) -> Mlp {
-    let layers = target
-        .layers
-        .into_iter()
-        .zip(&source.layers)
-        .map(|(t, s)| Linear {
-            weight: polyak(t.weight, &s.weight, tau),
-            bias: match (t.bias, &s.bias) {
-                (Some(tb), Some(sb)) => Some(polyak(tb, sb, tau)),
-                (b, _) => b,
-            },
-        })
-        .collect();
-    Mlp { layers }
+/// Polyak averaging `target ← τ·source + (1-τ)·target` of every parameter of two modules of
+/// the same architecture. `source` may live on the autodiff device; `target` holds plain
+/// tensors.
+pub fn soft_update<M: Module>(target: M, source: &M, tau: f64) -> M {
+    let mut collect = CollectParams { out: Vec::new() };
+    source.visit(&mut collect);
+    target.map(&mut Polyak {
+        sources: collect.out.into_iter(),
+        tau,
+    })
 }
 
-/// `target ← τ·source + (1-τ)·target` for one parameter; `source` may live on the autodiff
-/// device.
-fn polyak<const D: usize>(target: Param<Tensor<D>>, source: &Param<Tensor<D>>, tau: f64) -> Param<Tensor<D>> {
-    let s = source.val().inner();
-    target.map(|t| t.mul_scalar(1.0 - tau) + s.mul_scalar(tau))
+/// Every float parameter of a module, flattened (plain tensors), in visiting order.
+pub(crate) struct CollectParams {
+    pub(crate) out: Vec<Tensor<1>>,
 }
 
-/// Polyak averaging of twin critics.
-pub fn soft_update_twin(target: TwinCritic, source: &TwinCritic, tau: f64) -> TwinCritic {
-    let layers = target
-        .layers
-        .into_iter()
-        .zip(&source.layers)
-        .map(|(t, s)| StackedLinear {
-            weight: polyak(t.weight, &s.weight, tau),
-            bias: polyak(t.bias, &s.bias, tau),
+impl burn::module::ModuleVisitor for CollectParams {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let t = param.val().inner();
+        let n = t.shape().num_elements();
+        self.out.push(t.reshape([n]));
+    }
+}
+
+struct Polyak {
+    sources: std::vec::IntoIter<Tensor<1>>,
+    tau: f64,
+}
+
+impl burn::module::ModuleMapper for Polyak {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let s = self.sources.next().expect("same architecture");
+        let tau = self.tau;
+        param.map(|t| {
+            let dims = t.dims();
+            t.mul_scalar(1.0 - tau) + s.reshape(dims).mul_scalar(tau)
         })
-        .collect();
-    TwinCritic { layers }
+    }
+}
+
+/// A `[members, rows, cols]` tensor from host data (copied).
+pub fn tensor3(data: &[f32], members: usize, rows: usize, cols: usize, device: &Device) -> Tensor<3> {
+    Tensor::<3>::from_data(TensorData::new(data.to_vec(), [members, rows, cols]), device)
+}
+
+/// The values of a tensor on the host, row-major.
+pub fn host3(t: Tensor<3>) -> Vec<f32> {
+    let d = t.into_data();
+    d.as_slice::<f32>()
+        .map(|s| s.to_vec())
+        .unwrap_or_else(|_| d.convert::<f32>().as_slice::<f32>().expect("f32").to_vec())
 }
 
 /// A `[rows, cols]` tensor from host data (copied).
@@ -276,14 +401,19 @@ mod tests {
     use super::*;
     use burn::optim::GradientsParams;
 
+    fn grad_of<const D: usize>(g: &GradientsParams, id: burn::module::ParamId) -> Vec<f32> {
+        g.get::<D>(id).unwrap().into_data().try_to_vec::<f32>().unwrap()
+    }
+
     /// The stacked critics compute what two separate MLPs with the same weights compute, and
-    /// their gradients agree, bit for bit on flex.
+    /// their gradients agree (weights and biases bit for bit on flex; the action gradient,
+    /// summed over the critics, to rounding).
     #[test]
     fn stacked_twin_critic_equals_two_mlps() {
         let device = crate::Backend::default_cpu().device().autodiff();
         let (o, a, b) = (5, 3, 17);
         let hidden = [16, 12];
-        let twin = TwinCritic::new(o, a, &hidden, &device, &mut init_rng(3));
+        let twin = Critics::new(o, a, &hidden, 2, &device, &mut [init_rng(3)]);
         let mut rng = init_rng(3);
         let sizes = [o + a, 16, 12, 1];
         let q1 = Mlp::new(&sizes, &device, &mut rng);
@@ -297,7 +427,8 @@ mod tests {
             .collect();
         let obs = tensor2(&obs_data, b, o, &device);
         let act = tensor2(&act_data, b, a, &device).require_grad();
-        let (t1, t2) = twin.forward(obs.clone(), act.clone());
+        let q = twin.forward(obs.clone().unsqueeze_dim(0), act.clone().unsqueeze_dim(0));
+        let (t1, t2) = (q[0].clone().reshape([b, 1]), q[1].clone().reshape([b, 1]));
         let x = Tensor::cat(vec![obs, act.clone()], 1);
         let (m1, m2) = (q1.forward(x.clone()), q2.forward(x));
         assert_eq!(host(t1.clone().inner()), host(m1.clone().inner()));
@@ -316,23 +447,23 @@ mod tests {
         let gp_m1 = GradientsParams::from_module(&mut gm, &q1);
         let gp_m2 = GradientsParams::from_module(&mut gm, &q2);
         for l in 0..3 {
-            let w = gp_t.get::<3>(twin.layers[l].weight.id).unwrap();
-            let w = w.into_data().try_to_vec::<f32>().unwrap();
-            let half = w.len() / 2;
-            let w1 = gp_m1
-                .get::<2>(q1.layers[l].weight.id)
-                .unwrap()
-                .into_data()
-                .try_to_vec::<f32>()
-                .unwrap();
-            let w2 = gp_m2
-                .get::<2>(q2.layers[l].weight.id)
-                .unwrap()
-                .into_data()
-                .try_to_vec::<f32>()
-                .unwrap();
-            assert_eq!(&w[..half], &w1[..]);
-            assert_eq!(&w[half..], &w2[..]);
+            let stacked = &twin.net.layers[l];
+            for (t, m1, m2) in [
+                (
+                    grad_of::<3>(&gp_t, stacked.weight.id),
+                    grad_of::<2>(&gp_m1, q1.layers[l].weight.id),
+                    grad_of::<2>(&gp_m2, q2.layers[l].weight.id),
+                ),
+                (
+                    grad_of::<3>(&gp_t, stacked.bias.id),
+                    grad_of::<1>(&gp_m1, q1.layers[l].bias.as_ref().unwrap().id),
+                    grad_of::<1>(&gp_m2, q2.layers[l].bias.as_ref().unwrap().id),
+                ),
+            ] {
+                let half = t.len() / 2;
+                assert_eq!(&t[..half], &m1[..], "layer {l}");
+                assert_eq!(&t[half..], &m2[..], "layer {l}");
+            }
         }
     }
 }

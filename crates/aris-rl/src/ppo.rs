@@ -475,3 +475,5 @@ impl Agent for Ppo {
         self.episodes += 1;
     }
 }
+
+crate::train::population_via_agent!(Ppo, s => s);

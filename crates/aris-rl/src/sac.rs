@@ -1,18 +1,27 @@
 //! Soft actor-critic (Haarnoja et al. 2018) with automatic temperature, over a uniform or a
 //! prioritized replay buffer: SAC and the paper's SAC-PER are this one agent with a different
 //! [`Replay`].
+//!
+//! A [`Sac`] is a population of S members trained in lockstep (a single run is S = 1): every
+//! network, target, optimizer state and temperature has a leading member dimension, so each
+//! layer of all members is one batched matmul, while each member keeps its own replay buffer,
+//! generator and noise. Member i computes bit for bit what a single agent of seed i computes
+//! (`tests/population.rs`).
 
-use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
+use crate::adam::Adam;
+use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
-use crate::nets::{GaussianActor, Scalar, TwinCritic, host, init_rng, scalar, soft_update_twin, tensor2};
+use crate::nets::{Critics, Scalars, SquashedGaussian, host3, init_rng, soft_update, tensor3};
 use crate::noise::Ar1Noise;
-use crate::replay::{Batch, PerConfig, Replay};
+use crate::offpolicy::{
+    Core, OffPolicy, check_members, host_values, open_members, population_via_core, read_optimizers,
+};
+use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
-use crate::{Agent, Backend, Transition, UpdateMetrics};
+use crate::{Backend, UpdateMetrics};
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::tensor::{Device, Tensor};
-use rand::SeedableRng;
+use burn::optim::GradientsParams;
+use burn::tensor::Tensor;
 use rand_chacha::ChaCha8Rng;
 
 /// Which replay SAC draws from.
@@ -65,8 +74,10 @@ pub struct SacConfig {
     pub seed: u64,
 }
 
-/// The tag of a SAC checkpoint whose configuration is a named-field header ([`SacHeader`]);
-/// the first format's tag, `sac`, stored the fields by position.
+/// The tag of a SAC checkpoint whose configuration is a named-field header ([`SacHeader`]) and
+/// whose optimizer states are [`Adam`]'s. The earlier tags: `sac.json` (the same header, burn's
+/// optimizer records) and `sac` (the fields by position).
+const SAC_V3: &[u8] = b"sac.v3";
 const SAC_JSON: &[u8] = b"sac.json";
 
 /// What a SAC checkpoint stores before the networks: the configuration by name, the
@@ -183,39 +194,57 @@ impl SacConfig {
     }
 }
 
-/// The SAC agent.
+/// The SAC agent: a population of [`members`](Sac::members) members (one for a single run).
 pub struct Sac {
     config: SacConfig,
-    device: Device,
-    inner: Device,
-    obs_dim: usize,
-    act_dim: usize,
+    core: Core,
     target_entropy: f64,
-    actor: GaussianActor,
-    critic: TwinCritic,
-    target: TwinCritic,
-    log_alpha: Scalar,
-    opt_actor: ModuleOptimizer,
-    opt_critic: ModuleOptimizer,
-    opt_alpha: ModuleOptimizer,
-    replay: Replay,
-    rng: ChaCha8Rng,
-    noise: Ar1Noise,
+    actor: SquashedGaussian,
+    critic: Critics,
+    target: Critics,
+    log_alpha: Scalars,
+    opt_actor: Adam,
+    opt_critic: Adam,
+    opt_alpha: Adam,
+    noise: Vec<Ar1Noise>,
     eps: Vec<f32>,
-    batch: Batch,
-    steps: u64,
-    episodes: u64,
-    updates: u64,
 }
 
 impl Sac {
-    /// A fresh agent for the given dimensions on a CPU backend.
+    /// A fresh agent for the given dimensions on a CPU backend (a population of one, seeded by
+    /// `config.seed`).
     pub fn new(obs_dim: usize, act_dim: usize, config: SacConfig, backend: Backend) -> Result<Self, RlError> {
+        let seed = config.seed;
+        Self::population(obs_dim, act_dim, config, &[seed], backend)
+    }
+
+    /// A population of `seeds.len()` fresh agents with the same hyperparameters; member i is
+    /// seeded by `seeds[i]` (its networks, exploration and sampling), exactly as
+    /// `Sac::new` with `config.seed = seeds[i]` seeds a single agent.
+    pub fn population(
+        obs_dim: usize,
+        act_dim: usize,
+        config: SacConfig,
+        seeds: &[u64],
+        backend: Backend,
+    ) -> Result<Self, RlError> {
         config.validate()?;
-        let inner = backend.device();
-        let device = inner.clone().autodiff();
-        let mut init = init_rng(config.seed);
-        let actor = GaussianActor::new(
+        let replay = || match config.replay {
+            ReplayKind::Uniform => Replay::uniform(config.buffer_size, obs_dim, act_dim),
+            ReplayKind::Prioritized(per) => Replay::prioritized(config.buffer_size, obs_dim, act_dim, per),
+        };
+        let mut core = Core::new(
+            obs_dim,
+            act_dim,
+            seeds,
+            config.batch_size,
+            config.learning_starts,
+            replay,
+            backend,
+        )?;
+        let device = core.device.clone();
+        let mut init: Vec<ChaCha8Rng> = seeds.iter().map(|&s| init_rng(s)).collect();
+        let actor = SquashedGaussian::new(
             obs_dim,
             act_dim,
             &config.hidden,
@@ -223,230 +252,328 @@ impl Sac {
             &device,
             &mut init,
         );
-        let critic = TwinCritic::new(obs_dim, act_dim, &config.hidden, &device, &mut init);
+        let critic = Critics::new(obs_dim, act_dim, &config.hidden, 2, &device, &mut init);
         let target = critic.valid();
-        let log_alpha = Scalar::new(config.init_alpha.ln() as f32, &device);
-        let replay = match config.replay {
-            ReplayKind::Uniform => Replay::uniform(config.buffer_size, obs_dim, act_dim),
-            ReplayKind::Prioritized(per) => Replay::prioritized(config.buffer_size, obs_dim, act_dim, per),
+        let log_alpha = Scalars::new(config.init_alpha.ln() as f32, seeds.len(), &device);
+        let noise = core
+            .members
+            .iter_mut()
+            .map(|m| {
+                let mut n = Ar1Noise::new(act_dim, config.noise_correlation);
+                n.reset(&mut m.rng);
+                n
+            })
+            .collect();
+        let config = SacConfig {
+            seed: seeds[0],
+            ..config
         };
-        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        let mut noise = Ar1Noise::new(act_dim, config.noise_correlation);
-        noise.reset(&mut rng);
         Ok(Self {
             target_entropy: config.target_entropy.unwrap_or(-(act_dim as f64)),
-            rng,
             noise,
-            eps: vec![0.0; act_dim],
-            opt_actor: AdamConfig::new().init(),
-            opt_critic: AdamConfig::new().init(),
-            opt_alpha: AdamConfig::new().init(),
-            batch: Batch::default(),
-            steps: 0,
-            episodes: 0,
-            updates: 0,
+            eps: vec![0.0; seeds.len() * act_dim],
+            opt_actor: Adam::new(),
+            opt_critic: Adam::new(),
+            opt_alpha: Adam::new(),
             config,
-            device,
-            inner,
-            obs_dim,
-            act_dim,
+            core,
             actor,
             critic,
             target,
             log_alpha,
-            replay,
         })
     }
 
-    /// The configuration.
+    /// The configuration (its `seed` is member 0's).
     pub fn config(&self) -> &SacConfig {
         &self.config
     }
 
-    /// The replay buffer.
+    /// Members of the population.
+    pub fn members(&self) -> usize {
+        self.core.len()
+    }
+
+    /// Each member's seed.
+    pub fn seeds(&self) -> Vec<u64> {
+        self.core.members.iter().map(|m| m.seed).collect()
+    }
+
+    /// Member 0's replay buffer.
     pub fn replay(&self) -> &Replay {
-        &self.replay
+        &self.core.members[0].replay
     }
 
-    /// The temperature α.
+    /// Member 0's temperature α.
     pub fn alpha(&self) -> f64 {
-        scalar(self.log_alpha.value.val().inner()).exp()
+        self.alphas()[0]
     }
 
-    fn normals(&mut self, n: usize) -> Vec<f32> {
-        (0..n)
-            .map(|_| aris_normal::sample_standard_normal(&mut self.rng) as f32)
+    /// Every member's temperature α.
+    pub fn alphas(&self) -> Vec<f64> {
+        host_values(self.log_alpha.value.val().inner())
+            .into_iter()
+            .map(f64::exp)
             .collect()
     }
 
-    /// One gradient step on critics, actor and temperature from a sampled minibatch.
-    pub fn train_step(&mut self) -> Result<UpdateMetrics, RlError> {
-        let (b, o, a) = (self.config.batch_size, self.obs_dim, self.act_dim);
-        let mut batch = std::mem::take(&mut self.batch);
-        self.replay.sample(b, &mut self.rng, &mut batch);
-        let eps_next = self.normals(b * a);
-        let eps_now = self.normals(b * a);
-        let alpha = self.alpha();
+    /// One gradient step of every member on critics, actor and temperature, each from its own
+    /// sampled minibatch; member i's metrics at index i.
+    pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
+        let (device, inner) = (self.core.device.clone(), self.core.inner.clone());
+        let mut eps_next = vec![0.0f32; s * b * a];
+        let mut eps_now = vec![0.0f32; s * b * a];
+        let n = b * a;
+        let batch = self.core.sample(|i, rng| {
+            normals(rng, &mut eps_next[i * n..(i + 1) * n]);
+            normals(rng, &mut eps_now[i * n..(i + 1) * n]);
+        });
+        let alphas = self.alphas();
+        let alpha_f32: Vec<f32> = alphas.iter().map(|&x| x as f32).collect();
 
         // Target: y = r + γ (1 - d) (min Q'(s', a') - α log π(a'|s')), without gradients.
-        let next_obs = tensor2(&batch.next_obs, b, o, &self.inner);
         let (next_a, next_logp) = self
             .actor
             .valid()
-            .sample(next_obs.clone(), tensor2(&eps_next, b, a, &self.inner));
-        let (tq1, tq2) = self.target.forward(next_obs, next_a);
-        let rewards = tensor2(&batch.rewards, b, 1, &self.inner);
-        let not_done = tensor2(&batch.dones, b, 1, &self.inner).neg().add_scalar(1.0);
-        let y = rewards + not_done * (tq1.min_pair(tq2) - next_logp.mul_scalar(alpha)).mul_scalar(self.config.gamma);
+            .sample(batch.next_obs.clone(), tensor3(&eps_next, s, b, a, &inner));
+        let tq = self.target.min(batch.next_obs, next_a);
+        let alpha_inner = self.core.per_member(&alpha_f32, &inner);
+        let y = batch.rewards + batch.not_done * (tq - next_logp * alpha_inner).mul_scalar(self.config.gamma);
         let y = Tensor::from_inner(y);
 
         // Critics: 0.5 Σ_i mean(w (Q_i - y)²), w the importance weights (1 for uniform replay).
-        let obs = tensor2(&batch.obs, b, o, &self.device);
-        let act = tensor2(&batch.actions, b, a, &self.device);
-        let w = tensor2(&batch.weights, b, 1, &self.device);
-        let (q1, q2) = self.critic.forward(obs.clone(), act);
-        let (d1, d2) = (q1 - y.clone(), q2 - y);
+        let q = self.critic.forward(batch.obs.clone(), batch.actions);
+        let (d1, d2) = (q[0].clone() - y.clone(), q[1].clone() - y);
         let td = (d1.clone().abs() + d2.clone().abs()).mul_scalar(0.5); // |δ| of (52)
-        let critic_loss = ((d1.square() + d2.square()) * w).mean().mul_scalar(0.5);
-        let critic_loss_value = scalar(critic_loss.clone().inner());
-        check_loss("train/critic_loss", critic_loss_value, self.steps)?;
-        let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critic);
+        let critic_loss = ((d1.square() + d2.square()) * batch.weights)
+            .mean_dim(1)
+            .mul_scalar(0.5);
+        let critic_values = host_values(critic_loss.clone().inner());
+        for &v in &critic_values {
+            check_loss("train/critic_loss", v, self.core.steps())?;
+        }
+        let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
-        self.replay.update_priorities(&batch.indices, &host(td.inner()));
+        self.core.update_priorities(&host3(td.inner()));
 
         // Actor: mean(α log π(a|s) - min Q(s, a)), critics frozen.
-        let (new_a, logp) = self.actor.sample(obs.clone(), tensor2(&eps_now, b, a, &self.device));
-        let (p1, p2) = self.critic.clone().no_grad().forward(obs, new_a);
-        let actor_loss = (logp.clone().mul_scalar(alpha) - p1.min_pair(p2)).mean();
-        let actor_loss_value = scalar(actor_loss.clone().inner());
-        check_loss("train/actor_loss", actor_loss_value, self.steps)?;
-        let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
+        let (new_a, logp) = self
+            .actor
+            .sample(batch.obs.clone(), tensor3(&eps_now, s, b, a, &device));
+        let p = self.critic.clone().no_grad().min(batch.obs, new_a);
+        let alpha_device = self.core.per_member(&alpha_f32, &device);
+        let actor_loss = (logp.clone() * alpha_device - p).mean_dim(1);
+        let actor_values = host_values(actor_loss.clone().inner());
+        for &v in &actor_values {
+            check_loss("train/actor_loss", v, self.core.steps())?;
+        }
+        let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
         self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
 
-        // Temperature: -mean(log α (log π + H_target)), log π detached.
-        let logp_mean = logp.detach().inner().mean();
-        let entropy_gap = scalar(logp_mean) + self.target_entropy;
-        let alpha_loss = self.log_alpha.value.val().mul_scalar(-entropy_gap).mean();
-        let alpha_loss_value = scalar(alpha_loss.clone().inner());
-        check_loss("train/ent_coef_loss", alpha_loss_value, self.steps)?;
+        // Temperature: -mean(log α (log π + H_target)), log π detached. Each member's mean is
+        // taken over its own rows alone, as a single agent takes it.
+        let logp = logp.detach().inner();
+        let means: Vec<Tensor<1>> = (0..s).map(|i| logp.clone().narrow(0, i, 1).mean()).collect();
+        let means = crate::nets::host(Tensor::cat(means, 0).reshape([s, 1]));
+        let gaps: Vec<f64> = means.iter().map(|&m| m as f64 + self.target_entropy).collect();
+        let neg_gaps: Vec<f32> = gaps.iter().map(|&g| (-g) as f32).collect();
+        let log_alphas = host_values(self.log_alpha.value.val().inner());
+        let alpha_values: Vec<f64> = log_alphas
+            .iter()
+            .zip(&neg_gaps)
+            .map(|(&la, &g)| (la as f32 * g) as f64)
+            .collect();
+        for &v in &alpha_values {
+            check_loss("train/ent_coef_loss", v, self.core.steps())?;
+        }
+        let alpha_loss = (self.log_alpha.value.val() * self.core.per_member(&neg_gaps, &device)).sum();
         let grads = GradientsParams::from_grads(alpha_loss.backward(), &self.log_alpha);
         self.log_alpha = self.opt_alpha.step(self.config.lr_alpha, self.log_alpha.clone(), grads);
 
-        self.target = soft_update_twin(
+        self.target = soft_update(
             std::mem::replace(&mut self.target, self.critic.valid()),
             &self.critic,
             self.config.tau,
         );
-        self.batch = batch;
-        self.updates += 1;
-        Ok(UpdateMetrics {
-            critic_loss: critic_loss_value,
-            actor_loss: actor_loss_value,
-            ent_coef: alpha,
-            ent_coef_loss: alpha_loss_value,
-        })
+        self.core.updates += 1;
+        Ok((0..s)
+            .map(|i| UpdateMetrics {
+                critic_loss: critic_values[i],
+                actor_loss: actor_values[i],
+                ent_coef: alphas[i],
+                ent_coef_loss: alpha_values[i],
+            })
+            .collect())
     }
 
-    /// Writes everything needed to resume exactly: networks, targets, temperature, optimizer
-    /// states, replay (with priorities and the sum tree), generator state, counters and the
-    /// configuration. Atomic (temporary file, then rename).
+    /// Writes everything member 0 needs to resume exactly (see [`save_member`](Self::save_member)).
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+        self.save_member(0, path)
+    }
+
+    /// Writes everything member `member` needs to resume exactly, as a single agent's
+    /// checkpoint: its networks, targets, temperature, optimizer states, replay (with
+    /// priorities and the sum tree), generator state, noise, counters and the configuration
+    /// (with its seed). Atomic (temporary file, then rename).
+    pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let (s, m) = (self.members(), &self.core.members[member]);
         let mut w = Writer::new();
-        w.bytes(SAC_JSON);
+        w.bytes(SAC_V3);
         w.json(&SacHeader {
-            config: self.config.clone(),
-            seed: self.config.seed,
-            obs_dim: self.obs_dim,
-            act_dim: self.act_dim,
-            steps: self.steps,
-            episodes: self.episodes,
-            updates: self.updates,
+            config: SacConfig {
+                seed: m.seed,
+                ..self.config.clone()
+            },
+            seed: m.seed,
+            obs_dim: self.core.obs_dim,
+            act_dim: self.core.act_dim,
+            steps: m.steps,
+            episodes: m.episodes,
+            updates: self.core.updates,
         });
-        w.rng(&self.rng);
-        w.module(&self.actor);
-        w.module(&self.critic);
-        w.module(&self.target);
-        w.module(&self.log_alpha);
+        w.rng(&m.rng);
+        w.member_module(&self.actor, member, s);
+        w.member_module(&self.critic, member, s);
+        w.member_module(&self.target, member, s);
+        w.member_module(&self.log_alpha, member, s);
         for opt in [&self.opt_actor, &self.opt_critic, &self.opt_alpha] {
-            write_optimizer(&mut w, opt, path)?;
+            opt.write_member(&mut w, member, s);
         }
-        self.replay.write(&mut w);
-        w.f64s(self.noise.state());
+        m.replay.write(&mut w);
+        w.f64s(self.noise[member].state());
         w.save(path)
     }
 
-    /// Restores an agent saved by [`Sac::save`] on `backend`.
+    /// Restores an agent saved by [`Sac::save`] on `backend` (a population of one).
     pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let mut r = Reader::open(path)?;
-        let tag = r.bytes()?;
-        let header = match tag.as_slice() {
-            SAC_JSON => r.json::<SacHeader>()?,
-            b"sac" => SacHeader::read_positional(&mut r)?,
-            _ => {
-                return Err(RlError::Checkpoint {
-                    path: path.display().to_string(),
-                    message: "not a SAC checkpoint".into(),
-                });
-            }
-        };
-        let rng = r.rng()?;
-        let (obs_dim, act_dim) = (header.obs_dim, header.act_dim);
+        Self::load_population(&[path], backend)
+    }
+
+    /// Restores a population from one checkpoint per member (written by
+    /// [`save_member`](Self::save_member), or by a single agent of any earlier format), in
+    /// member order. The members must share every hyperparameter but the seed, and their step
+    /// and update counts.
+    pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
+        let (mut readers, tag) = open_members(paths, &[SAC_V3, SAC_JSON, b"sac"])?;
+        let mut headers = Vec::with_capacity(readers.len());
+        let mut rngs = Vec::with_capacity(readers.len());
+        for r in readers.iter_mut() {
+            let h = if tag == b"sac" {
+                SacHeader::read_positional(r)?
+            } else {
+                r.json::<SacHeader>()?
+            };
+            rngs.push(r.rng()?);
+            headers.push(h);
+        }
+        check_members(&headers, &readers, |h| {
+            let c = SacConfig {
+                seed: 0,
+                ..h.config.clone()
+            };
+            (c, h.obs_dim, h.act_dim, h.steps, h.updates)
+        })?;
+        let first = &headers[0];
+        let seeds: Vec<u64> = headers.iter().map(|h| h.seed).collect();
+        let (obs_dim, act_dim) = (first.obs_dim, first.act_dim);
         let mut config = SacConfig {
-            seed: header.seed,
+            seed: first.seed,
             replay: ReplayKind::Uniform,
-            ..header.config
+            ..first.config.clone()
         };
-        let mut agent = Sac::new(obs_dim, act_dim, config.clone(), backend)?;
-        agent.actor = r.module(agent.actor, &agent.device)?;
-        agent.critic = r.module(agent.critic, &agent.device)?;
-        agent.target = r.module(agent.target, &agent.inner)?;
-        agent.log_alpha = r.module(agent.log_alpha, &agent.device)?;
-        agent.opt_actor = read_adam(&mut r)?;
-        agent.opt_critic = read_adam(&mut r)?;
-        agent.opt_alpha = read_adam(&mut r)?;
-        agent.replay = Replay::read(&mut r)?;
-        if let Replay::Prioritized(p) = &agent.replay {
-            config.replay = ReplayKind::Prioritized(p.config);
-        }
-        // The noise state: always in the named-field format, appended to the positional one
-        // only by its later writers (an older file loads as white noise).
-        let has_noise = if tag.as_slice() == SAC_JSON {
-            true
-        } else if !r.at_end() {
-            config.noise_correlation = r.f64()?;
-            true
-        } else {
-            false
-        };
-        if has_noise {
-            let state = r.f64s()?;
-            if state.len() != act_dim {
-                return Err(r.fail("noise state of the wrong length"));
+        let mut agent = Sac::population(obs_dim, act_dim, config.clone(), &seeds, backend)?;
+        let (device, inner) = (agent.core.device.clone(), agent.core.inner.clone());
+        let (actor, actor_ids) = read_stacked(&mut readers, agent.actor, &device)?;
+        let (critic, critic_ids) = read_stacked(&mut readers, agent.critic, &device)?;
+        let (target, _) = read_stacked(&mut readers, agent.target, &inner)?;
+        let (log_alpha, alpha_ids) = read_stacked(&mut readers, agent.log_alpha, &device)?;
+        (agent.actor, agent.critic, agent.target, agent.log_alpha) = (actor, critic, target, log_alpha);
+        let ids = [&actor_ids, &critic_ids, &alpha_ids];
+        [agent.opt_actor, agent.opt_critic, agent.opt_alpha] =
+            read_optimizers(&mut readers, tag == SAC_V3, &ids, &inner)?
+                .try_into()
+                .expect("three optimizers");
+        for (i, r) in readers.iter_mut().enumerate() {
+            let replay = Replay::read(r)?;
+            if let Replay::Prioritized(p) = &replay {
+                config.replay = ReplayKind::Prioritized(p.config);
             }
-            agent.noise = Ar1Noise::new(act_dim, config.noise_correlation);
-            agent.noise.set_state(&state);
+            let h = &headers[i];
+            agent.core.restore(i, replay, rngs[i].clone(), h.steps, h.episodes);
+            // The noise state: always in the named-field formats, appended to the positional
+            // one only by its later writers (an older file loads as white noise).
+            let has_noise = if tag != b"sac" {
+                true
+            } else if !r.at_end() {
+                config.noise_correlation = r.f64()?;
+                true
+            } else {
+                false
+            };
+            agent.noise[i] = Ar1Noise::new(act_dim, config.noise_correlation);
+            if has_noise {
+                let state = r.f64s()?;
+                if state.len() != act_dim {
+                    return Err(r.fail("noise state of the wrong length"));
+                }
+                agent.noise[i].set_state(&state);
+            }
         }
+        agent.core.updates = first.updates;
         agent.config = config;
-        agent.rng = rng;
-        agent.steps = header.steps;
-        agent.episodes = header.episodes;
-        agent.updates = header.updates;
         Ok(agent)
+    }
+
+    /// Member `member` alone, for acting (deterministic evaluation): its actor and generator,
+    /// an empty replay of one row, no optimizer state. Its [`save`](Self::save) is not a
+    /// checkpoint to resume from.
+    pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
+        let m = &self.core.members[member];
+        let config = SacConfig {
+            seed: m.seed,
+            buffer_size: self.config.batch_size,
+            ..self.config.clone()
+        };
+        let mut one = Sac::population(
+            self.core.obs_dim,
+            self.core.act_dim,
+            config,
+            &[m.seed],
+            self.core.backend,
+        )?;
+        one.actor = self.core.slice(&self.actor, member, &one.core.device);
+        one.core.members[0].steps = m.steps;
+        one.core.members[0].episodes = m.episodes;
+        Ok(one)
     }
 
     /// Gradient updates done.
     pub fn updates(&self) -> u64 {
-        self.updates
+        self.core.updates
     }
 
     /// All float parameters of actor, critics, targets and temperature, flattened (for tests
-    /// comparing two runs bit for bit).
+    /// comparing two runs bit for bit), of member 0.
     pub fn parameters(&self) -> Vec<f32> {
-        let mut out = crate::checkpoint::param_values(&self.actor);
-        out.extend(crate::checkpoint::param_values(&self.critic));
-        out.extend(crate::checkpoint::param_values(&self.target));
-        out.extend(crate::checkpoint::param_values(&self.log_alpha));
+        self.member_parameters(0)
+    }
+
+    /// [`parameters`](Self::parameters) of member `member`.
+    pub fn member_parameters(&self, member: usize) -> Vec<f32> {
+        let s = self.members();
+        let mut out = crate::checkpoint::member_values(&self.actor, member, s);
+        out.extend(crate::checkpoint::member_values(&self.critic, member, s));
+        out.extend(crate::checkpoint::member_values(&self.target, member, s));
+        out.extend(crate::checkpoint::member_values(&self.log_alpha, member, s));
         out
+    }
+}
+
+/// Fills `out` with standard normals from `rng`.
+fn normals(rng: &mut ChaCha8Rng, out: &mut [f32]) {
+    for x in out.iter_mut() {
+        *x = aris_normal::sample_standard_normal(rng) as f32;
     }
 }
 
@@ -454,71 +581,58 @@ impl std::fmt::Debug for Sac {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Sac")
             .field("config", &self.config)
-            .field("steps", &self.steps)
+            .field("members", &self.members())
+            .field("steps", &self.core.steps())
             .finish_non_exhaustive()
     }
 }
 
-impl Agent for Sac {
-    fn obs_dim(&self) -> usize {
-        self.obs_dim
+impl OffPolicy for Sac {
+    fn core(&self) -> &Core {
+        &self.core
     }
 
-    fn act_dim(&self) -> usize {
-        self.act_dim
+    fn core_mut(&mut self) -> &mut Core {
+        &mut self.core
     }
 
-    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-        if !deterministic && self.steps < self.config.learning_starts {
-            if self.noise.correlation() > 0.0 {
-                self.noise.next(&mut self.rng, out);
-                return out.iter_mut().for_each(|x| *x = x.tanh());
-            }
-            return uniform_action(&mut self.rng, out);
-        }
-        let actor = self.actor.valid();
-        let o = tensor2(obs, 1, self.obs_dim, &self.inner);
-        let a = if deterministic {
-            actor.mode(o)
+    /// With correlated noise, the warm-up actions are tanh of the same AR(1) process (coherent
+    /// random flights).
+    fn warm_up(&mut self, member: usize, out: &mut [f32]) {
+        let (m, noise) = (&mut self.core.members[member], &mut self.noise[member]);
+        if noise.correlation() > 0.0 {
+            noise.next(&mut m.rng, out);
+            out.iter_mut().for_each(|x| *x = x.tanh());
         } else {
-            self.noise.next(&mut self.rng, &mut self.eps);
-            actor.sample(o, tensor2(&self.eps, 1, self.act_dim, &self.inner)).0
+            uniform_action(&mut m.rng, out);
+        }
+    }
+
+    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
+        let actor = self.actor.valid();
+        let obs = tensor3(obs, s, 1, o, &self.core.inner);
+        let act = if deterministic {
+            actor.mode(obs)
+        } else {
+            let members = self.core.members.iter_mut().zip(&mut self.noise);
+            for ((m, noise), eps) in members.zip(self.eps.chunks_exact_mut(a)) {
+                noise.next(&mut m.rng, eps);
+            }
+            actor.sample(obs, tensor3(&self.eps, s, 1, a, &self.core.inner)).0
         };
-        for (d, s) in out.iter_mut().zip(host(a)) {
-            *d = s.clamp(-1.0, 1.0);
+        for (d, x) in out.iter_mut().zip(host3(act)) {
+            *d = x.clamp(-1.0, 1.0);
         }
     }
 
-    fn store_transition(&mut self, t: Transition<'_>) {
-        let Transition {
-            obs,
-            action,
-            reward,
-            next_obs,
-            terminated,
-            truncated: _,
-        } = t;
-        self.replay.push(obs, action, reward as f32, next_obs, terminated);
-        self.steps += 1;
+    fn train(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        self.train_step()
     }
 
-    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
-        if self.steps < self.config.learning_starts || self.replay.len() < self.config.batch_size {
-            return Ok(None);
-        }
-        self.train_step().map(Some)
-    }
-
-    fn steps(&self) -> u64 {
-        self.steps
-    }
-
-    fn episodes(&self) -> u64 {
-        self.episodes
-    }
-
-    fn end_episode(&mut self) {
-        self.episodes += 1;
-        self.noise.reset(&mut self.rng);
+    fn episode_ended(&mut self, member: usize) {
+        self.noise[member].reset(&mut self.core.members[member].rng);
     }
 }
+
+population_via_core!(Sac);

@@ -92,13 +92,80 @@ impl<'a> Transition<'a> {
 }
 
 /// Ok when a slice has the agent's length, else [`RlError::Length`] naming it.
-fn check_length(what: &'static str, len: usize, expected: usize) -> Result<(), RlError> {
+pub(crate) fn check_length(what: &'static str, len: usize, expected: usize) -> Result<(), RlError> {
     if len == expected {
         Ok(())
     } else {
         Err(RlError::Length { what, len, expected })
     }
 }
+
+/// Ok when a transition's slices have one member's lengths.
+pub(crate) fn check_transition(t: &Transition<'_>, obs_dim: usize, act_dim: usize) -> Result<(), RlError> {
+    check_length("observation", t.obs.len(), obs_dim)?;
+    check_length("action", t.action.len(), act_dim)?;
+    check_length("next observation", t.next_obs.len(), obs_dim)
+}
+
+/// The error of a single-agent call on a population of several members.
+pub(crate) fn not_one(members: usize) -> RlError {
+    RlError::Config {
+        field: "members",
+        value: members.to_string(),
+        rule: "must be 1 to use a population as a single Agent (use the Population methods)",
+    }
+}
+
+/// `Agent` for a [`Population`] type: a population of one is a single agent. Every call on a
+/// population of several members is an error naming `members`.
+macro_rules! agent_via_population {
+    ($t:ty) => {
+        impl $crate::Agent for $t {
+            fn obs_dim(&self) -> usize {
+                $crate::Population::member_obs_dim(self)
+            }
+            fn act_dim(&self) -> usize {
+                $crate::Population::member_act_dim(self)
+            }
+            fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
+                match $crate::Population::members(self) {
+                    1 => $crate::Population::act_all(self, obs, deterministic, out),
+                    n => Err($crate::train::not_one(n)),
+                }
+            }
+            fn observe(&mut self, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
+                match $crate::Population::members(self) {
+                    1 => $crate::Population::observe_member(self, 0, t),
+                    n => Err($crate::train::not_one(n)),
+                }
+            }
+            fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+                $crate::Population::act_all(self, obs, deterministic, out).expect("lengths checked by act")
+            }
+            fn store_transition(&mut self, t: $crate::Transition<'_>) {
+                $crate::Population::observe_member(self, 0, t).expect("lengths checked by observe")
+            }
+            fn update(&mut self) -> Result<Option<$crate::UpdateMetrics>, $crate::RlError> {
+                let n = $crate::Population::members(self);
+                if n != 1 {
+                    return Err($crate::train::not_one(n));
+                }
+                let mut out = [$crate::UpdateMetrics::default()];
+                Ok($crate::Population::update_all(self, &mut out)?.then_some(out[0]))
+            }
+            fn steps(&self) -> u64 {
+                $crate::Population::population_steps(self)
+            }
+            fn episodes(&self) -> u64 {
+                $crate::Population::member_episodes(self, 0)
+            }
+            fn end_episode(&mut self) {
+                $crate::Population::end_member_episode(self, 0)
+            }
+        }
+    };
+}
+pub(crate) use agent_via_population;
 
 /// The warm-up action of the off-policy agents: every entry uniform in [-1, 1].
 pub(crate) fn uniform_action(rng: &mut rand_chacha::ChaCha8Rng, out: &mut [f32]) {
@@ -131,12 +198,128 @@ pub struct EpisodeMetrics<I = ()> {
     pub info: I,
 }
 
+/// S agents of one algorithm stepped in lockstep: every member acts on its own observation,
+/// observes its own transition, and learns from its own replay; one call serves them all, so a
+/// batched learner ([`Sac`](crate::Sac), [`Ddpg`](crate::Ddpg)) runs one network pass for the
+/// whole population. A single [`Agent`] is a population of one (`learn` trains it so).
+pub trait Population {
+    /// Members.
+    fn members(&self) -> usize;
+    /// One member's observation length.
+    fn member_obs_dim(&self) -> usize;
+    /// One member's action length.
+    fn member_act_dim(&self) -> usize;
+    /// Every member's action for its observation: `obs` is `members × obs_dim`, `out`
+    /// `members × act_dim`, member-major. An error names a slice of the wrong length.
+    fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError>;
+    /// Records member `member`'s transition of this step.
+    fn observe_member(&mut self, member: usize, t: Transition<'_>) -> Result<(), RlError>;
+    /// After every member observed the step: learns if it is time to, writing each member's
+    /// metrics into `out` (length `members`); whether an update ran.
+    fn update_all(&mut self, out: &mut [UpdateMetrics]) -> Result<bool, RlError>;
+    /// Environment steps each member has observed.
+    fn population_steps(&self) -> u64;
+    /// Episodes member `member` has finished.
+    fn member_episodes(&self, member: usize) -> u64;
+    /// Called when member `member`'s episode ends.
+    fn end_member_episode(&mut self, member: usize);
+}
+
+/// `Population` for a single-agent type: a population of one.
+macro_rules! population_via_agent {
+    ($t:ty, $s:ident => $get:expr) => {
+        impl $crate::Population for $t {
+            fn members(&self) -> usize {
+                1
+            }
+            fn member_obs_dim(&self) -> usize {
+                let $s = self;
+                $crate::Agent::obs_dim(&*$get)
+            }
+            fn member_act_dim(&self) -> usize {
+                let $s = self;
+                $crate::Agent::act_dim(&*$get)
+            }
+            fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
+                let $s = self;
+                $crate::Agent::act($get, obs, deterministic, out)
+            }
+            fn observe_member(&mut self, _: usize, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
+                let $s = self;
+                $crate::Agent::observe($get, t)
+            }
+            fn update_all(&mut self, out: &mut [$crate::UpdateMetrics]) -> Result<bool, $crate::RlError> {
+                let $s = self;
+                Ok(match $crate::Agent::update($get)? {
+                    Some(u) => {
+                        out[0] = u;
+                        true
+                    }
+                    None => false,
+                })
+            }
+            fn population_steps(&self) -> u64 {
+                let $s = self;
+                $crate::Agent::steps(&*$get)
+            }
+            fn member_episodes(&self, _: usize) -> u64 {
+                let $s = self;
+                $crate::Agent::episodes(&*$get)
+            }
+            fn end_member_episode(&mut self, _: usize) {
+                let $s = self;
+                $crate::Agent::end_episode($get)
+            }
+        }
+    };
+}
+pub(crate) use population_via_agent;
+
+/// A single [`Agent`] as a population of one.
+struct One<'a>(&'a mut dyn Agent);
+
+impl Population for One<'_> {
+    fn members(&self) -> usize {
+        1
+    }
+    fn member_obs_dim(&self) -> usize {
+        self.0.obs_dim()
+    }
+    fn member_act_dim(&self) -> usize {
+        self.0.act_dim()
+    }
+    fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
+        self.0.act(obs, deterministic, out)
+    }
+    fn observe_member(&mut self, _: usize, t: Transition<'_>) -> Result<(), RlError> {
+        self.0.observe(t)
+    }
+    fn update_all(&mut self, out: &mut [UpdateMetrics]) -> Result<bool, RlError> {
+        Ok(match self.0.update()? {
+            Some(u) => {
+                out[0] = u;
+                true
+            }
+            None => false,
+        })
+    }
+    fn population_steps(&self) -> u64 {
+        self.0.steps()
+    }
+    fn member_episodes(&self, _: usize) -> u64 {
+        self.0.episodes()
+    }
+    fn end_member_episode(&mut self, _: usize) {
+        self.0.end_episode()
+    }
+}
+
 /// Trains `agent` on `env` for `total_steps` environment steps. `on_episode` sees the metrics
 /// after each episode and may stop training early with `ControlFlow::Break`.
 ///
 /// Episode e (counted over the agent's life, so across resumed runs) starts from
-/// `env.reset(Some(seed + e))`: a run saved at an episode end and resumed continues exactly as
-/// if it had never stopped.
+/// `env.reset(Some(seed + e))`: a run saved at an episode end and resumes continues exactly as
+/// if it had never stopped. This is [`learn_population`] with a population of one.
 pub fn learn<E: ContinuousEnv + ?Sized>(
     agent: &mut dyn Agent,
     env: &mut E,
@@ -144,44 +327,94 @@ pub fn learn<E: ContinuousEnv + ?Sized>(
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeMetrics<E::Info>) -> ControlFlow<()>,
 ) -> Result<(), RlError> {
-    let (od, ad) = (env.observation_dim(), env.action_dim());
-    let mut obs = vec![0.0f32; od];
-    let mut next = vec![0.0f32; od];
-    let mut action = vec![0.0f32; ad];
-    env.reset(Some(seed.wrapping_add(agent.episodes())), &mut obs);
+    learn_population(&mut One(agent), &mut [env], total_steps, &[seed], &mut |_, m| {
+        on_episode(m)
+    })
+}
+
+/// Trains a population for `total_steps` steps of every member: member i acts in `envs[i]`,
+/// whose episode e starts from `reset(Some(seeds[i] + e))`. `on_episode(i, metrics)` sees
+/// member i's metrics after each of its episodes; a `Break` from it stops training at the
+/// first step after which every member is at an episode boundary (at once when the episodes
+/// have one length, as the ARIS task's do), so a checkpoint there resumes exactly.
+pub fn learn_population<E: ContinuousEnv + ?Sized>(
+    pop: &mut dyn Population,
+    envs: &mut [&mut E],
+    total_steps: u64,
+    seeds: &[u64],
+    on_episode: &mut dyn FnMut(usize, &EpisodeMetrics<E::Info>) -> ControlFlow<()>,
+) -> Result<(), RlError> {
+    let s = pop.members();
+    if envs.len() != s || seeds.len() != s {
+        return Err(RlError::Length {
+            what: if envs.len() != s { "environments" } else { "seeds" },
+            len: if envs.len() != s { envs.len() } else { seeds.len() },
+            expected: s,
+        });
+    }
+    let (od, ad) = (pop.member_obs_dim(), pop.member_act_dim());
+    let mut obs = vec![0.0f32; s * od];
+    let mut next = vec![0.0f32; s * od];
+    let mut action = vec![0.0f32; s * ad];
+    let mut train = vec![UpdateMetrics::default(); s];
+    let mut outcomes = vec![StepOutcome::default(); s];
+    for (i, env) in envs.iter_mut().enumerate() {
+        env.reset(
+            Some(seeds[i].wrapping_add(pop.member_episodes(i))),
+            &mut obs[i * od..(i + 1) * od],
+        );
+    }
     let start = Instant::now();
-    let start_steps = agent.steps();
-    let mut m = EpisodeMetrics::default();
-    let mut recent: Vec<f64> = Vec::new();
-    let (mut ret, mut len) = (0.0, 0u64);
+    let start_steps = pop.population_steps();
+    let mut m = vec![EpisodeMetrics::<E::Info>::default(); s];
+    let mut recent: Vec<Vec<f64>> = vec![Vec::new(); s];
+    let (mut ret, mut len) = (vec![0.0; s], vec![0u64; s]);
+    let mut stop = false;
     for _ in 0..total_steps {
-        agent.act(&obs, false, &mut action)?;
-        let s = env.step(&action, &mut next)?;
-        agent.observe(Transition::new(&obs, &action, &s, &next))?;
-        if let Some(u) = agent.update()? {
-            m.train = u;
+        pop.act_all(&obs, false, &mut action)?;
+        for (i, env) in envs.iter_mut().enumerate() {
+            let (o, n) = (&obs[i * od..(i + 1) * od], &mut next[i * od..(i + 1) * od]);
+            let a = &action[i * ad..(i + 1) * ad];
+            outcomes[i] = env.step(a, n)?;
+            pop.observe_member(i, Transition::new(o, a, &outcomes[i], n))?;
         }
-        ret += s.reward;
-        len += 1;
+        if pop.update_all(&mut train)? {
+            for (mi, t) in m.iter_mut().zip(&train) {
+                mi.train = *t;
+            }
+        }
         std::mem::swap(&mut obs, &mut next);
-        if s.terminated || s.truncated {
-            agent.end_episode();
-            m.episode = agent.episodes();
-            m.step = agent.steps();
-            m.episode_return = ret;
-            m.info = env.episode_info();
-            m.length = len;
-            recent.push(ret);
-            if recent.len() > 10 {
-                recent.remove(0);
+        for (i, env) in envs.iter_mut().enumerate() {
+            let o = &outcomes[i];
+            ret[i] += o.reward;
+            len[i] += 1;
+            if !(o.terminated || o.truncated) {
+                continue;
             }
-            m.ep_rew_mean = recent.iter().sum::<f64>() / recent.len() as f64;
-            m.fps = (agent.steps() - start_steps) as f64 / start.elapsed().as_secs_f64().max(1e-9);
-            (ret, len) = (0.0, 0);
-            env.reset(Some(seed.wrapping_add(agent.episodes())), &mut obs);
-            if on_episode(&m).is_break() {
-                break;
+            pop.end_member_episode(i);
+            let mi = &mut m[i];
+            mi.episode = pop.member_episodes(i);
+            mi.step = pop.population_steps();
+            mi.episode_return = ret[i];
+            mi.info = env.episode_info();
+            mi.length = len[i];
+            recent[i].push(ret[i]);
+            if recent[i].len() > 10 {
+                recent[i].remove(0);
             }
+            mi.ep_rew_mean = recent[i].iter().sum::<f64>() / recent[i].len() as f64;
+            mi.fps = (pop.population_steps() - start_steps) as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            (ret[i], len[i]) = (0.0, 0);
+            env.reset(
+                Some(seeds[i].wrapping_add(pop.member_episodes(i))),
+                &mut obs[i * od..(i + 1) * od],
+            );
+            if on_episode(i, mi).is_break() {
+                stop = true;
+            }
+        }
+        if stop && len.iter().all(|&l| l == 0) {
+            break;
         }
     }
     Ok(())

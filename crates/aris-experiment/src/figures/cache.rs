@@ -201,31 +201,54 @@ pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
     out
 }
 
-/// Writes one self-contained shell command per missing run of the figures to `file`: each
-/// trains its run into its directory (resuming if a checkpoint is there), so the lines can
-/// run in any order, in parallel, or as a Slurm array. Returns the number of lines.
+/// The missing runs grouped into population jobs: runs whose configurations differ only in
+/// `run.seed` form one job (at most [`MAX_MEMBERS`](crate::MAX_MEMBERS) runs), in the order
+/// their first run appears.
+pub fn population_jobs(missing: Vec<(PathBuf, RunConfig)>) -> Vec<Vec<(PathBuf, RunConfig)>> {
+    let mut groups: Vec<(String, Vec<(PathBuf, RunConfig)>)> = Vec::new();
+    for (dir, config) in missing {
+        let mut k = config.keyed();
+        k.run.seed = 0;
+        let k = k.to_toml_string();
+        match groups.iter_mut().find(|g| g.0 == k && g.1.len() < crate::MAX_MEMBERS) {
+            Some(g) => g.1.push((dir, config)),
+            None => groups.push((k, vec![(dir, config)])),
+        }
+    }
+    groups.into_iter().map(|g| g.1).collect()
+}
+
+/// Writes one self-contained shell command per population job of the figures' missing runs to
+/// `file`: each trains a point's seeds as one population, every run into its own directory
+/// (resuming where a checkpoint is there), so the lines can run in any order, in parallel, or
+/// as a Slurm array. Returns the number of runs.
 pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, ExpError> {
     let jobs_dir = results.join("jobs");
     std::fs::create_dir_all(&jobs_dir).map_err(|e| ExpError::io(&jobs_dir, e))?;
-    let mut lines = String::new();
-    let mut n = 0;
-    let mut seen = Vec::new();
+    let mut missing: Vec<(PathBuf, RunConfig)> = Vec::new();
     for fig in figs {
         for (dir, config) in missing_runs(fig, results) {
-            if seen.contains(&dir) {
-                continue;
+            if !missing.iter().any(|(d, _)| *d == dir) {
+                missing.push((dir, config));
             }
-            let key = run_key(&config);
-            let cfg = jobs_dir.join(format!("{key}.toml"));
-            write_atomic(&cfg, config_file_text(&config).as_bytes())?;
-            lines += &format!(
-                "cargo xtask train --config {} --run-dir {}\n",
-                shell_path(&cfg),
-                shell_path(&dir)
-            );
-            seen.push(dir);
-            n += 1;
         }
+    }
+    let n = missing.len();
+    let mut lines = String::new();
+    for group in population_jobs(missing) {
+        let (_, config) = &group[0];
+        let key = run_key(config);
+        let cfg = jobs_dir.join(format!("{key}.toml"));
+        write_atomic(&cfg, config_file_text(config).as_bytes())?;
+        lines += &format!("cargo xtask train --config {}", shell_path(&cfg));
+        if group.len() > 1 {
+            let seeds: Vec<String> = group.iter().map(|(_, c)| c.run.seed.to_string()).collect();
+            lines += &format!(" --seeds {}", seeds.join(","));
+        }
+        for (dir, _) in &group {
+            lines += &format!(" --run-dir {}", shell_path(dir));
+        }
+        lines.push('\n');
     }
     write_atomic(file, lines.as_bytes())?;
     Ok(n)

@@ -1,13 +1,13 @@
 //! Building a figure: train the runs it is missing (several at once), evaluate its points,
 //! write `results/{id}/{id}.csv` and draw it.
 
-use super::cache::{missing_runs, reference_evaluation, run_dir, run_key};
+use super::cache::{missing_runs, population_jobs, reference_evaluation, run_dir, run_key};
 use super::catalog::{Figure, FigureId, FigureKind, Source};
 use crate::budget::Budget;
 use crate::error::ExpError;
 use crate::plot;
 use crate::rows::{FigureRow, TrajectoryRow, read_rows, write_rows};
-use crate::run::{EVAL_TRAJECTORY, METRICS, SUMMARY, Start, read_metrics, read_summary, train};
+use crate::run::{EVAL_TRAJECTORY, METRICS, SUMMARY, Start, read_metrics, read_summary, train_many};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -67,23 +67,31 @@ pub fn run_figure(
             trained,
             jobs.max(1)
         ));
-        let queue = Mutex::new(missing.into_iter().enumerate());
+        // A point's seeds train as one population job (member i computes what the single run
+        // of seed i computes, so the grouping changes no result).
+        let groups = population_jobs(missing);
+        log(&format!("{}: {} population job(s)", fig.id, groups.len()));
+        let queue = Mutex::new(groups.into_iter().enumerate());
         let errors: Mutex<Vec<ExpError>> = Mutex::new(Vec::new());
         std::thread::scope(|scope| {
             for _ in 0..jobs.max(1) {
                 scope.spawn(|| {
                     loop {
                         let next = queue.lock().expect("queue lock").next();
-                        let Some((i, (dir, config))) = next else { break };
+                        let Some((_, group)) = next else { break };
                         if stop.load(Ordering::SeqCst) {
                             break;
                         }
-                        log(&format!("  run {} of {trained}: {}", i + 1, dir.display()));
-                        let started = Start::At {
-                            config: Box::new(config),
-                            run_dir: dir.clone(),
-                        };
-                        if let Err(e) = train(started, stop, &mut |_| {}) {
+                        let seeds: Vec<String> = group.iter().map(|(_, c)| c.run.seed.to_string()).collect();
+                        log(&format!("  {} (seeds {})", group[0].0.display(), seeds.join(",")));
+                        let starts = group
+                            .into_iter()
+                            .map(|(dir, config)| Start::At {
+                                config: Box::new(config),
+                                run_dir: dir,
+                            })
+                            .collect();
+                        if let Err(e) = train_many(starts, stop, &mut |_, _| {}) {
                             errors.lock().expect("error lock").push(e);
                         }
                     }

@@ -1,0 +1,231 @@
+//! Adam (Kingma & Ba, 2015) over the stacked parameters of a population, with its state held
+//! per parameter as flat tensors so that one member's share can be cut out (for its own
+//! checkpoint) and put back.
+//!
+//! The arithmetic is burn's `Adam` with its defaults (β1 0.9, β2 0.999, ε 1e-5, no weight
+//! decay, no AMSGrad), operation for operation, so an agent trained with this optimizer
+//! follows the same trajectory bit for bit as it did with burn's (`tests/golden.rs`).
+//! Every operation is elementwise, so the members of a stack never mix.
+
+use crate::checkpoint::{Reader, Writer};
+use crate::error::RlError;
+use burn::module::{Module, ModuleMapper, Param};
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
+
+const BETA_1: f32 = 0.9;
+const BETA_2: f32 = 0.999;
+const EPSILON: f32 = 1e-5;
+
+/// The two moments and the step count of one parameter (flat, plain tensors).
+#[derive(Clone, Debug)]
+struct Moments {
+    m1: Tensor<1>,
+    m2: Tensor<1>,
+    time: i32,
+}
+
+/// Adam's state for every parameter of one module, in the module's visiting order.
+#[derive(Clone, Debug, Default)]
+pub struct Adam {
+    state: Vec<Option<Moments>>,
+}
+
+impl Adam {
+    /// An optimizer with no state yet (the first step initializes it).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// One step of every parameter that has a gradient: `θ ← θ − lr · m̂ / (√v̂ + ε)`.
+    pub fn step<M: Module>(&mut self, lr: f64, module: M, grads: GradientsParams) -> M {
+        let mut mapper = Stepper {
+            lr,
+            grads,
+            state: &mut self.state,
+            index: 0,
+        };
+        module.map(&mut mapper)
+    }
+
+    /// Writes the share of member `member` of `members` (each parameter's first dimension is
+    /// `members · k`; the member owns rows `member·k .. (member+1)·k`).
+    pub(crate) fn write_member(&self, w: &mut Writer, member: usize, members: usize) {
+        w.u64(self.state.len() as u64);
+        for s in &self.state {
+            match s {
+                None => w.u32(0),
+                Some(m) => {
+                    w.u32(1);
+                    w.u64(m.time as u64);
+                    for t in [&m.m1, &m.m2] {
+                        let n = t.dims()[0] / members;
+                        let v = t.clone().narrow(0, member * n, n).into_data();
+                        w.f32s(v.as_slice::<f32>().expect("f32 state"));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Reads the shares written by [`write_member`](Self::write_member) of every member, in
+    /// member order, and stacks them. Members must agree on which parameters have state and on
+    /// its step count (they are stepped together).
+    pub(crate) fn read_members(readers: &mut [Reader], device: &Device) -> Result<Self, RlError> {
+        let mut parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>> = Vec::with_capacity(readers.len());
+        for r in readers.iter_mut() {
+            let n = r.u64()? as usize;
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(match r.u32()? {
+                    0 => None,
+                    _ => {
+                        let time = r.u64()? as i32;
+                        Some((time, r.f32s()?, r.f32s()?))
+                    }
+                });
+            }
+            parts.push(v);
+        }
+        Self::stack(
+            parts,
+            readers.first().map(|r| r.path().to_string()).unwrap_or_default(),
+            device,
+        )
+    }
+
+    /// Stacks per-member states (each a list of `(time, m1, m2)` per parameter).
+    pub(crate) fn stack(
+        parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>>,
+        path: String,
+        device: &Device,
+    ) -> Result<Self, RlError> {
+        let fail = |m: &str| RlError::Checkpoint {
+            path: path.clone(),
+            message: m.to_string(),
+        };
+        let count = parts.first().map_or(0, |p| p.len());
+        if parts.iter().any(|p| p.len() != count) {
+            return Err(fail("the members' optimizer states cover different parameters"));
+        }
+        let mut state = Vec::with_capacity(count);
+        for j in 0..count {
+            let first = parts[0][j].as_ref().map(|s| s.0);
+            if parts.iter().any(|p| p[j].as_ref().map(|s| s.0) != first) {
+                return Err(fail("the members' optimizer states are at different steps"));
+            }
+            state.push(match first {
+                None => None,
+                Some(time) => {
+                    let (m1, m2): (Vec<f32>, Vec<f32>) = (
+                        parts
+                            .iter()
+                            .flat_map(|p| p[j].as_ref().unwrap().1.iter().copied())
+                            .collect(),
+                        parts
+                            .iter()
+                            .flat_map(|p| p[j].as_ref().unwrap().2.iter().copied())
+                            .collect(),
+                    );
+                    let flat = |v: Vec<f32>| {
+                        let n = v.len();
+                        Tensor::<1>::from_data(TensorData::new(v, [n]), device)
+                    };
+                    Some(Moments {
+                        m1: flat(m1),
+                        m2: flat(m2),
+                        time,
+                    })
+                }
+            });
+        }
+        Ok(Self { state })
+    }
+
+    /// The state of burn's `ModuleOptimizer` as the first checkpoint formats stored it (its
+    /// `OptimizerRecord` bytes), for the parameters `ids` in visiting order: per member lists
+    /// as [`stack`](Self::stack) takes them.
+    pub(crate) fn parts_from_burn_record(
+        bytes: Vec<u8>,
+        ids: &[u64],
+        r: &Reader,
+    ) -> Result<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>, RlError> {
+        let fail = |m: String| r.fail(&format!("optimizer state: {m}"));
+        let reader = burn_pack::Reader::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
+            .map_err(|e| fail(format!("{e:?}")))?;
+        let scalars = reader.scalars().clone();
+        let mut tensors = std::collections::BTreeMap::new();
+        for t in reader.into_tensors().map_err(|e| fail(format!("{e:?}")))? {
+            let (name, dtype, shape, _, bytes) = t.into_parts().map_err(|e| fail(format!("{e:?}")))?;
+            let data = TensorData::from_bytes(bytes, shape, dtype).convert::<f32>();
+            tensors.insert(name, data.try_to_vec::<f32>().map_err(|e| fail(format!("{e:?}")))?);
+        }
+        ids.iter()
+            .map(|id| {
+                let m1 = tensors.remove(&format!("{id}.momentum.moment_1"));
+                let m2 = tensors.remove(&format!("{id}.momentum.moment_2"));
+                let time = scalars.get(&format!("{id}.momentum.time"));
+                match (m1, m2, time) {
+                    (Some(m1), Some(m2), Some(t)) => {
+                        let time = u64::try_from(*t).map_err(|e| fail(format!("{e}")))? as i32;
+                        Ok(Some((time, m1, m2)))
+                    }
+                    (None, None, None) => Ok(None),
+                    _ => Err(fail(format!("incomplete state of parameter {id}"))),
+                }
+            })
+            .collect()
+    }
+}
+
+struct Stepper<'a> {
+    lr: f64,
+    grads: GradientsParams,
+    state: &'a mut Vec<Option<Moments>>,
+    index: usize,
+}
+
+impl ModuleMapper for Stepper<'_> {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let j = self.index;
+        self.index += 1;
+        if self.state.len() <= j {
+            self.state.resize(j + 1, None);
+        }
+        let (id, tensor, mapper) = param.consume();
+        let Some(grad) = self.grads.remove::<D>(id) else {
+            return Param::from_mapped_value(id, tensor, mapper);
+        };
+        let require_grad = tensor.is_require_grad();
+        let dims = tensor.dims();
+        let n = tensor.shape().num_elements();
+        let grad = grad.reshape([n]);
+        let moments = match self.state[j].take() {
+            Some(Moments { m1, m2, time }) => Moments {
+                m1: m1.mul_scalar(BETA_1).add(grad.clone().mul_scalar(1.0 - BETA_1)),
+                m2: m2.mul_scalar(BETA_2).add(grad.square().mul_scalar(1.0 - BETA_2)),
+                time: time + 1,
+            },
+            None => Moments {
+                m1: grad.clone().mul_scalar(1.0 - BETA_1),
+                m2: grad.square().mul_scalar(1.0 - BETA_2),
+                time: 1,
+            },
+        };
+        let bias_correction2_sqrt = (1.0 - BETA_2.powi(moments.time)).sqrt();
+        let combined_factor = bias_correction2_sqrt / (1.0 - BETA_1.powi(moments.time));
+        let update = moments
+            .m1
+            .clone()
+            .mul_scalar(combined_factor)
+            .div(moments.m2.clone().sqrt().add_scalar(EPSILON * bias_correction2_sqrt));
+        let delta = update.mul_scalar(self.lr);
+        self.state[j] = Some(moments);
+        let updated = tensor.inner().reshape([n]) - delta;
+        let mut t = Tensor::<D>::from_inner(updated.reshape(dims));
+        if require_grad {
+            t = t.require_grad();
+        }
+        Param::from_mapped_value(id, t, mapper)
+    }
+}

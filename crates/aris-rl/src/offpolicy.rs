@@ -1,0 +1,367 @@
+//! What every off-policy population shares, as Stable-Baselines3's `OffPolicyAlgorithm` does
+//! for its learners: the members' replay buffers and generators, the warm-up, the update gate,
+//! the counters, the minibatches stacked into `[members, batch, ·]` tensors, and the common
+//! part of a member's checkpoint (generator, replay). [`Sac`](crate::Sac) and
+//! [`Ddpg`](crate::Ddpg) hold one [`Core`] and add only their networks and losses.
+//!
+//! Nothing couples two members: each samples its own buffer with its own generator, and the
+//! stacked tensors only carry the members side by side.
+
+use crate::adam::Adam;
+use crate::backend::Backend;
+use crate::checkpoint::Reader;
+use crate::error::RlError;
+use crate::nets::tensor3;
+use crate::replay::{Batch, Replay};
+use crate::train::Transition;
+use burn::tensor::{Device, Tensor};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// One member's own state.
+#[derive(Debug, Clone)]
+pub(crate) struct Member {
+    /// Its seed (networks, exploration, sampling; its training episodes' fading).
+    pub seed: u64,
+    /// Its replay buffer.
+    pub replay: Replay,
+    /// Its generator: exploration, minibatches, reparameterization noise.
+    pub rng: ChaCha8Rng,
+    /// Its last minibatch (buffers reused).
+    pub batch: Batch,
+    /// Environment steps it has observed.
+    pub steps: u64,
+    /// Episodes it has finished.
+    pub episodes: u64,
+}
+
+/// The members' minibatches as tensors `[members, batch, ·]`: the inputs of the losses on the
+/// autodiff device, the target's on the plain device.
+#[derive(Debug)]
+pub(crate) struct StackedBatch {
+    pub obs: Tensor<3>,
+    pub actions: Tensor<3>,
+    pub weights: Tensor<3>,
+    pub next_obs: Tensor<3>,
+    pub rewards: Tensor<3>,
+    pub not_done: Tensor<3>,
+}
+
+/// The shared core of an off-policy population.
+#[derive(Debug, Clone)]
+pub(crate) struct Core {
+    pub members: Vec<Member>,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub batch_size: usize,
+    pub learning_starts: u64,
+    /// Gradient updates done (every member does each one).
+    pub updates: u64,
+    /// The autodiff device and the plain one beneath it.
+    pub device: Device,
+    pub inner: Device,
+    pub backend: Backend,
+    scratch: Vec<f32>,
+}
+
+impl Core {
+    /// Members with the given seeds, each with an empty buffer built by `replay` and the
+    /// generator `ChaCha8Rng::seed_from_u64(seed)`.
+    pub fn new(
+        obs_dim: usize,
+        act_dim: usize,
+        seeds: &[u64],
+        batch_size: usize,
+        learning_starts: u64,
+        replay: impl Fn() -> Replay,
+        backend: Backend,
+    ) -> Result<Self, RlError> {
+        check_seeds(seeds)?;
+        let inner = backend.device();
+        Ok(Self {
+            members: seeds
+                .iter()
+                .map(|&seed| Member {
+                    seed,
+                    replay: replay(),
+                    rng: ChaCha8Rng::seed_from_u64(seed),
+                    batch: Batch::default(),
+                    steps: 0,
+                    episodes: 0,
+                })
+                .collect(),
+            obs_dim,
+            act_dim,
+            batch_size,
+            learning_starts,
+            updates: 0,
+            device: inner.clone().autodiff(),
+            inner,
+            backend,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Members.
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    /// Environment steps (every member observes one per step).
+    pub fn steps(&self) -> u64 {
+        self.members[0].steps
+    }
+
+    /// Whether actions are still the warm-up's random ones (exploring).
+    pub fn warming_up(&self) -> bool {
+        self.steps() < self.learning_starts
+    }
+
+    /// Whether the next update may run: warm-up over and every buffer holds a minibatch.
+    pub fn ready(&self) -> bool {
+        !self.warming_up() && self.members.iter().all(|m| m.replay.len() >= self.batch_size)
+    }
+
+    /// Stores member `i`'s transition.
+    pub fn store(&mut self, i: usize, t: Transition<'_>) {
+        let m = &mut self.members[i];
+        m.replay
+            .push(t.obs, t.action, t.reward as f32, t.next_obs, t.terminated);
+        m.steps += 1;
+    }
+
+    /// Every member samples its minibatch with its own generator, then `draw(member)` draws
+    /// whatever noise the algorithm needs from the same generator (in this order, as a single
+    /// agent draws them). Returns the stacked tensors.
+    pub fn sample(&mut self, mut draw: impl FnMut(usize, &mut ChaCha8Rng)) -> StackedBatch {
+        let b = self.batch_size;
+        for (i, m) in self.members.iter_mut().enumerate() {
+            m.replay.sample(b, &mut m.rng, &mut m.batch);
+            draw(i, &mut m.rng);
+        }
+        let s = self.members.len();
+        let (o, a) = (self.obs_dim, self.act_dim);
+        let mut stack = |f: fn(&Batch) -> &[f32], cols: usize, device: &Device| {
+            self.scratch.clear();
+            for m in &self.members {
+                self.scratch.extend_from_slice(f(&m.batch));
+            }
+            tensor3(&self.scratch, s, b, cols, device)
+        };
+        let (device, inner) = (self.device.clone(), self.inner.clone());
+        StackedBatch {
+            obs: stack(|x| &x.obs, o, &device),
+            actions: stack(|x| &x.actions, a, &device),
+            weights: stack(|x| &x.weights, 1, &device),
+            next_obs: stack(|x| &x.next_obs, o, &inner),
+            rewards: stack(|x| &x.rewards, 1, &inner),
+            not_done: stack(|x| &x.dones, 1, &inner).neg().add_scalar(1.0),
+        }
+    }
+
+    /// Sets each member's sampled rows' priorities from its TD errors (`td` is
+    /// `members × batch`, member-major); uniform buffers ignore it.
+    pub fn update_priorities(&mut self, td: &[f32]) {
+        let b = self.batch_size;
+        for (m, td) in self.members.iter_mut().zip(td.chunks_exact(b)) {
+            m.replay.update_priorities(&m.batch.indices, td);
+        }
+    }
+
+    /// A tensor `[members, 1, 1]` of one value per member.
+    pub fn per_member(&self, values: &[f32], device: &Device) -> Tensor<3> {
+        tensor3(values, values.len(), 1, 1, device)
+    }
+}
+
+/// Ok for a non-empty list of distinct seeds.
+pub(crate) fn check_seeds(seeds: &[u64]) -> Result<(), RlError> {
+    if seeds.is_empty() {
+        return Err(RlError::Config {
+            field: "seeds",
+            value: "[]".into(),
+            rule: "a population needs at least one member",
+        });
+    }
+    let mut sorted = seeds.to_vec();
+    sorted.sort_unstable();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(RlError::Config {
+            field: "seeds",
+            value: w[0].to_string(),
+            rule: "must be distinct (two members with one seed would be one run twice)",
+        });
+    }
+    Ok(())
+}
+
+/// The per-member values of a `[members, 1, 1]` (or any) tensor on the host, as f64.
+pub(crate) fn host_values(t: Tensor<3>) -> Vec<f64> {
+    crate::nets::host3(t).into_iter().map(|x| x as f64).collect()
+}
+
+/// Opens one checkpoint per member, checking each starts with one of the accepted tags;
+/// returns the readers and the tag they share.
+pub(crate) fn open_members(paths: &[&std::path::Path], tags: &[&[u8]]) -> Result<(Vec<Reader>, Vec<u8>), RlError> {
+    let mut readers = Vec::with_capacity(paths.len());
+    let mut tag: Option<Vec<u8>> = None;
+    for p in paths {
+        let mut r = Reader::open(p)?;
+        let t = r.bytes()?;
+        if !tags.contains(&t.as_slice()) {
+            return Err(r.fail("not a checkpoint of this algorithm"));
+        }
+        if tag.as_ref().is_some_and(|x| *x != t) {
+            return Err(r.fail("the members' checkpoints have different formats"));
+        }
+        tag = Some(t);
+        readers.push(r);
+    }
+    if readers.is_empty() {
+        check_seeds(&[])?;
+    }
+    Ok((readers, tag.unwrap_or_default()))
+}
+
+/// Ok when every member's checkpoint agrees with the first in `shared` (its configuration
+/// without the seed, its dimensions and its step and update counts: members train together).
+pub(crate) fn check_members<H, K: PartialEq>(
+    headers: &[H],
+    readers: &[Reader],
+    shared: impl Fn(&H) -> K,
+) -> Result<(), RlError> {
+    let first = shared(&headers[0]);
+    match headers.iter().zip(readers).skip(1).find(|(h, _)| shared(h) != first) {
+        Some((_, r)) => Err(r.fail("its member differs from the first in a hyperparameter or a counter")),
+        None => Ok(()),
+    }
+}
+
+/// Reads one optimizer state per entry of `ids` from every member's checkpoint and stacks
+/// them: [`Adam`]'s own format (`own`), or burn's optimizer records of the earlier formats,
+/// whose states are keyed by the parameter ids each member's modules were stored with.
+pub(crate) fn read_optimizers(
+    readers: &mut [Reader],
+    own: bool,
+    ids: &[&Vec<Vec<u64>>],
+    device: &Device,
+) -> Result<Vec<Adam>, RlError> {
+    let mut out = Vec::with_capacity(ids.len());
+    for ids in ids {
+        out.push(if own {
+            Adam::read_members(readers, device)?
+        } else {
+            let parts = readers
+                .iter_mut()
+                .zip(ids.iter())
+                .map(|(r, ids)| {
+                    let bytes = r.bytes()?;
+                    Adam::parts_from_burn_record(bytes, ids, r)
+                })
+                .collect::<Result<Vec<_>, RlError>>()?;
+            Adam::stack(parts, readers[0].path().to_string(), device)?
+        });
+    }
+    Ok(out)
+}
+
+impl Core {
+    /// Restores member `i`'s replay, generator and counters read from its checkpoint.
+    pub fn restore(&mut self, i: usize, replay: Replay, rng: ChaCha8Rng, steps: u64, episodes: u64) {
+        let m = &mut self.members[i];
+        (m.replay, m.rng, m.steps, m.episodes) = (replay, rng, steps, episodes);
+    }
+
+    /// Member `member`'s share of a stacked module, as a stack of one on this core's autodiff
+    /// device (for a member's policy alone).
+    pub fn slice<M: burn::module::Module>(&self, m: &M, member: usize, device: &Device) -> M {
+        m.clone().map(&mut crate::checkpoint::SliceMember {
+            member,
+            members: self.len(),
+            device: device.clone(),
+        })
+    }
+}
+
+/// An off-policy population on a [`Core`]: what [`population_via_core!`] needs to implement
+/// [`Population`](crate::Population) for it (the length checks, the warm-up, the update gate and
+/// the counters are the core's).
+pub(crate) trait OffPolicy {
+    /// The shared core.
+    fn core(&self) -> &Core;
+    /// The shared core, mutably.
+    fn core_mut(&mut self) -> &mut Core;
+    /// Member `member`'s warm-up action (uniform in [-1, 1] unless the learner says otherwise).
+    fn warm_up(&mut self, member: usize, out: &mut [f32]) {
+        crate::train::uniform_action(&mut self.core_mut().members[member].rng, out);
+    }
+    /// Every member's action from its policy once warm-up is over (or deterministic):
+    /// `obs` is `members × obs_dim`, `out` `members × act_dim`, lengths checked.
+    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
+    /// One gradient update of every member; member i's metrics at index i.
+    fn train(&mut self) -> Result<Vec<crate::UpdateMetrics>, RlError>;
+    /// Called after member `member`'s episode counter advanced.
+    fn episode_ended(&mut self, _member: usize) {}
+}
+
+/// `Population` for an [`OffPolicy`] learner.
+macro_rules! population_via_core {
+    ($t:ty) => {
+        impl $crate::Population for $t {
+            fn members(&self) -> usize {
+                $crate::offpolicy::OffPolicy::core(self).len()
+            }
+            fn member_obs_dim(&self) -> usize {
+                $crate::offpolicy::OffPolicy::core(self).obs_dim
+            }
+            fn member_act_dim(&self) -> usize {
+                $crate::offpolicy::OffPolicy::core(self).act_dim
+            }
+            fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
+                use $crate::offpolicy::OffPolicy;
+                let core = self.core();
+                let (s, o, a) = (core.len(), core.obs_dim, core.act_dim);
+                let what = if s == 1 { "observation" } else { "observations" };
+                $crate::train::check_length(what, obs.len(), s * o)?;
+                $crate::train::check_length("action buffer", out.len(), s * a)?;
+                if !deterministic && core.warming_up() {
+                    for (i, out) in out.chunks_exact_mut(a).enumerate() {
+                        self.warm_up(i, out);
+                    }
+                } else {
+                    self.act_members(obs, deterministic, out);
+                }
+                Ok(())
+            }
+            fn observe_member(&mut self, member: usize, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
+                let core = $crate::offpolicy::OffPolicy::core_mut(self);
+                $crate::train::check_transition(&t, core.obs_dim, core.act_dim)?;
+                core.store(member, t);
+                Ok(())
+            }
+            fn update_all(&mut self, out: &mut [$crate::UpdateMetrics]) -> Result<bool, $crate::RlError> {
+                use $crate::offpolicy::OffPolicy;
+                if !self.core().ready() {
+                    return Ok(false);
+                }
+                for (o, m) in out.iter_mut().zip(self.train()?) {
+                    *o = m;
+                }
+                Ok(true)
+            }
+            fn population_steps(&self) -> u64 {
+                $crate::offpolicy::OffPolicy::core(self).steps()
+            }
+            fn member_episodes(&self, member: usize) -> u64 {
+                $crate::offpolicy::OffPolicy::core(self).members[member].episodes
+            }
+            fn end_member_episode(&mut self, member: usize) {
+                use $crate::offpolicy::OffPolicy;
+                self.core_mut().members[member].episodes += 1;
+                self.episode_ended(member);
+            }
+        }
+        $crate::train::agent_via_population!($t);
+    };
+}
+pub(crate) use population_via_core;

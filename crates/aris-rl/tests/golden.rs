@@ -1,0 +1,125 @@
+//! Training trajectories pinned bit for bit: each learner trains a few hundred steps on the
+//! point task and on the ARIS recipe's environment, and the fingerprint of every parameter it
+//! ends with (actor, critics, targets, temperature) must equal the one committed in
+//! `tests/fixtures/golden.txt`.
+//!
+//! The fixture was written by the learners as they were before the population code (issue 20),
+//! so this test is the proof that a single run is a population of one without a changed bit:
+//! every run, figure and cached result trained before still reproduces. Set
+//! `ARIS_BLESS_GOLDEN=1` to rewrite the fixture (only for a deliberate change, stated in the
+//! commit).
+
+use aris_rl::*;
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+fn fixture() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/golden.txt")
+}
+
+/// FNV-1a over the bits of every value: a stable 64-bit fingerprint.
+fn fingerprint(values: &[f32]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn sac(replay: ReplayKind, noise_correlation: f64, seed: u64) -> SacConfig {
+    SacConfig {
+        hidden: vec![32, 32],
+        batch_size: 32,
+        buffer_size: 1000,
+        learning_starts: 100,
+        noise_correlation,
+        replay,
+        seed,
+        ..SacConfig::default()
+    }
+}
+
+fn ddpg(td3: bool, seed: u64) -> DdpgConfig {
+    DdpgConfig {
+        hidden: vec![32, 32],
+        batch_size: 32,
+        buffer_size: 1000,
+        learning_starts: 100,
+        twin_critics: td3,
+        target_noise_std: if td3 { 0.2 } else { 0.0 },
+        policy_delay: if td3 { 2 } else { 1 },
+        preactivation_penalty: if td3 { 0.0 } else { 3.0 },
+        seed,
+        ..DdpgConfig::default()
+    }
+}
+
+fn recipe_env() -> ArisTask {
+    let mut cfg = aris_env::EnvConfig::default();
+    cfg.uav.max_roll_rad = 0.33;
+    cfg.uav.max_pitch_rad = 0.33;
+    cfg.mdp.phases = aris_env::PhaseControl::Fixed;
+    cfg.mdp.action_layer = aris_env::ActionLayer::Safe;
+    cfg.mdp.keep_region = false;
+    ArisTask::new(aris_env::ArisEnv::new(cfg).unwrap())
+}
+
+/// `(name, steps, fingerprint)` of every pinned run.
+fn runs() -> Vec<(String, u64)> {
+    let b = Backend::default_cpu();
+    let per = ReplayKind::Prioritized(PerConfig::default());
+    let mut out = Vec::new();
+    let point = |agent: &mut dyn Agent, seed: u64| {
+        learn(agent, &mut PointTarget::new(seed), 500, seed, &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+    };
+    let aris = |agent: &mut dyn Agent, seed: u64| {
+        learn(agent, &mut recipe_env(), 400, seed, &mut |_| ControlFlow::Continue(())).unwrap();
+    };
+    for (name, replay, rho) in [
+        ("sac-per", per, 0.0),
+        ("sac", ReplayKind::Uniform, 0.0),
+        ("sac-per-ar1", per, 0.9),
+    ] {
+        for seed in [1, 2] {
+            let mut a = Sac::new(2, 2, sac(replay, rho, seed), b).unwrap();
+            point(&mut a, seed);
+            out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
+        }
+    }
+    for (name, td3) in [("ddpg", false), ("td3", true)] {
+        for seed in [1, 2] {
+            let mut a = Ddpg::new(2, 2, ddpg(td3, seed), b).unwrap();
+            point(&mut a, seed);
+            out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
+        }
+    }
+    let env = recipe_env();
+    let (o, ad) = (env.observation_dim(), env.action_dim());
+    let mut a = Sac::new(o, ad, sac(per, 0.0, 3), b).unwrap();
+    aris(&mut a, 3);
+    out.push(("aris/sac-per/3".into(), fingerprint(&a.parameters())));
+    let mut a = Ddpg::new(o, ad, ddpg(false, 3), b).unwrap();
+    aris(&mut a, 3);
+    out.push(("aris/ddpg/3".into(), fingerprint(&a.parameters())));
+    out
+}
+
+#[test]
+fn learners_reproduce_their_pinned_trajectories_bit_for_bit() {
+    let got: String = runs().iter().map(|(n, f)| format!("{n} {f:016x}\n")).collect();
+    if std::env::var_os("ARIS_BLESS_GOLDEN").is_some() {
+        std::fs::write(fixture(), &got).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(fixture()).unwrap();
+    assert_eq!(
+        got, want,
+        "a learner no longer trains as it did when the fixture was written"
+    );
+}
