@@ -161,6 +161,9 @@ fn main() -> ExitCode {
         }
         Err(e) => return exit(Err(Failure::from_clap(&e))),
     };
+    // Every task here trains or evaluates with burn: keep freed tensor memory for reuse
+    // (aris_rl::keep_freed_memory; results are unchanged).
+    aris_rl::keep_freed_memory();
     exit(match cli.task {
         None => {
             let _ = Cli::command().print_help();

@@ -1,7 +1,7 @@
 //! A training run in its directory: fresh or resumed, metrics flushed every episode, periodic
 //! atomic checkpoints, a clean stop on request, and the files a researcher looks at afterwards.
 
-use crate::config::{EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
+use crate::config::{Algo, EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
 use crate::plot;
 use crate::policy_eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
@@ -264,9 +264,32 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
 /// The most runs [`train_many`] trains as one population (and `--seeds` accepts).
 pub const MAX_MEMBERS: usize = 64;
 
+/// Networks wider than this train one run per population: their update is bound by its
+/// arithmetic, and stacking members made each slower (docs/benchmarks.md: at 256×256 and batch
+/// 256, 7.84 ms per seed in a population of 5 against 6.56 ms alone), while at the quick
+/// budget's 64×64 a population of 5 takes 0.60× the time per seed.
+pub const POPULATION_MAX_WIDTH: usize = 128;
+
+/// The most members a population of runs of `config` has: [`MAX_MEMBERS`], or 1 for networks
+/// wider than [`POPULATION_MAX_WIDTH`] (those runs still train in one process, one after
+/// another or side by side). Grouping changes no result (a member computes the bits of its
+/// single run), only the time.
+pub fn max_members(config: &RunConfig) -> usize {
+    let widths = match config.run.algo {
+        Algo::SacPer | Algo::Sac => &config.sac.hidden,
+        Algo::Ddpg => &config.ddpg.hidden,
+        Algo::Ppo => &config.ppo.hidden,
+    };
+    if widths.iter().any(|&w| w > POPULATION_MAX_WIDTH) {
+        1
+    } else {
+        MAX_MEMBERS
+    }
+}
+
 /// Trains (or resumes) several runs, each in its own ordinary run directory, as populations:
 /// runs whose configurations differ only in `run.seed` and that stand at the same step train
-/// together in lockstep (one batched network pass for all of them, `aris_rl::Population`);
+/// together in lockstep (at most [`max_members`] of them) (one batched network pass for all of them, `aris_rl::Population`);
 /// the others form groups of their own, trained one after another. Member i of a population
 /// computes bit for bit what the single run of its seed computes, so how runs are grouped
 /// changes no result, only the wall time (which each run's summary reports as the time of
@@ -306,9 +329,10 @@ pub fn train_many(
     let mut groups: Vec<(String, u64, Vec<usize>)> = Vec::new();
     for (i, o) in opened.iter().enumerate() {
         let (k, steps) = key(o);
-        match groups.iter_mut().find(|g| g.0 == k && g.1 == steps) {
-            Some(g) if g.2.len() < MAX_MEMBERS => g.2.push(i),
-            _ => groups.push((k, steps, vec![i])),
+        let most = max_members(&o.config);
+        match groups.iter_mut().find(|g| g.0 == k && g.1 == steps && g.2.len() < most) {
+            Some(g) => g.2.push(i),
+            None => groups.push((k, steps, vec![i])),
         }
     }
     let mut slots: Vec<Option<Opened>> = opened.into_iter().map(Some).collect();

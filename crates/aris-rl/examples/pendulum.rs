@@ -120,6 +120,7 @@ fn main() {
     };
     let out = arg(&args, "--out", "");
     aris_rl::set_flush_denormal(true);
+    aris_rl::keep_freed_memory();
     let config = SacConfig {
         lr_actor: 1e-3,
         lr_critic: 1e-3,

@@ -3,25 +3,27 @@
 //! checkpoint) and put back.
 //!
 //! The arithmetic is burn's `Adam` with its defaults (β1 0.9, β2 0.999, ε 1e-5, no weight
-//! decay, no AMSGrad), operation for operation, so an agent trained with this optimizer
+//! decay, no AMSGrad), operation for operation in f32, so an agent trained with this optimizer
 //! follows the same trajectory bit for bit as it did with burn's (`tests/golden.rs`).
-//! Every operation is elementwise, so the members of a stack never mix.
+//! Every operation is elementwise, so the members of a stack never mix. The update runs on the
+//! host in one pass per parameter (the moments live there): a dozen tensor operations per
+//! parameter, each allocating its output, cost more than the arithmetic at these sizes.
 
 use crate::checkpoint::{Reader, Writer};
 use crate::error::RlError;
 use burn::module::{Module, ModuleMapper, Param};
 use burn::optim::GradientsParams;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Tensor, TensorData};
 
 const BETA_1: f32 = 0.9;
 const BETA_2: f32 = 0.999;
 const EPSILON: f32 = 1e-5;
 
-/// The two moments and the step count of one parameter (flat, plain tensors).
+/// The two moments and the step count of one parameter (flat, on the host).
 #[derive(Clone, Debug)]
 struct Moments {
-    m1: Tensor<1>,
-    m2: Tensor<1>,
+    m1: Vec<f32>,
+    m2: Vec<f32>,
     time: i32,
 }
 
@@ -58,10 +60,9 @@ impl Adam {
                 Some(m) => {
                     w.u32(1);
                     w.u64(m.time as u64);
-                    for t in [&m.m1, &m.m2] {
-                        let n = t.dims()[0] / members;
-                        let v = t.clone().narrow(0, member * n, n).into_data();
-                        w.f32s(v.as_slice::<f32>().expect("f32 state"));
+                    for v in [&m.m1, &m.m2] {
+                        let n = v.len() / members;
+                        w.f32s(&v[member * n..(member + 1) * n]);
                     }
                 }
             }
@@ -71,7 +72,7 @@ impl Adam {
     /// Reads the shares written by [`write_member`](Self::write_member) of every member, in
     /// member order, and stacks them. Members must agree on which parameters have state and on
     /// its step count (they are stepped together).
-    pub(crate) fn read_members(readers: &mut [Reader], device: &Device) -> Result<Self, RlError> {
+    pub(crate) fn read_members(readers: &mut [Reader]) -> Result<Self, RlError> {
         let mut parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>> = Vec::with_capacity(readers.len());
         for r in readers.iter_mut() {
             let n = r.u64()? as usize;
@@ -87,19 +88,11 @@ impl Adam {
             }
             parts.push(v);
         }
-        Self::stack(
-            parts,
-            readers.first().map(|r| r.path().to_string()).unwrap_or_default(),
-            device,
-        )
+        Self::stack(parts, readers.first().map(|r| r.path().to_string()).unwrap_or_default())
     }
 
     /// Stacks per-member states (each a list of `(time, m1, m2)` per parameter).
-    pub(crate) fn stack(
-        parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>>,
-        path: String,
-        device: &Device,
-    ) -> Result<Self, RlError> {
+    pub(crate) fn stack(parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>>, path: String) -> Result<Self, RlError> {
         let fail = |m: &str| RlError::Checkpoint {
             path: path.clone(),
             message: m.to_string(),
@@ -116,27 +109,17 @@ impl Adam {
             }
             state.push(match first {
                 None => None,
-                Some(time) => {
-                    let (m1, m2): (Vec<f32>, Vec<f32>) = (
-                        parts
-                            .iter()
-                            .flat_map(|p| p[j].as_ref().unwrap().1.iter().copied())
-                            .collect(),
-                        parts
-                            .iter()
-                            .flat_map(|p| p[j].as_ref().unwrap().2.iter().copied())
-                            .collect(),
-                    );
-                    let flat = |v: Vec<f32>| {
-                        let n = v.len();
-                        Tensor::<1>::from_data(TensorData::new(v, [n]), device)
-                    };
-                    Some(Moments {
-                        m1: flat(m1),
-                        m2: flat(m2),
-                        time,
-                    })
-                }
+                Some(time) => Some(Moments {
+                    m1: parts
+                        .iter()
+                        .flat_map(|p| p[j].as_ref().unwrap().1.iter().copied())
+                        .collect(),
+                    m2: parts
+                        .iter()
+                        .flat_map(|p| p[j].as_ref().unwrap().2.iter().copied())
+                        .collect(),
+                    time,
+                }),
             });
         }
         Ok(Self { state })
@@ -178,6 +161,11 @@ impl Adam {
     }
 }
 
+/// A tensor's values as f32 on the host.
+fn host_values(d: TensorData) -> Vec<f32> {
+    d.convert::<f32>().try_into_vec::<f32>().expect("f32 values")
+}
+
 struct Stepper<'a> {
     lr: f64,
     grads: GradientsParams,
@@ -197,32 +185,35 @@ impl ModuleMapper for Stepper<'_> {
             return Param::from_mapped_value(id, tensor, mapper);
         };
         let require_grad = tensor.is_require_grad();
-        let dims = tensor.dims();
-        let n = tensor.shape().num_elements();
-        let grad = grad.reshape([n]);
+        let (dims, device) = (tensor.dims(), tensor.device());
+        let mut theta = host_values(tensor.inner().into_data());
+        let grad = host_values(grad.into_data());
+        let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
         let moments = match self.state[j].take() {
-            Some(Moments { m1, m2, time }) => Moments {
-                m1: m1.mul_scalar(BETA_1).add(grad.clone().mul_scalar(1.0 - BETA_1)),
-                m2: m2.mul_scalar(BETA_2).add(grad.square().mul_scalar(1.0 - BETA_2)),
-                time: time + 1,
-            },
+            Some(Moments { mut m1, mut m2, time }) => {
+                for ((a, b), &g) in m1.iter_mut().zip(m2.iter_mut()).zip(&grad) {
+                    *a = *a * BETA_1 + g * f1;
+                    *b = *b * BETA_2 + (g * g) * f2;
+                }
+                Moments { m1, m2, time: time + 1 }
+            }
             None => Moments {
-                m1: grad.clone().mul_scalar(1.0 - BETA_1),
-                m2: grad.square().mul_scalar(1.0 - BETA_2),
+                m1: grad.iter().map(|&g| g * f1).collect(),
+                m2: grad.iter().map(|&g| (g * g) * f2).collect(),
                 time: 1,
             },
         };
         let bias_correction2_sqrt = (1.0 - BETA_2.powi(moments.time)).sqrt();
         let combined_factor = bias_correction2_sqrt / (1.0 - BETA_1.powi(moments.time));
-        let update = moments
-            .m1
-            .clone()
-            .mul_scalar(combined_factor)
-            .div(moments.m2.clone().sqrt().add_scalar(EPSILON * bias_correction2_sqrt));
-        let delta = update.mul_scalar(self.lr);
+        let eps = EPSILON * bias_correction2_sqrt;
+        let lr = self.lr as f32;
+        for ((p, &a), &b) in theta.iter_mut().zip(&moments.m1).zip(&moments.m2) {
+            // burn's order: (m1·c) / (√m2 + ε'), times lr, subtracted; no fused multiply-add.
+            let update = (a * combined_factor) / (b.sqrt() + eps);
+            *p -= update * lr;
+        }
         self.state[j] = Some(moments);
-        let updated = tensor.inner().reshape([n]) - delta;
-        let mut t = Tensor::<D>::from_inner(updated.reshape(dims));
+        let mut t = Tensor::<D>::from_data(TensorData::new(theta, dims), &device);
         if require_grad {
             t = t.require_grad();
         }

@@ -440,7 +440,7 @@ impl Ddpg {
         (agent.actor, agent.critic, agent.target_actor, agent.target_critic) =
             (actor, critic, target_actor, target_critic);
         [agent.opt_actor, agent.opt_critic] =
-            read_optimizers(&mut readers, tag == DDPG_V3, &[&actor_ids, &critic_ids], &inner)?
+            read_optimizers(&mut readers, tag == DDPG_V3, &[&actor_ids, &critic_ids])?
                 .try_into()
                 .expect("two optimizers");
         for (i, r) in readers.iter_mut().enumerate() {
@@ -454,7 +454,7 @@ impl Ddpg {
         Ok(agent)
     }
 
-    /// Member `member` alone, for acting (deterministic evaluation): its actor and generator,
+    /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
     /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
     pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
         let m = &self.core.members[member];
@@ -471,8 +471,7 @@ impl Ddpg {
             self.core.backend,
         )?;
         one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        one.core.members[0].steps = m.steps;
-        one.core.members[0].episodes = m.episodes;
+        one.core.adopt_counters(&self.core, member);
         Ok(one)
     }
 

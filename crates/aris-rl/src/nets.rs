@@ -92,13 +92,20 @@ impl GaussianActor {
 
     /// Mean and clamped log-std, each `[batch, act]`.
     pub fn distribution(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let out = self.net.forward(obs);
-        let mean = out.clone().narrow(1, 0, self.act_dim);
-        let log_std = out
-            .narrow(1, self.act_dim, self.act_dim)
-            .clamp(self.log_std_min, self.log_std_max);
-        (mean, log_std)
+        gaussian_head(
+            self.net.forward(obs),
+            self.act_dim,
+            (self.log_std_min, self.log_std_max),
+        )
     }
+}
+
+/// A Gaussian policy head: the trunk's last axis holds the means, then the log-stds (clamped
+/// to `log_std`).
+fn gaussian_head<const D: usize>(out: Tensor<D>, act_dim: usize, log_std: (f64, f64)) -> (Tensor<D>, Tensor<D>) {
+    let mean = out.clone().narrow(D - 1, 0, act_dim);
+    let log_std = out.narrow(D - 1, act_dim, act_dim).clamp(log_std.0, log_std.1);
+    (mean, log_std)
 }
 
 /// `[input, hidden..., output]`.
@@ -214,12 +221,11 @@ impl SquashedGaussian {
 
     /// Mean and clamped log-std, each `[members, batch, act]`.
     pub fn distribution(&self, obs: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
-        let out = self.net.forward(obs);
-        let mean = out.clone().narrow(2, 0, self.act_dim);
-        let log_std = out
-            .narrow(2, self.act_dim, self.act_dim)
-            .clamp(self.log_std_min, self.log_std_max);
-        (mean, log_std)
+        gaussian_head(
+            self.net.forward(obs),
+            self.act_dim,
+            (self.log_std_min, self.log_std_max),
+        )
     }
 
     /// A reparameterized sample `a = tanh(mean + std ε)` with its log-probability
@@ -336,31 +342,40 @@ pub fn soft_update<M: Module>(target: M, source: &M, tau: f64) -> M {
     })
 }
 
-/// Every float parameter of a module, flattened (plain tensors), in visiting order.
-pub(crate) struct CollectParams {
-    pub(crate) out: Vec<Tensor<1>>,
+/// Every float parameter's values of a module, flattened on the host, in visiting order.
+struct CollectParams {
+    out: Vec<Vec<f32>>,
 }
 
 impl burn::module::ModuleVisitor for CollectParams {
     fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        let t = param.val().inner();
-        let n = t.shape().num_elements();
-        self.out.push(t.reshape([n]));
+        let d = param.val().inner().into_data().convert::<f32>();
+        self.out.push(d.try_into_vec::<f32>().expect("f32 parameters"));
     }
 }
 
+/// Polyak averaging on the host, one pass per parameter: `t·(1−τ) + s·τ` in f32 with both
+/// factors rounded to f32 first, as burn's `mul_scalar`s compute it (no fused multiply-add).
 struct Polyak {
-    sources: std::vec::IntoIter<Tensor<1>>,
+    sources: std::vec::IntoIter<Vec<f32>>,
     tau: f64,
 }
 
 impl burn::module::ModuleMapper for Polyak {
     fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
         let s = self.sources.next().expect("same architecture");
-        let tau = self.tau;
+        let (keep, take) = ((1.0 - self.tau) as f32, self.tau as f32);
         param.map(|t| {
-            let dims = t.dims();
-            t.mul_scalar(1.0 - tau) + s.reshape(dims).mul_scalar(tau)
+            let (dims, device) = (t.dims(), t.device());
+            let mut v = t
+                .into_data()
+                .convert::<f32>()
+                .try_into_vec::<f32>()
+                .expect("f32 parameters");
+            for (x, &y) in v.iter_mut().zip(&s) {
+                *x = *x * keep + y * take;
+            }
+            Tensor::<D>::from_data(TensorData::new(v, dims), &device)
         })
     }
 }

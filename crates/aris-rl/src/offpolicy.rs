@@ -240,16 +240,11 @@ pub(crate) fn check_members<H, K: PartialEq>(
 /// Reads one optimizer state per entry of `ids` from every member's checkpoint and stacks
 /// them: [`Adam`]'s own format (`own`), or burn's optimizer records of the earlier formats,
 /// whose states are keyed by the parameter ids each member's modules were stored with.
-pub(crate) fn read_optimizers(
-    readers: &mut [Reader],
-    own: bool,
-    ids: &[&Vec<Vec<u64>>],
-    device: &Device,
-) -> Result<Vec<Adam>, RlError> {
+pub(crate) fn read_optimizers(readers: &mut [Reader], own: bool, ids: &[&Vec<Vec<u64>>]) -> Result<Vec<Adam>, RlError> {
     let mut out = Vec::with_capacity(ids.len());
     for ids in ids {
         out.push(if own {
-            Adam::read_members(readers, device)?
+            Adam::read_members(readers)?
         } else {
             let parts = readers
                 .iter_mut()
@@ -259,7 +254,7 @@ pub(crate) fn read_optimizers(
                     Adam::parts_from_burn_record(bytes, ids, r)
                 })
                 .collect::<Result<Vec<_>, RlError>>()?;
-            Adam::stack(parts, readers[0].path().to_string(), device)?
+            Adam::stack(parts, readers[0].path().to_string())?
         });
     }
     Ok(out)
@@ -270,6 +265,12 @@ impl Core {
     pub fn restore(&mut self, i: usize, replay: Replay, rng: ChaCha8Rng, steps: u64, episodes: u64) {
         let m = &mut self.members[i];
         (m.replay, m.rng, m.steps, m.episodes) = (replay, rng, steps, episodes);
+    }
+
+    /// Takes member `member` of `other`'s step and episode counts as member 0's.
+    pub fn adopt_counters(&mut self, other: &Core, member: usize) {
+        let m = &other.members[member];
+        (self.members[0].steps, self.members[0].episodes) = (m.steps, m.episodes);
     }
 
     /// Member `member`'s share of a stacked module, as a stack of one on this core's autodiff

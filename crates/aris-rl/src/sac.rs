@@ -490,10 +490,9 @@ impl Sac {
         let (log_alpha, alpha_ids) = read_stacked(&mut readers, agent.log_alpha, &device)?;
         (agent.actor, agent.critic, agent.target, agent.log_alpha) = (actor, critic, target, log_alpha);
         let ids = [&actor_ids, &critic_ids, &alpha_ids];
-        [agent.opt_actor, agent.opt_critic, agent.opt_alpha] =
-            read_optimizers(&mut readers, tag == SAC_V3, &ids, &inner)?
-                .try_into()
-                .expect("three optimizers");
+        [agent.opt_actor, agent.opt_critic, agent.opt_alpha] = read_optimizers(&mut readers, tag == SAC_V3, &ids)?
+            .try_into()
+            .expect("three optimizers");
         for (i, r) in readers.iter_mut().enumerate() {
             let replay = Replay::read(r)?;
             if let Replay::Prioritized(p) = &replay {
@@ -525,9 +524,8 @@ impl Sac {
         Ok(agent)
     }
 
-    /// Member `member` alone, for acting (deterministic evaluation): its actor and generator,
-    /// an empty replay of one row, no optimizer state. Its [`save`](Self::save) is not a
-    /// checkpoint to resume from.
+    /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
+    /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
     pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
         let m = &self.core.members[member];
         let config = SacConfig {
@@ -543,8 +541,7 @@ impl Sac {
             self.core.backend,
         )?;
         one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        one.core.members[0].steps = m.steps;
-        one.core.members[0].episodes = m.episodes;
+        one.core.adopt_counters(&self.core, member);
         Ok(one)
     }
 

@@ -13,48 +13,11 @@ use aris_rl::*;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
+mod common;
+use common::{fingerprint, small_ddpg as ddpg, small_sac as sac};
+
 fn fixture() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/golden.txt")
-}
-
-/// FNV-1a over the bits of every value: a stable 64-bit fingerprint.
-fn fingerprint(values: &[f32]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in values {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
-}
-
-fn sac(replay: ReplayKind, noise_correlation: f64, seed: u64) -> SacConfig {
-    SacConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
-        noise_correlation,
-        replay,
-        seed,
-        ..SacConfig::default()
-    }
-}
-
-fn ddpg(td3: bool, seed: u64) -> DdpgConfig {
-    DdpgConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
-        twin_critics: td3,
-        target_noise_std: if td3 { 0.2 } else { 0.0 },
-        policy_delay: if td3 { 2 } else { 1 },
-        preactivation_penalty: if td3 { 0.0 } else { 3.0 },
-        seed,
-        ..DdpgConfig::default()
-    }
 }
 
 fn recipe_env() -> ArisTask {

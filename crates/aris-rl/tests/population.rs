@@ -5,31 +5,8 @@
 use aris_rl::*;
 use std::ops::ControlFlow;
 
-fn sac(replay: ReplayKind, noise_correlation: f64) -> SacConfig {
-    SacConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
-        noise_correlation,
-        replay,
-        ..SacConfig::default()
-    }
-}
-
-fn ddpg(td3: bool) -> DdpgConfig {
-    DdpgConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
-        twin_critics: td3,
-        target_noise_std: if td3 { 0.2 } else { 0.0 },
-        policy_delay: if td3 { 2 } else { 1 },
-        preactivation_penalty: if td3 { 0.0 } else { 3.0 },
-        ..DdpgConfig::default()
-    }
-}
+mod common;
+use common::{small_ddpg, small_sac};
 
 /// The point task whose episode seeds are shifted by `offset` (another fading stream for the
 /// same agent seed).
@@ -81,11 +58,11 @@ impl Kind {
     fn all() -> Vec<(&'static str, Kind)> {
         let per = ReplayKind::Prioritized(PerConfig::default());
         vec![
-            ("sac-per", Kind::Sac(sac(per, 0.0))),
-            ("sac", Kind::Sac(sac(ReplayKind::Uniform, 0.0))),
-            ("sac-per-ar1", Kind::Sac(sac(per, 0.9))),
-            ("ddpg", Kind::Ddpg(ddpg(false))),
-            ("td3", Kind::Ddpg(ddpg(true))),
+            ("sac-per", Kind::Sac(small_sac(per, 0.0, 0))),
+            ("sac", Kind::Sac(small_sac(ReplayKind::Uniform, 0.0, 0))),
+            ("sac-per-ar1", Kind::Sac(small_sac(per, 0.9, 0))),
+            ("ddpg", Kind::Ddpg(small_ddpg(false, 0))),
+            ("td3", Kind::Ddpg(small_ddpg(true, 0))),
         ]
     }
 

@@ -9,19 +9,11 @@ use aris_rl::*;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
+mod common;
+use common::fingerprint;
+
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
-}
-
-fn fingerprint(values: &[f32]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in values {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
 }
 
 fn go(agent: &mut dyn Agent, steps: u64) {

@@ -202,7 +202,7 @@ pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
 }
 
 /// The missing runs grouped into population jobs: runs whose configurations differ only in
-/// `run.seed` form one job (at most [`MAX_MEMBERS`](crate::MAX_MEMBERS) runs), in the order
+/// `run.seed` form one job (at most [`max_members`](crate::run::max_members) runs), in the order
 /// their first run appears.
 pub fn population_jobs(missing: Vec<(PathBuf, RunConfig)>) -> Vec<Vec<(PathBuf, RunConfig)>> {
     let mut groups: Vec<(String, Vec<(PathBuf, RunConfig)>)> = Vec::new();
