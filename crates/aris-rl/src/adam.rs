@@ -27,6 +27,10 @@ struct Moments {
     time: i32,
 }
 
+/// One member's state of one parameter as a checkpoint holds it: `(time, m1, m2)`, or `None`
+/// for a parameter not stepped yet.
+pub(crate) type MemberState = Option<(i32, Vec<f32>, Vec<f32>)>;
+
 /// Adam's state for every parameter of one module, in the module's visiting order.
 #[derive(Clone, Debug, Default)]
 pub struct Adam {
@@ -73,7 +77,7 @@ impl Adam {
     /// member order, and stacks them. Members must agree on which parameters have state and on
     /// its step count (they are stepped together).
     pub(crate) fn read_members(readers: &mut [Reader]) -> Result<Self, RlError> {
-        let mut parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>> = Vec::with_capacity(readers.len());
+        let mut parts: Vec<Vec<MemberState>> = Vec::with_capacity(readers.len());
         for r in readers.iter_mut() {
             let n = r.u64()? as usize;
             let mut v = Vec::with_capacity(n);
@@ -92,7 +96,7 @@ impl Adam {
     }
 
     /// Stacks per-member states (each a list of `(time, m1, m2)` per parameter).
-    pub(crate) fn stack(parts: Vec<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>>, path: String) -> Result<Self, RlError> {
+    pub(crate) fn stack(parts: Vec<Vec<MemberState>>, path: String) -> Result<Self, RlError> {
         let fail = |m: &str| RlError::Checkpoint {
             path: path.clone(),
             message: m.to_string(),
@@ -107,9 +111,8 @@ impl Adam {
             if parts.iter().any(|p| p[j].as_ref().map(|s| s.0) != first) {
                 return Err(fail("the members' optimizer states are at different steps"));
             }
-            state.push(match first {
-                None => None,
-                Some(time) => Some(Moments {
+            state.push(first.map(|time| {
+                Moments {
                     m1: parts
                         .iter()
                         .flat_map(|p| p[j].as_ref().unwrap().1.iter().copied())
@@ -119,8 +122,8 @@ impl Adam {
                         .flat_map(|p| p[j].as_ref().unwrap().2.iter().copied())
                         .collect(),
                     time,
-                }),
-            });
+                }
+            }));
         }
         Ok(Self { state })
     }
@@ -128,11 +131,7 @@ impl Adam {
     /// The state of burn's `ModuleOptimizer` as the first checkpoint formats stored it (its
     /// `OptimizerRecord` bytes), for the parameters `ids` in visiting order: per member lists
     /// as [`stack`](Self::stack) takes them.
-    pub(crate) fn parts_from_burn_record(
-        bytes: Vec<u8>,
-        ids: &[u64],
-        r: &Reader,
-    ) -> Result<Vec<Option<(i32, Vec<f32>, Vec<f32>)>>, RlError> {
+    pub(crate) fn parts_from_burn_record(bytes: Vec<u8>, ids: &[u64], r: &Reader) -> Result<Vec<MemberState>, RlError> {
         let fail = |m: String| r.fail(&format!("optimizer state: {m}"));
         let reader = burn_pack::Reader::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
             .map_err(|e| fail(format!("{e:?}")))?;

@@ -49,5 +49,6 @@ pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
 pub use task::{ArisEpisodeInfo, ArisTask, ContinuousEnv, PointTarget, StepOutcome};
 pub use train::{
-    Agent, EpisodeMetrics, EvalEpisodes, Population, Transition, UpdateMetrics, evaluate, learn, learn_population,
+    Agent, EpisodeMetrics, EvalEpisodes, OnMemberEpisode, Population, Transition, UpdateMetrics, evaluate, learn,
+    learn_population,
 };

@@ -198,6 +198,10 @@ pub struct EpisodeMetrics<I = ()> {
     pub info: I,
 }
 
+/// What [`learn_population`] calls after each member's episode: the member's index and its
+/// metrics; `Break` stops training at the next step where every member is at an episode end.
+pub type OnMemberEpisode<'a, I> = dyn FnMut(usize, &EpisodeMetrics<I>) -> ControlFlow<()> + 'a;
+
 /// S agents of one algorithm stepped in lockstep: every member acts on its own observation,
 /// observes its own transition, and learns from its own replay; one call serves them all, so a
 /// batched learner ([`Sac`](crate::Sac), [`Ddpg`](crate::Ddpg)) runs one network pass for the
@@ -342,7 +346,7 @@ pub fn learn_population<E: ContinuousEnv + ?Sized>(
     envs: &mut [&mut E],
     total_steps: u64,
     seeds: &[u64],
-    on_episode: &mut dyn FnMut(usize, &EpisodeMetrics<E::Info>) -> ControlFlow<()>,
+    on_episode: &mut OnMemberEpisode<'_, E::Info>,
 ) -> Result<(), RlError> {
     let s = pop.members();
     if envs.len() != s || seeds.len() != s {
