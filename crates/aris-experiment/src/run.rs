@@ -289,7 +289,7 @@ pub fn max_members(config: &RunConfig) -> usize {
 
 /// Trains (or resumes) several runs, each in its own ordinary run directory, as populations:
 /// runs whose configurations differ only in `run.seed` and that stand at the same step train
-/// together in lockstep (at most [`max_members`] of them) (one batched network pass for all of them, `aris_rl::Population`);
+/// together in lockstep, at most [`max_members`] of them (one batched network pass for all, `aris_rl::Population`);
 /// the others form groups of their own, trained one after another. Member i of a population
 /// computes bit for bit what the single run of its seed computes, so how runs are grouped
 /// changes no result, only the wall time (which each run's summary reports as the time of

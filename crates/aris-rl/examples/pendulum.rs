@@ -10,10 +10,13 @@
 //! same ones. The seeds train as one population.
 //!
 //!     cargo run --release -p aris-rl --example pendulum -- --steps 50000 --seeds 1,2,3 \
-//!         --at 20000,50000 --out results/pendulum/aris_rl.csv
+//!         --at 20000,50000 --gym-starts results/pendulum/gymnasium_eval_starts.csv \
+//!         --out results/pendulum/aris_rl_sac.csv
 //!
 //! Prints and writes, per seed and step in `--at`, the deterministic policy's mean return over
-//! 10 episodes (starts seeded 1000000 + i) and the wall time so far.
+//! 10 episodes (starts seeded 1000000 + i), with `--gym-starts FILE` also from the start states
+//! Gymnasium's `reset(seed=1000000 + i)` draws (`results/pendulum/gymnasium_eval_starts.csv`),
+//! and the wall time so far.
 
 use aris_rl::{
     Backend, ContinuousEnv, EpisodeMetrics, PerConfig, Population, ReplayKind, RlError, Sac, SacConfig, StepOutcome,
@@ -24,13 +27,17 @@ use rand_chacha::ChaCha8Rng;
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// Gymnasium's Pendulum-v1; the action in [-1, 1] is the torque / 2.
+/// Gymnasium's Pendulum-v1; the action in [-1, 1] is the torque / 2. With `starts`, episode
+/// e starts from `starts[e % len]` instead of a random state (to evaluate on Gymnasium's own
+/// start states).
 #[derive(Debug, Clone)]
 struct Pendulum {
     theta: f64,
     speed: f64,
     t: usize,
     rng: ChaCha8Rng,
+    starts: Vec<(f64, f64)>,
+    episode: usize,
 }
 
 impl Pendulum {
@@ -46,6 +53,8 @@ impl Pendulum {
             speed: 0.0,
             t: 0,
             rng: ChaCha8Rng::seed_from_u64(0),
+            starts: Vec::new(),
+            episode: 0,
         }
     }
 
@@ -77,6 +86,10 @@ impl ContinuousEnv for Pendulum {
         }
         self.theta = self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         self.speed = self.rng.random_range(-1.0..1.0);
+        if !self.starts.is_empty() {
+            (self.theta, self.speed) = self.starts[self.episode % self.starts.len()];
+        }
+        self.episode += 1;
         self.t = 0;
         self.observe(obs);
     }
@@ -119,6 +132,20 @@ fn main() {
         _ => ReplayKind::Uniform,
     };
     let out = arg(&args, "--out", "");
+    // Gymnasium's start states of its evaluation seeds (examples/python: `env.state` after
+    // `reset(seed=1000000 + i)`), so both learners can be evaluated from the same states.
+    let gym_starts: Vec<(f64, f64)> = match arg(&args, "--gym-starts", "") {
+        "" => Vec::new(),
+        f => std::fs::read_to_string(f)
+            .expect("the starts file")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let (a, b) = l.split_once(',').expect("theta,theta_dot");
+                (a.parse().expect("theta"), b.parse().expect("theta_dot"))
+            })
+            .collect(),
+    };
     aris_rl::set_flush_denormal(true);
     aris_rl::keep_freed_memory();
     let config = SacConfig {
@@ -139,7 +166,7 @@ fn main() {
     let mut pop = Sac::population(3, 1, config, &seeds, Backend::default_cpu()).expect("valid config");
     let mut envs: Vec<Pendulum> = seeds.iter().map(|_| Pendulum::new()).collect();
     let started = Instant::now();
-    let mut csv = String::from("seed,steps,mean_return,wall_s\n");
+    let mut csv = String::from("seed,steps,mean_return,mean_return_gym_starts,wall_s\n");
     let mut done = 0;
     for &target in &at {
         let mut refs: Vec<&mut Pendulum> = envs.iter_mut().collect();
@@ -168,11 +195,22 @@ fn main() {
         for (i, &seed) in seeds.iter().enumerate() {
             let mut policy = pop.member_policy(i).expect("member");
             let e = evaluate(&mut policy, &mut Pendulum::new(), 10, 1_000_000).expect("evaluation");
+            let gym = if gym_starts.is_empty() {
+                f64::NAN
+            } else {
+                let mut env = Pendulum {
+                    starts: gym_starts.clone(),
+                    ..Pendulum::new()
+                };
+                evaluate(&mut policy, &mut env, gym_starts.len(), 0)
+                    .expect("evaluation")
+                    .mean_return()
+            };
             println!(
-                "seed {seed} steps {target}: mean return {:.1} (wall {wall:.0} s)",
+                "seed {seed} steps {target}: mean return {:.1}, from Gymnasium's starts {gym:.1} (wall {wall:.0} s)",
                 e.mean_return()
             );
-            csv += &format!("{seed},{target},{:.3},{wall:.1}\n", e.mean_return());
+            csv += &format!("{seed},{target},{:.3},{gym:.3},{wall:.1}\n", e.mean_return());
         }
         assert_eq!(pop.population_steps(), target);
     }

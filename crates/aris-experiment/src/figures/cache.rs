@@ -210,7 +210,8 @@ pub fn population_jobs(missing: Vec<(PathBuf, RunConfig)>) -> Vec<Vec<(PathBuf, 
         let mut k = config.keyed();
         k.run.seed = 0;
         let k = k.to_toml_string();
-        match groups.iter_mut().find(|g| g.0 == k && g.1.len() < crate::MAX_MEMBERS) {
+        let most = crate::run::max_members(&config);
+        match groups.iter_mut().find(|g| g.0 == k && g.1.len() < most) {
             Some(g) => g.1.push((dir, config)),
             None => groups.push((k, vec![(dir, config)])),
         }
@@ -269,6 +270,38 @@ mod tests {
     use crate::budget::Budget;
     use crate::config::Algo;
     use crate::figures::{FigureId, figure};
+
+    #[test]
+    fn a_points_seeds_form_one_population_job_unless_its_networks_are_wide() {
+        let base = RunConfig::recipe(Budget::Quick);
+        let with = |seed: u64, algo: Algo| {
+            let mut c = base.clone();
+            c.run.seed = seed;
+            c.run.algo = algo;
+            (PathBuf::from(format!("{algo}-{seed}")), c)
+        };
+        let jobs = population_jobs(vec![
+            with(1, Algo::SacPer),
+            with(2, Algo::SacPer),
+            with(1, Algo::Ddpg),
+            with(3, Algo::SacPer),
+        ]);
+        let names: Vec<Vec<String>> = jobs
+            .iter()
+            .map(|g| g.iter().map(|(d, _)| d.display().to_string()).collect())
+            .collect();
+        assert_eq!(names, [vec!["sac-per-1", "sac-per-2", "sac-per-3"], vec!["ddpg-1"]]);
+        // The paper's 256x256 networks train one run per job (stacking made them slower).
+        let paper = RunConfig::recipe(Budget::Paper);
+        let wide: Vec<_> = (1..=3)
+            .map(|seed| {
+                let mut c = paper.clone();
+                c.run.seed = seed;
+                (PathBuf::from(seed.to_string()), c)
+            })
+            .collect();
+        assert_eq!(population_jobs(wide).len(), 3);
+    }
 
     #[test]
     fn run_keys_follow_the_configuration() {
