@@ -16,7 +16,8 @@ use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, host_values, open_members, population_via_core, read_optimizers,
+    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, population_via_core, read_headers,
+    read_optimizers,
 };
 use crate::replay::Replay;
 
@@ -174,15 +175,7 @@ pub struct Ddpg {
     last_actor_loss: Vec<f64>,
 }
 
-impl std::fmt::Debug for Ddpg {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Ddpg")
-            .field("config", &self.config)
-            .field("members", &self.members())
-            .field("steps", &self.core.steps())
-            .finish_non_exhaustive()
-    }
-}
+debug_via_core!(Ddpg);
 
 impl DdpgConfig {
     /// Checks every field.
@@ -407,17 +400,11 @@ impl Ddpg {
     /// share every hyperparameter but the seed, and their step and update counts.
     pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
         let (mut readers, tag) = open_members(paths, &[DDPG_V3, DDPG_JSON, b"ddpg", b"ddpg2"])?;
-        let mut headers = Vec::with_capacity(readers.len());
-        let mut rngs = Vec::with_capacity(readers.len());
-        for r in readers.iter_mut() {
-            let h = match tag.as_slice() {
-                b"ddpg" => DdpgHeader::read_positional(r, false)?,
-                b"ddpg2" => DdpgHeader::read_positional(r, true)?,
-                _ => r.json::<DdpgHeader>()?,
-            };
-            rngs.push(r.rng()?);
-            headers.push(h);
-        }
+        let (headers, rngs) = read_headers(&mut readers, |r| match tag.as_slice() {
+            b"ddpg" => DdpgHeader::read_positional(r, false),
+            b"ddpg2" => DdpgHeader::read_positional(r, true),
+            _ => r.json::<DdpgHeader>(),
+        })?;
         check_members(&headers, &readers, |h| {
             let c = DdpgConfig {
                 seed: 0,

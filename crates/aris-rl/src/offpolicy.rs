@@ -366,3 +366,34 @@ macro_rules! population_via_core {
     };
 }
 pub(crate) use population_via_core;
+
+/// Reads every member's checkpoint header with `header` and the generator stored after it.
+pub(crate) fn read_headers<H>(
+    readers: &mut [Reader],
+    mut header: impl FnMut(&mut Reader) -> Result<H, RlError>,
+) -> Result<(Vec<H>, Vec<ChaCha8Rng>), RlError> {
+    let (mut headers, mut rngs) = (Vec::with_capacity(readers.len()), Vec::with_capacity(readers.len()));
+    for r in readers.iter_mut() {
+        headers.push(header(r)?);
+        rngs.push(r.rng()?);
+    }
+    Ok((headers, rngs))
+}
+
+/// `Debug` for an [`OffPolicy`] learner with a `config` field: the configuration, the members
+/// and the steps.
+macro_rules! debug_via_core {
+    ($t:ty) => {
+        impl std::fmt::Debug for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                use $crate::offpolicy::OffPolicy;
+                f.debug_struct(stringify!($t))
+                    .field("config", &self.config)
+                    .field("members", &self.core().len())
+                    .field("steps", &self.core().steps())
+                    .finish_non_exhaustive()
+            }
+        }
+    };
+}
+pub(crate) use debug_via_core;

@@ -14,7 +14,8 @@ use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, Scalars, SquashedGaussian, host3, init_rng, soft_update, tensor3};
 use crate::noise::Ar1Noise;
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, host_values, open_members, population_via_core, read_optimizers,
+    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, population_via_core, read_headers,
+    read_optimizers,
 };
 use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
@@ -456,17 +457,10 @@ impl Sac {
     /// and update counts.
     pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
         let (mut readers, tag) = open_members(paths, &[SAC_V3, SAC_JSON, b"sac"])?;
-        let mut headers = Vec::with_capacity(readers.len());
-        let mut rngs = Vec::with_capacity(readers.len());
-        for r in readers.iter_mut() {
-            let h = if tag == b"sac" {
-                SacHeader::read_positional(r)?
-            } else {
-                r.json::<SacHeader>()?
-            };
-            rngs.push(r.rng()?);
-            headers.push(h);
-        }
+        let (headers, rngs) = read_headers(&mut readers, |r| match tag.as_slice() {
+            b"sac" => SacHeader::read_positional(r),
+            _ => r.json::<SacHeader>(),
+        })?;
         check_members(&headers, &readers, |h| {
             let c = SacConfig {
                 seed: 0,
@@ -574,15 +568,7 @@ fn normals(rng: &mut ChaCha8Rng, out: &mut [f32]) {
     }
 }
 
-impl std::fmt::Debug for Sac {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Sac")
-            .field("config", &self.config)
-            .field("members", &self.members())
-            .field("steps", &self.core.steps())
-            .finish_non_exhaustive()
-    }
-}
+debug_via_core!(Sac);
 
 impl OffPolicy for Sac {
     fn core(&self) -> &Core {
