@@ -420,7 +420,7 @@ fn trained_state(run: &Path) -> (Vec<u8>, Vec<Vec<String>>) {
 
 #[test]
 #[cfg(unix)]
-fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_sigkill() {
+fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_and_sigkill() {
     let out = temp_dir("seeds");
     let dirs = |tag: &str| -> Vec<PathBuf> { (1..=2).map(|i| out.join(format!("{tag}{i}"))).collect() };
     let args = |dirs: &[PathBuf]| -> Vec<String> {
@@ -492,6 +492,50 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_sigkill(
     r.extend(resume);
     let o = xtask(&r.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", text(&o));
+    // Ctrl-C: every member checkpoints at the same episode end, exit 130, and the printed
+    // command resumes them all.
+    let stopped = dirs("c");
+    let c = args(&stopped);
+    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(&c)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("xtask starts");
+    loop {
+        let rows = std::fs::read_to_string(stopped[1].join("metrics.csv")).map_or(0, |t| t.lines().count());
+        if rows >= 3 {
+            break;
+        }
+        assert!(std::time::Instant::now() < deadline, "no episode finished in time");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let finished = o.status.code() == Some(0);
+    if !finished {
+        assert_eq!(o.status.code(), Some(130), "{stdout}");
+        let line = stdout
+            .lines()
+            .find(|l| l.contains("continue with"))
+            .expect("a resume line");
+        let resume: Vec<&str> = line.split("cargo xtask ").nth(1).unwrap().split_whitespace().collect();
+        assert_eq!(resume.iter().filter(|a| **a == "--resume").count(), 2, "{line}");
+        let o = xtask(&resume);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    for (s, k) in straight.iter().zip(&stopped) {
+        assert_eq!(
+            trained_state(s),
+            trained_state(k),
+            "{k:?}: Ctrl-C and resume differ from the uninterrupted run"
+        );
+    }
     for (s, k) in straight.iter().zip(&killed) {
         let (ckpt_s, rows_s) = trained_state(s);
         let (ckpt_k, rows_k) = trained_state(k);
