@@ -476,4 +476,4 @@ impl Agent for Ppo {
     }
 }
 
-crate::train::population_via_agent!(Ppo, s => s);
+crate::train::population_via_agent!(Ppo, s => s, s);

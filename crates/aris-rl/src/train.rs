@@ -229,9 +229,10 @@ pub trait Population {
     fn end_member_episode(&mut self, member: usize);
 }
 
-/// `Population` for a single-agent type: a population of one.
+/// `Population` for a single agent (`$get` reads it from `self`, `$get_mut` borrows it
+/// mutably): a population of one.
 macro_rules! population_via_agent {
-    ($t:ty, $s:ident => $get:expr) => {
+    ($t:ty, $s:ident => $get:expr, $get_mut:expr) => {
         impl $crate::Population for $t {
             fn members(&self) -> usize {
                 1
@@ -246,15 +247,15 @@ macro_rules! population_via_agent {
             }
             fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
                 let $s = self;
-                $crate::Agent::act($get, obs, deterministic, out)
+                $crate::Agent::act($get_mut, obs, deterministic, out)
             }
             fn observe_member(&mut self, _: usize, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
                 let $s = self;
-                $crate::Agent::observe($get, t)
+                $crate::Agent::observe($get_mut, t)
             }
             fn update_all(&mut self, out: &mut [$crate::UpdateMetrics]) -> Result<bool, $crate::RlError> {
                 let $s = self;
-                Ok(match $crate::Agent::update($get)? {
+                Ok(match $crate::Agent::update($get_mut)? {
                     Some(u) => {
                         out[0] = u;
                         true
@@ -272,7 +273,7 @@ macro_rules! population_via_agent {
             }
             fn end_member_episode(&mut self, _: usize) {
                 let $s = self;
-                $crate::Agent::end_episode($get)
+                $crate::Agent::end_episode($get_mut)
             }
         }
     };
@@ -282,41 +283,7 @@ pub(crate) use population_via_agent;
 /// A single [`Agent`] as a population of one.
 struct One<'a>(&'a mut dyn Agent);
 
-impl Population for One<'_> {
-    fn members(&self) -> usize {
-        1
-    }
-    fn member_obs_dim(&self) -> usize {
-        self.0.obs_dim()
-    }
-    fn member_act_dim(&self) -> usize {
-        self.0.act_dim()
-    }
-    fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
-        self.0.act(obs, deterministic, out)
-    }
-    fn observe_member(&mut self, _: usize, t: Transition<'_>) -> Result<(), RlError> {
-        self.0.observe(t)
-    }
-    fn update_all(&mut self, out: &mut [UpdateMetrics]) -> Result<bool, RlError> {
-        Ok(match self.0.update()? {
-            Some(u) => {
-                out[0] = u;
-                true
-            }
-            None => false,
-        })
-    }
-    fn population_steps(&self) -> u64 {
-        self.0.steps()
-    }
-    fn member_episodes(&self, _: usize) -> u64 {
-        self.0.episodes()
-    }
-    fn end_member_episode(&mut self, _: usize) {
-        self.0.end_episode()
-    }
-}
+population_via_agent!(One<'_>, s => s.0, &mut *s.0);
 
 /// Trains `agent` on `env` for `total_steps` environment steps. `on_episode` sees the metrics
 /// after each episode and may stop training early with `ControlFlow::Break`.
