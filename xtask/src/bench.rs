@@ -148,7 +148,8 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         f(&mut c.mdp);
         c
     };
-    let variants: [(&'static str, EnvConfig); 5] = [
+    let hybrid = with(&|m| m.phases = aris_env::PhaseControl::Optimized);
+    let variants: [(&'static str, EnvConfig); 6] = [
         ("env/step/paper", paper),
         (
             "env/step/safe-layer",
@@ -159,14 +160,16 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
             with(&|m| m.energy_observation = aris_env::EnergyObservation::Margin),
         ),
         ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
-        (
-            "env/step/hybrid-phase-search",
-            with(&|m| m.phases = aris_env::PhaseControl::Optimized),
-        ),
+        ("env/step/hybrid-phase-search", hybrid.clone()),
+        // The search before issue 21 (16 levels × 2 sweeps from π), beside today's.
+        ("env/step/hybrid-phase-search/grid16x2", hybrid),
     ];
     let actions: Vec<f64> = (0..64 * 7).map(|_| rng.random_range(-1.0..1.0)).collect();
     for (name, cfg) in variants {
         let mut env = ArisEnv::new(cfg).expect("valid config");
+        if name.ends_with("/grid16x2") {
+            env.set_phase_mode(aris_env::PhaseMode::Optimized(aris_env::PhaseSearch::grid(16, 2)));
+        }
         env.reset(Some(1));
         let d = env.action_dim();
         let mut k = 0;

@@ -47,14 +47,57 @@ pub enum PhaseMode {
 pub struct PhaseSearch {
     /// Grid points per phase over [0, 2π).
     pub levels: usize,
-    /// Passes over all sub-surfaces.
+    /// Passes over all sub-surfaces on the grid.
     pub sweeps: usize,
+    /// Rounds of continuous refinement after the grid: each tries every phase ± δ, δ starting
+    /// at half the grid spacing and halving every round.
+    pub refine: usize,
+    /// Random starting phases searched besides the given ones (drawn from a fixed stream, the
+    /// same every slot); the best result is kept.
+    pub starts: usize,
+    /// Also start from the previous slot's chosen phases (an episode's first slot has none).
+    pub warm: bool,
+}
+
+impl PhaseSearch {
+    /// A grid search without refinement or extra starts.
+    pub const fn grid(levels: usize, sweeps: usize) -> Self {
+        Self {
+            levels,
+            sweeps,
+            refine: 0,
+            starts: 0,
+            warm: false,
+        }
+    }
+
+    /// The much finer yardstick of issue 21: 64 levels × 6 sweeps, the best of the given start
+    /// and 7 random ones.
+    pub const fn fine() -> Self {
+        Self {
+            levels: 64,
+            sweeps: 6,
+            refine: 0,
+            starts: 7,
+            warm: false,
+        }
+    }
 }
 
 impl Default for PhaseSearch {
-    /// 16 levels (22.5° apart), 2 sweeps: about 130 evaluations of a slot per ARIS with N̄ = 4.
+    /// Four starts (the given phases π, the previous slot's phases and two random ones), each
+    /// 6 levels × 1 sweep and 5 rounds of ± δ refinement: about 1.9× the
+    /// evaluations of the former 16 × 2 grid (130 per slot with N̄ = 4) for 99.1–99.4% of a
+    /// 64 × 6, eight-start search's rate at go-to-best's hover points, against 93–97% before
+    /// (`examples/phase_search.rs`, docs/model.md section 8).
     fn default() -> Self {
-        Self { levels: 16, sweeps: 2 }
+        Self {
+            levels: 6,
+            sweeps: 1,
+            refine: 5,
+            starts: 2,
+            warm: true,
+        }
     }
 }
 
@@ -228,7 +271,7 @@ pub struct ArisEnv {
     episode_seed: u64,
     poses: Vec<ArisPose>,
     phases: Vec<f64>,
-    trial: Vec<f64>,
+    search: SearchScratch,
     ws: ChannelWorkspace,
     zf: ZfWorkspace,
     obs: Vec<f64>,
@@ -322,7 +365,7 @@ impl ArisEnv {
                 n_aris
             ],
             phases: vec![0.0; n_aris * n_sub],
-            trial: vec![0.0; n_aris * n_sub],
+            search: SearchScratch::new(n_aris * n_sub),
             obs: vec![0.0; n_aris * OBS_PER_ARIS],
             info: StepInfo {
                 slot: 0,
@@ -492,6 +535,7 @@ impl ArisEnv {
             *s = FlightState::at_rest(Vec3::new(xy[0], xy[1], h));
         }
         self.energy_used.fill(0.0);
+        self.search.has_previous = false;
         self.slot = 0;
         self.r_cum = 0.0;
         let budget = self.config.uav.energy_budget_j;
@@ -684,7 +728,7 @@ impl ArisEnv {
                 &mut self.zf,
                 &self.channel,
                 &mut self.phases,
-                &mut self.trial,
+                &mut self.search,
                 search,
                 self.noise_w,
                 p_max,
@@ -770,6 +814,13 @@ impl ArisEnv {
         }
     }
 
+    /// Slot evaluations (one zero-forcing and water-filling solve each) that this
+    /// environment's phase searches have made, in `step` and [`ArisEnv::hover_sum_rate`]: the
+    /// search's cost, counted.
+    pub fn phase_evaluations(&self) -> u64 {
+        self.search.evaluations
+    }
+
     /// Expected sum-rate of ARIS hovering level at `positions_xy` (height H), averaged over
     /// `draws` fading draws from `seed`, with phases from `search` (the phase-optimized
     /// reference). Used by the `go-to-best` reference; does not touch the episode state.
@@ -797,7 +848,7 @@ impl ArisEnv {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut phases = vec![0.0; self.phases.len()];
-        let mut trial = phases.clone();
+        let mut scratch = SearchScratch::new(phases.len());
         let mut total = 0.0;
         for _ in 0..draws.max(1) {
             self.ws
@@ -809,12 +860,13 @@ impl ArisEnv {
                 &mut self.zf,
                 &self.channel,
                 &mut phases,
-                &mut trial,
+                &mut scratch,
                 search,
                 self.noise_w,
                 self.config.channel.bs_power_w,
             )?;
         }
+        self.search.evaluations += scratch.evaluations;
         Ok(total / draws.max(1) as f64)
     }
 }
@@ -838,7 +890,7 @@ impl RateMap {
         let n = Self::GRID;
         let region = *env.dynamics.region();
         let starts: Vec<Vec2> = env.states.iter().map(|s| s.position_m.xy()).collect();
-        let fixed = PhaseSearch { levels: 1, sweeps: 0 };
+        let fixed = PhaseSearch::grid(1, 0);
         let mut values = vec![0.0; n * n];
         for gx in 0..n {
             for gy in 0..n {
@@ -880,29 +932,106 @@ fn slot_rate(
         .sum_rate)
 }
 
-/// Coordinate descent over a grid of phases; leaves the best phases in `phases` and the
-/// workspaces holding their solution. Only improvements are accepted, so the result is never
-/// worse than the starting phases.
+/// Buffers of [`search_phases`], and the previous slot's chosen phases for its warm start.
+#[derive(Debug, Clone, PartialEq)]
+struct SearchScratch {
+    trial: Vec<f64>,
+    start: Vec<f64>,
+    best: Vec<f64>,
+    /// The last chosen phases, valid when `has_previous` (not at the start of an episode).
+    previous: Vec<f64>,
+    has_previous: bool,
+    /// Slot evaluations (zero forcing and water-filling) of every search so far.
+    evaluations: u64,
+}
+
+impl SearchScratch {
+    fn new(n: usize) -> Self {
+        Self {
+            trial: vec![0.0; n],
+            start: vec![0.0; n],
+            best: vec![0.0; n],
+            previous: vec![0.0; n],
+            has_previous: false,
+            evaluations: 0,
+        }
+    }
+}
+
+/// The phase search of a slot: from `phases`, the previous slot's phases (`search.warm`) and
+/// `search.starts` random starts, each given coordinate descent over a grid and `search.refine`
+/// rounds of ± δ refinement. Leaves the best phases in `phases` and the workspaces holding
+/// their solution. Only improvements are accepted, so the result is never worse than the
+/// starting phases.
 #[allow(clippy::too_many_arguments)]
 fn search_phases(
     ws: &mut ChannelWorkspace,
     zf: &mut ZfWorkspace,
     model: &ChannelModel,
     phases: &mut [f64],
+    scratch: &mut SearchScratch,
+    search: PhaseSearch,
+    noise_w: f64,
+    p_max: f64,
+) -> Result<f64, EnvError> {
+    let SearchScratch {
+        trial,
+        start,
+        best: best_phases,
+        previous,
+        has_previous,
+        evaluations,
+    } = scratch;
+    let mut best = descend(ws, zf, model, phases, trial, evaluations, search, noise_w, p_max)?;
+    best_phases.copy_from_slice(phases);
+    let warm = (search.warm && *has_previous).then_some(&*previous);
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5EA2_C4E5);
+    for k in 0..search.starts + usize::from(warm.is_some()) {
+        match (k, warm) {
+            (0, Some(w)) => start.copy_from_slice(w),
+            _ => start.iter_mut().for_each(|p| *p = rng.random_range(0.0..TAU)),
+        }
+        let r = descend(ws, zf, model, start, trial, evaluations, search, noise_w, p_max)?;
+        if r > best {
+            best = r;
+            best_phases.copy_from_slice(start);
+        }
+    }
+    phases.copy_from_slice(best_phases);
+    previous.copy_from_slice(phases);
+    *has_previous = true;
+    // Leave the workspaces holding the chosen phases' solution.
+    *evaluations += 1;
+    slot_rate(ws, zf, model, phases, noise_w, p_max)
+}
+
+/// One start of [`search_phases`]: the grid sweeps, then the refinement; returns the rate of
+/// the phases it leaves in `phases`.
+#[allow(clippy::too_many_arguments)]
+fn descend(
+    ws: &mut ChannelWorkspace,
+    zf: &mut ZfWorkspace,
+    model: &ChannelModel,
+    phases: &mut [f64],
     trial: &mut [f64],
+    evaluations: &mut u64,
     search: PhaseSearch,
     noise_w: f64,
     p_max: f64,
 ) -> Result<f64, EnvError> {
     let levels = search.levels.max(1);
-    let mut best = slot_rate(ws, zf, model, phases, noise_w, p_max)?;
+    let mut rate = |trial: &[f64]| {
+        *evaluations += 1;
+        slot_rate(ws, zf, model, trial, noise_w, p_max)
+    };
+    let mut best = rate(phases)?;
     trial.copy_from_slice(phases);
     for _ in 0..search.sweeps {
         let mut improved = false;
         for idx in 0..phases.len() {
             for g in 0..levels {
                 trial[idx] = TAU * g as f64 / levels as f64;
-                let r = slot_rate(ws, zf, model, trial, noise_w, p_max)?;
+                let r = rate(trial)?;
                 if r > best {
                     best = r;
                     phases[idx] = trial[idx];
@@ -915,8 +1044,23 @@ fn search_phases(
             break;
         }
     }
-    // Leave the workspaces holding the chosen phases' solution.
-    slot_rate(ws, zf, model, phases, noise_w, p_max)
+    let mut delta = PI / levels as f64;
+    for _ in 0..search.refine {
+        for idx in 0..phases.len() {
+            for step in [delta, -delta] {
+                trial[idx] = wrap_two_pi(phases[idx] + step);
+                let r = rate(trial)?;
+                if r > best {
+                    best = r;
+                    phases[idx] = trial[idx];
+                    break;
+                }
+            }
+            trial[idx] = phases[idx];
+        }
+        delta *= 0.5;
+    }
+    Ok(best)
 }
 
 /// The ground users: from the config, or uniform in the region from the scenario seed.

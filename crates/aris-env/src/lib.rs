@@ -24,7 +24,7 @@
 /// order of random draws, an observation or a reward term), and it is part of every cached
 /// run's and reference's key (`aris-experiment`), so a result of an older model is never
 /// reused. Version 1 is the model of the first published figures.
-pub const MODEL_VERSION: u32 = 1;
+pub const MODEL_VERSION: u32 = 2;
 
 mod config;
 mod env;

@@ -198,7 +198,7 @@ impl Default for GoToBestOptions {
         Self {
             grid: 16,
             draws: 3,
-            search: PhaseSearch { levels: 8, sweeps: 1 },
+            search: PhaseSearch::grid(8, 1),
             seed: 0x6070_be57,
             accel_fraction: 0.8,
             score_flight: false,
@@ -216,7 +216,7 @@ impl GoToBestOptions {
     pub fn fixed_phases() -> Self {
         Self {
             draws: 8,
-            search: PhaseSearch { levels: 1, sweeps: 0 },
+            search: PhaseSearch::grid(1, 0),
             score_flight: true,
             ..Self::default()
         }
@@ -387,7 +387,7 @@ impl Default for CemOptions {
             iterations: 12,
             block_slots: 10,
             fading_seeds: vec![9001, 9002],
-            search: PhaseSearch { levels: 8, sweeps: 1 },
+            search: PhaseSearch::grid(8, 1),
             init_std: 0.1,
             seed: 0xce11,
             warm_start: true,

@@ -309,6 +309,44 @@ fn phase_optimized_is_never_worse_than_the_policys_phases() {
     );
 }
 
+#[test]
+fn the_phase_search_comes_within_a_few_percent_of_a_much_finer_one() {
+    // Issue 21: at go-to-best's hover points the former 16 × 2 grid left 3.5–7% of a 64 × 6,
+    // eight-start search's rate unused; the default search (warm start, two random starts,
+    // refinement) keeps within 1% on 30 draws (examples/phase_search.rs). Here 6 draws of a
+    // seed that example did not tune on, with a margin.
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    for xy in [
+        aris_dynamics::Vec2::new(90.0, 80.0),
+        aris_dynamics::Vec2::new(60.0, 60.0),
+    ] {
+        let fine = env.hover_sum_rate(&[xy], 6, PhaseSearch::fine(), 13).unwrap();
+        let before = env.phase_evaluations();
+        let ours = env.hover_sum_rate(&[xy], 6, PhaseSearch::default(), 13).unwrap();
+        let evaluations = env.phase_evaluations() - before;
+        let former = env.hover_sum_rate(&[xy], 6, PhaseSearch::grid(16, 2), 13).unwrap();
+        assert!(ours >= 0.98 * fine, "{ours} vs the fine search's {fine}");
+        assert!(ours > former, "{ours} vs the former grid's {former}");
+        assert!(evaluations <= 2 * 6 * 130, "{evaluations} slot evaluations for 6 draws");
+    }
+}
+
+#[test]
+fn the_warm_start_begins_afresh_each_episode() {
+    // The search starts from the previous slot's phases, but never across episodes: an
+    // episode replays bit for bit whatever ran before it.
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let wiggle = |l: usize, a: &mut [f64]| {
+        a.iter_mut()
+            .enumerate()
+            .for_each(|(i, x)| *x = ((l + i) as f64).sin() * 0.3)
+    };
+    let first = episode_bits(&mut env, 5, &wiggle);
+    episode_bits(&mut env, 6, &wiggle);
+    assert_eq!(episode_bits(&mut env, 5, &wiggle), first);
+}
+
 /// Hover with one constant phase vector.
 struct HoverWithPhases(Vec<f64>);
 
