@@ -23,6 +23,7 @@ mod policy_eval;
 pub mod report;
 mod rows;
 mod run;
+pub mod stats;
 mod tables;
 
 pub use aris_rl::AnyAgent;
