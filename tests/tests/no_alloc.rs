@@ -41,17 +41,20 @@ fn allocations() -> usize {
 
 #[test]
 fn an_environment_step_allocates_nothing() {
-    use aris_env::{ArisEnv, EnvConfig, PhaseMode, PhaseSearch, Scheme};
-    for (scheme, n_aris, eps, optimized) in [
-        (Scheme::Proposed, 1, 0.0, false),
-        (Scheme::RandomPhase, 2, 2.0, false),
-        (Scheme::Proposed, 1, 0.0, true),
+    use aris_env::{ArisEnv, EnvConfig, EnvRole, PhaseDesign, PhaseMode, PhaseSearch, Scheme};
+    for (scheme, design, n_aris, eps, optimized) in [
+        (Scheme::Proposed, PhaseDesign::Learned, 1, 0.0, false),
+        (Scheme::Proposed, PhaseDesign::Random, 2, 2.0, false),
+        (Scheme::Proposed, PhaseDesign::Learned, 1, 0.0, true),
+        (Scheme::IgnoreTilt, PhaseDesign::Optimized, 1, 0.0, false),
     ] {
         let mut cfg = EnvConfig::default();
         cfg.scheme.name = scheme;
+        cfg.mdp.phases = design;
         cfg.scheme.n_aris = n_aris;
         cfg.scheme.position_error_std_m = eps;
-        let mut env = ArisEnv::new(cfg).unwrap();
+        // Evaluated, ignore-tilt's search designs on a second (level-RIS) channel.
+        let mut env = ArisEnv::with_role(cfg, EnvRole::Evaluate).unwrap();
         if optimized {
             env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
         }
@@ -68,7 +71,7 @@ fn an_environment_step_allocates_nothing() {
         assert_eq!(
             allocations() - before,
             0,
-            "{scheme} with {n_aris} ARIS: step or reset allocated"
+            "{scheme}, {design} phases, {n_aris} ARIS: step or reset allocated"
         );
         assert!(total.is_finite());
     }

@@ -148,7 +148,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         f(&mut c.mdp);
         c
     };
-    let hybrid = with(&|m| m.phases = aris_env::PhaseControl::Optimized);
+    let hybrid = with(&|m| m.phases = aris_env::PhaseDesign::Optimized);
     let variants: [(&'static str, EnvConfig); 6] = [
         ("env/step/paper", paper),
         (

@@ -259,7 +259,7 @@ struct ReferencesArgs {
     /// environment file (e.g. configs/paper.toml; default: the paper's scenario)
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// proposed | no-tilt | ignore-tilt | fixed | random-phase (default: the file's)
+    /// proposed | no-tilt | ignore-tilt | fixed (default: the file's; random phases are `--set mdp.phases=random`)
     #[arg(long, value_name = "S", value_parser = scheme)]
     scheme: Option<aris_env::Scheme>,
     /// fading seeds 1..=N

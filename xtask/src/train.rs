@@ -26,7 +26,7 @@ pub struct TrainArgs {
     /// sac-per (default) | sac | ppo | ddpg
     #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(|e| crate::rule(e.into())))]
     algo: Option<Algo>,
-    /// proposed (default) | no-tilt | ignore-tilt | fixed | random-phase
+    /// proposed (default) | no-tilt | ignore-tilt | fixed (the phase design is `mdp.phases`)
     #[arg(long, value_name = "S", value_parser = crate::scheme)]
     scheme: Option<aris_env::Scheme>,
     /// environment steps (default: the budget's; paper 150000, quick 30000, smoke 600)

@@ -309,15 +309,19 @@ fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
     let results = temp_dir("figures");
     let r = results.to_str().unwrap();
-    for (id, rows) in [("fig10b", 3), ("fig4c", 3)] {
+    // fig10b: three points of one seed each; fig4c: the smoke budget's two compared seeds.
+    for (id, rows) in [("fig10b", 3), ("fig4c", 2)] {
         let o = xtask(&["figure", id, "--budget", "smoke", "--jobs", "2", "--results", r]);
         assert!(o.status.success(), "{}", text(&o));
         let (header, body) = csv_rows(&results.join(id).join(format!("{id}.csv")));
         assert_eq!(
             header.join(","),
-            "figure,series,x,mean_sum_rate,std_sum_rate,episodes,mean_return,mean_energy_j,mean_violations,steps,source"
+            "figure,series,x,mean_sum_rate,ci_low,ci_high,seeds,feasible,feasible_seeds,episodes,mean_return,\
+             mean_energy_j,mean_violations,steps,source"
         );
         assert_eq!(body.len(), rows, "{id}: one row per point");
+        let (_, seeds) = csv_rows(&results.join(id).join(format!("{id}_seeds.csv")));
+        assert_eq!(seeds.len(), rows, "{id}: one seed per point at the smoke budget");
         assert!(
             body.iter()
                 .all(|row| row[0] == id && row[3].parse::<f64>().unwrap() > 0.0)
@@ -327,7 +331,11 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
         // A second call trains nothing.
         let o = xtask(&["figure", id, "--budget", "smoke", "--results", r]);
         let out = String::from_utf8_lossy(&o.stdout);
-        assert!(out.contains("(0 run(s) trained, 3 reused)"), "{}", text(&o));
+        assert!(
+            out.contains(&format!("(0 run(s) trained, {rows} reused)")),
+            "{}",
+            text(&o)
+        );
     }
 
     // The job-file path gives the same CSV as the in-process one.

@@ -4,7 +4,7 @@
 //! `absolute` or `hybrid` (the `[mdp]` keys of docs/rl.md): the difference in instructions to
 //! `paper`, over the steps, is the lever's cost per step (run with EPISODES = 0 to subtract
 //! the set-up, which for `shaping` includes its hover-rate map).
-use aris_env::{ActionLayer, ArisEnv, AttitudeAction, EnergyObservation, EnvConfig, PhaseControl};
+use aris_env::{ActionLayer, ArisEnv, AttitudeAction, EnergyObservation, EnvConfig, PhaseDesign};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -18,7 +18,7 @@ fn main() {
         "energy-margin" => m.energy_observation = EnergyObservation::Margin,
         "shaping" => m.shaping_slots = 10.0,
         "absolute" => m.attitude_action = AttitudeAction::Absolute,
-        "hybrid" => m.phases = PhaseControl::Optimized,
+        "hybrid" => m.phases = PhaseDesign::Optimized,
         other => panic!("unknown lever `{other}`"),
     }
     let mut env = ArisEnv::new(config).expect("valid config");

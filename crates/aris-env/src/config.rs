@@ -345,21 +345,57 @@ pub enum EnergyObservation {
     Margin,
 }
 
-/// Who chooses the RIS phases of each slot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The phase design: how each slot's RIS phases are chosen, an axis orthogonal to the scheme
+/// (which physics the RIS sees and whether it flies). Every design but `learned` takes the
+/// phases out of the action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum PhaseControl {
-    /// The paper: the action carries the N̄ phases (or the scheme draws them).
+pub enum PhaseDesign {
+    /// The paper's MDP: the action carries the N̄ phases, chosen without channel state (the
+    /// observation holds none).
     #[default]
-    Action,
-    /// The hybrid scheme: the action is the attitude change only, and each slot's phases come
-    /// from the phase search on the realized channel (as W comes from zero forcing).
-    Optimized,
-    /// The action is the attitude change only, and every sub-surface keeps action 0's phase π
-    /// (flight alone, as go-to-best with fixed phases flies). Schemes whose action carries no
-    /// attitude (`fixed`) keep their phase actions, and `random-phase` its random phases.
+    #[cfg_attr(feature = "serde", serde(alias = "action"))]
+    Learned,
+    /// Every sub-surface keeps one phase, π (action 0's): the design without channel state
+    /// (flight alone, as go-to-best with fixed phases flies).
     Fixed,
+    /// Phases uniform in [0, 2π) each slot (the paper's "random phase" baseline).
+    Random,
+    /// Each slot's phases searched on the slot's realized channel ([`crate::PhaseSearch`]),
+    /// as zero forcing chooses W from it: the hybrid scheme.
+    Optimized,
+}
+
+impl PhaseDesign {
+    /// Every design.
+    pub const ALL: [PhaseDesign; 4] = [
+        PhaseDesign::Learned,
+        PhaseDesign::Fixed,
+        PhaseDesign::Random,
+        PhaseDesign::Optimized,
+    ];
+
+    /// The name in configuration files (`mdp.phases`) and series labels.
+    pub const fn name(self) -> &'static str {
+        match self {
+            PhaseDesign::Learned => "learned",
+            PhaseDesign::Fixed => "fixed",
+            PhaseDesign::Random => "random",
+            PhaseDesign::Optimized => "optimized",
+        }
+    }
+
+    /// Whether the action carries the phases.
+    pub const fn in_action(self) -> bool {
+        matches!(self, PhaseDesign::Learned)
+    }
+}
+
+impl std::fmt::Display for PhaseDesign {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// The MDP's departures from the paper, each off by default (docs/model.md lists them with
@@ -383,8 +419,8 @@ pub struct MdpConfig {
     /// level to the end needs (plus levelling out from that tilt), the roll and pitch head for
     /// level instead (yaw unchanged).
     pub energy_guard: bool,
-    /// Who chooses the phases.
-    pub phases: PhaseControl,
+    /// The phase design.
+    pub phases: PhaseDesign,
     /// κ of the potential-based shaping (Ng et al., 1999) added to the learner's reward,
     /// `F = γ Φ(s') − Φ(s)` with `Φ(s) = κ m(q)`, where m is the expected slot sum-rate of
     /// hovering level at q with fixed phases (a 16 × 16 map of the region, bilinear), and
@@ -404,7 +440,7 @@ impl Default for MdpConfig {
             keep_region: true,
             energy_observation: EnergyObservation::Remaining,
             energy_guard: false,
-            phases: PhaseControl::Action,
+            phases: PhaseDesign::Learned,
             shaping_slots: 0.0,
             shaping_gamma: 0.99,
         }
@@ -769,16 +805,6 @@ impl EnvConfig {
         non_negative("mdp.shaping_slots", m.shaping_slots)?;
         if !(0.0..=1.0).contains(&m.shaping_gamma) {
             return Err(invalid("mdp.shaping_gamma", m.shaping_gamma, "must lie in [0, 1]"));
-        }
-        if m.phases == PhaseControl::Optimized && !(sc.name.controls_attitude() && sc.name.controls_phases()) {
-            return Err(invalid(
-                "mdp.phases",
-                "optimized",
-                format!(
-                    "needs a scheme whose action carries attitude and phases (proposed, no-tilt, ignore-tilt), not `{}`",
-                    sc.name
-                ),
-            ));
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! The environment: reset, step, observation, info (spec section 9).
 
-use crate::config::{ActionLayer, AttitudeAction, EnergyObservation, EnvConfig, PhaseControl};
+use crate::config::{ActionLayer, AttitudeAction, EnergyObservation, EnvConfig, PhaseDesign};
 use crate::error::{ConfigError, EnvError};
 use crate::scheme::{EnvRole, Scheme};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
@@ -33,7 +33,8 @@ pub const ATTITUDE_ACTIONS: usize = 3;
 /// How phases are chosen in `step`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum PhaseMode {
-    /// From the action (or uniform at random under `random-phase`).
+    /// As the phase design gives them: from the action (`learned`), π (`fixed`, and where
+    /// `optimized` starts), or uniform at random (`random`).
     #[default]
     FromAction,
     /// The `phase-optimized` reference: per slot, coordinate descent over a grid of the N̄
@@ -255,8 +256,11 @@ pub struct ArisEnv {
     n_aris: usize,
     n_sub: usize,
     per_aris_action: usize,
-    /// `mdp.phases` takes the phases out of the action (fixed at π, or searched).
-    phases_from_env: bool,
+    /// `mdp.phases`.
+    design: PhaseDesign,
+    /// The level-RIS channel of the slot's fading draw, on which `ignore-tilt`'s phase search
+    /// designs in evaluation (its rate is then that of the tilted channel).
+    ws_level: Option<ChannelWorkspace>,
     hover_power_w: f64,
     rate_map: Option<RateMap>,
     states: Vec<FlightState>,
@@ -296,12 +300,11 @@ impl ArisEnv {
         let users = user_positions(&config);
         let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
         let scheme = config.scheme.name;
-        let hybrid = config.mdp.phases == PhaseControl::Optimized;
-        // `mdp.phases` other than `action` takes the phases out of an action that also carries
-        // attitude; the fixed RIS (phases only) keeps them.
-        let phases_from_env =
-            scheme.controls_attitude() && scheme.controls_phases() && config.mdp.phases != PhaseControl::Action;
-        let phases_in_action = scheme.controls_phases() && !phases_from_env;
+        let design = config.mdp.phases;
+        let ws_level = (scheme == Scheme::IgnoreTilt && role == EnvRole::Evaluate)
+            .then(|| ChannelWorkspace::new(&channel, k, n_aris));
+        let hybrid = design == PhaseDesign::Optimized;
+        let phases_in_action = design.in_action();
         let per_aris_action = if scheme.controls_attitude() {
             ATTITUDE_ACTIONS
         } else {
@@ -344,7 +347,8 @@ impl ArisEnv {
             n_aris,
             n_sub,
             per_aris_action,
-            phases_from_env,
+            design,
+            ws_level,
             hover_power_w,
             rate_map: None,
             states: vec![FlightState::at_rest(Vec3::zeros()); n_aris],
@@ -437,8 +441,8 @@ impl ArisEnv {
     }
     /// Length of the action, all entries in [-1, 1]. Per ARIS, concatenated: `[Δφ, Δθ, Δψ]`
     /// (scaled by the per-slot limits) unless the scheme is `fixed`, then the N̄ phases
-    /// (`φ = π (a + 1)`) unless the scheme is `random-phase` or `mdp.phases` is `fixed` or
-    /// `optimized` (the fixed RIS keeps its phases). Proposed: 3 + N̄ = 7 by default, else 3.
+    /// (`φ = π (a + 1)`) under the `learned` phase design only. Proposed: 3 + N̄ = 7 by
+    /// default, 3 under the other designs; the fixed RIS: N̄, or 0 (nothing to learn).
     pub fn action_dim(&self) -> usize {
         self.n_aris * self.per_aris_action
     }
@@ -642,20 +646,23 @@ impl ArisEnv {
                 .map_err(|e| EnvError::Physics(e.to_string()))?; // (13)
             self.energy_used[i] += p_fly * slot_s;
             let phases = &mut self.phases[i * self.n_sub..(i + 1) * self.n_sub];
-            if self.phases_from_env {
-                phases.fill(PI); // action 0's phase: kept, or where the search starts
-            } else if scheme.controls_phases() {
-                let off = if scheme.controls_attitude() {
-                    ATTITUDE_ACTIONS
-                } else {
-                    0
-                };
-                for (ph, &x) in phases.iter_mut().zip(&a[off..]) {
-                    *ph = PI * (x + 1.0);
+            match self.design {
+                PhaseDesign::Learned => {
+                    let off = if scheme.controls_attitude() {
+                        ATTITUDE_ACTIONS
+                    } else {
+                        0
+                    };
+                    for (ph, &x) in phases.iter_mut().zip(&a[off..]) {
+                        *ph = PI * (x + 1.0);
+                    }
                 }
-            } else {
-                for ph in phases.iter_mut() {
-                    *ph = self.extra.random_range(0.0..TAU);
+                // Action 0's phase: kept, or where the search starts.
+                PhaseDesign::Fixed | PhaseDesign::Optimized => phases.fill(PI),
+                PhaseDesign::Random => {
+                    for ph in phases.iter_mut() {
+                        *ph = self.extra.random_range(0.0..TAU);
+                    }
                 }
             }
             // Position uncertainty (54, 55): the channel sees q̂ = q + Δq, Δq ~ N(0, ε0² I).
@@ -710,26 +717,46 @@ impl ArisEnv {
         }
 
         // Channel, beamforming, rate.
+        let p_max = self.config.channel.bs_power_w;
+        // Ignoring tilt, a phase designer searches the level-RIS channel of the same fading
+        // draw; the slot then gets the rate of those phases on the true, tilted channel.
+        let mut designed_elsewhere = false;
+        if let (Some(level), PhaseMode::Optimized(search)) = (self.ws_level.as_mut(), self.phase_mode) {
+            let mut same_draw = self.fading.clone();
+            level
+                .realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut same_draw)
+                .map_err(|e| EnvError::Physics(e.to_string()))?;
+            search_phases(
+                level,
+                &mut self.zf,
+                &self.channel,
+                &mut self.phases,
+                &mut self.search,
+                search,
+                self.noise_w,
+                p_max,
+            )?;
+            designed_elsewhere = true;
+        }
         self.ws
             .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
             .map_err(|e| EnvError::Physics(e.to_string()))?;
-        let p_max = self.config.channel.bs_power_w;
         let sum_rate = match self.phase_mode {
-            PhaseMode::FromAction => slot_rate(
-                &mut self.ws,
-                &mut self.zf,
-                &self.channel,
-                &self.phases,
-                self.noise_w,
-                p_max,
-            )?,
-            PhaseMode::Optimized(search) => search_phases(
+            PhaseMode::Optimized(search) if !designed_elsewhere => search_phases(
                 &mut self.ws,
                 &mut self.zf,
                 &self.channel,
                 &mut self.phases,
                 &mut self.search,
                 search,
+                self.noise_w,
+                p_max,
+            )?,
+            _ => slot_rate(
+                &mut self.ws,
+                &mut self.zf,
+                &self.channel,
+                &self.phases,
                 self.noise_w,
                 p_max,
             )?,

@@ -37,7 +37,7 @@ mod trajectory;
 
 pub use config::{
     ActionLayer, AttitudeAction, ChannelConfig, DirectLinkKind, EnergyObservation, EnvConfig, MdpConfig,
-    PLAUSIBLE_RANGES, PhaseControl, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig, SeedConfig, UavConfig,
+    PLAUSIBLE_RANGES, PhaseDesign, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig, SeedConfig, UavConfig,
 };
 pub use env::{ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo};
 pub use error::{ConfigError, EnvError};

@@ -1,24 +1,25 @@
-//! The schemes of the paper (spec section 10) and which physics each uses.
+//! The schemes of the paper (spec section 10) and which physics each uses. How the phases
+//! are chosen is the other axis, [`crate::PhaseDesign`]: the paper's "random phase" baseline
+//! is the proposed scheme with `mdp.phases = "random"`.
 
 use aris_channel::RisMount;
 
-/// A scheme: which physics the RIS sees and what the agent controls.
+/// A scheme: which physics the RIS sees and whether the ARIS flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Scheme {
-    /// Tilt-aware: the true tilted normal and body-frame steering; controls ΔΦ and phases.
+    /// Tilt-aware: the true tilted normal and body-frame steering; controls ΔΦ.
     #[default]
     Proposed,
     /// "ARIS without tilting": the RIS is held level (R = I for gain and steering); the
-    /// dynamics are unchanged; controls ΔΦ and phases.
+    /// dynamics are unchanged; controls ΔΦ.
     NoTilt,
-    /// Trained in the no-tilt physics, evaluated in the true tilted physics.
+    /// Trained in the no-tilt physics, evaluated in the true tilted physics (and under
+    /// `optimized` phases, its phase search sees the level-RIS channel too).
     IgnoreTilt,
-    /// The ARIS hovers level at `scheme.fixed_position_m`; controls the phases only.
+    /// The ARIS hovers level at `scheme.fixed_position_m`; no attitude in the action.
     Fixed,
-    /// True physics with phases uniform in [0, 2π) each slot; controls ΔΦ only.
-    RandomPhase,
 }
 
 /// The role an environment plays: training or evaluation (not to be confused with the RIS
@@ -35,13 +36,7 @@ pub enum EnvRole {
 
 impl Scheme {
     /// Every scheme, in the order of the paper's comparisons.
-    pub const ALL: [Scheme; 5] = [
-        Scheme::Proposed,
-        Scheme::NoTilt,
-        Scheme::IgnoreTilt,
-        Scheme::Fixed,
-        Scheme::RandomPhase,
-    ];
+    pub const ALL: [Scheme; 4] = [Scheme::Proposed, Scheme::NoTilt, Scheme::IgnoreTilt, Scheme::Fixed];
 
     /// The name used in configs and on the command line.
     pub fn name(self) -> &'static str {
@@ -50,7 +45,6 @@ impl Scheme {
             Scheme::NoTilt => "no-tilt",
             Scheme::IgnoreTilt => "ignore-tilt",
             Scheme::Fixed => "fixed",
-            Scheme::RandomPhase => "random-phase",
         }
     }
 
@@ -66,11 +60,6 @@ impl Scheme {
     pub fn controls_attitude(self) -> bool {
         self != Scheme::Fixed
     }
-
-    /// Whether the action carries the phase shifts.
-    pub fn controls_phases(self) -> bool {
-        self != Scheme::RandomPhase
-    }
 }
 
 impl std::fmt::Display for Scheme {
@@ -82,6 +71,11 @@ impl std::fmt::Display for Scheme {
 impl std::str::FromStr for Scheme {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
+        if s == "random-phase" {
+            return Err(
+                "`random-phase` is a phase design now: scheme `proposed` with `mdp.phases = \"random\"`".into(),
+            );
+        }
         Scheme::ALL.into_iter().find(|x| x.name() == s).ok_or_else(|| {
             let names: Vec<_> = Scheme::ALL.iter().map(|x| x.name()).collect();
             format!("unknown scheme `{s}` (known: {})", names.join(", "))

@@ -184,7 +184,7 @@ fn fixed_ris_never_moves() {
 #[test]
 fn random_phase_ignores_phase_actions() {
     let mut cfg = EnvConfig::default();
-    cfg.scheme.name = Scheme::RandomPhase;
+    cfg.mdp.phases = PhaseDesign::Random;
     let mut env = ArisEnv::new(cfg).unwrap();
     assert_eq!(env.action_dim(), 3);
     env.reset(Some(4));

@@ -176,8 +176,41 @@ fn energy_margin_starts_at_one_and_is_zero_when_only_hovering_fits() {
 }
 
 #[test]
+fn ignoring_tilt_the_phase_search_designs_on_the_level_channel() {
+    // Evaluated, ignore-tilt flies the tilted physics but its phase search sees the level-RIS
+    // channel of the same fading draw: it chooses exactly the no-tilt scheme's phases, and
+    // gets their rate on the tilted channel.
+    let config = |scheme| {
+        let mut c = with(|m| m.phases = PhaseDesign::Optimized);
+        c.scheme.name = scheme;
+        c
+    };
+    let mut ignore = ArisEnv::with_role(config(Scheme::IgnoreTilt), EnvRole::Evaluate).unwrap();
+    let mut level = ArisEnv::with_role(config(Scheme::NoTilt), EnvRole::Evaluate).unwrap();
+    let mut aware = ArisEnv::with_role(config(Scheme::Proposed), EnvRole::Evaluate).unwrap();
+    let a = [0.4, -0.3, 0.1];
+    let (mut r_ignore, mut r_aware) = (0.0, 0.0);
+    for env in [&mut ignore, &mut level, &mut aware] {
+        env.reset(Some(8));
+    }
+    for _ in 0..12 {
+        let p_level = level.step(&a).unwrap().info.phases_rad.clone();
+        let s = ignore.step(&a).unwrap();
+        assert_eq!(s.info.phases_rad, p_level);
+        r_ignore += s.info.terms.sum_rate;
+        let s = aware.step(&a).unwrap();
+        assert_eq!(s.info.aris[0].position_m, ignore.info().aris[0].position_m);
+        r_aware += s.info.terms.sum_rate;
+    }
+    assert!(
+        r_ignore < r_aware,
+        "designing on the wrong channel costs rate: {r_ignore} vs {r_aware}"
+    );
+}
+
+#[test]
 fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
-    let cfg = with(|m| m.phases = PhaseControl::Optimized);
+    let cfg = with(|m| m.phases = PhaseDesign::Optimized);
     let mut hybrid = ArisEnv::new(cfg.clone()).unwrap();
     assert_eq!(hybrid.action_dim(), 3);
     assert_eq!(hybrid.phase_mode(), PhaseMode::Optimized(PhaseSearch::default()));
@@ -196,11 +229,15 @@ fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
     let paper = run_episode(&mut ArisEnv::new(EnvConfig::default()).unwrap(), &mut Hover, 5, None).unwrap();
     assert_eq!(fixed.sum_rate.to_bits(), paper.sum_rate.to_bits());
 
-    let mut bad = cfg;
-    bad.scheme.name = Scheme::RandomPhase;
-    assert_eq!(
-        bad.validate().unwrap_err().to_string(),
-        "`mdp.phases` (optimized) needs a scheme whose action carries attitude and phases (proposed, no-tilt, ignore-tilt), not `random-phase`"
+    // The fixed RIS under a design without phase actions has nothing to act on.
+    let mut fixed_ris = cfg;
+    fixed_ris.scheme.name = Scheme::Fixed;
+    assert_eq!(ArisEnv::new(fixed_ris).unwrap().action_dim(), 0);
+    assert!(
+        "random-phase"
+            .parse::<Scheme>()
+            .unwrap_err()
+            .contains("mdp.phases = \"random\"")
     );
     let bad = with(|m| m.safety_margin = 0.7);
     assert!(

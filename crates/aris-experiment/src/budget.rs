@@ -74,6 +74,23 @@ impl Budget {
         }
     }
 
+    /// The training seeds of every point of a series that a claim compares: 5 (2 at the
+    /// smoke budget, which learns nothing).
+    pub const fn compared_seeds(self) -> &'static [u64] {
+        match self {
+            Budget::Smoke => &[1, 2],
+            Budget::Quick | Budget::Paper => &[1, 2, 3, 4, 5],
+        }
+    }
+
+    /// The training seeds of any other learned series: 3 (1 at the smoke budget).
+    pub const fn plotted_seeds(self) -> &'static [u64] {
+        match self {
+            Budget::Smoke => &[1],
+            Budget::Quick | Budget::Paper => &[1, 2, 3],
+        }
+    }
+
     /// The planner's effort for the CEM references at this budget.
     pub fn cem(self) -> CemOptions {
         match self {
@@ -133,9 +150,9 @@ mod tests {
 
     #[test]
     fn the_recipe_departs_and_paper_toml_brings_the_paper_mdp_back() {
-        use aris_env::{ActionLayer, PhaseControl};
+        use aris_env::{ActionLayer, PhaseDesign};
         let recipe = RunConfig::recipe(Budget::Paper);
-        assert_eq!(recipe.env.mdp.phases, PhaseControl::Fixed);
+        assert_eq!(recipe.env.mdp.phases, PhaseDesign::Fixed);
         assert_eq!(
             (recipe.env.mdp.action_layer, recipe.env.mdp.keep_region),
             (ActionLayer::Safe, false)
@@ -147,7 +164,7 @@ mod tests {
             (crate::PAPER_STEPS, vec![256, 256])
         );
         let quick = RunConfig::recipe(Budget::Quick);
-        assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseControl::Fixed));
+        assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseDesign::Fixed));
         let paper_toml =
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
         let back = RunConfig::resolve(&recipe, Some(&paper_toml), &[]).unwrap();

@@ -182,6 +182,14 @@ impl RunConfig {
         }
         self.backend()?;
         self.env.validate().map_err(|e| ExpError::Env(e.to_string()))?;
+        if self.env.scheme.name == aris_env::Scheme::Fixed && !self.env.mdp.phases.in_action() {
+            return Err(invalid(
+                "mdp.phases",
+                self.env.mdp.phases.to_string(),
+                "leaves the fixed RIS nothing to learn (it neither flies nor sets phases): \
+                 train it with `learned` phases, or evaluate it as a reference",
+            ));
+        }
         if !self.run.allow_unphysical {
             self.env.check_plausible().map_err(|e| {
                 ExpError::Env(format!(

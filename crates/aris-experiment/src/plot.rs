@@ -309,8 +309,9 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-/// A sweep figure: mean Σ sum-rate against the swept value, one line per series, error bars of
-/// one standard deviation over the evaluation episodes.
+/// A sweep figure: mean Σ sum-rate over training seeds against the swept value, one line per
+/// series, error bars of the 95% bootstrap interval over seeds, a cross on each infeasible
+/// point.
 pub fn sweep(rows: &[FigureRow], title: &str, x_label: &str, stem: &Path) -> Result<(), ExpError> {
     render!(stem, (1000, 700), draw_sweep(rows, title, x_label))
 }
@@ -329,10 +330,7 @@ fn draw_sweep<DB: DrawingBackend>(
         }
     }
     let (x0, x1) = range(rows.iter().map(|r| r.x));
-    let (y0, y1) = range(
-        rows.iter()
-            .flat_map(|r| [r.mean_sum_rate - r.std_sum_rate, r.mean_sum_rate + r.std_sum_rate]),
-    );
+    let (y0, y1) = range(rows.iter().flat_map(|r| [r.ci_low, r.ci_high]));
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 20))
         .margin(15)
@@ -356,16 +354,18 @@ fn draw_sweep<DB: DrawingBackend>(
             .label(*name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(width)));
         chart
-            .draw_series(pts.iter().map(|r| {
-                ErrorBar::new_vertical(
-                    r.x,
-                    r.mean_sum_rate - r.std_sum_rate,
-                    r.mean_sum_rate,
-                    r.mean_sum_rate + r.std_sum_rate,
-                    color.filled(),
-                    8,
-                )
-            }))
+            .draw_series(
+                pts.iter()
+                    .map(|r| ErrorBar::new_vertical(r.x, r.ci_low, r.mean_sum_rate, r.ci_high, color.filled(), 8)),
+            )
+            .map_err(e2s)?;
+        // An infeasible point (its policy breaks a limit) is marked with a cross.
+        chart
+            .draw_series(
+                pts.iter()
+                    .filter(|r| !r.feasible)
+                    .map(|r| Cross::new((r.x, r.mean_sum_rate), 9, color.stroke_width(2))),
+            )
             .map_err(e2s)?;
     }
     legend(&mut chart, SeriesLabelPosition::UpperLeft)?;

@@ -166,7 +166,9 @@ impl TrajectoryRow {
     }
 }
 
-/// One row of a figure's CSV (`results/{id}/{id}.csv`): one point.
+/// One row of a figure's CSV (`results/{id}/{id}.csv`): one series at one point, over its
+/// training seeds (a reference: its one deterministic evaluation, `seeds` = 0). The seeds'
+/// own rows are in the companion `{id}_seeds.csv` ([`SeedRow`]).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct FigureRow {
     /// Figure id.
@@ -176,10 +178,58 @@ pub struct FigureRow {
     /// Swept value.
     #[serde(serialize_with = "float")]
     pub x: f64,
+    /// Mean over the seeds of each seed's mean Σ sum-rate over the evaluation episodes,
+    /// bit/s/Hz.
+    #[serde(serialize_with = "float")]
+    pub mean_sum_rate: f64,
+    /// Lower bound of its 95% bootstrap interval over seeds (`stats::mean_interval`; the mean
+    /// itself for a reference).
+    #[serde(serialize_with = "float")]
+    pub ci_low: f64,
+    /// Upper bound of the interval.
+    #[serde(serialize_with = "float")]
+    pub ci_high: f64,
+    /// Training seeds (0 for a reference).
+    pub seeds: usize,
+    /// Whether every seed's evaluated policy is feasible (≤ 0.1 violations per episode and
+    /// within the energy budget): only feasible points enter a verdict.
+    pub feasible: bool,
+    /// Seeds whose evaluated policy is feasible.
+    pub feasible_seeds: usize,
+    /// Evaluation episodes per seed.
+    pub episodes: usize,
+    /// Mean return over seeds.
+    #[serde(serialize_with = "float")]
+    pub mean_return: f64,
+    /// Mean energy of all ARIS per episode over seeds, J.
+    #[serde(serialize_with = "float")]
+    pub mean_energy_j: f64,
+    /// Mean violations per episode over seeds.
+    #[serde(serialize_with = "float")]
+    pub mean_violations: f64,
+    /// Training steps per seed (0 for references).
+    pub steps: u64,
+    /// The first seed's run directory relative to the results folder, or the reference's name.
+    pub source: String,
+}
+
+/// One training seed of a figure's point (`results/{id}/{id}_seeds.csv`): what its evaluated
+/// policy gave, so anyone can recompute the figure's rows.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SeedRow {
+    /// Figure id.
+    pub figure: String,
+    /// Series.
+    pub series: String,
+    /// Swept value.
+    #[serde(serialize_with = "float")]
+    pub x: f64,
+    /// The training seed.
+    pub seed: u64,
     /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
     #[serde(serialize_with = "float")]
     pub mean_sum_rate: f64,
-    /// Its standard deviation.
+    /// Its standard deviation over the episodes.
     #[serde(serialize_with = "float")]
     pub std_sum_rate: f64,
     /// Evaluation episodes.
@@ -193,10 +243,33 @@ pub struct FigureRow {
     /// Mean violations per episode.
     #[serde(serialize_with = "float")]
     pub mean_violations: f64,
-    /// Training steps (0 for references).
+    /// Whether the evaluated policy is feasible.
+    pub feasible: bool,
+    /// Training steps.
     pub steps: u64,
-    /// The run directory relative to the results folder, or the reference's name.
+    /// The run directory relative to the results folder.
     pub source: String,
+}
+
+/// One point of a training seed's learning curve (`results/{id}/{id}_curves.csv`, convergence
+/// figures): the training episode return smoothed over the last 20 episodes, every 10th
+/// episode and the last, so that the convergence claims are rebuilt from committed files.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// Figure id.
+    pub figure: String,
+    /// Series.
+    pub series: String,
+    /// The training seed.
+    pub seed: u64,
+    /// Episodes finished.
+    pub episode: u64,
+    /// Environment steps.
+    pub step: u64,
+    /// Mean training-episode return of the last 20 episodes (`metrics.csv`'s
+    /// `episode_return`, as the learner saw it).
+    #[serde(serialize_with = "float")]
+    pub smoothed_return: f64,
 }
 
 /// The one row of a cached reference evaluation (`results/refs/{key}.csv`).

@@ -17,7 +17,7 @@ fn recipe_env() -> aris_env::EnvConfig {
     let mut cfg = aris_env::EnvConfig::default();
     cfg.uav.max_roll_rad = 0.33;
     cfg.uav.max_pitch_rad = 0.33;
-    cfg.mdp.phases = aris_env::PhaseControl::Fixed;
+    cfg.mdp.phases = aris_env::PhaseDesign::Fixed;
     cfg.mdp.action_layer = aris_env::ActionLayer::Safe;
     cfg.mdp.keep_region = false;
     cfg

@@ -191,10 +191,12 @@ pub(crate) fn finished(dir: &Path) -> bool {
 pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
     let mut out: Vec<(PathBuf, RunConfig)> = Vec::new();
     for p in &fig.points {
-        if let Source::Run(c) = &p.source {
-            let dir = run_dir(results, c);
-            if !finished(&dir) && !out.iter().any(|(d, _)| *d == dir) {
-                out.push((dir, (**c).clone()));
+        if let Source::Runs(configs) = &p.source {
+            for c in configs {
+                let dir = run_dir(results, c);
+                if !finished(&dir) && !out.iter().any(|(d, _)| *d == dir) {
+                    out.push((dir, c.clone()));
+                }
             }
         }
     }
@@ -328,7 +330,7 @@ mod tests {
         let f6 = figure(FigureId::Fig6, Budget::Smoke).unwrap();
         let f7b = figure(FigureId::Fig7b, Budget::Smoke).unwrap();
         let key = |f: &Figure, x: f64| match &f.points.iter().find(|p| p.x == x).unwrap().source {
-            Source::Run(c) => run_key(c),
+            Source::Runs(c) => run_key(&c[0]),
             Source::Reference(..) => unreachable!(),
         };
         assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
@@ -353,7 +355,11 @@ mod tests {
         assert_ne!(older, text, "the test drops a line that exists");
         let old = results.join("runs").join("00000000000000aa");
         std::fs::create_dir_all(&old).unwrap();
-        std::fs::write(old.join("config.toml"), &older).unwrap();
+        std::fs::write(
+            old.join("config.toml"),
+            format!("# aris model version {}\n{older}", aris_env::MODEL_VERSION),
+        )
+        .unwrap();
         std::fs::write(old.join("summary.json"), "{}").unwrap();
         let broken = results.join("runs").join("00000000000000bb");
         std::fs::create_dir_all(&broken).unwrap();

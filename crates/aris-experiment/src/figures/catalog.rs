@@ -1,16 +1,18 @@
 //! The paper's figures as data: [`FigureId`] lists them, [`figure`] defines each as points,
-//! every point a [`Series`] at an x value with its [`Source`]: a training run (a [`RunConfig`]:
-//! the recipe at the budget with typed [`Edit`]s) or a non-learning [`Reference`] on a run
-//! configuration's environment.
+//! every point a [`Series`] at an x value with its [`Source`]: training runs, one per seed (a
+//! [`RunConfig`]: the recipe at the budget with typed [`Edit`]s) or a non-learning
+//! [`Reference`] on a run configuration's environment.
 //!
 //! Invariant: a point's configuration is the budget's recipe with its edits applied in order
 //! and validated; two points with equal configurations are one run (the cache keys them).
+//! Every series a claim compares has [`Budget::compared_seeds`] training seeds per point, any
+//! other learned series [`Budget::plotted_seeds`].
 
 use crate::budget::Budget;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
 use aris_env::references::Reference;
-use aris_env::{PhaseControl, Scheme};
+use aris_env::{PhaseDesign, Scheme};
 
 /// What a figure draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,29 +35,44 @@ pub const FIGURE_REFERENCES: [Reference; 5] = [
     Reference::PlannedFixed,
 ];
 
-/// One arm of a comparison between learned runs: a scheme, the hybrid, or two ARIS.
+/// One arm of a comparison: a scheme under a phase design, or two ARIS.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Arm {
-    /// A scheme of the environment.
-    Scheme(Scheme),
-    /// The proposed scheme with each slot's phases from the phase search (`mdp.phases =
-    /// "optimized"`): learned flight, optimized phases.
-    Hybrid,
-    /// The proposed scheme with two ARIS.
-    TwoAris,
+    /// A scheme of the environment under a phase design.
+    Scheme(Scheme, PhaseDesign),
+    /// The proposed scheme with two ARIS under a phase design.
+    TwoAris(PhaseDesign),
 }
 
 impl Arm {
-    /// The name in series ("proposed", "random phase", "fixed RIS", ...).
-    pub const fn label(self) -> &'static str {
+    /// The paper's method as the recipe flies it, phases searched per slot.
+    pub const PROPOSED: Arm = Arm::Scheme(Scheme::Proposed, PhaseDesign::Optimized);
+    /// The best design without channel state: flight alone, all phases π.
+    pub const PROPOSED_FIXED: Arm = Arm::Scheme(Scheme::Proposed, PhaseDesign::Fixed);
+    /// The paper's random-phase baseline: learned flight, phases uniform each slot.
+    pub const RANDOM_PHASE: Arm = Arm::Scheme(Scheme::Proposed, PhaseDesign::Random);
+
+    /// The name in series ("proposed + optimized phases", "random phase", "fixed RIS + learned
+    /// phases", ...).
+    pub fn label(self) -> String {
+        let scheme = |s: Scheme| match s {
+            Scheme::Proposed => "proposed",
+            Scheme::NoTilt => "no-tilt",
+            Scheme::IgnoreTilt => "ignore-tilt",
+            Scheme::Fixed => "fixed RIS",
+        };
         match self {
-            Arm::Scheme(Scheme::Proposed) => "proposed",
-            Arm::Scheme(Scheme::NoTilt) => "no-tilt",
-            Arm::Scheme(Scheme::IgnoreTilt) => "ignore-tilt",
-            Arm::Scheme(Scheme::Fixed) => "fixed RIS",
-            Arm::Scheme(Scheme::RandomPhase) => "random phase",
-            Arm::Hybrid => "hybrid (optimized phases)",
-            Arm::TwoAris => "two ARIS",
+            Arm::RANDOM_PHASE => "random phase".into(),
+            Arm::Scheme(s, d) => format!("{} + {d} phases", scheme(s)),
+            Arm::TwoAris(d) => format!("two ARIS + {d} phases"),
+        }
+    }
+
+    /// The edits that make the recipe this arm.
+    pub fn edits(self) -> Vec<Edit> {
+        match self {
+            Arm::Scheme(s, d) => vec![Edit::Scheme(s), Edit::Phases(d)],
+            Arm::TwoAris(d) => vec![Edit::NAris(2), Edit::Phases(d)],
         }
     }
 }
@@ -69,9 +86,12 @@ pub enum Series {
     Algorithm(Algo),
     /// fig4a: SAC-PER on the paper's exact MDP (`configs/paper.toml`).
     PaperMdp,
-    /// An algorithm on one arm of a comparison ("SAC-PER / proposed", "PPO / proposed",
-    /// "SAC-PER / random phase", "SAC-PER / two ARIS", ...).
+    /// An algorithm on one arm of a comparison ("SAC-PER / proposed + optimized phases",
+    /// "SAC-PER / random phase", "SAC-PER / two ARIS + optimized phases", ...).
     Learned(Algo, Arm),
+    /// An arm with nothing to learn, evaluated hovering at its point: the fixed RIS with
+    /// phases searched per slot ("fixed RIS + optimized phases").
+    Unlearned(Arm),
     /// A non-learning reference ("hover (reference)", ...).
     Reference(Reference),
     /// A labelled variant of the default run ("lr 1e-4", "seed 2", "E_max = 8500 J", ...).
@@ -84,16 +104,18 @@ impl std::fmt::Display for Series {
             Series::Algorithm(a) => f.write_str(a.label()),
             Series::PaperMdp => f.write_str("SAC-PER (paper MDP)"),
             Series::Learned(a, arm) => write!(f, "{} / {}", a.label(), arm.label()),
+            Series::Unlearned(arm) => f.write_str(&arm.label()),
             Series::Reference(r) => write!(f, "{} (reference)", r.label()),
             Series::Variant(name) => f.write_str(name),
         }
     }
 }
 
-/// SAC-PER on the proposed scheme: the paper's method, the line every sweep is about.
-pub const SAC_PER: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::Proposed));
-/// fig4a's hybrid: learned flight, phases optimized per slot.
-pub const SAC_PER_HYBRID: Series = Series::Learned(Algo::SacPer, Arm::Hybrid);
+/// SAC-PER on the proposed scheme, phases searched per slot: the line every sweep is about.
+pub const SAC_PER: Series = Series::Learned(Algo::SacPer, Arm::PROPOSED);
+/// SAC-PER flying the proposed scheme with all phases π: the best design without channel
+/// state, beside every comparison.
+pub const SAC_PER_FIXED: Series = Series::Learned(Algo::SacPer, Arm::PROPOSED_FIXED);
 
 /// A typed change of a run configuration: what distinguishes a figure's point from the
 /// budget's recipe.
@@ -127,8 +149,8 @@ pub enum Edit {
     BsPowerW(f64),
     /// `uav.energy_budget_j`.
     EnergyBudgetJ(f64),
-    /// `mdp.phases`.
-    Phases(PhaseControl),
+    /// `mdp.phases`: the phase design.
+    Phases(PhaseDesign),
     /// The whole environment back to the paper's MDP (`configs/paper.toml` over the recipe:
     /// the run settings stay).
     PaperMdp,
@@ -175,8 +197,8 @@ pub fn edited(base: &RunConfig, edits: &[Edit]) -> Result<RunConfig, ExpError> {
 /// Where a point's numbers come from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Source {
-    /// A training run.
-    Run(Box<RunConfig>),
+    /// Training runs, one per training seed: equal configurations but `run.seed`.
+    Runs(Vec<RunConfig>),
     /// A reference on a run configuration's environment.
     Reference(Reference, Box<RunConfig>),
 }
@@ -307,52 +329,67 @@ const ALGORITHMS: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
 /// The definition of figure `id` at `budget`.
 pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
     let base = RunConfig::recipe(budget);
-    let run = |edits: &[Edit]| -> Result<Source, ExpError> { Ok(Source::Run(Box::new(edited(&base, edits)?))) };
+    let (compared, plotted) = (budget.compared_seeds(), budget.plotted_seeds());
+    // A point's runs: the recipe with `edits`, once per seed.
+    let runs = |edits: &[Edit], seeds: &[u64]| -> Result<Source, ExpError> {
+        let configs = seeds
+            .iter()
+            .map(|&seed| {
+                let mut e = edits.to_vec();
+                e.push(Edit::Seed(seed));
+                edited(&base, &e)
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Source::Runs(configs))
+    };
+    let with = |edits: &[Edit], more: &[Edit]| -> Vec<Edit> { edits.iter().chain(more).cloned().collect() };
     let point = |series: Series, x: f64, source: Source| Point { series, x, source };
-    // The schemes a sweep compares at each value: the paper's lines, then the references.
-    let sweep =
-        |edit: fn(f64) -> Edit, values: &[f64], fixed: &[Edit], with_refs: bool| -> Result<Vec<Point>, ExpError> {
-            let mut pts = Vec::new();
-            for &v in values {
-                let mut edits = fixed.to_vec();
-                edits.push(edit(v));
-                let with = |extra: Edit| {
-                    let mut e = edits.clone();
-                    e.push(extra);
-                    e
-                };
-                pts.push(point(SAC_PER, v, run(&edits)?));
+    // The phase designs compared at each value (fig6, 7a, 7b, 8): SAC-PER and PPO with phases
+    // searched per slot, random phase, the fixed RIS with searched phases (nothing to learn),
+    // and the best design without channel state beside them; then the references.
+    let sweep = |edit: fn(f64) -> Edit, values: &[f64], fixed: &[Edit]| -> Result<Vec<Point>, ExpError> {
+        let mut pts = Vec::new();
+        for &v in values {
+            let edits = with(fixed, &[edit(v)]);
+            for (algo, arm) in [
+                (Algo::SacPer, Arm::PROPOSED),
+                (Algo::Ppo, Arm::PROPOSED),
+                (Algo::SacPer, Arm::RANDOM_PHASE),
+                (Algo::SacPer, Arm::PROPOSED_FIXED),
+            ] {
+                let e = with(&edits, &arm.edits());
                 pts.push(point(
-                    Series::Learned(Algo::Ppo, Arm::Scheme(Scheme::Proposed)),
+                    Series::Learned(algo, arm),
                     v,
-                    run(&with(Edit::Algo(Algo::Ppo)))?,
+                    runs(&with(&e, &[Edit::Algo(algo)]), compared)?,
                 ));
-                for scheme in [Scheme::RandomPhase, Scheme::Fixed] {
-                    pts.push(point(
-                        Series::Learned(Algo::SacPer, Arm::Scheme(scheme)),
-                        v,
-                        run(&with(Edit::Scheme(scheme)))?,
-                    ));
-                }
-                if with_refs {
-                    let config = edited(&base, &edits)?;
-                    for r in FIGURE_REFERENCES {
-                        pts.push(point(
-                            Series::Reference(r),
-                            v,
-                            Source::Reference(r, Box::new(config.clone())),
-                        ));
-                    }
-                }
             }
-            Ok(pts)
-        };
-    // One SAC-PER run per value, each its own labelled series (the trajectory figures and
-    // their sweeps).
+            let fixed_ris = edited(
+                &base,
+                &with(&edits, &Arm::Scheme(Scheme::Fixed, PhaseDesign::Learned).edits()),
+            )?;
+            pts.push(point(
+                Series::Unlearned(Arm::Scheme(Scheme::Fixed, PhaseDesign::Optimized)),
+                v,
+                Source::Reference(Reference::HoverPhaseOptimized, Box::new(fixed_ris)),
+            ));
+            let config = edited(&base, &edits)?;
+            for r in FIGURE_REFERENCES {
+                pts.push(point(
+                    Series::Reference(r),
+                    v,
+                    Source::Reference(r, Box::new(config.clone())),
+                ));
+            }
+        }
+        Ok(pts)
+    };
+    // SAC-PER runs per value, each its own labelled series (the trajectory figures and their
+    // sweeps), on the recipe (flight alone, phases π).
     let variants = |values: &[f64], label: fn(f64) -> String, edit: fn(f64) -> Edit| {
         values
             .iter()
-            .map(|&v| Ok(point(Series::Variant(label(v)), v, run(&[edit(v)])?)))
+            .map(|&v| Ok(point(Series::Variant(label(v)), v, runs(&[edit(v)], plotted)?)))
             .collect::<Result<Vec<_>, ExpError>>()
     };
     let fig = |kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>| Figure {
@@ -362,21 +399,34 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
         x_label,
         points,
     };
+    // The tilt-handling comparison (fig5, fig9): proposed, no-tilt and ignore-tilt, phases
+    // searched per slot, and the proposed scheme with phases π beside them.
+    let tilt_arms = [
+        (Arm::PROPOSED, compared),
+        (Arm::Scheme(Scheme::NoTilt, PhaseDesign::Optimized), compared),
+        (Arm::Scheme(Scheme::IgnoreTilt, PhaseDesign::Optimized), compared),
+        (Arm::PROPOSED_FIXED, plotted),
+    ];
     Ok(match id {
         FigureId::Fig4a => {
+            // The recipe (flight alone) for each algorithm, the paper's exact MDP, and
+            // SAC-PER under the other phase designs.
             let mut pts = ALGORITHMS
                 .iter()
-                .map(|&a| Ok(point(Series::Algorithm(a), 0.0, run(&[Edit::Algo(a)])?)))
+                .map(|&a| Ok(point(Series::Algorithm(a), 0.0, runs(&[Edit::Algo(a)], compared)?)))
                 .collect::<Result<Vec<_>, ExpError>>()?;
-            pts.push(point(Series::PaperMdp, 0.0, run(&[Edit::PaperMdp])?));
-            pts.push(point(
-                SAC_PER_HYBRID,
-                0.0,
-                run(&[Edit::Phases(PhaseControl::Optimized)])?,
-            ));
+            pts.push(point(Series::PaperMdp, 0.0, runs(&[Edit::PaperMdp], compared)?));
+            for design in [PhaseDesign::Optimized, PhaseDesign::Random, PhaseDesign::Learned] {
+                let arm = Arm::Scheme(Scheme::Proposed, design);
+                pts.push(point(
+                    Series::Learned(Algo::SacPer, arm),
+                    0.0,
+                    runs(&arm.edits(), plotted)?,
+                ));
+            }
             fig(
                 FigureKind::Convergence,
-                "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; the hybrid",
+                "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; SAC-PER under each phase design",
                 "",
                 pts,
             )
@@ -388,7 +438,7 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                     Ok(point(
                         Series::Variant(format!("lr {name}")),
                         0.0,
-                        run(&[Edit::SacLearningRate(lr)])?,
+                        runs(&[Edit::SacLearningRate(lr)], plotted)?,
                     ))
                 })
                 .collect::<Result<_, ExpError>>()?;
@@ -400,33 +450,31 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             )
         }
         FigureId::Fig4c => {
-            let pts = (1..=3)
-                .map(|seed| {
-                    Ok(point(
-                        Series::Variant(format!("seed {seed}")),
-                        0.0,
-                        run(&[Edit::Seed(seed)])?,
-                    ))
-                })
+            let pts = compared
+                .iter()
+                .map(|&seed| Ok(point(Series::Variant(format!("seed {seed}")), 0.0, runs(&[], &[seed])?)))
                 .collect::<Result<_, ExpError>>()?;
-            fig(FigureKind::Convergence, "SAC-PER over seeds 1, 2, 3", "", pts)
+            fig(FigureKind::Convergence, "SAC-PER over training seeds", "", pts)
         }
         FigureId::Fig5 => {
             let mut pts = Vec::new();
             for h in [100.0, 150.0] {
-                for seed in [2019, 2020] {
-                    for scheme in [Scheme::Proposed, Scheme::NoTilt] {
+                for users in [2019, 2020] {
+                    for (arm, _) in tilt_arms {
                         pts.push(point(
-                            Series::Variant(format!("{scheme} / H = {h} m / users {seed}")),
+                            Series::Variant(format!("{} / H = {h} m / users {users}", arm.label())),
                             h,
-                            run(&[Edit::HeightM(h), Edit::ScenarioSeed(seed), Edit::Scheme(scheme)])?,
+                            runs(
+                                &with(&[Edit::HeightM(h), Edit::ScenarioSeed(users)], &arm.edits()),
+                                plotted,
+                            )?,
                         ));
                     }
                 }
             }
             fig(
                 FigureKind::Trajectories,
-                "Trajectories, proposed vs no-tilt, H = 100 / 150 m, user seeds 2019 / 2020",
+                "Trajectories, proposed vs no-tilt vs ignore-tilt, H = 100 / 150 m, user seeds 2019 / 2020",
                 "",
                 pts,
             )
@@ -439,7 +487,6 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Elements(v as usize),
                 &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
                 &[],
-                true,
             )?,
         ),
         FigureId::Fig7a => fig(
@@ -450,14 +497,13 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Antennas(v as usize),
                 &[8.0, 10.0, 12.0, 14.0, 16.0],
                 &[Edit::Elements(200)],
-                true,
             )?,
         ),
         FigureId::Fig7b => fig(
             FigureKind::Sweep,
             "Sum-rate vs P_max (M = 8, N = 40)",
             "BS power P_max (W)",
-            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], true)?,
+            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[])?,
         ),
         FigureId::Fig8 => fig(
             FigureKind::Sweep,
@@ -467,17 +513,19 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Users(v as usize),
                 &[2.0, 4.0, 6.0, 8.0],
                 &[Edit::ScenarioSeed(2019)],
-                true,
             )?,
         ),
         FigureId::Fig9 => {
             let mut pts = Vec::new();
             for h in [20.0, 50.0, 100.0, 150.0] {
-                for scheme in [Scheme::Proposed, Scheme::NoTilt, Scheme::IgnoreTilt] {
+                for (arm, seeds) in tilt_arms {
                     pts.push(point(
-                        Series::Learned(Algo::SacPer, Arm::Scheme(scheme)),
+                        Series::Learned(Algo::SacPer, arm),
                         h,
-                        run(&[Edit::HeightM(h), Edit::ScenarioSeed(2018), Edit::Scheme(scheme)])?,
+                        runs(
+                            &with(&[Edit::HeightM(h), Edit::ScenarioSeed(2018)], &arm.edits()),
+                            seeds,
+                        )?,
                     ));
                 }
             }
@@ -524,14 +572,15 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             } else {
                 base.run.steps
             };
+            let arm = Arm::TwoAris(PhaseDesign::Fixed);
             fig(
                 FigureKind::Convergence,
                 "Two ARIS with d_min = 10 m",
                 "",
                 vec![point(
-                    Series::Learned(Algo::SacPer, Arm::TwoAris),
+                    Series::Learned(Algo::SacPer, arm),
                     0.0,
-                    run(&[Edit::NAris(2), Edit::Steps(steps)])?,
+                    runs(&with(&arm.edits(), &[Edit::Steps(steps)]), plotted)?,
                 )],
             )
         }
@@ -561,12 +610,16 @@ mod tests {
 
     #[test]
     fn series_names_are_the_csv_names() {
-        assert_eq!(SAC_PER.to_string(), "SAC-PER / proposed");
-        assert_eq!(SAC_PER_HYBRID.to_string(), "SAC-PER / hybrid (optimized phases)");
+        assert_eq!(SAC_PER.to_string(), "SAC-PER / proposed + optimized phases");
+        assert_eq!(SAC_PER_FIXED.to_string(), "SAC-PER / proposed + fixed phases");
+        assert_eq!(
+            Series::Unlearned(Arm::Scheme(Scheme::Fixed, PhaseDesign::Optimized)).to_string(),
+            "fixed RIS + optimized phases"
+        );
         assert_eq!(Series::PaperMdp.to_string(), "SAC-PER (paper MDP)");
         assert_eq!(Series::Algorithm(Algo::Ddpg).to_string(), "DDPG");
         assert_eq!(
-            Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::RandomPhase)).to_string(),
+            Series::Learned(Algo::SacPer, Arm::RANDOM_PHASE).to_string(),
             "SAC-PER / random phase"
         );
         assert_eq!(

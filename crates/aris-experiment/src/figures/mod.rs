@@ -1,7 +1,7 @@
 //! The paper's figures as sets of independent training runs and reference evaluations.
 //!
 //! - [`catalog`](self): what each figure is ([`FigureId`], [`figure`]): points of a
-//!   [`Series`] at an x value, each a training run (the recipe at a [`Budget`](crate::Budget)
+//!   [`Series`] at an x value, each training runs, one per seed (the recipe at a [`Budget`](crate::Budget)
 //!   with typed [`Edit`]s) or a [`Reference`](aris_env::references::Reference).
 //! - `cache`: where results live. A run's directory `results/runs/{key}` is named by a hash of
 //!   its resolved configuration, so a run is trained once and reused by every figure and every
@@ -19,7 +19,7 @@ mod runner;
 
 pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
 pub use catalog::{
-    Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_HYBRID, Series, Source, edited,
+    Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source, edited,
     figure,
 };
-pub use runner::{FigureResult, figure_csv, read_figure_csv, run_figure};
+pub use runner::{FigureResult, curves_csv, feasible, figure_csv, read_figure_csv, run_figure, seeds_csv};

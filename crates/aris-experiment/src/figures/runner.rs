@@ -4,10 +4,12 @@
 use super::cache::{missing_runs, population_jobs, reference_evaluation, run_dir, run_key};
 use super::catalog::{Figure, FigureId, FigureKind, Source};
 use crate::budget::Budget;
+use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
-use crate::rows::{FigureRow, TrajectoryRow, read_rows, write_rows};
+use crate::rows::{CurveRow, FigureRow, SeedRow, TrajectoryRow, read_rows, write_rows};
 use crate::run::{EVAL_TRAJECTORY, METRICS, SUMMARY, Start, read_metrics, read_summary, train_many};
+use crate::stats;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,10 +43,9 @@ pub fn run_figure(
     let total_runs = fig
         .points
         .iter()
-        .filter(|p| matches!(p.source, Source::Run(_)))
-        .map(|p| match &p.source {
-            Source::Run(c) => run_dir(results, c),
-            Source::Reference(..) => unreachable!(),
+        .flat_map(|p| match &p.source {
+            Source::Runs(configs) => configs.iter().map(|c| run_dir(results, c)).collect(),
+            Source::Reference(..) => Vec::new(),
         })
         .collect::<std::collections::BTreeSet<_>>()
         .len();
@@ -110,29 +111,48 @@ pub fn run_figure(
     }
     let out_dir = results.join(fig.id.as_str());
     std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
-    let rows = evaluate_points(fig, budget, results, log)?;
+    let (rows, seed_rows) = evaluate_points(fig, budget, results, log)?;
     let csv = figure_csv(results, fig.id);
     write_rows(&csv, &rows)?;
+    write_rows(&seeds_csv(results, fig.id), &seed_rows)?;
     let stem = out_dir.join(fig.id.as_str());
     let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
     match fig.kind {
         FigureKind::Sweep => plot::sweep(&rows, &title, fig.x_label, &stem)?,
         FigureKind::Convergence => {
             let mut curves = Vec::new();
-            for r in &rows {
-                curves.push((r.series.clone(), read_metrics(&results.join(&r.source).join(METRICS))?));
+            let mut curve_rows = Vec::new();
+            for r in &seed_rows {
+                let m = read_metrics(&results.join(&r.source).join(METRICS))?;
+                let returns: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
+                let smoothed = plot::smooth(&returns, 20);
+                for (i, (row, v)) in m.iter().zip(&smoothed).enumerate() {
+                    if i % 10 == 9 || i + 1 == m.len() {
+                        curve_rows.push(CurveRow {
+                            figure: fig.id.to_string(),
+                            series: r.series.clone(),
+                            seed: r.seed,
+                            episode: row.episode,
+                            step: row.step,
+                            smoothed_return: *v,
+                        });
+                    }
+                }
+                curves.push((r.series.clone(), m));
             }
+            write_rows(&curves_csv(results, fig.id), &curve_rows)?;
             plot::convergence(&curves, &title, &stem)?;
         }
         FigureKind::Trajectories => {
+            // Each point's first seed's flight.
             let mut flights = Vec::new();
             for (p, r) in fig.points.iter().zip(&rows) {
-                if let Source::Run(c) = &p.source {
+                if let Source::Runs(configs) = &p.source {
                     let slots: Vec<TrajectoryRow> = read_rows(&results.join(&r.source).join(EVAL_TRAJECTORY))?;
                     flights.push(plot::Flight {
                         series: r.series.clone(),
                         slots,
-                        config: (**c).clone(),
+                        config: configs[0].clone(),
                     });
                 }
             }
@@ -147,61 +167,102 @@ pub fn run_figure(
     })
 }
 
-/// The figure's rows: each run's evaluation from its summary, each reference evaluated (or
-/// read from its cache).
+/// Whether an evaluated policy keeps the limits: at most 0.1 violations per episode and no
+/// more energy than the budget of all ARIS (issue 21's feasibility rule).
+pub fn feasible(mean_violations: f64, mean_energy_j: f64, config: &RunConfig) -> bool {
+    let budget = config.env.uav.energy_budget_j * config.env.scheme.n_aris as f64;
+    mean_violations <= 0.1 && mean_energy_j <= budget
+}
+
+/// The figure's rows and its seeds' rows: each run's evaluation from its summary, each
+/// reference evaluated (or read from its cache).
 fn evaluate_points(
     fig: &Figure,
     budget: Budget,
     results: &Path,
     log: &(dyn Fn(&str) + Sync),
-) -> Result<Vec<FigureRow>, ExpError> {
+) -> Result<(Vec<FigureRow>, Vec<SeedRow>), ExpError> {
     let mut rows = Vec::new();
+    let mut seed_rows = Vec::new();
     for p in &fig.points {
         let row = match &p.source {
-            Source::Run(c) => {
-                let dir = run_dir(results, c);
-                let s = read_summary(&dir.join(SUMMARY))?;
-                // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept one
-                // (chosen on the selection seeds, never on the evaluation seeds), else the last.
-                let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
-                    Some(b) => (
-                        b.mean_sum_rate,
-                        b.std_sum_rate,
-                        b.mean_return,
-                        b.mean_energy_j,
-                        b.mean_violations,
-                    ),
-                    None => (
-                        s.mean_sum_rate,
-                        s.std_sum_rate,
-                        s.mean_return,
-                        s.mean_energy_j,
-                        s.mean_violations,
-                    ),
-                };
+            Source::Runs(configs) => {
+                let first = seed_rows.len();
+                for c in configs {
+                    let dir = run_dir(results, c);
+                    let s = read_summary(&dir.join(SUMMARY))?;
+                    // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept
+                    // one (chosen on the selection seeds, never on the evaluation seeds), else
+                    // the last.
+                    let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
+                        Some(b) => (
+                            b.mean_sum_rate,
+                            b.std_sum_rate,
+                            b.mean_return,
+                            b.mean_energy_j,
+                            b.mean_violations,
+                        ),
+                        None => (
+                            s.mean_sum_rate,
+                            s.std_sum_rate,
+                            s.mean_return,
+                            s.mean_energy_j,
+                            s.mean_violations,
+                        ),
+                    };
+                    seed_rows.push(SeedRow {
+                        figure: fig.id.to_string(),
+                        series: p.series.to_string(),
+                        x: p.x,
+                        seed: c.run.seed,
+                        mean_sum_rate,
+                        std_sum_rate,
+                        episodes: s.eval_episodes,
+                        mean_return,
+                        mean_energy_j,
+                        mean_violations,
+                        feasible: feasible(mean_violations, mean_energy_j, c),
+                        steps: s.steps,
+                        source: format!("runs/{}", run_key(c)),
+                    });
+                }
+                let seeds = &seed_rows[first..];
+                let of = |f: fn(&SeedRow) -> f64| stats::mean(&seeds.iter().map(f).collect::<Vec<_>>());
+                let rates: Vec<f64> = seeds.iter().map(|r| r.mean_sum_rate).collect();
+                let ci = stats::mean_interval(&rates, 0);
+                let feasible_seeds = seeds.iter().filter(|r| r.feasible).count();
                 FigureRow {
                     figure: fig.id.to_string(),
                     series: p.series.to_string(),
                     x: p.x,
-                    mean_sum_rate,
-                    std_sum_rate,
-                    episodes: s.eval_episodes,
-                    mean_return,
-                    mean_energy_j,
-                    mean_violations,
-                    steps: s.steps,
-                    source: format!("runs/{}", run_key(c)),
+                    mean_sum_rate: ci.estimate,
+                    ci_low: ci.low,
+                    ci_high: ci.high,
+                    seeds: seeds.len(),
+                    feasible: feasible_seeds == seeds.len(),
+                    feasible_seeds,
+                    episodes: seeds[0].episodes,
+                    mean_return: of(|r| r.mean_return),
+                    mean_energy_j: of(|r| r.mean_energy_j),
+                    mean_violations: of(|r| r.mean_violations),
+                    steps: seeds[0].steps,
+                    source: seeds[0].source.clone(),
                 }
             }
             Source::Reference(r, c) => {
                 log(&format!("  {}: {} at x = {}", fig.id, p.series, p.x));
                 let e = reference_evaluation(results, *r, c, &budget.cem())?;
+                let ok = feasible(e.mean_violations, e.mean_energy_j, c);
                 FigureRow {
                     figure: fig.id.to_string(),
                     series: p.series.to_string(),
                     x: p.x,
                     mean_sum_rate: e.mean_sum_rate,
-                    std_sum_rate: e.std_sum_rate,
+                    ci_low: e.mean_sum_rate,
+                    ci_high: e.mean_sum_rate,
+                    seeds: 0,
+                    feasible: ok,
+                    feasible_seeds: 0,
                     episodes: e.episodes,
                     mean_return: e.mean_return,
                     mean_energy_j: e.mean_energy_j,
@@ -213,7 +274,7 @@ fn evaluate_points(
         };
         rows.push(row);
     }
-    Ok(rows)
+    Ok((rows, seed_rows))
 }
 
 /// Reads a figure's CSV back (columns by name).
@@ -224,4 +285,14 @@ pub fn read_figure_csv(path: &Path) -> Result<Vec<FigureRow>, ExpError> {
 /// `results/{id}/{id}.csv`.
 pub fn figure_csv(results: &Path, id: FigureId) -> PathBuf {
     results.join(id.as_str()).join(format!("{id}.csv"))
+}
+
+/// `results/{id}/{id}_curves.csv`: the seeds' learning curves of a convergence figure.
+pub fn curves_csv(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join(format!("{id}_curves.csv"))
+}
+
+/// `results/{id}/{id}_seeds.csv`: one row per training seed of every learned point.
+pub fn seeds_csv(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join(format!("{id}_seeds.csv"))
 }

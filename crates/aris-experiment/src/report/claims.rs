@@ -1,52 +1,23 @@
-//! The paper's claims judged against the figures' CSVs: each [`Claim`] says what the paper
-//! states, what the runs measured, whether it holds here and what the numbers suggest.
+//! The paper's claims judged against the figures' committed CSVs: each [`Claim`] states the
+//! paper's claim, the effect measured over training seeds with its 95% bootstrap interval
+//! ([`crate::stats`]), and a verdict: holds (the interval on the paper's side), contradicted
+//! (on the other side) or not distinguishable at this budget (it straddles the line).
 //!
-//! Invariant: every number comes from the CSVs under the results folder; a figure not built
-//! yet gives claims with `holds: None`, never a guess.
+//! Invariants: every number comes from `results/{id}/{id}.csv`, `{id}_seeds.csv` and
+//! `{id}_curves.csv`, never from an ignored run directory; a point whose policy breaks a limit
+//! (infeasible) enters no verdict and is listed in the claim; a figure not built yet gives a
+//! claim without a verdict, never a guess.
 
-use crate::config::Algo;
-use crate::figures::{Arm, FigureId, SAC_PER, SAC_PER_HYBRID, Series, figure_csv, read_figure_csv};
-use crate::plot;
-use crate::rows::FigureRow;
-use crate::run::{METRICS, read_metrics};
-use aris_env::Scheme;
+use crate::config::{Algo, PAPER_STEPS};
+use crate::figures::{Arm, FigureId, SAC_PER, SAC_PER_FIXED, Series, curves_csv, figure_csv, seeds_csv};
+use crate::rows::{CurveRow, FigureRow, SeedRow, read_rows};
+use crate::stats::{self, BOOTSTRAP_REPS, Interval, Verdict};
 use aris_env::references::Reference;
+use aris_env::{PhaseDesign, Scheme};
 use std::path::Path;
 
 /// What [`claims`] says of a figure that is not built.
 pub(crate) const NOT_BUILT: &str = "not built yet";
-
-/// A learning curve's convergence (fig4a).
-#[derive(Debug, Clone, PartialEq)]
-struct Convergence {
-    /// The curve's series.
-    series: String,
-    /// The final smoothed return (mean of the last 20 episodes).
-    last: f64,
-    /// The step from which it stays within ±5% of `last`.
-    settled_at: u64,
-    /// The curve's last step.
-    length: u64,
-    /// The step where it first entered that band.
-    first_within: u64,
-}
-
-fn line(rows: &[FigureRow], series: impl std::fmt::Display) -> Vec<&FigureRow> {
-    let name = series.to_string();
-    let mut v: Vec<&FigureRow> = rows.iter().filter(|r| r.series == name).collect();
-    v.sort_by(|a, b| a.x.total_cmp(&b.x));
-    v
-}
-
-/// Whether a line grows with x: the number of increases among its consecutive points.
-fn growth(rows: &[FigureRow], series: impl std::fmt::Display) -> Option<(usize, usize, f64, f64)> {
-    let l = line(rows, series);
-    if l.len() < 2 {
-        return None;
-    }
-    let ups = l.windows(2).filter(|w| w[1].mean_sum_rate > w[0].mean_sum_rate).count();
-    Some((ups, l.len() - 1, l[0].mean_sum_rate, l[l.len() - 1].mean_sum_rate))
-}
 
 /// One claim of the paper checked against our numbers.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,555 +26,662 @@ pub struct Claim {
     pub figure: FigureId,
     /// The paper's claim.
     pub claim: String,
-    /// What we measured.
+    /// The effect measured, with its interval.
     pub measured: String,
-    /// Whether it holds here (`None` when the data to judge it is missing, or the claim cannot
-    /// be tested at this budget).
-    pub holds: Option<bool>,
+    /// The verdict; `None` when the data is missing or the claim cannot be tested here.
+    pub verdict: Option<Verdict>,
     /// What the runs suggest, from the same numbers (empty when there is nothing to add).
     pub reading: String,
 }
 
-/// The spread of SAC-PER's evaluated sum-rate over training seeds at the default point
-/// (fig4c): the sample standard deviation of the seeds' means, and the number of seeds.
-fn seed_spread(results: &Path) -> Option<(f64, usize)> {
-    let rows = read_figure_csv(&figure_csv(results, FigureId::Fig4c)).ok()?;
-    let n = rows.len();
-    if n < 2 {
+const GO_TO_BEST: Series = Series::Reference(Reference::GoToBest);
+const GO_TO_BEST_FIXED: Series = Series::Reference(Reference::GoToBestFixed);
+const PLANNED: Series = Series::Reference(Reference::Planned);
+const PLANNED_FIXED: Series = Series::Reference(Reference::PlannedFixed);
+const HOVER: Series = Series::Reference(Reference::Hover);
+const PPO: Series = Series::Learned(Algo::Ppo, Arm::PROPOSED);
+const RANDOM_PHASE: Series = Series::Learned(Algo::SacPer, Arm::RANDOM_PHASE);
+const FIXED_RIS: Series = Series::Unlearned(Arm::Scheme(Scheme::Fixed, PhaseDesign::Optimized));
+const NO_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::NoTilt, PhaseDesign::Optimized));
+const IGNORE_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::IgnoreTilt, PhaseDesign::Optimized));
+/// The paper's N, where fig6 meets the other figures' default point.
+const DEFAULT_N: f64 = 40.0;
+/// The seed of every bootstrap of the report (the report is reproducible byte for byte).
+const SEED: u64 = 21;
+
+/// A figure's committed numbers.
+struct Data {
+    rows: Vec<FigureRow>,
+    seeds: Vec<SeedRow>,
+}
+
+/// A series' scores at one point: the seeds' values (a reference: its one value).
+#[derive(Debug, Clone, PartialEq)]
+struct Scores {
+    x: f64,
+    values: Vec<f64>,
+    feasible: bool,
+}
+
+impl Data {
+    fn load(results: &Path, id: FigureId) -> Option<Self> {
+        Some(Self {
+            rows: read_rows(&figure_csv(results, id)).ok()?,
+            seeds: read_rows(&seeds_csv(results, id)).unwrap_or_default(),
+        })
+    }
+
+    /// The series' points in x order, with their seeds' sum-rates.
+    fn line(&self, series: &Series) -> Vec<Scores> {
+        let name = series.to_string();
+        let mut v: Vec<Scores> = self
+            .rows
+            .iter()
+            .filter(|r| r.series == name)
+            .map(|r| {
+                let seeds: Vec<f64> = self
+                    .seeds
+                    .iter()
+                    .filter(|s| s.series == name && s.x == r.x)
+                    .map(|s| s.mean_sum_rate)
+                    .collect();
+                Scores {
+                    x: r.x,
+                    values: if seeds.is_empty() { vec![r.mean_sum_rate] } else { seeds },
+                    feasible: r.feasible,
+                }
+            })
+            .collect();
+        v.sort_by(|a, b| a.x.total_cmp(&b.x));
+        v
+    }
+
+    fn at(&self, series: &Series, x: f64) -> Option<Scores> {
+        self.line(series).into_iter().find(|p| p.x == x)
+    }
+}
+
+/// The interval of mean(a) − mean(b) (a reference's single value resamples to itself).
+fn difference(a: &[f64], b: &[f64]) -> Interval {
+    stats::difference_interval(a, b, SEED)
+}
+
+/// The interval of mean(a) / mean(b).
+fn ratio(a: &[f64], b: &[f64]) -> Interval {
+    stats::bootstrap(
+        &[&[a], &[b]],
+        |g| stats::mean(g[0][0]) / stats::mean(g[1][0]),
+        BOOTSTRAP_REPS,
+        0.95,
+        SEED,
+    )
+}
+
+fn fmt(i: &Interval, digits: usize) -> String {
+    format!(
+        "{:.*} [{:.*}, {:.*}]",
+        digits, i.estimate, digits, i.low, digits, i.high
+    )
+}
+
+/// The verdict of several intervals that must all lie above `zero`: contradicted if any lies
+/// below, holds if all lie above, else not distinguishable.
+fn all_above(effects: &[Interval], zero: f64) -> Option<Verdict> {
+    if effects.is_empty() {
         return None;
     }
-    let mean = rows.iter().map(|r| r.mean_sum_rate).sum::<f64>() / n as f64;
-    let var = rows.iter().map(|r| (r.mean_sum_rate - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    Some((var.sqrt(), n))
-}
-
-/// "the seed-to-seed spread ..." for the readings.
-fn spread_text(spread: Option<(f64, usize)>) -> String {
-    match spread {
-        Some((s, n)) => format!("SAC-PER's spread over {n} training seeds at the default point is ±{s:.0} (fig4c)"),
-        None => "the seed-to-seed spread is not measured yet (fig4c)".into(),
-    }
-}
-
-/// The minimum and maximum of the ratios' second entries, as "a–b".
-fn span(v: &[(f64, f64)]) -> String {
-    let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-    format!("{lo:.2}–{hi:.2}")
-}
-
-/// Ratios of two lines point by point (same x values, in order).
-fn ratios(rows: &[FigureRow], num: impl std::fmt::Display, den: impl std::fmt::Display) -> Option<Vec<(f64, f64)>> {
-    let (a, b) = (line(rows, num), line(rows, den));
-    (!a.is_empty() && a.len() == b.len()).then(|| {
-        a.iter()
-            .zip(&b)
-            .map(|(x, y)| (x.x, x.mean_sum_rate / y.mean_sum_rate))
-            .collect()
+    let v: Vec<Verdict> = effects.iter().map(|e| Verdict::of(e, zero)).collect();
+    Some(if v.contains(&Verdict::Contradicted) {
+        Verdict::Contradicted
+    } else if v.iter().all(|&x| x == Verdict::Holds) {
+        Verdict::Holds
+    } else {
+        Verdict::NotDistinguishable
     })
 }
 
-/// The largest fall between consecutive points of a line.
-fn largest_drop(rows: &[FigureRow], series: impl std::fmt::Display) -> f64 {
-    line(rows, series)
-        .windows(2)
-        .map(|w| w[0].mean_sum_rate - w[1].mean_sum_rate)
-        .fold(0.0, f64::max)
+/// The infeasible points left out of a claim, as text ("" when none).
+fn excluded(points: &[(&Series, &Scores)]) -> String {
+    let out: Vec<String> = points
+        .iter()
+        .filter(|(_, p)| !p.feasible)
+        .map(|(s, p)| format!("{s} at {}", p.x))
+        .collect();
+    if out.is_empty() {
+        String::new()
+    } else {
+        format!("infeasible, left out: {}", out.join("; "))
+    }
 }
 
-/// The flight-alone references: go-to-best and planned with fixed phases.
-const FIXED_FLIGHT: Series = Series::Reference(Reference::GoToBestFixed);
-const PLANNED: Series = Series::Reference(Reference::Planned);
-const GO_TO_BEST: Series = Series::Reference(Reference::GoToBest);
-const PLANNED_FIXED: Series = Series::Reference(Reference::PlannedFixed);
-const HOVER: Series = Series::Reference(Reference::Hover);
-const PPO: Series = Series::Learned(Algo::Ppo, Arm::Scheme(Scheme::Proposed));
-const RANDOM_PHASE: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::RandomPhase));
-const FIXED_RIS: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::Fixed));
-const NO_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::NoTilt));
-const IGNORE_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::IgnoreTilt));
-/// The paper's N, where fig6 meets the other figures' default point.
-const DEFAULT_N: f64 = 40.0;
+/// "A beats B" over the points both have feasible: the per-point differences and the
+/// probability of improvement over the sweep (stratified bootstrap), judged on the latter.
+fn beats(data: &Data, a: &Series, b: &Series) -> Option<(String, Option<Verdict>, String)> {
+    let (la, lb) = (data.line(a), data.line(b));
+    let mut pairs = Vec::new();
+    let mut left = Vec::new();
+    for p in &la {
+        let Some(q) = lb.iter().find(|q| q.x == p.x) else {
+            continue;
+        };
+        if p.feasible && q.feasible {
+            pairs.push((p, q));
+        } else {
+            left.push((a, p));
+            left.push((b, q));
+        }
+    }
+    if pairs.is_empty() {
+        return None;
+    }
+    let xs: Vec<&[f64]> = pairs.iter().map(|(p, _)| p.values.as_slice()).collect();
+    let ys: Vec<&[f64]> = pairs.iter().map(|(_, q)| q.values.as_slice()).collect();
+    let poi = stats::improvement_interval(&xs, &ys, SEED);
+    let diffs: Vec<String> = pairs
+        .iter()
+        .map(|(p, q)| format!("{}: {}", p.x, fmt(&difference(&p.values, &q.values), 0)))
+        .collect();
+    Some((
+        format!(
+            "P({a} > {b}) over {} points = {}; differences by point: {}",
+            pairs.len(),
+            fmt(&poi, 2),
+            diffs.join(", ")
+        ),
+        Some(Verdict::of(&poi, 0.5)),
+        excluded(&left),
+    ))
+}
 
-/// The claims of the paper's Section V (and two of ours) against the figures' CSVs under
-/// `results`, each with what the runs suggest. Figures not built yet give claims with
-/// `holds: None`.
+/// "grows with x", judged step by step on consecutive feasible points.
+fn grows(data: &Data, series: &Series) -> Option<(String, Option<Verdict>, String)> {
+    let line = data.line(series);
+    let feasible: Vec<&Scores> = line.iter().filter(|p| p.feasible).collect();
+    let steps: Vec<(f64, f64, Interval)> = feasible
+        .windows(2)
+        .map(|w| (w[0].x, w[1].x, difference(&w[1].values, &w[0].values)))
+        .collect();
+    if steps.is_empty() {
+        return None;
+    }
+    let effects: Vec<Interval> = steps.iter().map(|s| s.2).collect();
+    let text: Vec<String> = steps
+        .iter()
+        .map(|(a, b, i)| format!("{a} → {b}: {}", fmt(i, 0)))
+        .collect();
+    let left: Vec<(&Series, &Scores)> = line.iter().map(|p| (series, p)).collect();
+    Some((
+        format!("{series}, step by step: {}", text.join(", ")),
+        all_above(&effects, 0.0),
+        excluded(&left),
+    ))
+}
+
+/// The final smoothed training return of each seed of `series` (fig4a's curves).
+fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
+    let mut seeds: Vec<u64> = curves.iter().filter(|c| c.series == series).map(|c| c.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    seeds
+        .iter()
+        .filter_map(|&s| {
+            curves
+                .iter()
+                .filter(|c| c.series == series && c.seed == s)
+                .max_by_key(|c| c.step)
+                .map(|c| c.smoothed_return)
+        })
+        .collect()
+}
+
+/// The step from which a seed's smoothed return stays within ±5% of its final value.
+fn settled_steps(curves: &[CurveRow], series: &str) -> Vec<f64> {
+    let mut seeds: Vec<u64> = curves.iter().filter(|c| c.series == series).map(|c| c.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    seeds
+        .iter()
+        .filter_map(|&s| {
+            let mut c: Vec<&CurveRow> = curves.iter().filter(|c| c.series == series && c.seed == s).collect();
+            c.sort_by_key(|c| c.step);
+            let last = c.last()?.smoothed_return;
+            let band = 0.05 * last.abs();
+            let i = c.iter().rposition(|r| (r.smoothed_return - last).abs() > band);
+            Some(i.map_or(c[0].step, |i| c[(i + 1).min(c.len() - 1)].step) as f64)
+        })
+        .collect()
+}
+
+/// The claims of the paper's Section V (and a few of ours) against the figures under
+/// `results`.
 pub fn claims(results: &Path) -> Vec<Claim> {
-    let load = |id: FigureId| read_figure_csv(&figure_csv(results, id)).ok();
-    let spread = seed_spread(results);
-    let noise = spread_text(spread);
     let mut out = Vec::new();
-    let mut push = |figure: FigureId, claim: &str, judged: Option<(String, Option<bool>, String)>| {
-        let (measured, holds, reading) = judged.unwrap_or_else(|| (NOT_BUILT.into(), None, String::new()));
+    let mut push = |figure: FigureId, claim: &str, judged: Option<(String, Option<Verdict>, String)>| {
+        let (measured, verdict, reading) = judged.unwrap_or_else(|| (NOT_BUILT.into(), None, String::new()));
         out.push(Claim {
             figure,
             claim: claim.into(),
             measured,
-            holds,
+            verdict,
             reading,
         })
     };
-    // fig4a: final smoothed return per algorithm, and the step where it first came within 5% of it.
-    let conv: Option<Vec<Convergence>> = load(FigureId::Fig4a).map(|rows| {
-        rows.iter()
-            .filter_map(|r| {
-                let m = read_metrics(&results.join(&r.source).join(METRICS)).ok()?;
-                let ret: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
-                let sm = plot::smooth(&ret, 20);
-                let last = *sm.last()?;
-                // Where the smoothed return settles: the first episode after the last one
-                // outside ±5% of the final value.
-                let band = 0.05 * last.abs();
-                let at = match m.iter().zip(&sm).rposition(|(_, v)| (*v - last).abs() > band) {
-                    Some(i) => m.get(i + 1).map_or(m.last()?.step, |x| x.step),
-                    None => m.first()?.step,
-                };
-                let first = m
-                    .iter()
-                    .zip(&sm)
-                    .find(|(_, v)| (**v - last).abs() <= band)
-                    .map_or(at, |(x, _)| x.step);
-                Some(Convergence {
-                    series: r.series.clone(),
-                    last,
-                    settled_at: at,
-                    length: m.last()?.step,
-                    first_within: first,
-                })
-            })
-            .collect()
-    });
-    let conv = conv.filter(|c| !c.is_empty());
+
+    // fig4a: the algorithms' final returns and convergence, from the committed curves.
+    let curves: Option<Vec<CurveRow>> = read_rows(&curves_csv(results, FigureId::Fig4a))
+        .ok()
+        .filter(|c: &Vec<CurveRow>| !c.is_empty());
+    let others = [Algo::Sac, Algo::Ppo, Algo::Ddpg];
     push(
         FigureId::Fig4a,
         "SAC-PER reaches the highest return of the four algorithms",
-        conv.as_ref().map(|c| {
-            let four = |n: &str| Algo::ALL.iter().any(|&a| Series::Algorithm(a).to_string() == n);
-            let best = c
+        curves.as_ref().and_then(|c| {
+            let sac_per = final_returns(c, &Series::Algorithm(Algo::SacPer).to_string());
+            if sac_per.is_empty() {
+                return None;
+            }
+            let effects: Vec<(Algo, Interval)> = others
                 .iter()
-                .filter(|x| four(&x.series))
-                .max_by(|a, b| a.last.total_cmp(&b.last))
-                .map(|b| b.series.clone());
-            let text: Vec<String> = c
-                .iter()
-                .filter(|x| four(&x.series))
-                .map(|x| format!("{}: {:.0}", x.series, x.last))
+                .filter_map(|&a| {
+                    let o = final_returns(c, &Series::Algorithm(a).to_string());
+                    (!o.is_empty()).then(|| (a, difference(&sac_per, &o)))
+                })
                 .collect();
-            (
-                format!("final return (mean of the last 20 episodes): {}", text.join(", ")),
-                Some(best == Some(Series::Algorithm(Algo::SacPer).to_string())),
-                String::new(),
-            )
+            let text: Vec<String> = effects
+                .iter()
+                .map(|(a, i)| format!("SAC-PER − {}: {}", a.label(), fmt(i, 0)))
+                .collect();
+            Some((
+                format!(
+                    "final training return (mean of the last 20 episodes), over {} seeds: {}",
+                    sac_per.len(),
+                    text.join(", ")
+                ),
+                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
+                "the training return of the recipe's MDP (metrics.csv, with the learner's reward)".into(),
+            ))
         }),
     );
     push(
         FigureId::Fig4a,
-        "SAC-PER converges at about 150K steps, PPO and SAC at about 200K; DDPG does not converge",
-        conv.as_ref().map(|c| {
-            let text: Vec<String> = c
+        "SAC-PER converges first (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
+        curves.as_ref().and_then(|c| {
+            let length = c.iter().map(|r| r.step).max()?;
+            let sac_per = settled_steps(c, &Series::Algorithm(Algo::SacPer).to_string());
+            let effects: Vec<(Algo, Interval)> = [Algo::Sac, Algo::Ppo]
                 .iter()
-                .map(|x| {
-                    format!(
-                        "{}: first within 5% of its final return at step {}, for good from step {}",
-                        x.series, x.first_within, x.settled_at
-                    )
+                .filter_map(|&a| {
+                    let o = settled_steps(c, &Series::Algorithm(a).to_string());
+                    (!o.is_empty() && !sac_per.is_empty()).then(|| (a, difference(&o, &sac_per)))
                 })
                 .collect();
-            let length = c.iter().map(|x| x.length).min().unwrap_or(0);
-            let step = |a: Algo| {
-                let name = Series::Algorithm(a).to_string();
-                c.iter().find(|x| x.series == name).map(|x| x.settled_at)
-            };
-            let (holds, reading) = if length < crate::config::PAPER_STEPS {
-                (
-                    None,
-                    format!(
-                        "the runs are {length} steps long, shorter than the paper's convergence points: not testable at \
-                         this budget"
-                    ),
-                )
-            } else {
-                let sac_per = step(Algo::SacPer);
-                let first = sac_per.is_some_and(|s| [Algo::Sac, Algo::Ppo].iter().all(|&o| step(o).is_none_or(|t| s < t)));
-                (
-                    Some(first),
-                    format!(
-                        "judged by SAC-PER staying within 5% of its final return before SAC and PPO do; one collapse \
-                         and recovery late in a run moves that step (the first entry to the band is the other view), a \
-                         run of {length} steps cannot show a plateau at 200K, and each curve is one seed"
-                    ),
-                )
-            };
-            (text.join("; "), holds, reading)
+            let text: Vec<String> = effects
+                .iter()
+                .map(|(a, i)| format!("{} settles later than SAC-PER by {} steps", a.label(), fmt(i, 0)))
+                .collect();
+            let testable = length >= PAPER_STEPS;
+            Some((
+                text.join("; "),
+                if testable {
+                    all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0)
+                } else {
+                    None
+                },
+                if testable {
+                    "settled: the step from which the smoothed return stays within ±5% of its final value".into()
+                } else {
+                    format!("the runs are {length} steps long, shorter than the paper's convergence points: not testable at this budget")
+                },
+            ))
         }),
     );
-    let f6 = load(FigureId::Fig6);
+
+    let f6 = Data::load(results, FigureId::Fig6);
     push(
         FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
-        f6.as_ref().and_then(|rows| {
-            let gains: Vec<(f64, f64)> = ratios(rows, SAC_PER, PPO)?
-                .into_iter()
-                .map(|(n, r)| (n, 100.0 * (r - 1.0)))
-                .collect();
-            let (n, g) = gains.iter().copied().max_by(|p, q| p.1.total_cmp(&q.1))?;
-            let ahead = gains.iter().filter(|g| g.1 > 0.0).count();
-            let holds = ahead == gains.len();
-            let reading = match (ratios(rows, SAC_PER, FIXED_FLIGHT), ratios(rows, PPO, FIXED_FLIGHT)) {
-                (Some(a), Some(b)) if !holds => format!(
-                    "the gap changes sign with N; ÷ go-to-best with fixed phases (what flight alone attains): SAC-PER \
-                     {}, PPO {}; {noise}: at this budget the gap is within training noise, not shown to be an \
-                     algorithmic difference",
-                    span(&a),
-                    span(&b)
-                ),
-                _ => String::new(),
-            };
-            Some((
-                format!(
-                    "ahead at {ahead} of {} values of N; largest gain {g:.1}% (N = {n}); gain in % by N: {}",
-                    gains.len(),
-                    fmt_pairs(&gains)
-                ),
-                Some(holds),
-                reading,
-            ))
-        }),
+        f6.as_ref().and_then(|d| beats(d, &SAC_PER, &PPO)),
     );
-    for (id, series, what) in [
-        (FigureId::Fig6, Some(SAC_PER), "N"),
-        (FigureId::Fig7a, Some(SAC_PER), "M"),
-        (FigureId::Fig7b, Some(SAC_PER), "P_max"),
-        (FigureId::Fig10b, None, "the energy budget"),
+    for (id, what) in [
+        (FigureId::Fig6, "N"),
+        (FigureId::Fig7a, "M"),
+        (FigureId::Fig7b, "P_max"),
     ] {
-        let rows = load(id);
-        let judged = rows.as_ref().and_then(|rows| {
-            let s = match &series {
-                None => rows.first()?.series.clone(),
-                Some(series) => series.to_string(),
-            };
-            // fig10b has one series per point: treat all rows as one line.
-            let rows: Vec<FigureRow> = if series.is_none() {
-                rows.iter()
-                    .cloned()
-                    .map(|mut r| {
-                        r.series = s.clone();
-                        r
-                    })
-                    .collect()
-            } else {
-                rows.clone()
-            };
-            let (ups, n, first, last) = growth(&rows, &s)?;
-            let mut reading = Vec::new();
-            if ups < n {
-                reading.push(format!(
-                    "the largest fall between neighbouring points is {:.0}, and {noise}",
-                    largest_drop(&rows, &s)
-                ));
-            }
-            for r in [Reference::GoToBestFixed, Reference::Planned] {
-                if let Some((u, m, a, b)) = growth(&rows, Series::Reference(r)) {
-                    reading.push(format!("{} grows at {u} of {m} steps ({a:.0} → {b:.0})", r.label()));
-                }
-            }
-            Some((
-                format!("{ups} of {n} steps up; {first:.0} → {last:.0}"),
-                Some(ups == n),
-                reading.join("; "),
-            ))
-        });
-        push(id, &format!("sum-rate grows with {what}"), judged);
+        push(
+            id,
+            &format!("sum-rate grows with {what}"),
+            Data::load(results, id).and_then(|d| grows(&d, &SAC_PER)),
+        );
     }
     push(
-        FigureId::Fig6,
-        "the proposed scheme beats random phase and fixed RIS",
-        f6.as_ref().map(|rows| {
-            let p = line(rows, SAC_PER);
-            let others = [line(rows, RANDOM_PHASE), line(rows, FIXED_RIS)];
-            let wins = p
-                .iter()
-                .enumerate()
-                .filter(|(i, r)| {
-                    others
-                        .iter()
-                        .all(|o| o.get(*i).is_none_or(|x| r.mean_sum_rate > x.mean_sum_rate))
-                })
-                .count();
-            let mut reading = Vec::new();
-            if let Some(v) = ratios(rows, SAC_PER, RANDOM_PHASE) {
-                reading.push(format!(
-                    "proposed ÷ random phase {}: the observation carries no channel state, so phases chosen without \
-                     the fading (learned, or fixed as in the recipe) gain little over random ones",
-                    span(&v)
-                ));
+        FigureId::Fig10b,
+        "sum-rate grows with the energy budget",
+        Data::load(results, FigureId::Fig10b).and_then(|mut d| {
+            // One series per point: read them as one line.
+            let name = "SAC-PER over E_max".to_string();
+            for r in &mut d.rows {
+                r.series = name.clone();
             }
-            if let (Some(f), Some(p)) = (ratios(rows, FIXED_RIS, HOVER), ratios(rows, SAC_PER, FIXED_FLIGHT)) {
-                reading.push(format!(
-                    "the fixed RIS hovers level at (60, 60), nearer the base station than the start, and gets {} × \
-                     hover; the learned flights reach {} of go-to-best with fixed phases",
-                    span(&f),
-                    span(&p)
-                ));
+            for s in &mut d.seeds {
+                s.series = name.clone();
             }
-            (
-                format!("proposed above both at {wins} of {} values of N", p.len()),
-                Some(wins == p.len()),
-                reading.join("; "),
-            )
+            grows(&d, &Series::Variant(name))
         }),
     );
+    for id in [FigureId::Fig6, FigureId::Fig7a, FigureId::Fig7b, FigureId::Fig8] {
+        let data = Data::load(results, id);
+        for (baseline, what) in [(&RANDOM_PHASE, "random phase"), (&FIXED_RIS, "the fixed RIS")] {
+            push(
+                id,
+                &format!("the proposed scheme beats {what} (both with phases designed per slot where they can be)"),
+                data.as_ref().and_then(|d| beats(d, &SAC_PER, baseline)),
+            );
+        }
+    }
     push(
         FigureId::Fig8,
         "sum-rate is highest for small K",
-        load(FigureId::Fig8).and_then(|rows| {
-            let l = line(&rows, SAC_PER);
-            let best = l.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate))?;
-            let pairs: Vec<(f64, f64)> = l.iter().map(|r| (r.x, r.mean_sum_rate)).collect();
-            let mut reading = Vec::new();
-            for r in [Reference::GoToBestFixed, Reference::Planned] {
-                let rl = line(&rows, Series::Reference(r));
-                if let Some(b) = rl.iter().max_by(|a, b| a.mean_sum_rate.total_cmp(&b.mean_sum_rate)) {
-                    reading.push(format!("{} is highest at K = {}", r.label(), b.x));
-                }
-            }
-            if !reading.is_empty() {
-                reading.push(
-                    "with zero forcing each added user (K ≤ M) adds a stream, so the sum-rate need not fall with K"
-                        .into(),
-                );
-            }
+        Data::load(results, FigureId::Fig8).and_then(|d| {
+            let line: Vec<Scores> = d.line(&SAC_PER).into_iter().filter(|p| p.feasible).collect();
+            let first = line.first()?;
+            let effects: Vec<(f64, Interval)> = line[1..]
+                .iter()
+                .map(|p| (p.x, difference(&first.values, &p.values)))
+                .collect();
+            let text: Vec<String> = effects
+                .iter()
+                .map(|(x, i)| format!("K = {} minus K = {x}: {}", first.x, fmt(i, 0)))
+                .collect();
             Some((
-                format!("highest at K = {}; {}", best.x, fmt_pairs(&pairs)),
-                Some(best.x == l[0].x),
-                reading.join("; "),
+                text.join(", "),
+                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
+                "with zero forcing each added user (K ≤ M) adds a stream, so the sum-rate need not fall with K".into(),
             ))
         }),
     );
+    let f9 = Data::load(results, FigureId::Fig9);
+    for (baseline, what) in [(&NO_TILT, "no-tilt"), (&IGNORE_TILT, "ignore-tilt")] {
+        push(
+            FigureId::Fig9,
+            &format!("the proposed scheme beats {what} (all with phases designed per slot)"),
+            f9.as_ref().and_then(|d| {
+                beats(d, &SAC_PER, baseline).map(|(m, v, r)| {
+                    let note = if baseline == &NO_TILT {
+                        "no-tilt is a gimballed RIS (always level), which no attitude can hurt: in physics it bounds \
+                         the proposed scheme from above; ignore-tilt is the test of tilt awareness"
+                    } else {
+                        "ignore-tilt flies a policy trained on a level RIS and designs its phases on the level-RIS \
+                         channel: the test of tilt awareness"
+                    };
+                    (
+                        m,
+                        v,
+                        if r.is_empty() {
+                            note.into()
+                        } else {
+                            format!("{note}; {r}")
+                        },
+                    )
+                })
+            }),
+        );
+    }
     push(
         FigureId::Fig9,
-        "the proposed scheme beats no-tilt and ignore-tilt, most at low altitude",
-        load(FigureId::Fig9).and_then(|rows| {
-            let p = line(&rows, SAC_PER);
-            let (nt, it) = (line(&rows, NO_TILT), line(&rows, IGNORE_TILT));
-            let gaps: Vec<(f64, f64)> = p
+        "the proposed scheme's gain over ignore-tilt is largest at low altitude",
+        f9.as_ref().and_then(|d| {
+            let (p, it) = (d.line(&SAC_PER), d.line(&IGNORE_TILT));
+            let both: Vec<(&Scores, &Scores)> = p
                 .iter()
-                .zip(nt.iter().zip(&it))
-                .map(|(a, (b, c))| (a.x, a.mean_sum_rate - b.mean_sum_rate.max(c.mean_sum_rate)))
+                .filter_map(|a| it.iter().find(|b| b.x == a.x).map(|b| (a, b)))
+                .filter(|(a, b)| a.feasible && b.feasible)
                 .collect();
-            let best = gaps.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
-            let holds = gaps.iter().all(|g| g.1 > 0.0) && best.0 == gaps[0].0;
-            let aware: Vec<(f64, f64)> = p
-                .iter()
-                .zip(&it)
-                .map(|(a, c)| (a.x, a.mean_sum_rate - c.mean_sum_rate))
-                .collect();
-            let mut reading = vec![format!(
-                "no-tilt is a gimballed RIS (always level, spec §10), which no attitude can hurt: in physics it bounds \
-                 the proposed scheme from above; ignore-tilt (trained gimballed, flown tilted) is the test of tilt \
-                 awareness, and proposed minus ignore-tilt is {}",
-                fmt_pairs(&aware)
-            )];
-            if !holds {
-                reading.push(format!(
-                    "the gain over the better baseline is largest at H = {} m and {:.0} at the lowest H = {} m; {noise}",
-                    best.0, gaps[0].1, gaps[0].0
-                ));
+            let ((lp, li), (hp, hi)) = (both.first()?, both.last()?);
+            if both.len() < 2 {
+                return None;
             }
-            let reading = reading.join("; ");
+            let e = stats::bootstrap(
+                &[&[&lp.values], &[&li.values], &[&hp.values], &[&hi.values]],
+                |g| (stats::mean(g[0][0]) - stats::mean(g[1][0])) - (stats::mean(g[2][0]) - stats::mean(g[3][0])),
+                BOOTSTRAP_REPS,
+                0.95,
+                SEED,
+            );
             Some((
-                format!("proposed minus the better baseline: {}", fmt_pairs(&gaps)),
-                Some(holds),
-                reading,
+                format!("gain at H = {} m minus gain at H = {} m: {}", lp.x, hp.x, fmt(&e, 0)),
+                Some(Verdict::of(&e, 0.0)),
+                String::new(),
+            ))
+        }),
+    );
+    // Ours: the yardsticks, as ratios.
+    push(
+        FigureId::Fig6,
+        "(ours, a target of issue 21) SAC-PER with phases searched per slot reaches ≥ 0.98× go-to-best at N = 40",
+        f6.as_ref().and_then(|d| {
+            let (p, g) = (d.at(&SAC_PER, DEFAULT_N)?, d.at(&GO_TO_BEST, DEFAULT_N)?);
+            let r = ratio(&p.values, &g.values);
+            Some((
+                format!("÷ go-to-best: {}", fmt(&r, 3)),
+                if p.feasible { Some(Verdict::of(&r, 0.98)) } else { None },
+                "go-to-best flies to the best hover point and searches each slot's phases as the learned flight's \
+                 slots do: the attainable yardstick of a scheme that designs its phases from the slot's channel"
+                    .into(),
             ))
         }),
     );
     push(
         FigureId::Fig6,
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
-        f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, HOVER)).map(|v| {
-            (
-                format!("SAC-PER ÷ hover by N: {}", fmt_pairs(&v)),
-                Some(v.iter().all(|x| x.1 >= 1.1)),
-                String::new(),
-            )
+        f6.as_ref().and_then(|d| {
+            let (p, h) = (d.line(&SAC_PER_FIXED), d.line(&HOVER));
+            let effects: Vec<(f64, Interval)> = p
+                .iter()
+                .filter(|a| a.feasible)
+                .filter_map(|a| {
+                    h.iter()
+                        .find(|b| b.x == a.x)
+                        .map(|b| (a.x, ratio(&a.values, &b.values)))
+                })
+                .collect();
+            let text: Vec<String> = effects.iter().map(|(x, i)| format!("{x}: {}", fmt(i, 2))).collect();
+            (!effects.is_empty()).then(|| {
+                (
+                    format!("{SAC_PER_FIXED} ÷ hover by N: {}", text.join(", ")),
+                    all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 1.1),
+                    "hover with phases π against flight with phases π: flight alone".into(),
+                )
+            })
         }),
     );
-    for (claim, reference, label, reading) in [
+    for (claim, series, reference, note) in [
         (
-            "(ours) how much of what flight alone attains SAC-PER reaches",
-            FIXED_FLIGHT,
-            "go-to-best with fixed phases",
-            "go-to-best with fixed phases flies to the best hover point and keeps every sub-surface at one phase: \
-             what a policy that observes no channel state can attain by flying",
+            "(ours) how much of what flight alone attains the learned flight reaches",
+            &SAC_PER_FIXED,
+            &GO_TO_BEST_FIXED,
+            "both keep every sub-surface at π: flight alone",
         ),
         (
-            "(ours) how much of the best open-loop flight without channel knowledge SAC-PER reaches",
-            PLANNED_FIXED,
-            "planned with fixed phases",
-            "the CEM planner over the flight alone, every sub-surface at one phase: the best open-loop flight a \
-             policy without channel state can aim at",
+            "(ours) how much of the best open-loop flight without channel state the learned flight reaches",
+            &SAC_PER_FIXED,
+            &PLANNED_FIXED,
+            "the CEM planner over the flight alone",
         ),
         (
-            "(ours) how close SAC-PER comes to the planned reference",
-            PLANNED,
-            "planned",
-            "the planner and go-to-best choose each slot's phases from its realized fading, knowledge no \
-             observation carries: an upper bound rather than a target",
+            "(ours) how close the learned flight with searched phases comes to the planned reference",
+            &SAC_PER,
+            &PLANNED,
+            "both search each slot's phases; planned is the best open-loop flight the CEM search finds",
         ),
     ] {
         push(
             FigureId::Fig6,
             claim,
-            f6.as_ref().and_then(|rows| ratios(rows, SAC_PER, reference)).map(|v| {
-                (
-                    format!("SAC-PER ÷ {label} by N: {}", fmt_pairs(&v)),
-                    None,
-                    reading.into(),
-                )
+            f6.as_ref().and_then(|d| {
+                let (a, b) = (d.line(series), d.line(reference));
+                let text: Vec<String> = a
+                    .iter()
+                    .filter(|p| p.feasible)
+                    .filter_map(|p| {
+                        b.iter()
+                            .find(|q| q.x == p.x)
+                            .map(|q| format!("{}: {}", p.x, fmt(&ratio(&p.values, &q.values), 2)))
+                    })
+                    .collect();
+                (!text.is_empty()).then(|| {
+                    (
+                        format!("{series} ÷ {reference} by N: {}", text.join(", ")),
+                        None,
+                        note.into(),
+                    )
+                })
             }),
         );
     }
-    // The hybrid scheme (ours): fig4a's run beside fig6's references at the default point.
-    let hybrid =
-        load(FigureId::Fig4a).and_then(|rows| rows.into_iter().find(|r| r.series == SAC_PER_HYBRID.to_string()));
-    push(
-        FigureId::Fig4a,
-        "(ours) the hybrid scheme, learned flight with each slot's phases optimized, against the references that \
-         also optimize the phases",
-        hybrid.and_then(|h| {
-            let refs = f6.as_ref()?;
-            let at = |series: Series| {
-                line(refs, series)
-                    .into_iter()
-                    .find(|r| r.x == DEFAULT_N)
-                    .map(|r| r.mean_sum_rate)
-            };
-            let (g, p) = (at(GO_TO_BEST)?, at(PLANNED)?);
-            let r = h.mean_sum_rate;
-            Some((
-                format!(
-                    "{r:.0}, {:.0} violations per episode: ÷ go-to-best {:.3}, ÷ planned {:.3} (fig6's references at \
-                     N = {DEFAULT_N})",
-                    h.mean_violations,
-                    r / g,
-                    r / p
-                ),
-                None,
-                "go-to-best and planned choose each slot's phases from its realized fading, as the hybrid does; \
-                 planned is the best open-loop flight the CEM search finds"
-                    .into(),
-            ))
-        }),
-    );
     out
 }
 
-fn fmt_pairs(p: &[(f64, f64)]) -> String {
-    p.iter()
-        .map(|(x, y)| format!("{x}: {y:.2}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+/// Every infeasible point of the figures under `results`: figure, series, x, violations and
+/// energy, for the report's list.
+pub fn infeasible_points(results: &Path) -> Vec<(FigureId, FigureRow)> {
+    FigureId::ALL
+        .into_iter()
+        .filter_map(|id| Data::load(results, id).map(|d| (id, d)))
+        .flat_map(|(id, d)| d.rows.into_iter().filter(|r| !r.feasible).map(move |r| (id, r)))
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::budget::Budget;
-    use crate::report::reproduction;
 
-    #[test]
-    fn claims_are_judged_from_the_csv() {
-        let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
-        std::fs::create_dir_all(dir.join("fig6")).unwrap();
-        let mut csv = FIGURE_HEADER.to_string();
-        for (n, sac, ppo, hover, fixed, plan) in [
-            (20.0, 500.0, 400.0, 300.0, 800.0, 1000.0),
-            (40.0, 900.0, 950.0, 500.0, 1000.0, 2000.0),
-        ] {
-            for (series, v) in [
-                ("SAC-PER / proposed", sac),
-                ("PPO / proposed", ppo),
-                ("hover (reference)", hover),
-                ("go-to-best with fixed phases (reference)", fixed),
-                ("planned (reference)", plan),
-                ("go-to-best (reference)", plan - 100.0),
-            ] {
-                csv += &format!("fig6,{series},{n},{v},1.0,2,0.0,8000.0,0.0,600,x\n");
+    fn write(dir: &Path, id: FigureId, rows: &[(&str, f64, &[f64], bool)]) {
+        std::fs::create_dir_all(dir.join(id.as_str())).unwrap();
+        let mut fig = Vec::new();
+        let mut seeds = Vec::new();
+        for &(series, x, values, feasible) in rows {
+            let ci = stats::mean_interval(values, 0);
+            fig.push(FigureRow {
+                figure: id.to_string(),
+                series: series.into(),
+                x,
+                mean_sum_rate: ci.estimate,
+                ci_low: ci.low,
+                ci_high: ci.high,
+                seeds: if values.len() > 1 { values.len() } else { 0 },
+                feasible,
+                ..Default::default()
+            });
+            if values.len() > 1 {
+                for (k, &v) in values.iter().enumerate() {
+                    seeds.push(SeedRow {
+                        figure: id.to_string(),
+                        series: series.into(),
+                        x,
+                        seed: k as u64 + 1,
+                        mean_sum_rate: v,
+                        feasible,
+                        ..Default::default()
+                    });
+                }
             }
         }
-        std::fs::write(dir.join("fig6/fig6.csv"), csv).unwrap();
+        crate::rows::write_rows(&figure_csv(dir, id), &fig).unwrap();
+        crate::rows::write_rows(&seeds_csv(dir, id), &seeds).unwrap();
+    }
+
+    #[test]
+    fn verdicts_come_from_intervals_over_seeds_and_skip_infeasible_points() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let sac = SAC_PER.to_string();
+        let ppo = PPO.to_string();
+        let random = RANDOM_PHASE.to_string();
+        let gtb = GO_TO_BEST.to_string();
+        write(
+            &dir,
+            FigureId::Fig6,
+            &[
+                (&sac, 20.0, &[500.0, 510.0, 520.0, 505.0, 515.0], true),
+                (&sac, 40.0, &[900.0, 960.0, 930.0, 910.0, 950.0], true),
+                (&sac, 80.0, &[100.0, 110.0, 120.0, 105.0, 115.0], false),
+                (&ppo, 20.0, &[400.0, 600.0, 450.0, 550.0, 500.0], true),
+                (&ppo, 40.0, &[900.0, 950.0, 940.0, 930.0, 920.0], true),
+                (&ppo, 80.0, &[900.0, 950.0, 940.0, 930.0, 920.0], true),
+                (&random, 20.0, &[300.0, 310.0, 320.0, 305.0, 315.0], true),
+                (&random, 40.0, &[600.0, 610.0, 620.0, 605.0, 615.0], true),
+                (&gtb, 40.0, &[950.0], true),
+            ],
+        );
         let c = claims(&dir);
         let find = |text: &str| c.iter().find(|c| c.claim.contains(text)).unwrap().clone();
+        // 500-520 then 900-960: both steps judged on feasible points only (80 is infeasible).
         let grows = find("grows with N");
-        assert_eq!(grows.holds, Some(true), "{grows:?}");
-        let ppo = find("beats PPO");
-        assert_eq!(ppo.holds, Some(false), "ahead at one of two N: {ppo:?}");
+        assert_eq!(grows.verdict, Some(Verdict::Holds), "{grows:?}");
+        assert!(grows.reading.contains("infeasible, left out"), "{grows:?}");
+        assert!(grows.measured.contains("20 → 40"), "{grows:?}");
+        // Against PPO the two feasible points are a tie in probability: not distinguishable.
+        let ppo_claim = find("beats PPO");
+        assert_eq!(ppo_claim.verdict, Some(Verdict::NotDistinguishable), "{ppo_claim:?}");
         assert!(
-            ppo.measured.contains("ahead at 1 of 2") && ppo.measured.contains("25.0%"),
-            "{ppo:?}"
+            ppo_claim.reading.contains("80"),
+            "the infeasible point is named: {ppo_claim:?}"
         );
-        assert!(
-            ppo.reading.contains("SAC-PER 0.62–0.90, PPO 0.50–0.95") && ppo.reading.contains("not measured yet"),
-            "{ppo:?}"
-        );
-        assert!(
-            grows
-                .reading
-                .contains("go-to-best with fixed phases grows at 1 of 1 steps (800 → 1000)"),
-            "{grows:?}"
-        );
-        assert_eq!(find("beats hover").holds, Some(true));
-        assert!(find("planned").measured.contains("20: 0.50, 40: 0.45"));
-        assert!(find("flight alone").measured.contains("20: 0.62, 40: 0.90"));
-        assert_eq!(find("small K").holds, None, "fig8 is not built");
-        // With seeds measured, the readings quote their spread (sample std of 800, 820, 840: 20).
-        std::fs::create_dir_all(dir.join("fig4c")).unwrap();
-        let mut csv = FIGURE_HEADER.to_string();
-        for (k, v) in [800.0, 820.0, 840.0].iter().enumerate() {
-            csv += &format!("fig4c,seed {k},0,{v},1.0,2,0.0,8000.0,0.0,600,x\n");
-        }
-        std::fs::write(dir.join("fig4c/fig4c.csv"), csv).unwrap();
-        let ppo = claims(&dir)
-            .into_iter()
-            .find(|c| c.claim.contains("beats PPO"))
+        // Random phase is beaten at every seed of every point.
+        let random_claim = c
+            .iter()
+            .find(|c| c.figure == FigureId::Fig6 && c.claim.contains("beats random phase"))
             .unwrap();
+        assert_eq!(random_claim.verdict, Some(Verdict::Holds), "{random_claim:?}");
         assert!(
-            ppo.reading
-                .contains("spread over 3 training seeds at the default point is ±20"),
-            "{ppo:?}"
+            random_claim.measured.contains("= 1.00 [1.00, 1.00]"),
+            "{random_claim:?}"
         );
-        let report = reproduction(&dir, Budget::Smoke, "../results/", None);
-        assert!(report.contains("| what the runs suggest |"));
-        assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
-        assert!(report.contains("### fig8\n\nNot built yet."));
-        assert!(!report.contains("At the paper budget"), "no paper-budget figure yet");
-        // The hybrid's row of fig4a is judged against fig6's references at N = 40.
-        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
-        std::fs::write(
-            dir.join("fig4a/fig4a.csv"),
-            format!("{FIGURE_HEADER}fig4a,{SAC_PER_HYBRID},0,1900,1.0,2,0.0,8000.0,0.0,600,x\n"),
-        )
-        .unwrap();
-        let hybrid = claims(&dir).into_iter().find(|c| c.claim.contains("hybrid")).unwrap();
-        assert!(
-            hybrid.measured.contains("÷ go-to-best 1.000, ÷ planned 0.950"),
-            "1900 / 2000 at N = 40: {hybrid:?}"
-        );
-        // A figure built at the paper budget under results/paper gets its own section, with
-        // the claims its data can judge and none of the others.
-        std::fs::create_dir_all(dir.join("paper/fig4c")).unwrap();
-        std::fs::copy(dir.join("fig4c/fig4c.csv"), dir.join("paper/fig4c/fig4c.csv")).unwrap();
-        let text = reproduction(&dir, Budget::Quick, "../results/", None);
-        let paper = &text[text.find("## At the paper budget: fig4c").expect("paper section")..];
-        assert!(paper.contains("![fig4c](../results/paper/fig4c/fig4c.png)"), "{paper}");
-        assert!(
-            !paper.contains("Not built yet") && !paper.contains("beats PPO"),
-            "{paper}"
-        );
+        // 930 / 950 = 0.979: the interval straddles 0.98.
+        let target = find("0.98×");
+        assert!(target.measured.contains("0.979"), "{target:?}");
+        assert_eq!(target.verdict, Some(Verdict::NotDistinguishable), "{target:?}");
+        assert_eq!(find("small K").verdict, None, "fig8 is not built");
+        assert_eq!(find("small K").measured, NOT_BUILT);
+        let bad = infeasible_points(&dir);
+        assert_eq!(bad.len(), 1);
+        assert_eq!((bad[0].0, bad[0].1.x), (FigureId::Fig6, 80.0));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    const FIGURE_HEADER: &str =
-        "figure,series,x,mean_sum_rate,std_sum_rate,episodes,mean_return,mean_energy_j,mean_violations,steps,source\n";
+    #[test]
+    fn fig4a_is_judged_from_the_committed_curves() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-4a-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
+        let mut rows = Vec::new();
+        for (algo, level) in [
+            (Algo::SacPer, 1000.0),
+            (Algo::Sac, 900.0),
+            (Algo::Ppo, 500.0),
+            (Algo::Ddpg, 700.0),
+        ] {
+            for seed in 1..=5u64 {
+                for k in 1..=10u64 {
+                    rows.push(CurveRow {
+                        figure: "fig4a".into(),
+                        series: Series::Algorithm(algo).to_string(),
+                        seed,
+                        episode: 10 * k,
+                        step: 600 * k,
+                        smoothed_return: level * (k as f64 / 10.0) + seed as f64,
+                    });
+                }
+            }
+        }
+        crate::rows::write_rows(&curves_csv(&dir, FigureId::Fig4a), &rows).unwrap();
+        let c = claims(&dir);
+        let best = c.iter().find(|c| c.claim.contains("highest return")).unwrap();
+        assert_eq!(best.verdict, Some(Verdict::Holds), "{best:?}");
+        assert!(best.measured.contains("SAC-PER − SAC: 100 ["), "{best:?}");
+        let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
+        assert_eq!(conv.verdict, None, "6000-step runs cannot test it: {conv:?}");
+        assert!(conv.reading.contains("not testable"), "{conv:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -1,9 +1,10 @@
 //! `docs/reproduction.md`: each built figure with its plot and rows, and the claims table,
 //! at the budget the figures were built with (and the paper-budget figures beside them).
 
-use super::claims::{Claim, NOT_BUILT, claims};
+use super::claims::{Claim, NOT_BUILT, claims, infeasible_points};
 use crate::budget::Budget;
-use crate::figures::{FigureId, figure_csv, read_figure_csv};
+use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
+use crate::rows::{SeedRow, read_rows};
 use crate::run::{SUMMARY, read_summary};
 use std::path::Path;
 
@@ -25,8 +26,8 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
     // Training time of every run the figures use, from their summaries.
     let mut runs = std::collections::BTreeMap::new();
     for id in FigureId::ALL {
-        if let Ok(rows) = read_figure_csv(&figure_csv(results, id)) {
-            for r in rows.iter().filter(|r| r.source.starts_with("runs/")) {
+        if let Ok(rows) = read_rows::<SeedRow>(&seeds_csv(results, id)) {
+            for r in rows {
                 if let Ok(sum) = read_summary(&results.join(&r.source).join(SUMMARY)) {
                     runs.insert(r.source.clone(), sum.wall_time_s);
                 }
@@ -44,16 +45,29 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
     }
     s += "\n\n## Claims\n\n";
     s += &claims_table(&claims(results));
-    s += "\n\"holds?\" judges a claim on these runs only, and \"—\" marks a claim these runs cannot judge. Each \
-          point is one training run (one seed), so a comparison of two learned schemes compares two training runs as \
-          much as two schemes: read a \"no\" as \"not shown at this budget\", and compare gaps with the seed spread \
-          of fig4c. The learned runs use the aris recipe (`configs/aris.toml`); fig4a also shows SAC-PER on the \
-          paper's MDP. A learned row is what `cargo xtask eval` reports for its run: the best checkpoint (chosen \
-          by the periodic evaluations on fading seeds outside the evaluation set) on the evaluation seeds. The \
-          references bound what a policy can reach. Go-to-best and planned with fixed phases are \
-          what flying attains without channel knowledge, which is all the MDP's observation gives. Go-to-best and \
-          planned also choose every slot's phases from its realized fading, an upper bound for a policy of the \
-          paper's design, reached only by the hybrid scheme, which optimizes the phases the same way.\n";
+    s += "\nEach verdict judges the claim's effect by its 95% bootstrap interval over training seeds \
+          (`aris_experiment::stats`, the percentile intervals rliable computes): **holds** when the interval lies on \
+          the paper's side, **contradicted** when it lies on the other, *not distinguishable at this budget* when it \
+          straddles the line; \"—\" marks a claim these runs cannot judge. \"A beats B\" across a sweep is judged on \
+          the probability of improvement P(A > B) (against 0.5), a trend step by step on the differences of \
+          neighbouring points. Every series a claim compares has 5 training seeds per point (3 for other learned \
+          series); a learned point is what `cargo xtask eval` reports for each seed's run (its best checkpoint, \
+          chosen on fading seeds outside the evaluation set, on the evaluation seeds). A point whose policy breaks \
+          a limit (more than 0.1 violations per episode, or more energy than the budget) is infeasible: it is \
+          marked in the tables and plots and enters no verdict. The phase designs (docs/model.md section 8): \
+          `optimized` searches each slot's phases on the slot's channel, as zero forcing already uses it; \
+          `fixed` keeps them at π, the stand-in for any design without channel state; `random` draws them. \
+          Schemes are compared within one design.\n";
+    let bad = infeasible_points(results);
+    if !bad.is_empty() {
+        s += "\n### Infeasible points\n\n| figure | series | x | violations per episode | energy (J) |\n|---|---|---|---|---|\n";
+        for (id, r) in &bad {
+            s += &format!(
+                "| {id} | {} | {} | {:.2} | {:.0} |\n",
+                r.series, r.x, r.mean_violations, r.mean_energy_j
+            );
+        }
+    }
     s += "\n## Figures\n";
     s += &figure_sections(results, image_prefix, false);
     // Figures built at the paper budget beside these (`--results {results}/paper`).
@@ -86,12 +100,14 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
 /// The claims as a Markdown table.
 fn claims_table(claims: &[Claim]) -> String {
     let mut s = String::from(
-        "| figure | the paper's claim | measured here | holds? | what the runs suggest |\n|---|---|---|---|---|\n",
+        "| figure | the paper's claim | measured here (effect [95% interval]) | verdict | what the runs suggest |\n\
+         |---|---|---|---|---|\n",
     );
     for c in claims {
-        let holds = match c.holds {
-            Some(true) => "yes",
-            Some(false) => "**no**",
+        let holds = match c.verdict {
+            Some(crate::stats::Verdict::Holds) => "**holds**",
+            Some(crate::stats::Verdict::Contradicted) => "**contradicted**",
+            Some(crate::stats::Verdict::NotDistinguishable) => "*not distinguishable at this budget*",
             None => "—",
         };
         s += &format!(
@@ -113,15 +129,72 @@ fn figure_sections(results: &Path, image_prefix: &str, built_only: bool) -> Stri
             continue;
         };
         s += &format!(
-            "\n### {id}\n\n![{id}]({image_prefix}{id}/{id}.png)\n\n| series | x | sum-rate (mean ± std) | energy (J) | \
-             violations | steps |\n|---|---|---|---|---|---|\n"
+            "\n### {id}\n\n![{id}]({image_prefix}{id}/{id}.png)\n\n| series | x | sum-rate (mean, 95% interval) | \
+             seeds | energy (J) | violations | feasible | steps |\n|---|---|---|---|---|---|---|---|\n"
         );
         for r in &rows {
             s += &format!(
-                "| {} | {} | {:.1} ± {:.1} | {:.0} | {:.2} | {} |\n",
-                r.series, r.x, r.mean_sum_rate, r.std_sum_rate, r.mean_energy_j, r.mean_violations, r.steps
+                "| {} | {} | {:.1} [{:.1}, {:.1}] | {} | {:.0} | {:.2} | {} | {} |\n",
+                r.series,
+                r.x,
+                r.mean_sum_rate,
+                r.ci_low,
+                r.ci_high,
+                r.seeds,
+                r.mean_energy_j,
+                r.mean_violations,
+                if r.feasible { "yes" } else { "**no**" },
+                r.steps
             );
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::figures::SAC_PER;
+    use crate::rows::{FigureRow, write_rows};
+
+    #[test]
+    fn the_report_shows_verdicts_figures_and_infeasible_points() {
+        let dir = std::env::temp_dir().join(format!("aris-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let row = |x: f64, feasible: bool| FigureRow {
+            figure: "fig6".into(),
+            series: SAC_PER.to_string(),
+            x,
+            mean_sum_rate: 900.0,
+            ci_low: 880.0,
+            ci_high: 920.0,
+            seeds: 5,
+            feasible,
+            feasible_seeds: if feasible { 5 } else { 3 },
+            mean_violations: if feasible { 0.0 } else { 2.5 },
+            mean_energy_j: 8000.0,
+            ..Default::default()
+        };
+        std::fs::create_dir_all(dir.join("fig6")).unwrap();
+        std::fs::create_dir_all(dir.join("paper/fig6")).unwrap();
+        write_rows(&figure_csv(&dir, FigureId::Fig6), &[row(20.0, true), row(40.0, false)]).unwrap();
+        let report = reproduction(&dir, Budget::Smoke, "../results/", None);
+        assert!(report.contains("| verdict | what the runs suggest |"), "{report}");
+        assert!(report.contains("![fig6](../results/fig6/fig6.png)"));
+        assert!(report.contains("| 900.0 [880.0, 920.0] | 5 |"), "{report}");
+        assert!(report.contains("### fig8\n\nNot built yet."));
+        assert!(report.contains("### Infeasible points"));
+        assert!(
+            report.contains("| fig6 | SAC-PER / proposed + optimized phases | 40 | 2.50 | 8000 |"),
+            "{report}"
+        );
+        assert!(!report.contains("At the paper budget"), "no paper-budget figure yet");
+        // A figure built at the paper budget under results/paper gets its own section.
+        write_rows(&figure_csv(&dir.join("paper"), FigureId::Fig6), &[row(20.0, true)]).unwrap();
+        let text = reproduction(&dir, Budget::Quick, "../results/", None);
+        let paper = &text[text.find("## At the paper budget: fig6").expect("paper section")..];
+        assert!(paper.contains("![fig6](../results/paper/fig6/fig6.png)"), "{paper}");
+        assert!(!paper.contains("Not built yet"), "{paper}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -4,5 +4,5 @@
 mod claims;
 mod markdown;
 
-pub use claims::{Claim, claims};
+pub use claims::{Claim, claims, infeasible_points};
 pub use markdown::reproduction;

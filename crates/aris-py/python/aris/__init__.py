@@ -33,12 +33,17 @@ from gymnasium.vector import AutoresetMode
 
 from ._aris import MODEL_VERSION, Env as _Env, VectorEnv as _VectorEnv, references as _references
 
-__all__ = ["ArisEnv", "VectorArisEnv", "references", "MODEL_VERSION", "SCHEMES"]
+__all__ = ["ArisEnv", "VectorArisEnv", "references", "MODEL_VERSION", "SCHEMES", "PHASE_DESIGNS"]
 
 Config = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
 
-#: The schemes of the paper, by the name ``scheme.name`` takes.
-SCHEMES = ("proposed", "no-tilt", "ignore-tilt", "fixed", "random-phase")
+#: The schemes of the paper, by the name ``scheme.name`` takes. The phase design is the
+#: other axis, ``mdp.phases``: one of :data:`PHASE_DESIGNS`.
+SCHEMES = ("proposed", "no-tilt", "ignore-tilt", "fixed")
+
+#: The phase designs, by the name ``mdp.phases`` takes: ``learned`` (the paper's MDP), ``fixed``
+#: (all π), ``random`` (the random-phase baseline), ``optimized`` (searched per slot).
+PHASE_DESIGNS = ("learned", "fixed", "random", "optimized")
 
 
 def _toml_value(v: Any) -> str:
@@ -259,13 +264,19 @@ def _register() -> None:
         "no-tilt": "NoTilt",
         "ignore-tilt": "IgnoreTilt",
         "fixed": "Fixed",
-        "random-phase": "RandomPhase",
     }
     for scheme, name in names.items():
         kwargs = {} if scheme == "proposed" else {"base": {"scheme.name": scheme}}
         gym.register(
             id=f"aris/{name}-v0", entry_point="aris:ArisEnv", vector_entry_point="aris:VectorArisEnv", kwargs=kwargs
         )
+    # The paper's random-phase baseline: the proposed scheme under the `random` phase design.
+    gym.register(
+        id="aris/RandomPhase-v0",
+        entry_point="aris:ArisEnv",
+        vector_entry_point="aris:VectorArisEnv",
+        kwargs={"base": {"mdp.phases": "random"}},
+    )
     gym.register(
         id="aris/Recipe-v0",
         entry_point="aris:ArisEnv",
