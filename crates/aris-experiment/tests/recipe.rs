@@ -13,7 +13,9 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     // training seeds 1 to 5 at this budget, the recipe with the safe layer: 811, 1212, 1218,
     // 1200, 1332 (hover 523, so 1.55× to 2.54×; this seed, 2, at 2.32×). Before the layer:
     // 1075, 1243, 1243, 954, 1246. The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps
-    // (docs/rl.md), so 1.6× fails if the recipe regresses towards it.
+    // (docs/rl.md), so 1.6× fails if the recipe regresses towards it. With the energy guard
+    // in the recipe (issue 21, 2026-12-17) this seed reaches 967 against hover's 525, 1.84×
+    // (0 violations); the other seeds are not re-measured yet.
     let mut config = RunConfig::recipe(Budget::Quick);
     config.run.steps = 12_000;
     config.run.seed = 2;
