@@ -334,3 +334,39 @@ fn bad_input_is_named() {
     ws.realize(&other, &good, &users(), RisMount::Tilted, &mut rng).unwrap();
     assert_eq!(ws.cascade(&other, &[0.0; 8]).unwrap().v.shape(), (4, 8));
 }
+
+/// The physics finding the figures rest on (issue 21, docs/model.md section 6): under pure
+/// line of sight on the BS–RIS link the cascaded channel V = diag(g_k h_kᴴ Θ a_R) a_Bᴴ has rank
+/// 1 whatever the phases, so zero forcing serves one user; with the paper's Rician factor
+/// (10) the fading gives V the rank that zero forcing needs to separate the users, which is
+/// why a phase design that sees the slot's fading gains so much over one that does not.
+#[test]
+fn pure_line_of_sight_leaves_the_cascaded_channel_rank_one() {
+    let singular_ratio = |rician: f64, seed: u64, phases: &[f64]| {
+        let params = ChannelParams {
+            rician_bs_ris: rician,
+            ..Default::default()
+        };
+        let model = ChannelModel::new(params).unwrap();
+        let mut ws = ChannelWorkspace::new(&model, 4, 1);
+        let p = pose(60.0, 40.0, EulerAngles::new(0.1, -0.2, 1.0));
+        ws.realize(&model, &[p], &users(), RisMount::Tilted, &mut channel_rng(seed))
+            .unwrap();
+        let v = ws.cascade(&model, phases).unwrap().v.clone();
+        let s = v.singular_values();
+        let mut s: Vec<f64> = s.iter().copied().collect();
+        s.sort_by(|a, b| b.total_cmp(a));
+        (s[1] / s[0], v)
+    };
+    let phases: [[f64; 4]; 3] = [[0.0; 4], [0.3, 2.0, 4.1, 5.5], [3.1, 1.0, 0.2, 2.6]];
+    for (seed, ph) in phases.iter().enumerate() {
+        let (los, v) = singular_ratio(1e14, seed as u64, ph);
+        assert!(los < 1e-6, "pure LoS: σ2/σ1 = {los}");
+        // Zero forcing on a rank-1 channel keeps one user.
+        let mut zf = aris_beamforming::ZfWorkspace::new(aris_beamforming::ZfOptions::default());
+        let rates = zf.solve(&v, &[true; 4], 1e-13, 20.0).unwrap().rates.clone();
+        assert_eq!(rates.iter().filter(|&&r| r > 0.0).count(), 1, "{rates:?}");
+        let (faded, _) = singular_ratio(10.0, seed as u64, ph);
+        assert!(faded > 0.05, "Rician factor 10: σ2/σ1 = {faded}");
+    }
+}
