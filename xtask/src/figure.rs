@@ -20,6 +20,10 @@ pub struct FigureArgs {
 pub struct ReproduceArgs {
     #[command(flatten)]
     options: Options,
+    /// only rebuild the report from the committed figure CSVs (no training, no run directory
+    /// read): on a fresh clone it comes out as committed, its wall-time sentence aside
+    #[arg(long = "report-only")]
+    report_only: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -54,7 +58,25 @@ pub fn figure_task(a: FigureArgs) -> TaskResult {
 }
 
 pub fn reproduce_task(a: ReproduceArgs) -> TaskResult {
+    if a.report_only {
+        return write_report(&a.options, None);
+    }
     run(&a.options, &FigureId::ALL, true)
+}
+
+/// The report beside the results, and as docs/reproduction.md for the default folder.
+fn write_report(o: &Options, wall: Option<f64>) -> TaskResult {
+    let here = aris_experiment::report::reproduction(&o.results, o.budget, "", wall);
+    let mut targets = vec![(o.results.join("reproduction.md"), here)];
+    if o.results == std::path::Path::new("results") {
+        let docs = aris_experiment::report::reproduction(&o.results, o.budget, "../results/", wall);
+        targets.push((crate::root().join("docs").join("reproduction.md"), docs));
+    }
+    for (path, text) in targets {
+        aris_experiment::write_atomic(&path, text.as_bytes()).map_err(Failure::runtime)?;
+        println!("report: {}", path.display());
+    }
+    Ok(())
 }
 
 fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
@@ -104,17 +126,7 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     let wall = started.elapsed().as_secs_f64();
     eprintln!("done in {wall:.0} s");
     if report {
-        // The report beside the results, and as docs/reproduction.md for the default folder.
-        let here = aris_experiment::report::reproduction(&o.results, o.budget, "", Some(wall));
-        let mut targets = vec![(o.results.join("reproduction.md"), here)];
-        if o.results == std::path::Path::new("results") {
-            let docs = aris_experiment::report::reproduction(&o.results, o.budget, "../results/", Some(wall));
-            targets.push((crate::root().join("docs").join("reproduction.md"), docs));
-        }
-        for (path, text) in targets {
-            aris_experiment::write_atomic(&path, text.as_bytes()).map_err(Failure::runtime)?;
-            println!("report: {}", path.display());
-        }
+        write_report(o, Some(wall))?;
     }
     Ok(())
 }

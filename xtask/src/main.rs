@@ -65,6 +65,13 @@ enum Task {
     ///
     /// Evaluates the non-learning references on a scenario and prints them as a table.
     References(ReferencesArgs),
+    /// rewrite the docs' generated numbers and docs/reproduction.md from the committed results (--check: only list the stale)
+    ///
+    /// Every `<!-- generated: ... -->` block of README.md and docs/*.md is rewritten from the
+    /// committed files under results/, and docs/reproduction.md becomes the report of the
+    /// committed figures (its wall-time sentence aside). With --check nothing is written and the
+    /// stale files are listed (exit 1); the workspace tests run the same check.
+    Docs(DocsArgs),
     /// what CI checks: cargo fmt --check, cargo clippy -D warnings, cargo test --workspace
     Ci,
 }
@@ -174,6 +181,7 @@ fn main() -> ExitCode {
         Some(Task::Bench(a)) => bench::bench_task(a),
         Some(Task::Figure(a)) => figure::figure_task(a),
         Some(Task::Reproduce(a)) => figure::reproduce_task(a),
+        Some(Task::Docs(a)) => docs_task(a),
         Some(Task::References(a)) => references(a),
         Some(Task::Ci) => ci(),
     })
@@ -252,6 +260,36 @@ fn cargo(args: &[&str]) -> bool {
         .status()
         .map(|s| s.success())
         .unwrap_or(false)
+}
+
+#[derive(Debug, clap::Args)]
+struct DocsArgs {
+    /// list the stale files and exit 1 instead of rewriting them
+    #[arg(long)]
+    check: bool,
+}
+
+fn docs_task(a: DocsArgs) -> TaskResult {
+    let root = root();
+    let stale = aris_experiment::report::generated::stale(&root).map_err(Failure::runtime)?;
+    for (path, fresh) in &stale {
+        if a.check {
+            eprintln!("stale: {} (run `cargo xtask docs`)", path.display());
+        } else {
+            aris_experiment::write_atomic(path, fresh.as_bytes()).map_err(Failure::runtime)?;
+            println!("rewrote {}", path.display());
+        }
+    }
+    if a.check && !stale.is_empty() {
+        return Err(Failure::runtime(format!(
+            "{} file(s) with stale generated numbers",
+            stale.len()
+        )));
+    }
+    if stale.is_empty() {
+        println!("the generated numbers are up to date");
+    }
+    Ok(())
 }
 
 #[derive(Debug, clap::Args)]

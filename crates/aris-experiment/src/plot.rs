@@ -372,10 +372,56 @@ fn draw_sweep<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A convergence figure: the mean return of the last 20 episodes against steps, one curve per
-/// run.
+/// A convergence figure: per series, the interquartile mean over its seeds of the return
+/// smoothed over the last 20 episodes, with its 95% bootstrap band (rliable's learning
+/// curves; a series of one seed is its curve). The y-range follows the curves after their
+/// first quarter, so an early dip (the paper MDP's) does not squeeze the rest: what lies below is
+/// drawn on the bottom edge, as the caption says.
 pub fn convergence(curves: &[(String, Vec<MetricsRow>)], title: &str, stem: &Path) -> Result<(), ExpError> {
     render!(stem, (1000, 700), draw_convergence(curves, title))
+}
+
+/// One series of a convergence figure: steps, IQM, band.
+struct Band {
+    name: String,
+    points: Vec<(f64, f64, f64, f64)>,
+}
+
+/// The IQM curves with bands of `curves`, grouped by series (seeds in the order given), every
+/// 5th episode.
+fn bands(curves: &[(String, Vec<MetricsRow>)]) -> Vec<Band> {
+    let mut names: Vec<&str> = Vec::new();
+    for (n, _) in curves {
+        if !names.contains(&n.as_str()) {
+            names.push(n);
+        }
+    }
+    names
+        .into_iter()
+        .map(|name| {
+            let seeds: Vec<(Vec<f64>, Vec<f64>)> = curves
+                .iter()
+                .filter(|(n, _)| n == name)
+                .map(|(_, rows)| {
+                    let r: Vec<f64> = rows.iter().map(|m| m.episode_return).collect();
+                    (rows.iter().map(|m| m.step as f64).collect(), smooth(&r, 20))
+                })
+                .collect();
+            let len = seeds.iter().map(|s| s.1.len()).min().unwrap_or(0);
+            let points = (0..len)
+                .filter(|i| i % 5 == 4 || i + 1 == len)
+                .map(|i| {
+                    let at: Vec<f64> = seeds.iter().map(|s| s.1[i]).collect();
+                    let band = crate::stats::bootstrap(&[&[&at]], |g| crate::stats::iqm(g[0]), 500, 0.95, i as u64);
+                    (seeds[0].0[i], band.estimate, band.low, band.high)
+                })
+                .collect();
+            Band {
+                name: name.to_string(),
+                points,
+            }
+        })
+        .collect()
 }
 
 fn draw_convergence<DB: DrawingBackend>(
@@ -384,15 +430,23 @@ fn draw_convergence<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(e2s)?;
-    let smoothed: Vec<Vec<(f64, f64)>> = curves
-        .iter()
-        .map(|(_, rows)| {
-            let r: Vec<f64> = rows.iter().map(|m| m.episode_return).collect();
-            rows.iter().map(|m| m.step as f64).zip(smooth(&r, 20)).collect()
-        })
-        .collect();
-    let x1 = smoothed.iter().flatten().map(|p| p.0).fold(1.0, f64::max);
-    let (y0, y1) = range(smoothed.iter().flatten().map(|p| p.1));
+    let bands = bands(curves);
+    let x1 = bands.iter().flat_map(|b| &b.points).map(|p| p.0).fold(1.0, f64::max);
+    // The range of the curves after their first quarter of training; the early part is clipped.
+    let late = |b: &Band| {
+        b.points
+            .iter()
+            .filter(|p| p.0 >= 0.25 * x1)
+            .copied()
+            .collect::<Vec<_>>()
+    };
+    let (y0, y1) = range(bands.iter().flat_map(late).map(|p| p.1));
+    let clipped = bands.iter().flat_map(|b| &b.points).any(|p| p.2 < y0 || p.3 > y1);
+    let y_desc = if clipped {
+        format!("episode return, last 20 episodes (IQM over seeds, 95% band; clipped below {y0:.0})")
+    } else {
+        "episode return, last 20 episodes (IQM over seeds, 95% band)".to_string()
+    };
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 20))
         .margin(15)
@@ -400,17 +454,22 @@ fn draw_convergence<DB: DrawingBackend>(
         .y_label_area_size(75)
         .build_cartesian_2d(0.0..x1, y0..y1)
         .map_err(e2s)?;
-    mesh(
-        &mut chart,
-        "environment steps",
-        "episode return (mean of the last 20 episodes)",
-    )?;
-    for (k, ((name, _), pts)) in curves.iter().zip(smoothed).enumerate() {
+    mesh(&mut chart, "environment steps", &y_desc)?;
+    let clip = |v: f64| v.clamp(y0, y1);
+    for (k, b) in bands.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
+        let mut outline: Vec<(f64, f64)> = b.points.iter().map(|p| (p.0, clip(p.3))).collect();
+        outline.extend(b.points.iter().rev().map(|p| (p.0, clip(p.2))));
         chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.15).filled())))
+            .map_err(e2s)?;
+        chart
+            .draw_series(LineSeries::new(
+                b.points.iter().map(|p| (p.0, clip(p.1))),
+                color.stroke_width(2),
+            ))
             .map_err(e2s)?
-            .label(name.as_str())
+            .label(b.name.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
     legend(&mut chart, SeriesLabelPosition::LowerRight)?;

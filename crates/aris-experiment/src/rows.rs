@@ -247,6 +247,9 @@ pub struct SeedRow {
     pub feasible: bool,
     /// Training steps.
     pub steps: u64,
+    /// Wall time of its training, seconds (all sittings; a population member: its population's).
+    #[serde(serialize_with = "float")]
+    pub wall_time_s: f64,
     /// The run directory relative to the results folder.
     pub source: String,
 }

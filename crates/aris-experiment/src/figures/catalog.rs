@@ -426,7 +426,7 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             }
             fig(
                 FigureKind::Convergence,
-                "Convergence of SAC-PER, SAC, PPO, DDPG; the paper's MDP; SAC-PER under each phase design",
+                "Convergence: four learners, the paper's MDP, SAC-PER per phase design",
                 "",
                 pts,
             )

@@ -223,6 +223,7 @@ fn evaluate_points(
                         mean_violations,
                         feasible: feasible(mean_violations, mean_energy_j, c),
                         steps: s.steps,
+                        wall_time_s: s.wall_time_s,
                         source: format!("runs/{}", run_key(c)),
                     });
                 }

@@ -5,7 +5,6 @@ use super::claims::{Claim, NOT_BUILT, claims, infeasible_points};
 use crate::budget::Budget;
 use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
 use crate::rows::{SeedRow, read_rows};
-use crate::run::{SUMMARY, read_summary};
 use std::path::Path;
 
 /// `docs/reproduction.md`: each built figure with its numbers, and the claims table. Every
@@ -23,22 +22,21 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
              evaluations earlier calls finished; [figures.md](figures.md) gives the time from scratch)."
         );
     }
-    // Training time of every run the figures use, from their summaries.
+    // Training time of every run the figures use, from the committed seed rows.
     let mut runs = std::collections::BTreeMap::new();
     for id in FigureId::ALL {
         if let Ok(rows) = read_rows::<SeedRow>(&seeds_csv(results, id)) {
             for r in rows {
-                if let Ok(sum) = read_summary(&results.join(&r.source).join(SUMMARY)) {
-                    runs.insert(r.source.clone(), sum.wall_time_s);
-                }
+                runs.insert(r.source.clone(), r.wall_time_s);
             }
         }
     }
     if !runs.is_empty() {
         let total: f64 = runs.values().sum();
         s += &format!(
-            " The figures use {} distinct training runs, whose training took {:.0} s in total (one core each; \
-             `--jobs 2` runs two at a time), plus the references' evaluations.",
+            " The figures use {} distinct training runs, whose training took {:.0} s summed over the runs (a \
+             member of a population counts its population's wall time, one core per population; `--jobs 2` runs \
+             two at a time), plus the references' evaluations.",
             runs.len(),
             total
         );
@@ -74,7 +72,7 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
     let paper = results.join(Budget::Paper.name());
     let built: Vec<FigureId> = FigureId::ALL
         .into_iter()
-        .filter(|&id| figure_csv(&paper, id).is_file())
+        .filter(|&id| read_figure_csv(&figure_csv(&paper, id)).is_ok())
         .collect();
     if budget != Budget::Paper && !built.is_empty() {
         s += &format!(

@@ -2,6 +2,7 @@
 //! ([`claims`]) and the Markdown of `docs/reproduction.md` ([`reproduction`]).
 
 mod claims;
+pub mod generated;
 mod markdown;
 
 pub use claims::{Claim, claims, infeasible_points};

@@ -288,6 +288,7 @@ def _register() -> None:
                 "mdp.phases": "fixed",
                 "mdp.action_layer": "safe",
                 "mdp.keep_region": False,
+                "mdp.energy_guard": True,
             }
         },
     )

@@ -1,0 +1,202 @@
+//! Numbers the docs quote from results, generated from the committed files (the pattern of
+//! rust-analyzer's `codegen --check`): a block
+//!
+//! ```text
+//! <!-- generated: figure-table fig6 x=40 -->
+//! ...
+//! <!-- end generated -->
+//! ```
+//!
+//! (the opening comment at the start of a line) in README.md or `docs/*.md` holds what its
+//! generator writes from `results/`, and
+//! `docs/reproduction.md` is the report of the committed figures. `cargo xtask docs`
+//! rewrites them; [`stale`] (a test of the workspace, so CI) lists those that differ.
+//!
+//! Generators: `figure-table ID [x=V]`: the figure's rows (at x = V only) as a table of the
+//! series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility.
+
+use crate::budget::Budget;
+use crate::error::ExpError;
+use crate::figures::{FigureId, figure_csv, read_figure_csv};
+use std::path::{Path, PathBuf};
+
+const OPEN: &str = "<!-- generated: ";
+const CLOSE: &str = "<!-- end generated -->";
+
+/// The text of generator `spec` (the words after `generated:`) from the figures under
+/// `results`.
+pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
+    let words: Vec<&str> = spec.split_whitespace().collect();
+    let invalid = |rule: &str| ExpError::Invalid {
+        field: "generated block".into(),
+        value: spec.into(),
+        rule: rule.into(),
+    };
+    match words.as_slice() {
+        ["figure-table", id, rest @ ..] => {
+            let id: FigureId = id.parse()?;
+            let x = match rest {
+                [] => None,
+                [x] => Some(
+                    x.strip_prefix("x=")
+                        .and_then(|v| v.parse::<f64>().ok())
+                        .ok_or_else(|| invalid("takes `x=VALUE`"))?,
+                ),
+                _ => return Err(invalid("figure-table takes an id and at most `x=VALUE`")),
+            };
+            let rows = read_figure_csv(&figure_csv(results, id))?;
+            let mut s = format!(
+                "| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n"
+            );
+            for r in rows.iter().filter(|r| x.is_none_or(|x| r.x == x)) {
+                s += &format!(
+                    "| {} | {} | {:.1} [{:.1}, {:.1}] | {} | {} |\n",
+                    r.series,
+                    r.x,
+                    r.mean_sum_rate,
+                    r.ci_low,
+                    r.ci_high,
+                    r.seeds,
+                    if r.feasible { "yes" } else { "**no**" }
+                );
+            }
+            Ok(s)
+        }
+        _ => Err(invalid("unknown generator (known: figure-table)")),
+    }
+}
+
+/// `text` with every generated block rewritten from `results`.
+pub fn refresh(text: &str, results: &Path) -> Result<String, ExpError> {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    // A block opens at the start of a line (a mention of the syntax in prose is not one).
+    let opening = |t: &str| {
+        t.match_indices(OPEN)
+            .map(|(i, _)| i)
+            .find(|&i| i == 0 || t.as_bytes()[i - 1] == b'\n')
+    };
+    while let Some(start) = opening(rest) {
+        let head_end = rest[start..]
+            .find("-->")
+            .map(|i| start + i + 3)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "generated block".into(),
+                value: rest[start..].lines().next().unwrap_or("").into(),
+                rule: "its opening comment is not closed with -->".into(),
+            })?;
+        let spec = rest[start + OPEN.len()..head_end - 3].trim();
+        let close = rest[head_end..]
+            .find(CLOSE)
+            .map(|i| head_end + i)
+            .ok_or_else(|| ExpError::Invalid {
+                field: "generated block".into(),
+                value: spec.into(),
+                rule: format!("has no `{CLOSE}`"),
+            })?;
+        out += &rest[..head_end];
+        out += "\n";
+        out += &generate(spec, results)?;
+        rest = &rest[close..];
+    }
+    out += rest;
+    Ok(out)
+}
+
+/// The report with its wall-time sentence (the one part that depends on the machine) left out.
+fn without_wall_time(report: &str) -> String {
+    let re_start = " Wall time of the generating call: ";
+    match report.find(re_start) {
+        Some(a) => {
+            let end = report[a..]
+                .find("scratch).")
+                .map_or(report.len(), |i| a + i + "scratch).".len());
+            format!("{}{}", &report[..a], &report[end..])
+        }
+        None => report.to_string(),
+    }
+}
+
+/// The docs under `root` whose generated parts differ from what the committed results give:
+/// each with its fresh text. `docs/reproduction.md` is compared without its wall-time
+/// sentence.
+pub fn stale(root: &Path) -> Result<Vec<(PathBuf, String)>, ExpError> {
+    let results = root.join("results");
+    let mut out = Vec::new();
+    let mut docs = vec![root.join("README.md")];
+    let mut md: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
+        .map_err(|e| ExpError::io(&root.join("docs"), e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    md.sort();
+    docs.extend(md);
+    for path in docs {
+        let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
+        let fresh = if path.ends_with("docs/reproduction.md") {
+            let report = super::reproduction(&results, report_budget(&text), "../results/", None);
+            if without_wall_time(&text) == report {
+                continue;
+            }
+            report
+        } else {
+            refresh(&text, &results)?
+        };
+        if fresh != text {
+            out.push((path, fresh));
+        }
+    }
+    Ok(out)
+}
+
+/// The budget a report names in its first paragraph (quick when it names none).
+fn report_budget(text: &str) -> Budget {
+    Budget::ALL
+        .into_iter()
+        .find(|b| text.contains(&format!("--budget {}`", b.name())))
+        .unwrap_or(Budget::Quick)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rows::{FigureRow, write_rows};
+
+    #[test]
+    fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
+        let dir = std::env::temp_dir().join(format!("aris-generated-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("fig6")).unwrap();
+        let row = |x: f64, v: f64| FigureRow {
+            figure: "fig6".into(),
+            series: "hover (reference)".into(),
+            x,
+            mean_sum_rate: v,
+            ci_low: v,
+            ci_high: v,
+            feasible: true,
+            ..Default::default()
+        };
+        write_rows(&figure_csv(&dir, FigureId::Fig6), &[row(20.0, 500.0), row(40.0, 600.0)]).unwrap();
+        let doc = "intro\n<!-- generated: figure-table fig6 x=40 -->\nstale 2286\n<!-- end generated -->\noutro\n";
+        let fresh = refresh(doc, &dir).unwrap();
+        assert_eq!(
+            fresh,
+            "intro\n<!-- generated: figure-table fig6 x=40 -->\n| fig6 series | x | sum-rate (mean [95% interval]) | \
+             seeds | feasible |\n|---|---|---|---|---|\n| hover (reference) | 40 | 600.0 [600.0, 600.0] | 0 | yes |\n\
+             <!-- end generated -->\noutro\n"
+        );
+        assert_eq!(refresh(&fresh, &dir).unwrap(), fresh, "a fresh text is a fixed point");
+        assert!(refresh("<!-- generated: plot fig6 -->\n<!-- end generated -->", &dir).is_err());
+        assert!(refresh("<!-- generated: figure-table fig6 -->\nno end", &dir).is_err());
+        let prose = "the `<!-- generated: ... -->` blocks";
+        assert_eq!(
+            refresh(prose, &dir).unwrap(),
+            prose,
+            "a mention in prose is not a block"
+        );
+        let with_wall = "Budget: quick (see x). Wall time of the generating call: 12 s on this machine (from scratch). \
+                         Rest";
+        assert_eq!(without_wall_time(with_wall), "Budget: quick (see x). Rest");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
