@@ -367,6 +367,11 @@ pub struct EvalArgs {
     /// evaluate on the fading seeds N + i instead of the standard ones
     #[arg(long, value_name = "N", value_parser = crate::non_negative, allow_hyphen_values = true)]
     seed_base: Option<u64>,
+    /// instead of evaluating, write the policy (best.ckpt, or with --last the last checkpoint)
+    /// as a policy directory DIR: the run's config.toml and policy.ckpt, the actor alone, which
+    /// `cargo xtask eval DIR` evaluates
+    #[arg(long, value_name = "DIR")]
+    export_policy: Option<PathBuf>,
 }
 
 pub fn eval_task(a: EvalArgs) -> TaskResult {
@@ -374,6 +379,12 @@ pub fn eval_task(a: EvalArgs) -> TaskResult {
         iterations: a.cem_iterations,
         ..CemOptions::default()
     };
+    if let Some(out) = &a.export_policy {
+        let path = aris_experiment::export_policy(&a.run_dir, out, a.last).map_err(Failure::runtime)?;
+        let kb = std::fs::metadata(&path).map(|m| m.len() / 1024).unwrap_or(0);
+        println!("wrote {} ({kb} KiB) and its config.toml", path.display());
+        return Ok(());
+    }
     eprintln!("evaluating {} and the references ...", a.run_dir.display());
     match evaluate_run(&a.run_dir, a.episodes, &cem, a.last, a.seed_base) {
         Ok(report) => {

@@ -4,7 +4,7 @@
 use crate::config::EVAL_SEED_BASE;
 use crate::error::ExpError;
 use crate::policy_eval::{evaluate_on_seeds, seeds_from};
-use crate::run::{BEST_CHECKPOINT, CHECKPOINT, read_run_config};
+use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG, POLICY, read_run_config};
 use aris_env::references::{CemOptions, EvaluationRow, reference_table};
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::Agent;
@@ -86,12 +86,21 @@ pub fn evaluate_run(
         aris_rl::set_flush_denormal(true);
     }
     let best = run_dir.join(BEST_CHECKPOINT);
-    let (checkpoint, which) = if !last && best.exists() {
-        (best, "best of the periodic evaluations, at")
+    let policy_file = run_dir.join(POLICY);
+    let mut agent = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
+        AnyAgent::load_policy(config.run.algo, &policy_file, config.backend()?)?
+    } else if !last && best.exists() {
+        AnyAgent::load(config.run.algo, &best, config.backend()?)?
     } else {
-        (run_dir.join(CHECKPOINT), "last,")
+        AnyAgent::load(config.run.algo, &run_dir.join(CHECKPOINT), config.backend()?)?
     };
-    let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
+    let which = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
+        "policy file, at"
+    } else if !last && best.exists() {
+        "best of the periodic evaluations, at"
+    } else {
+        "last,"
+    };
     let t = Instant::now();
     // The standard evaluation seeds, or `seed_base + i` for a check on fresh fading.
     let seed_base = seed_base.unwrap_or(EVAL_SEED_BASE);
@@ -117,4 +126,27 @@ pub fn evaluate_run(
         policy,
         references,
     })
+}
+
+/// Writes the policy of the run in `run_dir` (its `best.ckpt`, or with `last` its last
+/// checkpoint) as a policy directory `out_dir`: the run's `config.toml` and `policy.ckpt`, the
+/// actor alone (no critics, optimizer states or replay buffer), which [`evaluate_run`] reads as
+/// it reads a run directory. This is how trained policies are committed (as
+/// rl-baselines3-zoo ships its agents): a reader checks a number in seconds instead of
+/// retraining. Returns the policy file's path.
+pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathBuf, ExpError> {
+    let config = read_run_config(run_dir)?;
+    let best = run_dir.join(BEST_CHECKPOINT);
+    let checkpoint = if !last && best.exists() {
+        best
+    } else {
+        run_dir.join(CHECKPOINT)
+    };
+    let agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| ExpError::io(out_dir, e))?;
+    let text = std::fs::read(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir.join(CONFIG), e))?;
+    crate::write_atomic(&out_dir.join(CONFIG), &text)?;
+    let path = out_dir.join(POLICY);
+    agent.save_policy(0, &path)?;
+    Ok(path)
 }

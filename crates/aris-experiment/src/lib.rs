@@ -30,7 +30,7 @@ pub use aris_rl::AnyAgent;
 pub use budget::Budget;
 pub use config::{Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE};
 pub use error::ExpError;
-pub use eval::{EvalReport, evaluate_run};
+pub use eval::{EvalReport, evaluate_run, export_policy};
 pub use figures::{Figure, FigureId, FigureResult, emit_jobs, figure, run_figure};
 pub use policy_eval::{evaluate_on_seeds, evaluate_policy};
 pub use rows::{CurveRow, EvalPoint, FigureRow, MetricsRow, SeedRow, TrajectoryRow, read_csv, read_rows};

@@ -72,6 +72,8 @@ pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
 pub(crate) const SUMMARY: &str = "summary.json";
 pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
 pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
+/// A policy directory's policy file (the actor alone, [`crate::export_policy`]).
+pub(crate) const POLICY: &str = "policy.ckpt";
 pub(crate) const EVALS: &str = "evals.csv";
 
 /// Reads `evals.csv` (empty when the file does not exist).

@@ -107,6 +107,27 @@ impl AnyAgent {
         })
     }
 
+    /// Writes member `member`'s policy file (atomically): SAC and DDPG their actor alone, PPO
+    /// (no replay) its whole checkpoint. [`AnyAgent::load_policy`] reads it back; every
+    /// deterministic action equals the member's.
+    pub fn save_policy(&self, member: usize, path: &Path) -> Result<(), RlError> {
+        match self {
+            AnyAgent::Sac(a) => a.save_policy(member, path),
+            AnyAgent::Ddpg(a) => a.save_policy(member, path),
+            AnyAgent::Ppo(a) => a.save(path),
+            AnyAgent::Ppos(a) => a[member].save(path),
+        }
+    }
+
+    /// Reads a policy file of `algo` written by [`AnyAgent::save_policy`].
+    pub fn load_policy(algo: Algo, path: &Path, backend: Backend) -> Result<Self, RlError> {
+        Ok(match algo {
+            Algo::SacPer | Algo::Sac => AnyAgent::Sac(Box::new(Sac::load_policy(path, backend)?)),
+            Algo::Ppo => AnyAgent::Ppo(Box::new(Ppo::load(path, backend)?)),
+            Algo::Ddpg => AnyAgent::Ddpg(Box::new(Ddpg::load_policy(path, backend)?)),
+        })
+    }
+
     /// Writes member 0's checkpoint (atomically): a single agent's whole state.
     pub fn save(&self, path: &Path) -> Result<(), RlError> {
         self.save_member(0, path)

@@ -72,6 +72,8 @@ pub struct DdpgConfig {
 /// whose optimizer states are [`Adam`]'s; `ddpg.json` had the same header and burn's optimizer
 /// records, `ddpg` and `ddpg2` their fields by position.
 const DDPG_V3: &[u8] = b"ddpg.v3";
+/// The tag of a policy file (the actor alone).
+const DDPG_POLICY: &[u8] = b"ddpg.policy.v1";
 const DDPG_JSON: &[u8] = b"ddpg.json";
 
 /// What a DDPG checkpoint stores before the networks.
@@ -387,6 +389,46 @@ impl Ddpg {
         self.opt_critic.write_member(&mut w, member, s);
         m.replay.write(&mut w);
         w.save(path)
+    }
+
+    /// Writes member `member`'s policy alone (the header and the actor; see
+    /// [`Sac::save_policy`](crate::Sac::save_policy)).
+    pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let m = &self.core.members[member];
+        let mut w = Writer::new();
+        w.bytes(DDPG_POLICY);
+        w.json(&DdpgHeader {
+            config: DdpgConfig {
+                seed: m.seed,
+                ..self.config.clone()
+            },
+            seed: m.seed,
+            obs_dim: self.core.obs_dim,
+            act_dim: self.core.act_dim,
+            steps: m.steps,
+            episodes: m.episodes,
+            updates: self.core.updates,
+            last_actor_loss: self.last_actor_loss[member],
+        });
+        w.member_module(&self.actor, member, self.members());
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`save_policy`](Self::save_policy) (it cannot resume training).
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let mut r = crate::checkpoint::Reader::open(path)?;
+        if r.bytes()? != DDPG_POLICY {
+            return Err(r.fail("not a DDPG policy file"));
+        }
+        let h: DdpgHeader = r.json()?;
+        let config = DdpgConfig {
+            buffer_size: h.config.batch_size,
+            ..h.config.clone()
+        };
+        let mut one = Ddpg::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
+        one.actor = r.module(one.actor.clone(), &one.core.device)?;
+        (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
+        Ok(one)
     }
 
     /// Restores an agent saved by [`Ddpg::save`], or one of the earlier formats: `ddpg.json`,

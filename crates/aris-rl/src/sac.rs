@@ -79,6 +79,8 @@ pub struct SacConfig {
 /// whose optimizer states are [`Adam`]'s. The earlier tags: `sac.json` (the same header, burn's
 /// optimizer records) and `sac` (the fields by position).
 const SAC_V3: &[u8] = b"sac.v3";
+/// The tag of a policy file (the actor alone).
+const SAC_POLICY: &[u8] = b"sac.policy.v1";
 const SAC_JSON: &[u8] = b"sac.json";
 
 /// What a SAC checkpoint stores before the networks: the configuration by name, the
@@ -444,6 +446,46 @@ impl Sac {
         m.replay.write(&mut w);
         w.f64s(self.noise[member].state());
         w.save(path)
+    }
+
+    /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
+    /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
+    pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let m = &self.core.members[member];
+        let mut w = Writer::new();
+        w.bytes(SAC_POLICY);
+        w.json(&SacHeader {
+            config: SacConfig {
+                seed: m.seed,
+                ..self.config.clone()
+            },
+            seed: m.seed,
+            obs_dim: self.core.obs_dim,
+            act_dim: self.core.act_dim,
+            steps: m.steps,
+            episodes: m.episodes,
+            updates: self.core.updates,
+        });
+        w.member_module(&self.actor, member, self.members());
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
+    /// so every deterministic action) is the saved member's; it cannot resume training.
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let mut r = crate::checkpoint::Reader::open(path)?;
+        if r.bytes()? != SAC_POLICY {
+            return Err(r.fail("not a SAC policy file"));
+        }
+        let h: SacHeader = r.json()?;
+        let config = SacConfig {
+            buffer_size: h.config.batch_size,
+            ..h.config.clone()
+        };
+        let mut one = Sac::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
+        one.actor = r.module(one.actor.clone(), &one.core.device)?;
+        (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
+        Ok(one)
     }
 
     /// Restores an agent saved by [`Sac::save`] on `backend` (a population of one).

@@ -1,0 +1,51 @@
+//! A policy directory (`cargo xtask eval RUN --export-policy DIR`: the run's config.toml and
+//! its actor alone) evaluates exactly as the run it came from, at a fraction of the
+//! checkpoint's size, for every learner.
+
+use aris_env::references::CemOptions;
+use aris_experiment::{Algo, Budget, RunConfig, Start, evaluate_run, export_policy, train};
+use std::sync::atomic::AtomicBool;
+
+#[test]
+fn a_policy_directory_evaluates_as_its_run() {
+    let root = std::env::temp_dir().join(format!("aris-policy-file-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let cem = CemOptions {
+        iterations: 1,
+        population: 4,
+        elites: 2,
+        ..CemOptions::default()
+    };
+    for algo in [Algo::SacPer, Algo::Ddpg, Algo::Ppo] {
+        let mut config = RunConfig::recipe(Budget::Smoke);
+        config.run.algo = algo;
+        config.run.steps = 600;
+        let run_dir = root.join(algo.name());
+        train(
+            Start::At {
+                config: Box::new(config),
+                run_dir: run_dir.clone(),
+            },
+            &AtomicBool::new(false),
+            &mut |_| {},
+        )
+        .unwrap();
+        let out = root.join(format!("{}-policy", algo.name()));
+        let file = export_policy(&run_dir, &out, false).unwrap();
+        let run = evaluate_run(&run_dir, Some(2), &cem, false, None).unwrap();
+        let policy = evaluate_run(&out, Some(2), &cem, false, None).unwrap();
+        assert_eq!(
+            run.policy.evaluation, policy.policy.evaluation,
+            "{algo:?}: the policy file acts as the run's best checkpoint"
+        );
+        assert!(policy.policy.name.contains("policy file"), "{}", policy.policy.name);
+        if algo != Algo::Ppo {
+            let (p, c) = (
+                std::fs::metadata(&file).unwrap().len(),
+                std::fs::metadata(run_dir.join("best.ckpt")).unwrap().len(),
+            );
+            assert!(5 * p < c, "{algo:?}: policy {p} B against checkpoint {c} B");
+        }
+    }
+    std::fs::remove_dir_all(&root).unwrap();
+}
