@@ -85,7 +85,17 @@ pub(crate) enum Failure {
     Runtime(String),
     /// Stopped by Ctrl-C after saving what it had (the task printed how to go on).
     Interrupted,
+    /// Stopped by SIGTERM or SIGUSR1 (a scheduler's preemption or time-limit warning) after
+    /// checkpointing: run the same command again (requeue) to resume exactly.
+    Preempted,
 }
+
+/// The exit code of a task stopped by SIGTERM or SIGUSR1 after checkpointing (BSD's
+/// EX_TEMPFAIL: try again). A cluster launcher requeues a job that exits with it.
+pub(crate) const PREEMPTED_EXIT: u8 = 75;
+
+/// Set by the SIGTERM/SIGUSR1 handler: the stop that follows is a preemption.
+static PREEMPTED: AtomicBool = AtomicBool::new(false);
 
 impl Failure {
     /// The process exit code of each kind: usage 2, runtime 1, Ctrl-C 130 (128 + SIGINT).
@@ -94,6 +104,7 @@ impl Failure {
             Failure::Usage(_) => 2,
             Failure::Runtime(_) => 1,
             Failure::Interrupted => 130,
+            Failure::Preempted => PREEMPTED_EXIT,
         }
     }
 
@@ -195,6 +206,11 @@ fn exit(result: TaskResult) -> ExitCode {
             if let Failure::Usage(m) | Failure::Runtime(m) = &f {
                 eprintln!("error: {m}");
             }
+            // A stop that a scheduler's signal asked for is a preemption, not a Ctrl-C.
+            let f = match f {
+                Failure::Interrupted if PREEMPTED.load(Ordering::SeqCst) => Failure::Preempted,
+                f => f,
+            };
             ExitCode::from(f.exit_code())
         }
     }
@@ -204,6 +220,7 @@ fn exit(result: TaskResult) -> ExitCode {
 /// a second one exits at once with the Ctrl-C code.
 pub(crate) fn stop_on_ctrl_c(first: &'static str) -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
+    on_preemption_signals(first, stop.clone());
     let s = stop.clone();
     let _ = ctrlc::set_handler(move || {
         if s.swap(true, Ordering::SeqCst) {
@@ -214,6 +231,42 @@ pub(crate) fn stop_on_ctrl_c(first: &'static str) -> Arc<AtomicBool> {
     });
     stop
 }
+
+/// SIGTERM and SIGUSR1 set `stop` as a first Ctrl-C does (finish the episode, checkpoint),
+/// and the exit code becomes [`PREEMPTED_EXIT`]. The handler only stores the signal; a thread
+/// passes it on to `stop`.
+#[cfg(unix)]
+fn on_preemption_signals(first: &'static str, stop: Arc<AtomicBool>) {
+    use nix::sys::signal::{SaFlags, SigAction, SigHandler, SigSet, Signal, sigaction};
+    use std::sync::atomic::AtomicI32;
+    static SIGNAL: AtomicI32 = AtomicI32::new(0);
+    extern "C" fn record(sig: nix::libc::c_int) {
+        SIGNAL.store(sig, Ordering::SeqCst);
+    }
+    let action = SigAction::new(SigHandler::Handler(record), SaFlags::SA_RESTART, SigSet::empty());
+    for sig in [Signal::SIGTERM, Signal::SIGUSR1] {
+        // SAFETY: the handler only stores an integer in an atomic (async-signal-safe), and no
+        // other handler of these signals is installed.
+        #[allow(unsafe_code)]
+        let _ = unsafe { sigaction(sig, &action) };
+    }
+    std::thread::spawn(move || {
+        loop {
+            let sig = SIGNAL.swap(0, Ordering::SeqCst);
+            if sig != 0 {
+                PREEMPTED.store(true, Ordering::SeqCst);
+                if !stop.swap(true, Ordering::SeqCst) {
+                    let name = Signal::try_from(sig).map_or("a signal", |s| s.as_str());
+                    eprintln!("\n{name}: {first}; exit code {PREEMPTED_EXIT} (run the same command again to resume)");
+                }
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn on_preemption_signals(_first: &'static str, _stop: Arc<AtomicBool>) {}
 
 /// A value parser for a positive integer option.
 pub(crate) fn positive<T: std::str::FromStr + PartialEq + Default>(s: &str) -> Result<T, String> {

@@ -563,3 +563,77 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// What Slurm sends before preemption and at the time limit: SIGUSR1 (and SIGTERM) make a
+/// population checkpoint at the next episode end and exit 75; the same command line run again
+/// (a requeued job) resumes every member to the uninterrupted result, bit for bit.
+#[test]
+fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly() {
+    let out = temp_dir("preempt");
+    let args = |tag: &str| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "train",
+            "--budget",
+            "smoke",
+            "--steps",
+            "900",
+            "--seeds",
+            "3,5",
+            "--set",
+            "run.checkpoint_every_episodes=1",
+            "--set",
+            "run.eval_episodes=1",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for i in 1..=2 {
+            a.extend([
+                "--run-dir".to_string(),
+                out.join(format!("{tag}{i}")).display().to_string(),
+            ]);
+        }
+        a
+    };
+    let o = xtask(&args("a").iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o));
+    for (tag, signal) in [("u", "-USR1"), ("t", "-TERM")] {
+        let line = args(tag);
+        let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(&line)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("xtask starts");
+        let watched = out.join(format!("{tag}2")).join("metrics.csv");
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+        while std::fs::read_to_string(&watched).map_or(0, |t| t.lines().count()) < 3 {
+            assert!(std::time::Instant::now() < deadline, "no episode finished in time");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let sent = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        if o.status.code() != Some(0) {
+            assert_eq!(o.status.code(), Some(75), "{signal}: {stderr}");
+            assert!(stderr.contains("exit code 75"), "{stderr}");
+            let summary = read_summary(&out.join(format!("{tag}1")).join("summary.json")).unwrap();
+            assert!(!summary.finished, "stopped before the end");
+            // The requeued job: the same line again.
+            let o = xtask(&line.iter().map(String::as_str).collect::<Vec<_>>());
+            assert!(o.status.success(), "{}", text(&o));
+        }
+        for i in 1..=2 {
+            assert_eq!(
+                trained_state(&out.join(format!("a{i}"))),
+                trained_state(&out.join(format!("{tag}{i}"))),
+                "{signal}, member {i}: the resumed run differs from the uninterrupted one"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
