@@ -637,3 +637,60 @@ fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly(
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// A run directory has one owner: two processes started on the same job line never train it
+/// side by side. The second waits (saying so) and then finds the run finished; the directory
+/// ends as one uninterrupted run leaves it.
+#[test]
+fn two_processes_on_one_line_train_it_once() {
+    let out = temp_dir("race");
+    let line = |dir: &Path| -> Vec<String> {
+        [
+            "train",
+            "--budget",
+            "smoke",
+            "--steps",
+            "900",
+            "--seed",
+            "6",
+            "--run-dir",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([dir.display().to_string()])
+        .collect()
+    };
+    let single = out.join("single");
+    let o = xtask(&line(&single).iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o));
+    let raced = out.join("raced");
+    let spawn = || {
+        Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(line(&raced))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("xtask starts")
+    };
+    let first = spawn();
+    // The second starts once the first holds the directory.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while !raced.join("metrics.csv").exists() {
+        assert!(std::time::Instant::now() < deadline, "the first process never started");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let second = spawn();
+    let (a, b) = (first.wait_with_output().unwrap(), second.wait_with_output().unwrap());
+    assert!(a.status.success() && b.status.success(), "{}\n{}", text(&a), text(&b));
+    let waited = String::from_utf8_lossy(&b.stderr);
+    assert!(
+        waited.contains("another process is training this run; waiting"),
+        "the second process says it waits: {waited}"
+    );
+    assert_eq!(
+        trained_state(&single),
+        trained_state(&raced),
+        "the raced directory is one uninterrupted run"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

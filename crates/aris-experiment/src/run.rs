@@ -312,7 +312,17 @@ pub fn train_many(
     }
     let mut dirs = std::collections::BTreeSet::new();
     let mut opened = Vec::with_capacity(starts.len());
+    // Each run directory has one owner: held until every run here is done.
+    let mut _locks = Vec::with_capacity(starts.len());
     for start in starts {
+        match &start {
+            Start::At { run_dir, .. } => {
+                std::fs::create_dir_all(run_dir).map_err(|e| ExpError::io(run_dir, e))?;
+                _locks.push(lock_run_dir(run_dir)?);
+            }
+            Start::Resume { run_dir, .. } if run_dir.is_dir() => _locks.push(lock_run_dir(run_dir)?),
+            _ => {}
+        }
         let o = open(start)?;
         if !dirs.insert(o.run_dir.clone()) {
             return Err(ExpError::io(
@@ -371,6 +381,52 @@ pub fn train_many(
 
 /// One run opened for training: its configuration and directory, its metrics so far, and its
 /// agent when it resumes from a checkpoint (a fresh run's agent is built with its group).
+/// The lock file of a run directory.
+pub(crate) const LOCK: &str = ".lock";
+
+/// An exclusive lock on a run directory (`flock` on its `.lock`), held while a process
+/// trains the run: a second process on the same directory waits, saying so, and then finds the
+/// run as the first left it (finished, or checkpointed); a lock of a killed process is released
+/// by the kernel, so the next process takes it over.
+#[cfg(unix)]
+#[derive(Debug)]
+struct RunLock(#[allow(dead_code)] nix::fcntl::Flock<std::fs::File>);
+
+#[cfg(unix)]
+fn lock_run_dir(dir: &Path) -> Result<RunLock, ExpError> {
+    use nix::errno::Errno;
+    use nix::fcntl::{Flock, FlockArg};
+    let path = dir.join(LOCK);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| ExpError::io(&path, e))?;
+    match Flock::lock(file, FlockArg::LockExclusiveNonblock) {
+        Ok(l) => Ok(RunLock(l)),
+        Err((file, Errno::EWOULDBLOCK)) => {
+            eprintln!(
+                "{}: another process is training this run; waiting until it stops",
+                dir.display()
+            );
+            Flock::lock(file, FlockArg::LockExclusive)
+                .map(RunLock)
+                .map_err(|(_, e)| ExpError::io(&path, format!("cannot lock: {e}")))
+        }
+        Err((_, e)) => Err(ExpError::io(&path, format!("cannot lock: {e}"))),
+    }
+}
+
+#[cfg(not(unix))]
+#[derive(Debug)]
+struct RunLock;
+
+#[cfg(not(unix))]
+fn lock_run_dir(_dir: &Path) -> Result<RunLock, ExpError> {
+    Ok(RunLock)
+}
+
 struct Opened {
     config: RunConfig,
     run_dir: PathBuf,
