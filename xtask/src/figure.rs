@@ -24,6 +24,10 @@ pub struct ReproduceArgs {
     /// read): on a fresh clone it comes out as committed, its wall-time sentence aside
     #[arg(long = "report-only")]
     report_only: bool,
+    /// list per figure the runs still missing and their estimated core-hours (from the
+    /// measured speeds of results/bench), then the commands that train them; trains nothing
+    #[arg(long)]
+    plan: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -61,7 +65,39 @@ pub fn reproduce_task(a: ReproduceArgs) -> TaskResult {
     if a.report_only {
         return write_report(&a.options, None);
     }
+    if a.plan {
+        return plan(&a.options);
+    }
     run(&a.options, &FigureId::ALL, true)
+}
+
+/// `reproduce --plan`: what is missing and what it costs, before the spend.
+fn plan(o: &Options) -> TaskResult {
+    use aris_experiment::figures::plan::{SPEED_SOURCE, Speeds, plan};
+    let figs = FigureId::ALL
+        .iter()
+        .map(|&id| figure(id, o.budget))
+        .collect::<Result<Vec<Figure>, _>>()?;
+    let speeds = Speeds::read(&crate::root().join(SPEED_SOURCE)).map_err(Failure::runtime)?;
+    let rows = plan(&figs, &o.results, &speeds);
+    println!("| figure | runs missing | estimated core-hours |\n|---|---|---|");
+    for r in &rows {
+        println!("| {} | {} | {:.2} |", r.figure, r.runs, r.core_hours);
+    }
+    let (runs, hours): (usize, f64) = rows.iter().fold((0, 0.0), |a, r| (a.0 + r.runs, a.1 + r.core_hours));
+    println!("| all | {runs} | {hours:.2} |");
+    println!(
+        "\nSpeeds from {SPEED_SOURCE} (one core per job; a member of a population of five at the quick \
+         networks, one run at the paper's; the phase search scaled with the sub-surfaces; evaluations during \
+         training and the references not counted). With J cores the wall time is about core-hours / J."
+    );
+    let b = o.budget.name();
+    println!(
+        "\nThen: cargo xtask reproduce --budget {b} --emit-jobs jobs.txt, and run the lines with GNU parallel \
+         (parallel -j J < jobs.txt), as a Slurm array or Ray tasks (docs/figures.md), then \
+         cargo xtask reproduce --budget {b} --collect."
+    );
+    Ok(())
 }
 
 /// The report beside the results, and as docs/reproduction.md for the default folder.

@@ -384,18 +384,14 @@ pub fn train_many(
 /// The lock file of a run directory.
 pub(crate) const LOCK: &str = ".lock";
 
-/// An exclusive lock on a run directory (`flock` on its `.lock`), held while a process
-/// trains the run: a second process on the same directory waits, saying so, and then finds the
-/// run as the first left it (finished, or checkpointed); a lock of a killed process is released
-/// by the kernel, so the next process takes it over.
-#[cfg(unix)]
+/// An exclusive lock on a run directory (std's `File::lock`, `flock` on Unix, on its
+/// `.lock`), held while a process trains the run: a second process on the same directory waits,
+/// saying so, and then finds the run as the first left it (finished, or checkpointed); the
+/// kernel releases the lock of a killed process, so the next process takes it over.
 #[derive(Debug)]
-struct RunLock(#[allow(dead_code)] nix::fcntl::Flock<std::fs::File>);
+struct RunLock(#[allow(dead_code)] std::fs::File);
 
-#[cfg(unix)]
 fn lock_run_dir(dir: &Path) -> Result<RunLock, ExpError> {
-    use nix::errno::Errno;
-    use nix::fcntl::{Flock, FlockArg};
     let path = dir.join(LOCK);
     let file = std::fs::OpenOptions::new()
         .create(true)
@@ -403,28 +399,19 @@ fn lock_run_dir(dir: &Path) -> Result<RunLock, ExpError> {
         .write(true)
         .open(&path)
         .map_err(|e| ExpError::io(&path, e))?;
-    match Flock::lock(file, FlockArg::LockExclusiveNonblock) {
-        Ok(l) => Ok(RunLock(l)),
-        Err((file, Errno::EWOULDBLOCK)) => {
+    match file.try_lock() {
+        Ok(()) => Ok(RunLock(file)),
+        Err(std::fs::TryLockError::WouldBlock) => {
             eprintln!(
                 "{}: another process is training this run; waiting until it stops",
                 dir.display()
             );
-            Flock::lock(file, FlockArg::LockExclusive)
-                .map(RunLock)
-                .map_err(|(_, e)| ExpError::io(&path, format!("cannot lock: {e}")))
+            file.lock()
+                .map_err(|e| ExpError::io(&path, format!("cannot lock: {e}")))?;
+            Ok(RunLock(file))
         }
-        Err((_, e)) => Err(ExpError::io(&path, format!("cannot lock: {e}"))),
+        Err(std::fs::TryLockError::Error(e)) => Err(ExpError::io(&path, format!("cannot lock: {e}"))),
     }
-}
-
-#[cfg(not(unix))]
-#[derive(Debug)]
-struct RunLock;
-
-#[cfg(not(unix))]
-fn lock_run_dir(_dir: &Path) -> Result<RunLock, ExpError> {
-    Ok(RunLock)
 }
 
 struct Opened {

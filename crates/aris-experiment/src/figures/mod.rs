@@ -15,6 +15,7 @@
 
 mod cache;
 mod catalog;
+pub mod plan;
 mod runner;
 
 pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
