@@ -411,6 +411,45 @@ fn bad_seed_lists_exit_2_naming_the_option_and_write_nothing() {
 
 /// The files of a run that training determines (no wall times): the checkpoint, and the
 /// metrics without their speed and wall-time columns.
+/// Polls `done` every 20 ms for up to 300 s, failing with `what` when it never holds.
+fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while !done() {
+        assert!(std::time::Instant::now() < deadline, "{what}: not in time");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// The lines of a run's metrics.csv so far (the header included; 0 before it exists).
+fn metrics_lines(run: &Path) -> usize {
+    std::fs::read_to_string(run.join("metrics.csv")).map_or(0, |t| t.lines().count())
+}
+
+/// `cargo xtask train` at the smoke budget for 900 steps of `seeds`, one run directory each,
+/// checkpointing every episode.
+fn population_line(seeds: &str, dirs: &[PathBuf]) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "train",
+        "--budget",
+        "smoke",
+        "--steps",
+        "900",
+        "--seeds",
+        seeds,
+        "--set",
+        "run.checkpoint_every_episodes=1",
+        "--set",
+        "run.eval_episodes=1",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for d in dirs {
+        a.extend(["--run-dir".to_string(), d.display().to_string()]);
+    }
+    a
+}
+
 fn trained_state(run: &Path) -> (Vec<u8>, Vec<Vec<String>>) {
     let (header, rows) = csv_rows(&run.join("metrics.csv"));
     let keep: Vec<usize> = header
@@ -431,28 +470,7 @@ fn trained_state(run: &Path) -> (Vec<u8>, Vec<Vec<String>>) {
 fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_and_sigkill() {
     let out = temp_dir("seeds");
     let dirs = |tag: &str| -> Vec<PathBuf> { (1..=2).map(|i| out.join(format!("{tag}{i}"))).collect() };
-    let args = |dirs: &[PathBuf]| -> Vec<String> {
-        let mut a: Vec<String> = [
-            "train",
-            "--budget",
-            "smoke",
-            "--steps",
-            "900",
-            "--seeds",
-            "4,7",
-            "--set",
-            "run.checkpoint_every_episodes=1",
-            "--set",
-            "run.eval_episodes=1",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        for d in dirs {
-            a.extend(["--run-dir".to_string(), d.display().to_string()]);
-        }
-        a
-    };
+    let args = |dirs: &[PathBuf]| population_line("4,7", dirs);
     // Uninterrupted.
     let straight = dirs("a");
     let a = args(&straight);
@@ -474,15 +492,9 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("xtask starts");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
-    loop {
-        let rows = std::fs::read_to_string(killed[1].join("metrics.csv")).map_or(0, |t| t.lines().count());
-        if rows >= 4 && killed[1].join("checkpoint.ckpt").exists() {
-            break;
-        }
-        assert!(std::time::Instant::now() < deadline, "no episode finished in time");
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    wait_until("three episodes and a checkpoint", || {
+        metrics_lines(&killed[1]) >= 4 && killed[1].join("checkpoint.ckpt").exists()
+    });
     let sent = Command::new("kill")
         .args(["-KILL", &child.id().to_string()])
         .status()
@@ -510,14 +522,7 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("xtask starts");
-    loop {
-        let rows = std::fs::read_to_string(stopped[1].join("metrics.csv")).map_or(0, |t| t.lines().count());
-        if rows >= 3 {
-            break;
-        }
-        assert!(std::time::Instant::now() < deadline, "no episode finished in time");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    wait_until("two episodes", || metrics_lines(&stopped[1]) >= 3);
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -570,30 +575,9 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
 #[test]
 fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly() {
     let out = temp_dir("preempt");
-    let args = |tag: &str| -> Vec<String> {
-        let mut a: Vec<String> = [
-            "train",
-            "--budget",
-            "smoke",
-            "--steps",
-            "900",
-            "--seeds",
-            "3,5",
-            "--set",
-            "run.checkpoint_every_episodes=1",
-            "--set",
-            "run.eval_episodes=1",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        for i in 1..=2 {
-            a.extend([
-                "--run-dir".to_string(),
-                out.join(format!("{tag}{i}")).display().to_string(),
-            ]);
-        }
-        a
+    let args = |tag: &str| {
+        let dirs: Vec<PathBuf> = (1..=2).map(|i| out.join(format!("{tag}{i}"))).collect();
+        population_line("3,5", &dirs)
     };
     let o = xtask(&args("a").iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", text(&o));
@@ -605,12 +589,8 @@ fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly(
             .stderr(std::process::Stdio::piped())
             .spawn()
             .expect("xtask starts");
-        let watched = out.join(format!("{tag}2")).join("metrics.csv");
-        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
-        while std::fs::read_to_string(&watched).map_or(0, |t| t.lines().count()) < 3 {
-            assert!(std::time::Instant::now() < deadline, "no episode finished in time");
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
+        let watched = out.join(format!("{tag}2"));
+        wait_until("two episodes", || metrics_lines(&watched) >= 3);
         let sent = Command::new("kill")
             .args([signal, &child.id().to_string()])
             .status()
@@ -674,11 +654,7 @@ fn two_processes_on_one_line_train_it_once() {
     };
     let first = spawn();
     // The second starts once the first holds the directory.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
-    while !raced.join("metrics.csv").exists() {
-        assert!(std::time::Instant::now() < deadline, "the first process never started");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    wait_until("the first process starting", || raced.join("metrics.csv").exists());
     let second = spawn();
     let (a, b) = (first.wait_with_output().unwrap(), second.wait_with_output().unwrap());
     assert!(a.status.success() && b.status.success(), "{}\n{}", text(&a), text(&b));

@@ -718,41 +718,14 @@ impl ArisEnv {
 
         // Channel, beamforming, rate.
         let p_max = self.config.channel.bs_power_w;
-        // Ignoring tilt, a phase designer searches the level-RIS channel of the same fading
-        // draw; the slot then gets the rate of those phases on the true, tilted channel.
-        let mut designed_elsewhere = false;
-        if let (Some(level), PhaseMode::Optimized(search)) = (self.ws_level.as_mut(), self.phase_mode) {
-            let mut same_draw = self.fading.clone();
-            level
-                .realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut same_draw)
-                .map_err(|e| EnvError::Physics(e.to_string()))?;
-            search_phases(
-                level,
-                &mut self.zf,
-                &self.channel,
-                &mut self.phases,
-                &mut self.search,
-                search,
-                self.noise_w,
-                p_max,
-            )?;
-            designed_elsewhere = true;
-        }
+        let optimized = matches!(self.phase_mode, PhaseMode::Optimized(_));
+        // The generator state of the slot's draw, for ignore-tilt's level-RIS copy of it.
+        let same_draw = (optimized && self.ws_level.is_some()).then(|| self.fading.clone());
         self.ws
             .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
             .map_err(|e| EnvError::Physics(e.to_string()))?;
         let sum_rate = match self.phase_mode {
-            PhaseMode::Optimized(search) if !designed_elsewhere => search_phases(
-                &mut self.ws,
-                &mut self.zf,
-                &self.channel,
-                &mut self.phases,
-                &mut self.search,
-                search,
-                self.noise_w,
-                p_max,
-            )?,
-            _ => slot_rate(
+            PhaseMode::FromAction => slot_rate(
                 &mut self.ws,
                 &mut self.zf,
                 &self.channel,
@@ -760,6 +733,42 @@ impl ArisEnv {
                 self.noise_w,
                 p_max,
             )?,
+            PhaseMode::Optimized(search) => {
+                // Ignoring tilt, a phase designer searches the level-RIS channel of the same
+                // fading draw; the slot then gets the rate of those phases on the true, tilted
+                // channel.
+                let designer = match (self.ws_level.as_mut(), same_draw) {
+                    (Some(level), Some(mut draw)) => {
+                        level
+                            .realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)
+                            .map_err(|e| EnvError::Physics(e.to_string()))?;
+                        level
+                    }
+                    _ => &mut self.ws,
+                };
+                let rate = search_phases(
+                    designer,
+                    &mut self.zf,
+                    &self.channel,
+                    &mut self.phases,
+                    &mut self.search,
+                    search,
+                    self.noise_w,
+                    p_max,
+                )?;
+                if self.ws_level.is_some() {
+                    slot_rate(
+                        &mut self.ws,
+                        &mut self.zf,
+                        &self.channel,
+                        &self.phases,
+                        self.noise_w,
+                        p_max,
+                    )?
+                } else {
+                    rate
+                }
+            }
         };
         terms.sum_rate = sum_rate;
         self.info.rates_bps_hz.copy_from_slice(&self.zf.solution().rates);

@@ -85,21 +85,13 @@ pub fn evaluate_run(
     if config.run.flush_denormals {
         aris_rl::set_flush_denormal(true);
     }
-    let best = run_dir.join(BEST_CHECKPOINT);
+    let (algo, backend) = (config.run.algo, config.backend()?);
     let policy_file = run_dir.join(POLICY);
-    let mut agent = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
-        AnyAgent::load_policy(config.run.algo, &policy_file, config.backend()?)?
-    } else if !last && best.exists() {
-        AnyAgent::load(config.run.algo, &best, config.backend()?)?
+    let (mut agent, which) = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
+        (AnyAgent::load_policy(algo, &policy_file, backend)?, "policy file, at")
     } else {
-        AnyAgent::load(config.run.algo, &run_dir.join(CHECKPOINT), config.backend()?)?
-    };
-    let which = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
-        "policy file, at"
-    } else if !last && best.exists() {
-        "best of the periodic evaluations, at"
-    } else {
-        "last,"
+        let (checkpoint, which) = chosen_checkpoint(run_dir, last);
+        (AnyAgent::load(algo, &checkpoint, backend)?, which)
     };
     let t = Instant::now();
     // The standard evaluation seeds, or `seed_base + i` for a check on fresh fading.
@@ -136,12 +128,7 @@ pub fn evaluate_run(
 /// retraining. Returns the policy file's path.
 pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathBuf, ExpError> {
     let config = read_run_config(run_dir)?;
-    let best = run_dir.join(BEST_CHECKPOINT);
-    let checkpoint = if !last && best.exists() {
-        best
-    } else {
-        run_dir.join(CHECKPOINT)
-    };
+    let (checkpoint, _) = chosen_checkpoint(run_dir, last);
     let agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
     std::fs::create_dir_all(out_dir).map_err(|e| ExpError::io(out_dir, e))?;
     let text = std::fs::read(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir.join(CONFIG), e))?;
@@ -149,4 +136,15 @@ pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathB
     let path = out_dir.join(POLICY);
     agent.save_policy(0, &path)?;
     Ok(path)
+}
+
+/// The checkpoint that stands for a run's policy, and how the table names it: `best.ckpt`
+/// (chosen by the periodic evaluations) unless `last` or there is none, else the last one.
+fn chosen_checkpoint(run_dir: &Path, last: bool) -> (PathBuf, &'static str) {
+    let best = run_dir.join(BEST_CHECKPOINT);
+    if !last && best.exists() {
+        (best, "best of the periodic evaluations, at")
+    } else {
+        (run_dir.join(CHECKPOINT), "last,")
+    }
 }

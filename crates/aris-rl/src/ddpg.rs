@@ -16,8 +16,8 @@ use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, population_via_core, read_headers,
-    read_optimizers,
+    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, open_policy, population_via_core,
+    read_headers, read_optimizers,
 };
 use crate::replay::Replay;
 
@@ -367,19 +367,7 @@ impl Ddpg {
         let (s, m) = (self.members(), &self.core.members[member]);
         let mut w = Writer::new();
         w.bytes(DDPG_V3);
-        w.json(&DdpgHeader {
-            config: DdpgConfig {
-                seed: m.seed,
-                ..self.config.clone()
-            },
-            seed: m.seed,
-            obs_dim: self.core.obs_dim,
-            act_dim: self.core.act_dim,
-            steps: m.steps,
-            episodes: m.episodes,
-            updates: self.core.updates,
-            last_actor_loss: self.last_actor_loss[member],
-        });
+        w.json(&self.header(member));
         w.rng(&m.rng);
         w.member_module(&self.actor, member, s);
         w.member_module(&self.critic, member, s);
@@ -394,10 +382,25 @@ impl Ddpg {
     /// Writes member `member`'s policy alone (the header and the actor; see
     /// [`Sac::save_policy`](crate::Sac::save_policy)).
     pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let m = &self.core.members[member];
         let mut w = Writer::new();
         w.bytes(DDPG_POLICY);
-        w.json(&DdpgHeader {
+        w.json(&self.header(member));
+        w.member_module(&self.actor, member, self.members());
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`save_policy`](Self::save_policy) (it cannot resume training).
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let (mut r, h) = open_policy::<DdpgHeader>(path, DDPG_POLICY, "DDPG")?;
+        let mut one = Self::policy_shell(&h, backend)?;
+        one.actor = r.module(one.actor.clone(), &one.core.device)?;
+        Ok(one)
+    }
+
+    /// Member `member`'s checkpoint header: the configuration with its seed, and its counters.
+    fn header(&self, member: usize) -> DdpgHeader {
+        let m = &self.core.members[member];
+        DdpgHeader {
             config: DdpgConfig {
                 seed: m.seed,
                 ..self.config.clone()
@@ -409,24 +412,17 @@ impl Ddpg {
             episodes: m.episodes,
             updates: self.core.updates,
             last_actor_loss: self.last_actor_loss[member],
-        });
-        w.member_module(&self.actor, member, self.members());
-        w.save(path)
+        }
     }
 
-    /// Reads a policy file of [`save_policy`](Self::save_policy) (it cannot resume training).
-    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let mut r = crate::checkpoint::Reader::open(path)?;
-        if r.bytes()? != DDPG_POLICY {
-            return Err(r.fail("not a DDPG policy file"));
-        }
-        let h: DdpgHeader = r.json()?;
+    /// A population of one for a member's policy alone (see [`Sac`](crate::Sac)'s); the caller
+    /// sets the actor.
+    fn policy_shell(h: &DdpgHeader, backend: Backend) -> Result<Self, RlError> {
         let config = DdpgConfig {
             buffer_size: h.config.batch_size,
             ..h.config.clone()
         };
         let mut one = Ddpg::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
-        one.actor = r.module(one.actor.clone(), &one.core.device)?;
         (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
         Ok(one)
     }
@@ -486,21 +482,8 @@ impl Ddpg {
     /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
     /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
     pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
-        let m = &self.core.members[member];
-        let config = DdpgConfig {
-            seed: m.seed,
-            buffer_size: self.config.batch_size,
-            ..self.config.clone()
-        };
-        let mut one = Ddpg::population(
-            self.core.obs_dim,
-            self.core.act_dim,
-            config,
-            &[m.seed],
-            self.core.backend,
-        )?;
+        let mut one = Self::policy_shell(&self.header(member), self.core.backend)?;
         one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        one.core.adopt_counters(&self.core, member);
         Ok(one)
     }
 

@@ -223,6 +223,21 @@ pub(crate) fn open_members(paths: &[&std::path::Path], tags: &[&[u8]]) -> Result
     Ok((readers, tag.unwrap_or_default()))
 }
 
+/// Opens a policy file: its tag must be `tag` (else a named error, `what`'s), then its JSON
+/// header; the reader stands at the actor.
+pub(crate) fn open_policy<H: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    tag: &[u8],
+    what: &str,
+) -> Result<(Reader, H), RlError> {
+    let mut r = Reader::open(path)?;
+    if r.bytes()? != tag {
+        return Err(r.fail(&format!("not a {what} policy file")));
+    }
+    let h = r.json()?;
+    Ok((r, h))
+}
+
 /// Ok when every member's checkpoint agrees with the first in `shared` (its configuration
 /// without the seed, its dimensions and its step and update counts: members train together).
 pub(crate) fn check_members<H, K: PartialEq>(
@@ -265,12 +280,6 @@ impl Core {
     pub fn restore(&mut self, i: usize, replay: Replay, rng: ChaCha8Rng, steps: u64, episodes: u64) {
         let m = &mut self.members[i];
         (m.replay, m.rng, m.steps, m.episodes) = (replay, rng, steps, episodes);
-    }
-
-    /// Takes member `member` of `other`'s step and episode counts as member 0's.
-    pub fn adopt_counters(&mut self, other: &Core, member: usize) {
-        let m = &other.members[member];
-        (self.members[0].steps, self.members[0].episodes) = (m.steps, m.episodes);
     }
 
     /// Member `member`'s share of a stacked module, as a stack of one on this core's autodiff

@@ -14,8 +14,8 @@ use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, Scalars, SquashedGaussian, host3, init_rng, soft_update, tensor3};
 use crate::noise::Ar1Noise;
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, population_via_core, read_headers,
-    read_optimizers,
+    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, open_policy, population_via_core,
+    read_headers, read_optimizers,
 };
 use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
@@ -423,18 +423,7 @@ impl Sac {
         let (s, m) = (self.members(), &self.core.members[member]);
         let mut w = Writer::new();
         w.bytes(SAC_V3);
-        w.json(&SacHeader {
-            config: SacConfig {
-                seed: m.seed,
-                ..self.config.clone()
-            },
-            seed: m.seed,
-            obs_dim: self.core.obs_dim,
-            act_dim: self.core.act_dim,
-            steps: m.steps,
-            episodes: m.episodes,
-            updates: self.core.updates,
-        });
+        w.json(&self.header(member));
         w.rng(&m.rng);
         w.member_module(&self.actor, member, s);
         w.member_module(&self.critic, member, s);
@@ -451,10 +440,26 @@ impl Sac {
     /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
     /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
     pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let m = &self.core.members[member];
         let mut w = Writer::new();
         w.bytes(SAC_POLICY);
-        w.json(&SacHeader {
+        w.json(&self.header(member));
+        w.member_module(&self.actor, member, self.members());
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
+    /// so every deterministic action) is the saved member's; it cannot resume training.
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let (mut r, h) = open_policy::<SacHeader>(path, SAC_POLICY, "SAC")?;
+        let mut one = Self::policy_shell(&h, backend)?;
+        one.actor = r.module(one.actor.clone(), &one.core.device)?;
+        Ok(one)
+    }
+
+    /// Member `member`'s checkpoint header: the configuration with its seed, and its counters.
+    fn header(&self, member: usize) -> SacHeader {
+        let m = &self.core.members[member];
+        SacHeader {
             config: SacConfig {
                 seed: m.seed,
                 ..self.config.clone()
@@ -465,25 +470,17 @@ impl Sac {
             steps: m.steps,
             episodes: m.episodes,
             updates: self.core.updates,
-        });
-        w.member_module(&self.actor, member, self.members());
-        w.save(path)
+        }
     }
 
-    /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
-    /// so every deterministic action) is the saved member's; it cannot resume training.
-    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let mut r = crate::checkpoint::Reader::open(path)?;
-        if r.bytes()? != SAC_POLICY {
-            return Err(r.fail("not a SAC policy file"));
-        }
-        let h: SacHeader = r.json()?;
+    /// A population of one for a member's policy alone: the member's configuration and
+    /// counters, a replay of one batch (it is never trained); the caller sets the actor.
+    fn policy_shell(h: &SacHeader, backend: Backend) -> Result<Self, RlError> {
         let config = SacConfig {
             buffer_size: h.config.batch_size,
             ..h.config.clone()
         };
         let mut one = Sac::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
-        one.actor = r.module(one.actor.clone(), &one.core.device)?;
         (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
         Ok(one)
     }
@@ -563,21 +560,8 @@ impl Sac {
     /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
     /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
     pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
-        let m = &self.core.members[member];
-        let config = SacConfig {
-            seed: m.seed,
-            buffer_size: self.config.batch_size,
-            ..self.config.clone()
-        };
-        let mut one = Sac::population(
-            self.core.obs_dim,
-            self.core.act_dim,
-            config,
-            &[m.seed],
-            self.core.backend,
-        )?;
+        let mut one = Self::policy_shell(&self.header(member), self.core.backend)?;
         one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        one.core.adopt_counters(&self.core, member);
         Ok(one)
     }
 

@@ -6,7 +6,7 @@ use super::catalog::Figure;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
 use aris_env::PhaseDesign;
-use std::collections::BTreeMap;
+use std::collections::BTreeSet;
 use std::path::Path;
 
 /// The benchmark file the speeds come from (one `cargo xtask bench --json` run on the 2-core
@@ -78,7 +78,7 @@ pub struct PlanRow {
 /// Per figure, the runs still missing under `results` (each counted once, by the first figure
 /// that needs it) and their estimated core-hours.
 pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds) -> Vec<PlanRow> {
-    let mut seen = BTreeMap::new();
+    let mut seen = BTreeSet::new();
     figs.iter()
         .map(|f| {
             let mut row = PlanRow {
@@ -87,7 +87,7 @@ pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds) -> Vec<PlanRow> {
                 core_hours: 0.0,
             };
             for (dir, c) in missing_runs(f, results) {
-                if seen.insert(dir, ()).is_none() {
+                if seen.insert(dir) {
                     row.runs += 1;
                     row.core_hours += speeds.run_seconds(&c) / 3600.0;
                 }

@@ -217,33 +217,34 @@ fn grows(data: &Data, series: &Series) -> Option<(String, Option<Verdict>, Strin
     ))
 }
 
-/// The final smoothed training return of each seed of `series` (fig4a's curves).
-fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
-    let mut seeds: Vec<u64> = curves.iter().filter(|c| c.series == series).map(|c| c.seed).collect();
-    seeds.sort_unstable();
-    seeds.dedup();
-    seeds
-        .iter()
-        .filter_map(|&s| {
-            curves
-                .iter()
-                .filter(|c| c.series == series && c.seed == s)
-                .max_by_key(|c| c.step)
-                .map(|c| c.smoothed_return)
+/// Each seed's learning curve of `series` (fig4a's curves), in seed order, each by step.
+fn seed_curves<'a>(curves: &'a [CurveRow], series: &str) -> Vec<Vec<&'a CurveRow>> {
+    let mut by_seed: std::collections::BTreeMap<u64, Vec<&CurveRow>> = std::collections::BTreeMap::new();
+    for c in curves.iter().filter(|c| c.series == series) {
+        by_seed.entry(c.seed).or_default().push(c);
+    }
+    by_seed
+        .into_values()
+        .map(|mut c| {
+            c.sort_by_key(|r| r.step);
+            c
         })
+        .collect()
+}
+
+/// The final smoothed training return of each seed of `series`.
+fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
+    seed_curves(curves, series)
+        .iter()
+        .filter_map(|c| c.last().map(|r| r.smoothed_return))
         .collect()
 }
 
 /// The step from which a seed's smoothed return stays within ±5% of its final value.
 fn settled_steps(curves: &[CurveRow], series: &str) -> Vec<f64> {
-    let mut seeds: Vec<u64> = curves.iter().filter(|c| c.series == series).map(|c| c.seed).collect();
-    seeds.sort_unstable();
-    seeds.dedup();
-    seeds
+    seed_curves(curves, series)
         .iter()
-        .filter_map(|&s| {
-            let mut c: Vec<&CurveRow> = curves.iter().filter(|c| c.series == series && c.seed == s).collect();
-            c.sort_by_key(|c| c.step);
+        .filter_map(|c| {
             let last = c.last()?.smoothed_return;
             let band = 0.05 * last.abs();
             let i = c.iter().rposition(|r| (r.smoothed_return - last).abs() > band);

@@ -50,14 +50,12 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
             );
             for r in rows.iter().filter(|r| x.is_none_or(|x| r.x == x)) {
                 s += &format!(
-                    "| {} | {} | {:.1} [{:.1}, {:.1}] | {} | {} |\n",
+                    "| {} | {} | {} | {} | {} |\n",
                     r.series,
                     r.x,
-                    r.mean_sum_rate,
-                    r.ci_low,
-                    r.ci_high,
+                    super::markdown::sum_rate_cell(r),
                     r.seeds,
-                    if r.feasible { "yes" } else { "**no**" }
+                    super::markdown::feasible_cell(r)
                 );
             }
             Ok(s)

@@ -4,7 +4,7 @@
 use super::claims::{Claim, NOT_BUILT, claims, infeasible_points};
 use crate::budget::Budget;
 use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
-use crate::rows::{SeedRow, read_rows};
+use crate::rows::{FigureRow, SeedRow, read_rows};
 use std::path::Path;
 
 /// `docs/reproduction.md`: each built figure with its numbers, and the claims table. Every
@@ -132,21 +132,29 @@ fn figure_sections(results: &Path, image_prefix: &str, built_only: bool) -> Stri
         );
         for r in &rows {
             s += &format!(
-                "| {} | {} | {:.1} [{:.1}, {:.1}] | {} | {:.0} | {:.2} | {} | {} |\n",
+                "| {} | {} | {} | {} | {:.0} | {:.2} | {} | {} |\n",
                 r.series,
                 r.x,
-                r.mean_sum_rate,
-                r.ci_low,
-                r.ci_high,
+                sum_rate_cell(r),
                 r.seeds,
                 r.mean_energy_j,
                 r.mean_violations,
-                if r.feasible { "yes" } else { "**no**" },
+                feasible_cell(r),
                 r.steps
             );
         }
     }
     s
+}
+
+/// A figure row's sum-rate as the tables print it: "mean [low, high]".
+pub(crate) fn sum_rate_cell(r: &FigureRow) -> String {
+    format!("{:.1} [{:.1}, {:.1}]", r.mean_sum_rate, r.ci_low, r.ci_high)
+}
+
+/// A figure row's feasibility as the tables print it (an infeasible point in bold).
+pub(crate) fn feasible_cell(r: &FigureRow) -> &'static str {
+    if r.feasible { "yes" } else { "**no**" }
 }
 
 #[cfg(test)]
