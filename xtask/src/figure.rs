@@ -93,11 +93,24 @@ fn plan(o: &Options) -> TaskResult {
     );
     let b = o.budget.name();
     println!(
-        "\nThen: cargo xtask reproduce --budget {b} --emit-jobs jobs.txt, and run the lines with GNU parallel \
-         (parallel -j J < jobs.txt), as a Slurm array or Ray tasks (docs/figures.md), then \
-         cargo xtask reproduce --budget {b} --collect."
+        "\nThen (docs/cluster.md), from the checkout on a shared file system:\n\
+         \x20 cargo build --release -p xtask                      # the binary every job line runs\n\
+         \x20 cargo xtask reproduce --budget {b} --emit-jobs jobs.txt\n\
+         \x20 parallel -j J < jobs.txt                             # one machine, J cores; or\n\
+         \x20 python scripts/cluster.py ray jobs.txt --address auto  # a Ray cluster; or\n\
+         \x20 mkdir -p results/jobs/logs && sbatch --array=1-$(grep -c . jobs.txt)%64 scripts/slurm/array.sh jobs.txt\n\
+         \x20 cargo xtask reproduce --budget {b} --collect           # the figures and the report"
     );
     Ok(())
+}
+
+/// The program a job line runs: this binary, by its path relative to the current directory
+/// where it lies below it (`target/release/xtask` after `cargo xtask`), so the lines run from
+/// the same directory on any machine sharing the checkout, without cargo (docs/cluster.md).
+fn job_program() -> Result<PathBuf, Failure> {
+    let exe = std::env::current_exe().map_err(|e| Failure::runtime(format!("cannot name this binary: {e}")))?;
+    let here = std::env::current_dir().map_err(|e| Failure::runtime(format!("no current directory: {e}")))?;
+    Ok(exe.strip_prefix(&here).map(PathBuf::from).unwrap_or(exe))
 }
 
 /// The report beside the results, and as docs/reproduction.md for the default folder.
@@ -131,7 +144,7 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
         }
     }
     if let Some(file) = &o.emit {
-        let n = emit_jobs(&figs, &o.results, file).map_err(Failure::runtime)?;
+        let n = emit_jobs(&figs, &o.results, file, &job_program()?).map_err(Failure::runtime)?;
         println!(
             "wrote the job lines of {n} run(s) to {} (a point's seeds in one line)",
             file.display()

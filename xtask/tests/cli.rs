@@ -362,10 +362,13 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
         "collect before the jobs ran fails: {}",
         text(&o)
     );
+    // Each line runs the built binary that wrote it (no cargo), as a shell command.
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_xtask"));
+    let here = std::env::current_dir().unwrap();
+    let named = bin.strip_prefix(&here).unwrap_or(bin).display().to_string();
     for line in lines.lines() {
-        let args: Vec<&str> = line.split_whitespace().collect();
-        assert_eq!(&args[..2], ["cargo", "xtask"], "{line}");
-        let o = xtask(&args[2..]);
+        assert!(line.starts_with(&format!("{named} train --config ")), "{line}");
+        let o = Command::new("sh").args(["-c", line]).output().expect("sh runs");
         assert!(o.status.success(), "{line}: {}", text(&o));
     }
     let o = xtask(&["figure", "fig10b", "--budget", "smoke", "--results", jr, "--collect"]);

@@ -780,6 +780,12 @@ fn open(start: Start) -> Result<Opened, ExpError> {
                 return Err(ExpError::io(&checkpoint, "no checkpoint to resume from"));
             }
             let agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
+            eprintln!(
+                "{}: resuming from its checkpoint at step {} of {}",
+                run_dir.display(),
+                agent.steps(),
+                config.run.steps
+            );
             // Episodes logged after the checkpoint (a crash between two checkpoints) are
             // trained again, so their rows go.
             let mut rows = read_metrics(&run_dir.join(METRICS))?;

@@ -222,10 +222,11 @@ pub fn population_jobs(missing: Vec<(PathBuf, RunConfig)>) -> Vec<Vec<(PathBuf, 
 }
 
 /// Writes one self-contained shell command per population job of the figures' missing runs to
-/// `file`: each trains a point's seeds as one population, every run into its own directory
-/// (resuming where a checkpoint is there), so the lines can run in any order, in parallel, or
-/// as a Slurm array. Returns the number of runs.
-pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, ExpError> {
+/// `file`: each runs `program` (the built xtask binary, so a job needs neither cargo nor its
+/// build lock) and trains a point's seeds as one population, every run into its own directory
+/// (resuming where a checkpoint is there), so the lines can run in any order, in parallel, as
+/// a Slurm array or as Ray tasks (docs/cluster.md). Returns the number of runs.
+pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path, program: &Path) -> Result<usize, ExpError> {
     let jobs_dir = results.join("jobs");
     std::fs::create_dir_all(&jobs_dir).map_err(|e| ExpError::io(&jobs_dir, e))?;
     let mut missing: Vec<(PathBuf, RunConfig)> = Vec::new();
@@ -243,7 +244,7 @@ pub fn emit_jobs(figs: &[Figure], results: &Path, file: &Path) -> Result<usize, 
         let key = run_key(config);
         let cfg = jobs_dir.join(format!("{key}.toml"));
         write_atomic(&cfg, config_file_text(config).as_bytes())?;
-        lines += &format!("cargo xtask train --config {}", shell_path(&cfg));
+        lines += &format!("{} train --config {}", shell_path(program), shell_path(&cfg));
         if group.len() > 1 {
             let seeds: Vec<String> = group.iter().map(|(_, c)| c.run.seed.to_string()).collect();
             lines += &format!(" --seeds {}", seeds.join(","));
