@@ -79,7 +79,8 @@ impl Adam {
     pub(crate) fn read_members(readers: &mut [Reader]) -> Result<Self, RlError> {
         let mut parts: Vec<Vec<MemberState>> = Vec::with_capacity(readers.len());
         for r in readers.iter_mut() {
-            let n = r.u64()? as usize;
+            // Each parameter's state: a flag, 4 bytes at least.
+            let n = r.count(4)?;
             let mut v = Vec::with_capacity(n);
             for _ in 0..n {
                 v.push(match r.u32()? {

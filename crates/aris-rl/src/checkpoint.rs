@@ -1,5 +1,9 @@
 //! Checkpoint files: a small, versioned binary container written atomically (temp file, fsync,
-//! rename), so that a kill during a save never leaves a corrupt checkpoint.
+//! rename), so that a kill during a save never leaves a corrupt checkpoint, and ending with an
+//! XXH3-64 checksum of everything before it (format 2), so that a file changed after it was
+//! written (a bit flip on disk, a bad copy) is refused with a named error instead of loaded.
+//! Format 1 files (before the checksum) still load, with a warning. Every length read from a
+//! file is checked against the bytes left in it before anything is allocated.
 //!
 //! Module parameters are stored with their burn `ParamId`s, so that optimizer states (keyed by
 //! those ids) line up again after a load; optimizer states use burn's own `OptimizerRecord`
@@ -12,7 +16,17 @@ use std::io::Write;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"ARISCKPT";
-const VERSION: u32 = 1;
+/// The format written: 2 adds the trailing checksum.
+const VERSION: u32 = 2;
+/// The format before the checksum, still read.
+const VERSION_UNCHECKED: u32 = 1;
+/// Bytes of the trailing checksum (XXH3-64, little-endian).
+const CHECKSUM_BYTES: usize = 8;
+
+/// The checksum of a checkpoint's bytes before the trailer.
+fn checksum(bytes: &[u8]) -> u64 {
+    xxhash_rust::xxh3::xxh3_64(bytes)
+}
 
 /// A growing byte buffer with typed writers.
 #[derive(Debug, Default)]
@@ -128,9 +142,12 @@ impl Writer {
             std::fs::create_dir_all(dir).map_err(err)?;
         }
         let tmp = path.with_extension("tmp");
+        let mut buf = self.buf;
+        let sum = checksum(&buf);
+        buf.extend_from_slice(&sum.to_le_bytes());
         {
             let mut f = std::fs::File::create(&tmp).map_err(err)?;
-            f.write_all(&self.buf).map_err(err)?;
+            f.write_all(&buf).map_err(err)?;
             f.sync_all().map_err(err)?;
         }
         std::fs::rename(&tmp, path).map_err(err)
@@ -151,23 +168,49 @@ impl Reader {
         &self.path
     }
 
-    /// Reads and checks the header of a checkpoint file.
+    /// Reads a checkpoint file and checks its header and checksum.
     pub fn open(path: &Path) -> Result<Self, RlError> {
         let buf = std::fs::read(path).map_err(|e| RlError::Checkpoint {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
+        Self::from_bytes(buf, &path.display().to_string())
+    }
+
+    /// Checks the header and the checksum of a checkpoint's bytes (`path` names it in errors).
+    /// A format 1 file, written before the checksum, is read with a warning on stderr.
+    pub fn from_bytes(buf: Vec<u8>, path: &str) -> Result<Self, RlError> {
         let mut r = Self {
             buf,
             pos: 0,
-            path: path.display().to_string(),
+            path: path.to_string(),
         };
         if r.take(8)? != MAGIC {
             return Err(r.fail("not an aris checkpoint (bad magic)"));
         }
-        let v = r.u32()?;
-        if v != VERSION {
-            return Err(r.fail(&format!("format version {v}, this build reads {VERSION}")));
+        match r.u32()? {
+            VERSION => {
+                let body = r.buf.len().checked_sub(CHECKSUM_BYTES).filter(|&b| b >= r.pos);
+                let Some(body) = body else {
+                    return Err(r.fail("truncated file (no checksum)"));
+                };
+                let stored = u64::from_le_bytes(r.buf[body..].try_into().expect("8 bytes"));
+                if checksum(&r.buf[..body]) != stored {
+                    return Err(r.fail(
+                        "corrupted: its checksum does not match its contents (the file changed after it was written); \
+                         it was not loaded",
+                    ));
+                }
+                r.buf.truncate(body);
+            }
+            VERSION_UNCHECKED => {
+                eprintln!("warning: {path} is a format 1 checkpoint, written before checksums: loaded unchecked");
+            }
+            v => {
+                return Err(r.fail(&format!(
+                    "format version {v}, this build reads {VERSION_UNCHECKED} and {VERSION}"
+                )));
+            }
         }
         Ok(r)
     }
@@ -182,12 +225,25 @@ impl Reader {
         }
     }
     fn take(&mut self, n: usize) -> Result<&[u8], RlError> {
-        if self.pos + n > self.buf.len() {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.buf.len());
+        let Some(end) = end else {
             return Err(self.fail("truncated file"));
-        }
-        let s = &self.buf[self.pos..self.pos + n];
-        self.pos += n;
+        };
+        let s = &self.buf[self.pos..end];
+        self.pos = end;
         Ok(s)
+    }
+    /// Reads the length of a list whose items take at least `item_bytes` bytes each, refusing
+    /// (before anything is allocated) a length the rest of the file cannot hold.
+    pub fn count(&mut self, item_bytes: usize) -> Result<usize, RlError> {
+        let n = self.u64()?;
+        let left = (self.buf.len() - self.pos) as u64;
+        match n.checked_mul(item_bytes.max(1) as u64) {
+            Some(b) if b <= left => Ok(n as usize),
+            _ => Err(self.fail(&format!(
+                "corrupted: a list of {n} items does not fit in the {left} bytes left in the file"
+            ))),
+        }
     }
     /// Reads a document written by [`Writer::json`]; a missing field takes its default, an
     /// unknown or ill-typed one is an error naming it.
@@ -213,12 +269,12 @@ impl Reader {
     }
     /// Reads a length-prefixed byte string.
     pub fn bytes(&mut self) -> Result<Vec<u8>, RlError> {
-        let n = self.u64()? as usize;
+        let n = self.count(1)?;
         Ok(self.take(n)?.to_vec())
     }
     /// Reads a length-prefixed f32 slice.
     pub fn f32s(&mut self) -> Result<Vec<f32>, RlError> {
-        let n = self.u64()? as usize;
+        let n = self.count(4)?;
         Ok(self
             .take(4 * n)?
             .chunks_exact(4)
@@ -227,7 +283,7 @@ impl Reader {
     }
     /// Reads a length-prefixed f64 slice.
     pub fn f64s(&mut self) -> Result<Vec<f64>, RlError> {
-        let n = self.u64()? as usize;
+        let n = self.count(8)?;
         Ok(self
             .take(8 * n)?
             .chunks_exact(8)
@@ -252,7 +308,7 @@ impl Reader {
     }
     /// Reads a list written by [`Writer::usizes`].
     pub fn usizes(&mut self) -> Result<Vec<usize>, RlError> {
-        let n = self.u64()? as usize;
+        let n = self.count(8)?;
         (0..n).map(|_| self.u64().map(|x| x as usize)).collect()
     }
     /// Reads a ChaCha8 generator state.
@@ -269,16 +325,17 @@ impl Reader {
     /// Loads float parameters written by [`Writer::module`] into `m` (same architecture),
     /// restoring their ids; tensors are created on `device`.
     pub fn module<M: Module>(&mut self, m: M, device: &Device) -> Result<M, RlError> {
-        let n = self.u64()? as usize;
+        // Each parameter: id, rank and value count, 24 bytes at least.
+        let n = self.count(24)?;
         let mut params = Vec::with_capacity(n);
         for _ in 0..n {
             let id = self.u64()?;
-            let rank = self.u64()? as usize;
-            let mut shape = Vec::with_capacity(rank);
-            for _ in 0..rank {
-                shape.push(self.u64()? as usize);
+            let shape = self.usizes()?;
+            let values = self.f32s()?;
+            if shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) != Some(values.len()) {
+                return Err(self.fail("corrupted: a parameter's values do not fill its shape"));
             }
-            params.push((id, shape, self.f32s()?));
+            params.push((id, shape, values));
         }
         let mut count = Collect { out: Vec::new() };
         m.visit(&mut count);
@@ -307,24 +364,24 @@ pub fn read_stacked<M: Module>(readers: &mut [Reader], m: M, device: &Device) ->
     let mut data: Vec<Vec<f32>> = vec![Vec::new(); target.out.len()];
     let mut ids = Vec::with_capacity(members);
     for r in readers.iter_mut() {
-        let n = r.u64()? as usize;
-        if n != target.out.len() {
+        let n = r.u64()?;
+        if n != target.out.len() as u64 {
             return Err(r.fail("the networks in the checkpoint have another architecture"));
         }
-        let mut member_ids = Vec::with_capacity(n);
+        let mut member_ids = Vec::with_capacity(target.out.len());
         for (j, (_, tshape, _)) in target.out.iter().enumerate() {
             let id = r.u64()?;
-            let rank = r.u64()? as usize;
-            let mut shape = Vec::with_capacity(rank);
-            for _ in 0..rank {
-                shape.push(r.u64()? as usize);
-            }
+            let shape = r.usizes()?;
             let mut per = tshape.clone();
             per[0] /= members;
             if squeeze(&shape) != squeeze(&per) {
                 return Err(r.fail("the networks in the checkpoint have another architecture"));
             }
-            data[j].extend(r.f32s()?);
+            let values = r.f32s()?;
+            if values.len() != per.iter().product::<usize>() {
+                return Err(r.fail("corrupted: a parameter's values do not fill its shape"));
+            }
+            data[j].extend(values);
             member_ids.push(id);
         }
         ids.push(member_ids);
@@ -428,5 +485,10 @@ pub fn read_adam(r: &mut Reader) -> Result<burn::optim::ModuleOptimizer, RlError
     let bytes = burn::tensor::Bytes::from_bytes_vec(r.bytes()?);
     let rec =
         burn::optim::OptimizerRecord::from_bytes(bytes).map_err(|e| r.fail(&format!("optimizer state: {e:?}")))?;
-    Ok(burn::optim::AdamConfig::new().init().load_record(rec))
+    // burn panics on a record that decodes but is malformed (a tensor without its parameter
+    // id, found by tests/corruption.rs): that is a corrupted file, not a crash.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        burn::optim::AdamConfig::new().init().load_record(rec)
+    }))
+    .map_err(|_| r.fail("corrupted: the optimizer state is malformed"))
 }

@@ -298,8 +298,23 @@ impl Storage {
             *x = r.u64()? as usize;
         }
         let [capacity, obs_dim, act_dim, len, next] = h;
+        // The capacity is allocated whole, beyond the stored rows: refuse sizes no buffer has
+        // (over 2^31 values, 8 GiB) before allocating.
+        const MOST_VALUES: usize = 1 << 31;
+        let stride = obs_dim
+            .checked_mul(2)
+            .and_then(|d| d.checked_add(act_dim))
+            .and_then(|d| d.checked_add(2))
+            .filter(|&st| capacity.checked_mul(st).is_some_and(|v| v <= MOST_VALUES));
+        let Some(stride) = stride else {
+            return Err(crate::RlError::Checkpoint {
+                path: r.path().to_string(),
+                message: format!(
+                    "corrupted: a replay buffer of capacity {capacity} with {obs_dim} observations and {act_dim} actions"
+                ),
+            });
+        };
         let mut rows = r.f32s()?;
-        let stride = Self::stride_of(obs_dim, act_dim);
         // Checkpoints hold the filled rows; early ones held the whole capacity (still read).
         if capacity == 0
             || len > capacity
@@ -358,6 +373,12 @@ impl Replay {
             _ => {
                 let storage = Storage::read(r)?;
                 let leaves = r.f64s()?;
+                if leaves.iter().any(|p| !p.is_finite() || *p < 0.0) {
+                    return Err(crate::RlError::Checkpoint {
+                        path: r.path().to_string(),
+                        message: "corrupted: a replay priority is negative or not finite".into(),
+                    });
+                }
                 let mut tree = SumTree::new(storage.capacity());
                 for (i, &p) in leaves.iter().enumerate().take(storage.len()) {
                     tree.set(i, p);
