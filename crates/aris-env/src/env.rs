@@ -2,6 +2,7 @@
 
 use crate::config::{ActionLayer, AttitudeAction, EnergyObservation, EnvConfig, PhaseDesign};
 use crate::error::{ConfigError, EnvError};
+use crate::rng;
 use crate::scheme::{EnvRole, Scheme};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_channel::{ArisPose, ChannelModel, ChannelWorkspace, RisMount, sample_standard_normal};
@@ -504,15 +505,13 @@ impl ArisEnv {
     pub fn reset(&mut self, seed: Option<u64>) -> (&[f64], &StepInfo) {
         let episode_seed = match seed {
             Some(s) => {
-                self.master = ChaCha8Rng::seed_from_u64(s);
-                self.master.set_stream(3);
+                self.master = rng::EPISODE_SEEDS.generator(s);
                 self.master_seeded = true;
                 s
             }
             None => {
                 if !self.master_seeded {
-                    self.master = ChaCha8Rng::seed_from_u64(self.config.seeds.episode);
-                    self.master.set_stream(3);
+                    self.master = rng::EPISODE_SEEDS.generator(self.config.seeds.episode);
                     self.master_seeded = true;
                 }
                 self.master.next_u64()
@@ -520,9 +519,8 @@ impl ArisEnv {
         };
         self.episode_seed = episode_seed;
         // Independent streams of one seed: the fading never depends on the scheme's own draws.
-        self.fading = ChaCha8Rng::seed_from_u64(episode_seed);
-        self.extra = ChaCha8Rng::seed_from_u64(episode_seed);
-        self.extra.set_stream(1);
+        self.fading = rng::FADING.generator(episode_seed);
+        self.extra = rng::SCHEME_DRAWS.generator(episode_seed);
         self.place_at_start();
         self.started = true;
         (&self.obs, &self.info)
@@ -882,7 +880,7 @@ impl ArisEnv {
                 attitude: EulerAngles::LEVEL,
             };
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut rng = rng::REFERENCE.generator(seed);
         let mut phases = vec![0.0; self.phases.len()];
         let mut scratch = SearchScratch::new(phases.len());
         let mut total = 0.0;
@@ -1021,7 +1019,7 @@ fn search_phases(
     let mut best = descend(ws, zf, model, phases, trial, evaluations, search, noise_w, p_max)?;
     best_phases.copy_from_slice(phases);
     let warm = (search.warm && *has_previous).then_some(&*previous);
-    let mut rng = ChaCha8Rng::seed_from_u64(0x5EA2_C4E5);
+    let mut rng = rng::PHASE_STARTS.generator(0x5EA2_C4E5);
     for k in 0..search.starts + usize::from(warm.is_some()) {
         match (k, warm) {
             (0, Some(w)) => start.copy_from_slice(w),
@@ -1105,7 +1103,7 @@ fn user_positions(config: &EnvConfig) -> Vec<Vec3> {
     if !s.user_positions_m.is_empty() {
         return s.user_positions_m.iter().map(|p| Vec3::new(p[0], p[1], 0.0)).collect();
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seeds.scenario);
+    let mut rng = rng::USERS.generator(config.seeds.scenario);
     (0..s.k_users)
         .map(|_| {
             Vec3::new(

@@ -32,6 +32,7 @@ mod error;
 #[cfg(feature = "serde")]
 pub mod overrides;
 pub mod references;
+pub mod rng;
 mod scheme;
 mod trajectory;
 

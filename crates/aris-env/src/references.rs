@@ -21,8 +21,6 @@ use crate::env::{ATTITUDE_ACTIONS, ArisEnv, PhaseMode, PhaseSearch, wrap_pi};
 use crate::error::EnvError;
 use crate::trajectory::Trajectory;
 use aris_dynamics::{EulerAngles, Vec2};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 /// A policy: fills the action for the environment's current state.
 pub trait Policy {
@@ -520,7 +518,7 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
             evaluations,
         });
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let mut rng = crate::rng::REFERENCE.generator(opts.seed);
     let elites = opts.elites.clamp(1, opts.population.max(1));
     for _ in 0..opts.iterations {
         let mut cands: Vec<(f64, Vec<f64>)> = Vec::with_capacity(opts.population);

@@ -12,10 +12,7 @@ use rand_chacha::ChaCha8Rng;
 /// The generator that initializes an agent's networks: its seed on a stream of its own, so
 /// that initialization does not shift the agent's exploration and sampling stream.
 pub fn init_rng(seed: u64) -> ChaCha8Rng {
-    use rand::SeedableRng;
-    let mut r = ChaCha8Rng::seed_from_u64(seed);
-    r.set_stream(7);
-    r
+    aris_env::rng::NETWORK_INIT.generator(seed)
 }
 
 /// A multilayer perceptron: Linear layers with ReLU between them (none after the last).

@@ -15,7 +15,6 @@ use crate::nets::tensor3;
 use crate::replay::{Batch, Replay};
 use crate::train::Transition;
 use burn::tensor::{Device, Tensor};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// One member's own state.
@@ -84,7 +83,7 @@ impl Core {
                 .map(|&seed| Member {
                     seed,
                     replay: replay(),
-                    rng: ChaCha8Rng::seed_from_u64(seed),
+                    rng: aris_env::rng::AGENT.generator(seed),
                     batch: Batch::default(),
                     steps: 0,
                     episodes: 0,

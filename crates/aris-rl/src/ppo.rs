@@ -8,7 +8,6 @@ use crate::{Agent, Backend, Transition, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::Device;
-use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -201,7 +200,7 @@ impl Ppo {
         };
         Ok(Self {
             opt: AdamConfig::new().init(),
-            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            rng: aris_env::rng::AGENT.generator(config.seed),
             obs: Vec::new(),
             actions: Vec::new(),
             logp: Vec::new(),
