@@ -453,7 +453,14 @@ mod tests {
             rule: "r".into(),
         };
         assert_eq!(Failure::from(bad_field), Failure::Usage("`f` (v) r".into()));
-        assert_eq!(Failure::from(ExpError::Rl("nan".into())).exit_code(), 1);
+        let nan = aris_rl::RlError::NonFinite {
+            what: "train/critic_loss",
+            value: f64::NAN,
+            step: 3,
+        };
+        assert_eq!(Failure::from(ExpError::Rl(nan)).exit_code(), 1);
+        let physics = aris_env::EnvError::Physics("noise".into());
+        assert_eq!(Failure::from(ExpError::Env(physics)).exit_code(), 1);
     }
 
     #[test]

@@ -285,9 +285,53 @@ fn ctrl_c_checkpoints_and_exits_130_and_usage_and_runtime_errors_have_their_code
     // A usage error is 2, a failure while running 1 (here: resuming a run whose checkpoint
     // file is damaged).
     assert_eq!(xtask(&["train", "--budget", "huge"]).status.code(), Some(2));
-    std::fs::write(run.join("checkpoint.ckpt"), b"not a checkpoint").unwrap();
+    // A checkpoint changed after it was written (one flipped bit) is refused: exit 1, naming
+    // the file, and nothing is trained from it.
+    let ckpt = run.join("checkpoint.ckpt");
+    let mut bytes = std::fs::read(&ckpt).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x04;
+    std::fs::write(&ckpt, &bytes).unwrap();
     let o = xtask(&["train", "--resume", run.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("checkpoint.ckpt") && err.contains("corrupted"), "{err}");
+    std::fs::write(&ckpt, b"not a checkpoint").unwrap();
+    let o = xtask(&["train", "--resume", run.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn a_configuration_that_validates_but_fails_in_a_slot_exits_1() {
+    // An unphysical noise power (accepted with --allow-unphysical) becomes infinite watts in
+    // the channel: a runtime failure of the physics, not a usage error.
+    let out = temp_dir("runtime-failure");
+    let o = xtask(&[
+        "train",
+        "--budget",
+        "smoke",
+        "--steps",
+        "60",
+        "--set",
+        "channel.noise_dbm=1e6",
+        "--allow-unphysical",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("physics"), "{}", text(&o));
+    // Without --allow-unphysical the same value is the user's input: exit 2.
+    let o = xtask(&[
+        "train",
+        "--budget",
+        "smoke",
+        "--set",
+        "channel.noise_dbm=1e6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     std::fs::remove_dir_all(&out).unwrap();
 }
 

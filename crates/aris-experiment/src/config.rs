@@ -181,7 +181,7 @@ impl RunConfig {
             ));
         }
         self.backend()?;
-        self.env.validate().map_err(|e| ExpError::Env(e.to_string()))?;
+        self.env.validate()?;
         if self.env.scheme.name == aris_env::Scheme::Fixed && !self.env.mdp.phases.in_action() {
             return Err(invalid(
                 "mdp.phases",
@@ -191,15 +191,11 @@ impl RunConfig {
             ));
         }
         if !self.run.allow_unphysical {
-            self.env.check_plausible().map_err(|e| {
-                ExpError::Env(format!(
-                    "{e}; to run it anyway: --allow-unphysical (or run.allow_unphysical = true)"
-                ))
-            })?;
+            self.env.check_plausible().map_err(ExpError::Unphysical)?;
         }
         let prefixed = |section: &str, e: aris_rl::RlError| match e {
             aris_rl::RlError::Config { field, value, rule } => invalid(&format!("{section}.{field}"), value, rule),
-            other => ExpError::Rl(other.to_string()),
+            other => ExpError::Rl(other),
         };
         self.sac_config().validate().map_err(|e| prefixed("sac", e))?;
         self.ddpg.validate().map_err(|e| prefixed("ddpg", e))?;

@@ -17,12 +17,22 @@ pub enum ExpError {
     /// A configuration file or override is not valid TOML for the run configuration.
     #[error("configuration: {0}")]
     Parse(String),
-    /// The environment configuration is invalid or the environment refused a call.
+    /// The environment's configuration breaks a rule (the user's input).
     #[error("environment: {0}")]
-    Env(String),
-    /// Training or checkpointing failed.
+    Config(aris_env::ConfigError),
+    /// A value outside its physical range, refused unless `run.allow_unphysical` (the user's
+    /// input).
+    #[error("environment: {0}; to run it anyway: --allow-unphysical (or run.allow_unphysical = true)")]
+    Unphysical(aris_env::ConfigError),
+    /// The environment failed while running (a physics failure in a slot).
+    #[error("environment: {0}")]
+    Env(aris_env::EnvError),
+    /// Training, evaluating or checkpointing failed (a non-finite loss, a corrupted file).
     #[error("{0}")]
-    Rl(String),
+    Rl(aris_rl::RlError),
+    /// A policy that does not fit the environment or figure it is used with.
+    #[error("{0}")]
+    Mismatch(String),
     /// A file could not be read or written.
     #[error("`{path}`: {message}")]
     Io {
@@ -44,7 +54,23 @@ impl ExpError {
 
     /// Whether the error is the user's input (exit code 2) rather than a failure while running.
     pub fn is_usage(&self) -> bool {
-        matches!(self, ExpError::Invalid { .. } | ExpError::Parse(_) | ExpError::Env(_))
+        match self {
+            ExpError::Invalid { .. } | ExpError::Parse(_) | ExpError::Config(_) | ExpError::Unphysical(_) => true,
+            // An environment error reached through training is a runtime failure too.
+            ExpError::Env(_) | ExpError::Rl(_) | ExpError::Mismatch(_) | ExpError::Io { .. } => false,
+        }
+    }
+}
+
+impl From<aris_env::ConfigError> for ExpError {
+    fn from(e: aris_env::ConfigError) -> Self {
+        ExpError::Config(e)
+    }
+}
+
+impl From<aris_env::EnvError> for ExpError {
+    fn from(e: aris_env::EnvError) -> Self {
+        ExpError::Env(e)
     }
 }
 
@@ -57,7 +83,7 @@ impl From<aris_rl::RlError> for ExpError {
                 value,
                 rule: rule.into(),
             },
-            other => ExpError::Rl(other.to_string()),
+            other => ExpError::Rl(other),
         }
     }
 }

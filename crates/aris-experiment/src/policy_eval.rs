@@ -67,11 +67,10 @@ fn run_policy(
     seeds: &[u64],
     record: bool,
 ) -> Result<(Evaluation, Option<Trajectory>), ExpError> {
-    let env_err = |e: aris_env::EnvError| ExpError::Env(e.to_string());
-    let mut env =
-        ArisEnv::with_role(env_config.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    let env_err = ExpError::Env;
+    let mut env = ArisEnv::with_role(env_config.clone(), EnvRole::Evaluate)?;
     if (agent.obs_dim(), agent.act_dim()) != (env.observation_dim(), env.action_dim()) {
-        return Err(ExpError::Rl(format!(
+        return Err(ExpError::Mismatch(format!(
             "the agent takes {} observations and gives {} actions; this environment has {} and {}",
             agent.obs_dim(),
             agent.act_dim(),

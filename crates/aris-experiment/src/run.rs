@@ -434,7 +434,7 @@ fn train_group(
         match runs[0].agent.take() {
             Some(a) => a,
             None => {
-                let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+                let env = ArisEnv::new(config.env.clone())?;
                 config.agent(env.observation_dim(), env.action_dim())?
             }
         }
@@ -444,7 +444,7 @@ fn train_group(
         let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
         AnyAgent::load_members(config.run.algo, &refs, config.backend()?)?
     } else {
-        let env = ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+        let env = ArisEnv::new(config.env.clone())?;
         config.population(env.observation_dim(), env.action_dim(), &seeds)?
     };
     if config.run.flush_denormals {
@@ -452,7 +452,7 @@ fn train_group(
     }
     let mut tasks = Vec::with_capacity(s);
     for _ in 0..s {
-        let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train).map_err(|e| ExpError::Env(e.to_string()))?;
+        let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train)?;
         tasks.push(ArisTask::new(env));
     }
     let slots = tasks[0].env().episode_slots() as u64;
@@ -712,7 +712,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
         Start::Fresh { config, out_root } => {
             let config = *config;
             config.validate()?;
-            ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+            ArisEnv::new(config.env.clone())?;
             let name = format!(
                 "{}__{}__{}__{}",
                 config.env.scheme.name,
@@ -751,7 +751,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
                 }
                 return open(Start::Resume { run_dir, steps: None });
             }
-            ArisEnv::new(config.env.clone()).map_err(|e| ExpError::Env(e.to_string()))?;
+            ArisEnv::new(config.env.clone())?;
             std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
             write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
             write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;

@@ -1,5 +1,6 @@
 """The Python package against Gymnasium's checker and against the Rust side, bit for bit."""
 
+import json
 import os
 import pathlib
 import subprocess
@@ -176,9 +177,24 @@ def test_a_bad_action_in_the_vector_env_names_it_and_steps_nothing():
     assert np.array_equal(obs[0], o)
 
 
+def _target_dir():
+    """Where cargo puts its build: ARIS_TARGET_DIR (scripts/test sets it), CARGO_TARGET_DIR,
+    or cargo metadata's target_directory."""
+    for var in ("ARIS_TARGET_DIR", "CARGO_TARGET_DIR"):
+        if os.environ.get(var):
+            return pathlib.Path(os.environ[var])
+    try:
+        meta = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=ROOT,
+                              capture_output=True, text=True, check=True).stdout
+        return pathlib.Path(json.loads(meta)["target_directory"])
+    except (OSError, subprocess.CalledProcessError, ValueError, KeyError):
+        return ROOT / "target"
+
+
 def _xtask():
+    target = _target_dir()
     for profile in ("debug", "release"):
-        p = ROOT / "target" / profile / "xtask"
+        p = target / profile / "xtask"
         if p.exists():
             return p
     return None
@@ -194,8 +210,8 @@ def test_references_equal_the_rust_numbers():
     xtask = _xtask()
     if xtask is None:
         if os.environ.get("CI"):
-            pytest.fail("target/*/xtask is missing: .ci/run builds it with cargo test first")
-        pytest.skip("no xtask binary under target/ (run cargo test --workspace first)")
+            pytest.fail(f"{_target_dir()}/*/xtask is missing: scripts/test builds it with cargo test first")
+        pytest.skip(f"no xtask binary under {_target_dir()} (run cargo test --workspace first)")
     out = subprocess.run(
         [str(xtask), "references", "--episodes", "2", "--cem-iterations", "1", "--exact"],
         capture_output=True, text=True, check=True,

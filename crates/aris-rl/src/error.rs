@@ -3,9 +3,9 @@
 /// What can go wrong while training, evaluating or checkpointing.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RlError {
-    /// The environment refused a call.
+    /// The environment refused a call or failed in a slot.
     #[error("environment: {0}")]
-    Env(String),
+    Env(aris_env::EnvError),
     /// A loss became NaN or infinite; training stopped. The last good checkpoint is kept.
     #[error("non-finite {what} ({value}) at step {step}: training stopped; the last good checkpoint is kept")]
     NonFinite {

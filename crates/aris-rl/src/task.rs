@@ -101,7 +101,7 @@ impl ContinuousEnv for ArisTask {
         for (d, &a) in self.action.iter_mut().zip(action) {
             *d = a as f64;
         }
-        let s = self.env.step(&self.action).map_err(|e| RlError::Env(e.to_string()))?;
+        let s = self.env.step(&self.action).map_err(RlError::Env)?;
         for (d, x) in obs.iter_mut().zip(s.observation) {
             *d = *x as f32;
         }
@@ -179,9 +179,9 @@ impl ContinuousEnv for PointTarget {
         obs[1] = self.p[1] as f32;
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
-        for (x, &a) in self.p.iter_mut().zip(action) {
+        for (index, (x, &a)) in self.p.iter_mut().zip(action).enumerate() {
             if !(a.is_finite() && a.abs() <= 1.0) {
-                return Err(RlError::Env(format!("action {a} must be finite and lie in [-1, 1]")));
+                return Err(RlError::Env(aris_env::EnvError::ActionRange { index, value: a as f64 }));
             }
             *x = (*x + Self::STEP * a as f64).clamp(-1.0, 1.0);
         }

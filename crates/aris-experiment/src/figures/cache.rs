@@ -99,13 +99,9 @@ pub(crate) fn reference_evaluation(
     if let Some(e) = read_reference(&cache, r) {
         return Ok(e);
     }
-    let mut env =
-        ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate).map_err(|e| ExpError::Env(e.to_string()))?;
+    let mut env = ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate)?;
     let seeds = eval_seeds(config.run.eval_episodes);
-    let e = r
-        .evaluate(&mut env, &seeds, cem)
-        .map_err(|e| ExpError::Env(e.to_string()))?
-        .evaluation;
+    let e = r.evaluate(&mut env, &seeds, cem)?.evaluation;
     write_reference(&cache, r, &e)?;
     Ok(e)
 }

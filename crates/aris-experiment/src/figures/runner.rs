@@ -103,7 +103,7 @@ pub fn run_figure(
             return Err(e);
         }
         if stop.load(Ordering::SeqCst) {
-            return Err(ExpError::Rl(format!(
+            return Err(ExpError::Mismatch(format!(
                 "{}: stopped; finished runs are kept and the next call continues",
                 fig.id
             )));
