@@ -204,7 +204,14 @@ impl Reader {
                 r.buf.truncate(body);
             }
             VERSION_UNCHECKED => {
-                eprintln!("warning: {path} is a format 1 checkpoint, written before checksums: loaded unchecked");
+                // Once per process: a figure reads hundreds of such files.
+                static WARNED: std::sync::Once = std::sync::Once::new();
+                WARNED.call_once(|| {
+                    eprintln!(
+                        "warning: {path} is a format 1 checkpoint, written before checksums: loaded unchecked \
+                         (so are any others of this format read by this process)"
+                    )
+                });
             }
             v => {
                 return Err(r.fail(&format!(
