@@ -1,0 +1,17 @@
+//! The environment's configuration: every parameter of the paper's scenario, the reward
+//! penalties, the scheme and the seeds. `Default` is the paper (Table II, Section V-A); a TOML
+//! file (feature `serde`) overrides any subset. [`EnvConfig::validate`] checks everything once.
+//!
+//! One file per part: `schema.rs` (the sections and their defaults), `validate.rs`,
+//! `plausible.rs` (the physical ranges), `physics.rs` (the conversion to the physics crates'
+//! types) and `toml_io.rs` (TOML files, feature `serde`).
+
+mod physics;
+mod plausible;
+mod schema;
+#[cfg(feature = "serde")]
+mod toml_io;
+mod validate;
+
+pub use plausible::{PLAUSIBLE_RANGES, PlausibleRange};
+pub use schema::*;
