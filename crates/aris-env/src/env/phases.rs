@@ -121,14 +121,7 @@ impl ArisEnv {
             .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
             .map_err(|e| EnvError::Physics(e.to_string()))?;
         Ok(match self.phase_mode {
-            PhaseMode::FromAction => slot_rate(
-                &mut self.ws,
-                &mut self.zf,
-                &self.channel,
-                &self.phases,
-                self.noise_w,
-                p_max,
-            )?,
+            PhaseMode::FromAction => self.rate_of_phases()?,
             PhaseMode::Optimized(search) => {
                 // Ignoring tilt, a phase designer searches the level-RIS channel of the same
                 // fading draw; the slot then gets the rate of those phases on the true, tilted
@@ -153,19 +146,25 @@ impl ArisEnv {
                     p_max,
                 )?;
                 if self.ws_level.is_some() {
-                    slot_rate(
-                        &mut self.ws,
-                        &mut self.zf,
-                        &self.channel,
-                        &self.phases,
-                        self.noise_w,
-                        p_max,
-                    )?
+                    self.rate_of_phases()?
                 } else {
                     rate
                 }
             }
         })
+    }
+
+    /// The sum-rate of the slot's realized channel with the slot's phases as they are.
+    fn rate_of_phases(&mut self) -> Result<f64, EnvError> {
+        let p_max = self.config.channel.bs_power_w;
+        slot_rate(
+            &mut self.ws,
+            &mut self.zf,
+            &self.channel,
+            &self.phases,
+            self.noise_w,
+            p_max,
+        )
     }
 
     /// Slot evaluations (one zero-forcing and water-filling solve each) that this

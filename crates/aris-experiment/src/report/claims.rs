@@ -18,6 +18,8 @@ use std::path::Path;
 
 /// What [`claims`] says of a figure that is not built.
 pub(crate) const NOT_BUILT: &str = "not built yet";
+/// What a claim on a built figure says when too few of its points are feasible to judge.
+pub(crate) const NO_FEASIBLE: &str = "too few feasible points to judge (the infeasible ones are listed)";
 
 /// One claim of the paper checked against our numbers.
 #[derive(Debug, Clone, PartialEq)]
@@ -172,7 +174,8 @@ fn beats(data: &Data, a: &Series, b: &Series) -> Option<(String, Option<Verdict>
         }
     }
     if pairs.is_empty() {
-        return None;
+        // Built, but no point where both are feasible: nothing to judge, and not "not built".
+        return (!left.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
     }
     let xs: Vec<&[f64]> = pairs.iter().map(|(p, _)| p.values.as_slice()).collect();
     let ys: Vec<&[f64]> = pairs.iter().map(|(_, q)| q.values.as_slice()).collect();
@@ -202,7 +205,8 @@ fn grows(data: &Data, series: &Series) -> Option<(String, Option<Verdict>, Strin
         .map(|w| (w[0].x, w[1].x, difference(&w[1].values, &w[0].values)))
         .collect();
     if steps.is_empty() {
-        return None;
+        let left: Vec<(&Series, &Scores)> = line.iter().filter(|p| !p.feasible).map(|p| (series, p)).collect();
+        return (!line.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
     }
     let effects: Vec<Interval> = steps.iter().map(|s| s.2).collect();
     let text: Vec<String> = steps
@@ -644,8 +648,31 @@ mod tests {
         assert_eq!(target.verdict, Some(Verdict::NotDistinguishable), "{target:?}");
         assert_eq!(find("small K").verdict, None, "fig8 is not built");
         assert_eq!(find("small K").measured, NOT_BUILT);
+        // A built figure whose points are all infeasible judges nothing and says so (it is
+        // not "not built"), naming the points.
+        write(
+            &dir,
+            FigureId::Fig7a,
+            &[
+                (&sac, 8.0, &[500.0, 510.0, 520.0, 505.0, 515.0], false),
+                (&sac, 16.0, &[900.0, 960.0, 930.0, 910.0, 950.0], false),
+                (&random, 8.0, &[300.0, 310.0, 320.0, 305.0, 315.0], false),
+            ],
+        );
+        let c = claims(&dir);
+        let m = c
+            .iter()
+            .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("grows with M"))
+            .unwrap();
+        assert_eq!((m.measured.as_str(), m.verdict), (NO_FEASIBLE, None), "{m:?}");
+        assert!(m.reading.contains("at 8") && m.reading.contains("at 16"), "{m:?}");
+        let r = c
+            .iter()
+            .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("beats random phase"))
+            .unwrap();
+        assert_eq!(r.measured, NO_FEASIBLE, "{r:?}");
         let bad = infeasible_points(&dir);
-        assert_eq!(bad.len(), 1);
+        assert_eq!(bad.len(), 4);
         assert_eq!((bad[0].0, bad[0].1.x), (FigureId::Fig6, 80.0));
         std::fs::remove_dir_all(&dir).unwrap();
     }
