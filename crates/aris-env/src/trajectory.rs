@@ -24,7 +24,7 @@ pub struct SlotRecord {
     pub rates_bps_hz: Vec<f64>,
     /// The reward and its terms.
     pub terms: RewardTerms,
-    /// The reward.
+    /// The reward (35) (no shaping term).
     pub reward: f64,
 }
 

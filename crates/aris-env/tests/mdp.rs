@@ -266,7 +266,9 @@ fn shaping_telescopes_and_never_reaches_evaluations() {
             first.get_or_insert(s.info.terms.shaping);
             f += s.info.terms.shaping;
             paper += s.info.terms.paper_reward();
-            assert_eq!(s.reward, s.info.terms.paper_reward() + s.info.terms.shaping);
+            assert_eq!(s.reward, s.info.terms.paper_reward());
+            assert_eq!(s.learning_reward(), s.info.terms.paper_reward() + s.info.terms.shaping);
+            assert_eq!(s.shaping, s.info.terms.shaping);
             if s.truncated {
                 return (f, first.unwrap(), paper);
             }

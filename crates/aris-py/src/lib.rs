@@ -198,7 +198,7 @@ impl Env {
         }
         let s = self.env.step(&self.action).map_err(value_error)?;
         write_obs(out, s.observation);
-        let (reward, terminated, truncated) = (s.reward, s.terminated, s.truncated);
+        let (reward, terminated, truncated) = (s.learning_reward(), s.terminated, s.truncated);
         Ok((reward, terminated, truncated, info_dict(py, self.env.info())?))
     }
 }
@@ -356,7 +356,8 @@ impl VectorEnv {
                     .step(&acts[i * ad..(i + 1) * ad])
                     .map_err(|e| format!("environment {i}: {e}"))?;
                 write_obs(out, s.observation);
-                (r[i], te[i], tr[i], rates[i]) = (s.reward, s.terminated, s.truncated, s.info.terms.sum_rate);
+                (r[i], te[i], tr[i], rates[i]) =
+                    (s.learning_reward(), s.terminated, s.truncated, s.info.terms.sum_rate);
                 needs_reset[i] = s.terminated || s.truncated;
             }
             Ok(())

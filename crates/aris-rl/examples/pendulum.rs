@@ -104,6 +104,7 @@ impl ContinuousEnv for Pendulum {
         self.observe(obs);
         Ok(StepOutcome {
             reward: -cost,
+            score: -cost,
             terminated: false,
             truncated: self.t >= Self::HORIZON,
         })

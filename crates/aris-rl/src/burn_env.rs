@@ -66,7 +66,7 @@ impl Environment for BurnArisEnv {
                 }
                 StepResult {
                     next_state: self.state.clone(),
-                    reward: s.reward,
+                    reward: s.learning_reward(),
                     done: s.terminated,
                     truncated: s.truncated,
                 }

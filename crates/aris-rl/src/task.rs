@@ -10,8 +10,11 @@ use rand_chacha::ChaCha8Rng;
 /// What a step reports to the learner.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepOutcome {
-    /// Reward.
+    /// The reward the learner trains on (the ARIS task: (35) plus any shaping term).
     pub reward: f64,
+    /// The task's own measure of the step, which evaluations sum (the ARIS task: the reward
+    /// (35) without the shaping term; a task without shaping: its reward).
+    pub score: f64,
     /// The episode ended in a terminal state (no bootstrapping).
     pub terminated: bool,
     /// The episode was cut by a time limit (bootstrapping continues).
@@ -108,7 +111,8 @@ impl ContinuousEnv for ArisTask {
         self.episode.sum_rate += s.info.terms.sum_rate;
         self.episode.violations += s.info.violations() as u64;
         Ok(StepOutcome {
-            reward: s.reward,
+            reward: s.learning_reward(),
+            score: s.reward,
             terminated: s.terminated,
             truncated: s.truncated,
         })
@@ -188,8 +192,10 @@ impl ContinuousEnv for PointTarget {
         self.t += 1;
         obs[0] = self.p[0] as f32;
         obs[1] = self.p[1] as f32;
+        let reward = -(self.p[0] * self.p[0] + self.p[1] * self.p[1]).sqrt();
         Ok(StepOutcome {
-            reward: -(self.p[0] * self.p[0] + self.p[1] * self.p[1]).sqrt(),
+            reward,
+            score: reward,
             terminated: false,
             truncated: self.t >= Self::HORIZON,
         })

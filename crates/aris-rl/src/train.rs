@@ -427,7 +427,7 @@ pub fn evaluate<E: ContinuousEnv + ?Sized>(
         loop {
             agent.act(&obs, true, &mut action)?;
             let s = env.step(&action, &mut next)?;
-            ret += s.reward;
+            ret += s.score;
             std::mem::swap(&mut obs, &mut next);
             if s.terminated || s.truncated {
                 break;

@@ -110,13 +110,24 @@ impl StepInfo {
     }
 }
 
+impl Step<'_> {
+    /// What a learner trains on: the reward (35) plus the shaping term.
+    pub fn learning_reward(&self) -> f64 {
+        self.reward + self.shaping
+    }
+}
+
 /// The result of a step, borrowing the environment's buffers (no allocation).
 #[derive(Debug, Clone, Copy)]
 pub struct Step<'a> {
     /// The next observation.
     pub observation: &'a [f64],
-    /// The reward (35).
+    /// The reward (35): the slot's sum-rate minus its penalties, the paper's reward, which
+    /// every evaluation sums.
     pub reward: f64,
+    /// The potential-based shaping term γΦ(s') − Φ(s), apart from the reward (0 unless
+    /// `mdp.shaping_slots` > 0); a learner trains on [`Step::learning_reward`].
+    pub shaping: f64,
     /// Always false: the MDP has no terminal state before L.
     pub terminated: bool,
     /// True after the L-th slot.

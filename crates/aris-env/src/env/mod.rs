@@ -385,7 +385,8 @@ impl ArisEnv {
         let truncated = self.slot >= self.config.scenario.slots;
         Step {
             observation: &self.obs,
-            reward: terms.reward(),
+            reward: terms.paper_reward(),
+            shaping: terms.shaping,
             terminated: false,
             truncated,
             info: &self.info,

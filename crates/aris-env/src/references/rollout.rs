@@ -18,7 +18,7 @@ pub trait Policy {
 /// What one episode produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeStats {
-    /// Σ rewards.
+    /// Σ of the rewards (35), without any shaping term: the same return every evaluation sums.
     pub episode_return: f64,
     /// Σ of the slots' sum-rates, bits/s/Hz (the paper's sum-rate of an episode).
     pub sum_rate: f64,
@@ -51,11 +51,11 @@ pub fn run_episode(
     loop {
         policy.act(env, &mut action);
         let step = env.step(&action)?;
-        stats.episode_return += step.info.terms.paper_reward();
+        stats.episode_return += step.reward;
         stats.sum_rate += step.info.terms.sum_rate;
         stats.violations += step.info.violations();
         if let Some(t) = trajectory.as_deref_mut() {
-            t.record(step.info.terms.paper_reward(), step.info);
+            t.record(step.reward, step.info);
         }
         if step.truncated {
             stats.energy_j = step.info.energy_used_j();
