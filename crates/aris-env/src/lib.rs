@@ -40,7 +40,9 @@ pub use config::{
     ActionLayer, AttitudeAction, ChannelConfig, DirectLinkKind, EnergyObservation, EnvConfig, MdpConfig,
     PLAUSIBLE_RANGES, PhaseDesign, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig, SeedConfig, UavConfig,
 };
-pub use env::{ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo};
+pub use env::{
+    ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo,
+};
 pub use error::{ConfigError, EnvError};
 pub use scheme::{EnvRole, Scheme};
 pub use trajectory::{SlotRecord, Trajectory};

@@ -133,6 +133,8 @@ proptest! {
         let dim = env.action_dim();
         let mut prev: Vec<_> = env.flight_states().to_vec();
         let mut energy = vec![0.0; cfg.scheme.n_aris];
+        let (lo, hi) = env.observation_bounds();
+        let names = env.observation_names();
         for l in 0..cfg.scenario.slots {
             let a: Vec<f64> = (0..dim).map(|j| raw[(l * dim + j) % raw.len()]).collect();
             let s = env.step(&a).unwrap();
@@ -141,6 +143,11 @@ proptest! {
             prop_assert!(s.reward.is_finite() && t.sum_rate >= 0.0);
             prop_assert!(t.region >= 0.0 && t.speed >= 0.0 && t.accel >= 0.0 && t.energy >= 0.0 && t.separation >= 0.0);
             prop_assert!(s.observation.iter().all(|x| x.is_finite()));
+            // Inside the bounds the layout declares (a rounding's worth of slack).
+            for (k, x) in s.observation.iter().enumerate() {
+                let slack = 1e-9 * (1.0 + x.abs());
+                prop_assert!(lo[k] - slack <= *x && *x <= hi[k] + slack, "entry {} ({}) = {} outside [{}, {}]", k, names[k], x, lo[k], hi[k]);
+            }
             prop_assert!(s.info.rates_bps_hz.iter().all(|x| x.is_finite() && *x >= 0.0));
             prop_assert!((s.info.rates_bps_hz.iter().sum::<f64>() - t.sum_rate).abs() <= 1e-9 * (1.0 + t.sum_rate));
             for (i, a) in s.info.aris.iter().enumerate() {
@@ -657,4 +664,39 @@ mod toml_files {
         let e = EnvConfig::from_toml_str("[bogus]\n").unwrap_err().to_string();
         assert!(e.contains("bogus"), "{e}");
     }
+}
+
+#[test]
+fn the_observation_layout_names_every_entry_and_bounds_all_but_the_cumulative_rate() {
+    for energy in [EnergyObservation::Remaining, EnergyObservation::Margin] {
+        let mut c = EnvConfig::default();
+        c.mdp.energy_observation = energy;
+        let env = ArisEnv::new(c.clone()).unwrap();
+        let names = env.observation_names();
+        assert_eq!(names.len(), env.observation_dim());
+        assert_eq!(names[..3], ["sin_yaw", "cos_yaw", "roll"]);
+        let (lo, hi) = env.observation_bounds();
+        for (k, name) in names.iter().enumerate() {
+            assert!(lo[k].is_finite(), "{name}: {}", lo[k]);
+            assert!(lo[k] < hi[k], "{name}");
+            // Rician fading is unbounded: only the cumulative sum-rate has no finite maximum.
+            assert_eq!(hi[k].is_finite(), name != "cumulative_sum_rate", "{name}: {}", hi[k]);
+        }
+        // Two ARIS: the names say which.
+        c.scheme.n_aris = 2;
+        let two = ArisEnv::new(c).unwrap().observation_names();
+        assert_eq!(
+            (two[0].as_str(), two[OBS_PER_ARIS].as_str()),
+            ("sin_yaw_1", "sin_yaw_2")
+        );
+        let unique: std::collections::HashSet<_> = two.iter().collect();
+        assert_eq!(unique.len(), two.len());
+    }
+    // Without drag nothing bounds the speed: no finite bound is claimed.
+    let mut c = EnvConfig::default();
+    c.uav.drag_x = 0.0;
+    let env = ArisEnv::new(c).unwrap();
+    let (lo, hi) = env.observation_bounds();
+    let vx = env.observation_names().iter().position(|n| n == "vx").unwrap();
+    assert!(lo[vx].is_infinite() && hi[vx].is_infinite());
 }

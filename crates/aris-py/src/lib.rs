@@ -157,6 +157,11 @@ impl Env {
         self.env.observation_bounds()
     }
 
+    /// The observation's entry names, in order (`aris_env::ObsEntry`).
+    fn observation_names(&self) -> Vec<String> {
+        self.env.observation_names()
+    }
+
     /// The resolved configuration as TOML.
     fn config_toml(&self) -> String {
         self.env.config().to_toml_string()
@@ -261,6 +266,11 @@ impl VectorEnv {
     /// The observation's lower and upper bounds for one environment.
     fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
         self.envs[0].observation_bounds()
+    }
+
+    /// The observation's entry names for one environment, in order.
+    fn observation_names(&self) -> Vec<String> {
+        self.envs[0].observation_names()
     }
 
     /// Resets every environment, observations into `obs` (n × observation_dim): environment

@@ -22,6 +22,17 @@ def test_check_env_passes():
     check_env(gym.make("aris/Paper-v0").unwrapped, skip_render_check=True)
 
 
+def test_observation_names_and_finite_bounds_come_from_the_rust_layout():
+    env = aris.ArisEnv()
+    names = env.observation_names
+    assert names[:4] == ["sin_yaw", "cos_yaw", "roll", "pitch"] and len(names) == env.observation_space.shape[0]
+    low, high = env.observation_space.low, env.observation_space.high
+    assert np.all(np.isfinite(low))
+    # Only the cumulative sum-rate has no finite maximum (Rician fading is unbounded).
+    assert [n for n, h in zip(names, high) if not np.isfinite(h)] == ["cumulative_sum_rate"]
+    assert aris.VectorArisEnv(2).observation_names == names
+
+
 def test_spaces_and_dtypes():
     env = gym.make("aris/Paper-v0")
     assert env.observation_space.shape == (11,) and env.observation_space.dtype == np.float32

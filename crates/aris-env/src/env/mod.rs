@@ -15,7 +15,7 @@ mod shaping;
 
 pub use action::ATTITUDE_ACTIONS;
 pub use info::{ArisInfo, RewardTerms, Step, StepInfo};
-pub use observation::OBS_PER_ARIS;
+pub use observation::{OBS_PER_ARIS, ObsEntry};
 pub use phases::{PhaseMode, PhaseSearch};
 
 use crate::config::{EnvConfig, PhaseDesign};

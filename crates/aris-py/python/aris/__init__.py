@@ -131,6 +131,9 @@ class ArisEnv(gym.Env):
             low=np.asarray(low, dtype=np.float32), high=np.asarray(high, dtype=np.float32), dtype=np.float32
         )
         self.action_space = spaces.Box(low=-1.0, high=1.0, shape=(self._env.action_dim,), dtype=np.float32)
+        #: The observation's entry names, in order (``sin_yaw``, ``cos_yaw``, ``roll``, ...), the
+        #: layout the Rust crate defines once (``aris_env::ObsEntry``).
+        self.observation_names: list[str] = self._env.observation_names()
         self._obs = np.zeros(self._env.observation_dim, dtype=np.float32)
         self._seeded = False
 
@@ -192,6 +195,8 @@ class VectorArisEnv(gym.vector.VectorEnv):
             low=np.asarray(low, dtype=np.float32), high=np.asarray(high, dtype=np.float32), dtype=np.float32
         )
         self.single_action_space = spaces.Box(low=-1.0, high=1.0, shape=(self._env.action_dim,), dtype=np.float32)
+        #: One environment's observation entry names, in order.
+        self.observation_names: list[str] = self._env.observation_names()
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         n, od = self.num_envs, self._env.observation_dim
