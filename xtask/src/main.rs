@@ -283,15 +283,12 @@ pub(crate) fn non_negative(s: &str) -> Result<u64, String> {
 
 /// A value parser for a scheme name.
 pub(crate) fn scheme(s: &str) -> Result<aris_env::Scheme, String> {
-    s.parse().map_err(|_| {
-        let names: Vec<_> = aris_env::Scheme::ALL.iter().map(|x| x.name()).collect();
-        format!("must be one of {}", names.join(", "))
-    })
+    s.parse().map_err(|e: aris_env::UnknownName| e.rule())
 }
 
 /// The rule an [`ExpError::Invalid`] states (the option and value are named by the caller).
-pub(crate) fn rule(e: ExpError) -> String {
-    match e {
+pub(crate) fn rule(e: impl Into<ExpError>) -> String {
+    match e.into() {
         ExpError::Invalid { rule, .. } => rule,
         other => other.to_string(),
     }

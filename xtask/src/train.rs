@@ -24,7 +24,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "FILE.toml")]
     config: Option<PathBuf>,
     /// sac-per (default) | sac | ppo | ddpg
-    #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(|e| crate::rule(e.into())))]
+    #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(crate::rule))]
     algo: Option<Algo>,
     /// proposed (default) | no-tilt | ignore-tilt | fixed (the phase design is `mdp.phases`)
     #[arg(long, value_name = "S", value_parser = crate::scheme)]

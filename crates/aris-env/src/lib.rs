@@ -29,6 +29,7 @@ pub const MODEL_VERSION: u32 = 2;
 mod config;
 mod env;
 mod error;
+mod names;
 #[cfg(feature = "serde")]
 pub mod overrides;
 pub mod references;
@@ -44,5 +45,6 @@ pub use env::{
     ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo,
 };
 pub use error::{ConfigError, EnvError};
+pub use names::UnknownName;
 pub use scheme::{EnvRole, Scheme};
 pub use trajectory::{SlotRecord, Trajectory};

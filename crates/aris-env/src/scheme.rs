@@ -34,20 +34,14 @@ pub enum EnvRole {
     Evaluate,
 }
 
+crate::named_enum!(
+    Scheme,
+    field = "scheme.name",
+    { Proposed => "proposed", NoTilt => "no-tilt", IgnoreTilt => "ignore-tilt", Fixed => "fixed" },
+    moved { "random-phase" => "`random-phase` is a phase design now: scheme `proposed` with `mdp.phases = \"random\"`" }
+);
+
 impl Scheme {
-    /// Every scheme, in the order of the paper's comparisons.
-    pub const ALL: [Scheme; 4] = [Scheme::Proposed, Scheme::NoTilt, Scheme::IgnoreTilt, Scheme::Fixed];
-
-    /// The name used in configs and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Scheme::Proposed => "proposed",
-            Scheme::NoTilt => "no-tilt",
-            Scheme::IgnoreTilt => "ignore-tilt",
-            Scheme::Fixed => "fixed",
-        }
-    }
-
     /// How the RIS is mounted in the physics of `role`.
     pub fn mount(self, role: EnvRole) -> RisMount {
         match (self, role) {
@@ -62,27 +56,6 @@ impl Scheme {
     }
 }
 
-impl std::fmt::Display for Scheme {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Scheme {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        if s == "random-phase" {
-            return Err(
-                "`random-phase` is a phase design now: scheme `proposed` with `mdp.phases = \"random\"`".into(),
-            );
-        }
-        Scheme::ALL.into_iter().find(|x| x.name() == s).ok_or_else(|| {
-            let names: Vec<_> = Scheme::ALL.iter().map(|x| x.name()).collect();
-            format!("unknown scheme `{s}` (known: {})", names.join(", "))
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,7 +65,11 @@ mod tests {
         for s in Scheme::ALL {
             assert_eq!(s.name().parse::<Scheme>().unwrap(), s);
         }
-        assert!("tilted".parse::<Scheme>().unwrap_err().contains("known: proposed"));
+        let e = "tilted".parse::<Scheme>().unwrap_err().to_string();
+        assert!(
+            e.contains("`scheme.name` (tilted) must be one of proposed, no-tilt"),
+            "{e}"
+        );
         assert_eq!(Scheme::IgnoreTilt.mount(EnvRole::Train), RisMount::Level);
         assert_eq!(Scheme::IgnoreTilt.mount(EnvRole::Evaluate), RisMount::Tilted);
         assert_eq!(Scheme::NoTilt.mount(EnvRole::Evaluate), RisMount::Level);

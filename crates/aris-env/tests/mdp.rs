@@ -237,6 +237,7 @@ fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
         "random-phase"
             .parse::<Scheme>()
             .unwrap_err()
+            .to_string()
             .contains("mdp.phases = \"random\"")
     );
     let bad = with(|m| m.safety_margin = 0.7);

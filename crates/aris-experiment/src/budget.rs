@@ -5,7 +5,6 @@
 //! the recipe and the user's file and `--set`s, which are read over it.
 
 use crate::config::{RECIPE_TOML, RunConfig};
-use crate::error::ExpError;
 use aris_env::references::CemOptions;
 
 /// How much training a run (or every run of a figure) gets.
@@ -23,19 +22,9 @@ pub enum Budget {
     Paper,
 }
 
+aris_env::named_enum!(Budget, field = "--budget", { Smoke => "smoke", Quick => "quick", Paper => "paper" });
+
 impl Budget {
-    /// Every budget, smallest first.
-    pub const ALL: [Budget; 3] = [Budget::Smoke, Budget::Quick, Budget::Paper];
-
-    /// The name on the command line, in paths and in reports.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Budget::Smoke => "smoke",
-            Budget::Quick => "quick",
-            Budget::Paper => "paper",
-        }
-    }
-
     /// Sets the effort fields of `c` to this budget's (the paper's defaults are the paper
     /// budget, so [`Budget::Paper`] changes nothing).
     pub fn apply(self, c: &mut RunConfig) {
@@ -121,26 +110,6 @@ impl RunConfig {
         let mut c = RunConfig::default();
         budget.apply(&mut c);
         c
-    }
-}
-
-impl std::fmt::Display for Budget {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Budget {
-    type Err = ExpError;
-    fn from_str(s: &str) -> Result<Self, ExpError> {
-        Self::ALL
-            .into_iter()
-            .find(|b| b.name() == s)
-            .ok_or_else(|| ExpError::Invalid {
-                field: "--budget".into(),
-                value: s.into(),
-                rule: "must be smoke, quick or paper".into(),
-            })
     }
 }
 

@@ -68,6 +68,16 @@ impl From<aris_env::ConfigError> for ExpError {
     }
 }
 
+impl From<aris_env::UnknownName> for ExpError {
+    fn from(e: aris_env::UnknownName) -> Self {
+        ExpError::Invalid {
+            field: e.field.into(),
+            value: e.value.clone(),
+            rule: e.rule(),
+        }
+    }
+}
+
 impl From<aris_env::EnvError> for ExpError {
     fn from(e: aris_env::EnvError) -> Self {
         ExpError::Env(e)

@@ -23,20 +23,13 @@ pub enum Algo {
     Ddpg,
 }
 
+aris_env::named_enum!(
+    Algo,
+    field = "run.algo",
+    { SacPer => "sac-per", Sac => "sac", Ppo => "ppo", Ddpg => "ddpg" }
+);
+
 impl Algo {
-    /// Every algorithm.
-    pub const ALL: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
-
-    /// The command-line name (`sac-per`, `sac`, `ppo`, `ddpg`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::SacPer => "sac-per",
-            Algo::Sac => "sac",
-            Algo::Ppo => "ppo",
-            Algo::Ddpg => "ddpg",
-        }
-    }
-
     /// The name in plot titles and tables.
     pub fn label(self) -> &'static str {
         match self {
@@ -45,26 +38,6 @@ impl Algo {
             Algo::Ppo => "PPO",
             Algo::Ddpg => "DDPG",
         }
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = RlError;
-    fn from_str(s: &str) -> Result<Self, RlError> {
-        Algo::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| RlError::Config {
-                field: "run.algo",
-                value: s.into(),
-                rule: "must be one of sac-per, sac, ppo, ddpg",
-            })
     }
 }
 

@@ -364,34 +364,16 @@ pub enum PhaseDesign {
     Optimized,
 }
 
+crate::named_enum!(
+    PhaseDesign,
+    field = "mdp.phases",
+    { Learned => "learned", Fixed => "fixed", Random => "random", Optimized => "optimized" }
+);
+
 impl PhaseDesign {
-    /// Every design.
-    pub const ALL: [PhaseDesign; 4] = [
-        PhaseDesign::Learned,
-        PhaseDesign::Fixed,
-        PhaseDesign::Random,
-        PhaseDesign::Optimized,
-    ];
-
-    /// The name in configuration files (`mdp.phases`) and series labels.
-    pub const fn name(self) -> &'static str {
-        match self {
-            PhaseDesign::Learned => "learned",
-            PhaseDesign::Fixed => "fixed",
-            PhaseDesign::Random => "random",
-            PhaseDesign::Optimized => "optimized",
-        }
-    }
-
     /// Whether the action carries the phases.
     pub const fn in_action(self) -> bool {
         matches!(self, PhaseDesign::Learned)
-    }
-}
-
-impl std::fmt::Display for PhaseDesign {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 

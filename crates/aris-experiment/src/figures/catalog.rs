@@ -263,63 +263,31 @@ pub enum FigureId {
     Fig12,
 }
 
-impl FigureId {
-    /// Every figure, in the paper's order.
-    pub const ALL: [FigureId; 14] = [
-        FigureId::Fig4a,
-        FigureId::Fig4b,
-        FigureId::Fig4c,
-        FigureId::Fig5,
-        FigureId::Fig6,
-        FigureId::Fig7a,
-        FigureId::Fig7b,
-        FigureId::Fig8,
-        FigureId::Fig9,
-        FigureId::Fig10,
-        FigureId::Fig10b,
-        FigureId::Fig11,
-        FigureId::Fig11b,
-        FigureId::Fig12,
-    ];
+aris_env::named_enum!(
+    FigureId,
+    field = "figure",
+    {
+        Fig4a => "fig4a",
+        Fig4b => "fig4b",
+        Fig4c => "fig4c",
+        Fig5 => "fig5",
+        Fig6 => "fig6",
+        Fig7a => "fig7a",
+        Fig7b => "fig7b",
+        Fig8 => "fig8",
+        Fig9 => "fig9",
+        Fig10 => "fig10",
+        Fig10b => "fig10b",
+        Fig11 => "fig11",
+        Fig11b => "fig11b",
+        Fig12 => "fig12",
+    }
+);
 
+impl FigureId {
     /// The id as the paper numbers it (`fig4a`): the name of its directory and files.
     pub const fn as_str(self) -> &'static str {
-        match self {
-            FigureId::Fig4a => "fig4a",
-            FigureId::Fig4b => "fig4b",
-            FigureId::Fig4c => "fig4c",
-            FigureId::Fig5 => "fig5",
-            FigureId::Fig6 => "fig6",
-            FigureId::Fig7a => "fig7a",
-            FigureId::Fig7b => "fig7b",
-            FigureId::Fig8 => "fig8",
-            FigureId::Fig9 => "fig9",
-            FigureId::Fig10 => "fig10",
-            FigureId::Fig10b => "fig10b",
-            FigureId::Fig11 => "fig11",
-            FigureId::Fig11b => "fig11b",
-            FigureId::Fig12 => "fig12",
-        }
-    }
-}
-
-impl std::fmt::Display for FigureId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl std::str::FromStr for FigureId {
-    type Err = ExpError;
-    fn from_str(s: &str) -> Result<Self, ExpError> {
-        Self::ALL
-            .into_iter()
-            .find(|f| f.as_str() == s)
-            .ok_or_else(|| ExpError::Invalid {
-                field: "figure".into(),
-                value: s.into(),
-                rule: format!("must be one of {}", Self::ALL.map(FigureId::as_str).join(", ")),
-            })
+        self.name()
     }
 }
 
