@@ -517,7 +517,7 @@ fn train_group(
                 ep_rew_mean: recent.iter().sum::<f64>() / recent.len() as f64,
                 sum_rate: m.info.sum_rate,
                 energy_j: m.info.energy_j,
-                violations: m.info.violations,
+                violations: m.info.violations as u64,
                 critic_loss: m.train.critic_loss,
                 actor_loss: m.train.actor_loss,
                 ent_coef: m.train.ent_coef,

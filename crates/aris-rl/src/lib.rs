@@ -47,7 +47,7 @@ pub use ppo::{Ppo, PpoConfig};
 pub use replay::{Batch, PerConfig, Prioritized, Replay, Storage};
 pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
-pub use task::{ArisEpisodeInfo, ArisTask, ContinuousEnv, PointTarget, StepOutcome};
+pub use task::{ArisTask, ContinuousEnv, PointTarget, StepOutcome};
 pub use train::{
     Agent, EpisodeMetrics, EvalEpisodes, OnMemberEpisode, Population, Transition, UpdateMetrics, evaluate, learn,
     learn_population,

@@ -4,6 +4,7 @@
 
 use crate::error::RlError;
 use aris_env::ArisEnv;
+use aris_env::references::EpisodeStats;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -24,7 +25,7 @@ pub struct StepOutcome {
 /// A task with continuous observations and actions in [-1, 1].
 pub trait ContinuousEnv {
     /// What the task reports about an episode besides its return (the ARIS task:
-    /// [`ArisEpisodeInfo`]; `()` for a task with nothing to add). The training loop hands it
+    /// aris-env's [`EpisodeStats`]; `()` for a task with nothing to add). The training loop hands it
     /// to its caller at every episode end.
     type Info: Copy + Default + std::fmt::Debug;
     /// The info of the episode so far (after its last step: the whole episode's).
@@ -39,24 +40,14 @@ pub trait ContinuousEnv {
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError>;
 }
 
-/// What [`ArisTask`] reports about an episode.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ArisEpisodeInfo {
-    /// Σ over the slots so far of the sum-rate, bits/s/Hz.
-    pub sum_rate: f64,
-    /// Energy used by all ARIS so far, J.
-    pub energy_j: f64,
-    /// Constraint violations so far.
-    pub violations: u64,
-}
-
-/// [`ArisEnv`] as a [`ContinuousEnv`] (f32 in and out; each episode's sum-rate, energy and
-/// violations reported as [`ArisEpisodeInfo`]).
+/// [`ArisEnv`] as a [`ContinuousEnv`] (f32 in and out; each episode's return (35), sum-rate,
+/// energy and violations reported as aris-env's [`EpisodeStats`], the references' episode
+/// summary too).
 #[derive(Debug, Clone)]
 pub struct ArisTask {
     env: ArisEnv,
     action: Vec<f64>,
-    episode: ArisEpisodeInfo,
+    episode: EpisodeStats,
 }
 
 impl ArisTask {
@@ -66,7 +57,7 @@ impl ArisTask {
         Self {
             env,
             action,
-            episode: ArisEpisodeInfo::default(),
+            episode: EpisodeStats::default(),
         }
     }
     /// The environment.
@@ -80,9 +71,9 @@ impl ArisTask {
 }
 
 impl ContinuousEnv for ArisTask {
-    type Info = ArisEpisodeInfo;
-    fn episode_info(&self) -> ArisEpisodeInfo {
-        ArisEpisodeInfo {
+    type Info = EpisodeStats;
+    fn episode_info(&self) -> EpisodeStats {
+        EpisodeStats {
             energy_j: self.env.info().energy_used_j(),
             ..self.episode
         }
@@ -94,7 +85,7 @@ impl ContinuousEnv for ArisTask {
         self.env.action_dim()
     }
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
-        self.episode = ArisEpisodeInfo::default();
+        self.episode = EpisodeStats::default();
         let (o, _) = self.env.reset(seed);
         for (d, s) in obs.iter_mut().zip(o) {
             *d = *s as f32;
@@ -108,8 +99,9 @@ impl ContinuousEnv for ArisTask {
         for (d, x) in obs.iter_mut().zip(s.observation) {
             *d = *x as f32;
         }
+        self.episode.episode_return += s.reward;
         self.episode.sum_rate += s.info.terms.sum_rate;
-        self.episode.violations += s.info.violations() as u64;
+        self.episode.violations += s.info.violations();
         Ok(StepOutcome {
             reward: s.learning_reward(),
             score: s.reward,

@@ -15,8 +15,10 @@ pub trait Policy {
     fn act(&mut self, env: &ArisEnv, action: &mut [f64]);
 }
 
-/// What one episode produced.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What one episode produced: the one episode summary of the workspace (the references'
+/// episodes, and aris-rl's ARIS task reports it to the training loop and its evaluation).
+/// [`Evaluation`] summarizes many episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeStats {
     /// Σ of the rewards (35), without any shaping term: the same return every evaluation sums.
     pub episode_return: f64,
