@@ -441,10 +441,16 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 .filter_map(|a| it.iter().find(|b| b.x == a.x).map(|b| (a, b)))
                 .filter(|(a, b)| a.feasible && b.feasible)
                 .collect();
-            let ((lp, li), (hp, hi)) = (both.first()?, both.last()?);
             if both.len() < 2 {
-                return None;
+                // Built, but fewer than two heights where both are feasible: say so.
+                let left: Vec<(&Series, &Scores)> = p
+                    .iter()
+                    .map(|a| (&SAC_PER, a))
+                    .chain(it.iter().map(|b| (&IGNORE_TILT, b)))
+                    .collect();
+                return (!p.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
             }
+            let ((lp, li), (hp, hi)) = (both.first()?, both.last()?);
             let e = stats::bootstrap(
                 &[&[&lp.values], &[&li.values], &[&hp.values], &[&hi.values]],
                 |g| (stats::mean(g[0][0]) - stats::mean(g[1][0])) - (stats::mean(g[2][0]) - stats::mean(g[3][0])),
