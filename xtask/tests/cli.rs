@@ -6,13 +6,32 @@ use aris_experiment::{
 };
 use aris_rl::Agent;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
         .args(args)
         .output()
         .expect("xtask runs")
+}
+
+/// Starts xtask with `args` and the given stdout and stderr.
+fn spawn_xtask<S: AsRef<std::ffi::OsStr>>(args: &[S], stdout: Stdio, stderr: Stdio) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .stdout(stdout)
+        .stderr(stderr)
+        .spawn()
+        .expect("xtask starts")
+}
+
+/// Sends `signal` (`-INT`, `-KILL`, ...) to `child`.
+fn signal(child: &std::process::Child, signal: &str) {
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success(), "kill {signal}");
 }
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -199,6 +218,17 @@ fn smoke_run_leaves_every_file_resumes_and_evaluates_deterministically() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// Runs xtask with `args` and `--out out`, expecting a usage error (exit 2) whose message
+/// contains `named`; returns the message.
+fn usage_error(args: &[&str], out: &str, named: &str) -> String {
+    let args = [args, &["--out", out]].concat();
+    let o = xtask(&args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(err.contains(named), "{args:?} names {named}: {err}");
+    err
+}
+
 #[test]
 fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
     let out = temp_dir("bad");
@@ -217,12 +247,7 @@ fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
         (&["train", "--scheme", "upside-down"], "upside-down"),
     ];
     for (args, named) in cases {
-        let mut args = args.to_vec();
-        args.extend(["--out", out_s]);
-        let o = xtask(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(named), "{args:?} names {named}: {err}");
+        let err = usage_error(args, out_s, named);
         assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
     }
     let left: Vec<_> = std::fs::read_dir(&out)
@@ -267,11 +292,7 @@ fn ctrl_c_checkpoints_and_exits_130_and_usage_and_runtime_errors_have_their_code
         assert!(std::time::Instant::now() < deadline, "no episode finished in time");
         std::thread::sleep(std::time::Duration::from_millis(100));
     };
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    signal(&child, "-INT");
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", text(&o));
     assert!(
@@ -443,12 +464,7 @@ fn bad_seed_lists_exit_2_naming_the_option_and_write_nothing() {
         (&["--seeds", "1,2", "--seed", "3"], "--seed"),
     ];
     for (args, named) in cases {
-        let mut args: Vec<&str> = [&["train", "--budget", "smoke"], args].concat();
-        args.extend(["--out", out_s]);
-        let o = xtask(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(named), "{args:?} names {named}: {err}");
+        let err = usage_error(&[&["train", "--budget", "smoke"], args].concat(), out_s, named);
         assert!(err.contains("--seeds") || err.contains("--run-dir"), "{args:?}: {err}");
     }
     let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
@@ -533,20 +549,11 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
     // Killed after a checkpoint, then resumed.
     let killed = dirs("b");
     let b = args(&killed);
-    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(&b)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("xtask starts");
+    let child = spawn_xtask(&b, Stdio::null(), Stdio::null());
     wait_until("three episodes and a checkpoint", || {
         metrics_lines(&killed[1]) >= 4 && killed[1].join("checkpoint.ckpt").exists()
     });
-    let sent = Command::new("kill")
-        .args(["-KILL", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    signal(&child, "-KILL");
     let mut child = child;
     child.wait().unwrap();
     let summary = read_summary(&killed[0].join("summary.json"));
@@ -563,18 +570,9 @@ fn seeds_train_ordinary_runs_as_one_population_and_resume_exactly_after_ctrl_c_a
     // command resumes them all.
     let stopped = dirs("c");
     let c = args(&stopped);
-    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(&c)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("xtask starts");
+    let child = spawn_xtask(&c, Stdio::piped(), Stdio::null());
     wait_until("two episodes", || metrics_lines(&stopped[1]) >= 3);
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    signal(&child, "-INT");
     let o = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
     let finished = o.status.code() == Some(0);
@@ -628,25 +626,16 @@ fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly(
     };
     let o = xtask(&args("a").iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", text(&o));
-    for (tag, signal) in [("u", "-USR1"), ("t", "-TERM")] {
+    for (tag, sig) in [("u", "-USR1"), ("t", "-TERM")] {
         let line = args(tag);
-        let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
-            .args(&line)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("xtask starts");
+        let child = spawn_xtask(&line, Stdio::null(), Stdio::piped());
         let watched = out.join(format!("{tag}2"));
         wait_until("two episodes", || metrics_lines(&watched) >= 3);
-        let sent = Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(sent.success());
+        signal(&child, sig);
         let o = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&o.stderr);
         if o.status.code() != Some(0) {
-            assert_eq!(o.status.code(), Some(75), "{signal}: {stderr}");
+            assert_eq!(o.status.code(), Some(75), "{sig}: {stderr}");
             assert!(stderr.contains("exit code 75"), "{stderr}");
             let summary = read_summary(&out.join(format!("{tag}1")).join("summary.json")).unwrap();
             assert!(!summary.finished, "stopped before the end");
@@ -658,7 +647,7 @@ fn sigusr1_and_sigterm_checkpoint_exit_75_and_the_requeued_line_resumes_exactly(
             assert_eq!(
                 trained_state(&out.join(format!("a{i}"))),
                 trained_state(&out.join(format!("{tag}{i}"))),
-                "{signal}, member {i}: the resumed run differs from the uninterrupted one"
+                "{sig}, member {i}: the resumed run differs from the uninterrupted one"
             );
         }
     }
@@ -691,14 +680,7 @@ fn two_processes_on_one_line_train_it_once() {
     let o = xtask(&line(&single).iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", text(&o));
     let raced = out.join("raced");
-    let spawn = || {
-        Command::new(env!("CARGO_BIN_EXE_xtask"))
-            .args(line(&raced))
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("xtask starts")
-    };
+    let spawn = || spawn_xtask(&line(&raced), Stdio::piped(), Stdio::piped());
     let first = spawn();
     // The second starts once the first holds the directory.
     wait_until("the first process starting", || raced.join("metrics.csv").exists());

@@ -46,4 +46,4 @@ pub mod check {
 pub use kinematics::{FlightState, SlotDynamics, SlotOutcome};
 pub use math::{Real, Rot3, Vec2, Vec3};
 pub use region::{Projection, Region};
-pub use safety::{MotionLimits, SafeChange};
+pub use safety::{BRAKE_FRACTION, MotionLimits, REACTION_SLOTS, SafeChange};

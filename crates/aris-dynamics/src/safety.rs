@@ -19,7 +19,8 @@
 //!
 //! With `keep_region`, each axis adds an interval for its acceleration: the slot must end at a
 //! position and velocity from which the ARIS can stop before the boundary ahead, braking at
-//! 0.6 a_max after two slots of reaction (the attitude turns at most 15° per slot). The requested
+//! `brake_fraction` a_max after `reaction_slots` slots of reaction (0.6 and 2 by default: the
+//! attitude turns at most 15° per slot). The requested
 //! acceleration is clipped to those intervals before the disc projection, so the limits (1),
 //! (2) win where the three cannot all be met.
 
@@ -35,8 +36,14 @@ pub struct MotionLimits {
     /// a_max, m/s² (2).
     pub max_accel_mps2: Real,
     /// Also keep the region: the slot must end where the ARIS can still stop before every
-    /// boundary, braking at 0.6 a_max after two slots of reaction.
+    /// boundary, braking at `brake_fraction` a_max after `reaction_slots` slots of reaction.
     pub keep_region: bool,
+    /// With `keep_region`: the fraction of a_max the braking distance assumes, in (0, 1]
+    /// ([`BRAKE_FRACTION`] by default).
+    pub brake_fraction: Real,
+    /// With `keep_region`: the slots flown at the new velocity before braking starts, >= 0
+    /// ([`REACTION_SLOTS`] by default).
+    pub reaction_slots: Real,
 }
 
 /// What [`SlotDynamics::safe_change`] decided.
@@ -76,11 +83,11 @@ impl SlotDynamics {
         let (c_speed, r_speed) = (-v / dt, v_max / dt);
         let (lo, hi) = if limits.keep_region {
             let r = self.region();
-            let brake = BRAKE_FRACTION * a_max;
+            let brake = limits.brake_fraction * a_max;
             let axis = |k: usize| {
                 let (p, v, min, max) = (state.position_m[k], v[k], r.min_m[k], r.max_m[k]);
-                let hi = stop_before(p, v, max, brake, dt);
-                let lo = -stop_before(-p, -v, -min, brake, dt);
+                let hi = stop_before(p, v, max, brake, limits.reaction_slots, dt);
+                let lo = -stop_before(-p, -v, -min, brake, limits.reaction_slots, dt);
                 (lo, hi)
             };
             let (x, y) = (axis(0), axis(1));
@@ -152,17 +159,17 @@ impl SlotDynamics {
 }
 
 /// Braking the region keeping plans with, as a fraction of a_max.
-const BRAKE_FRACTION: Real = 0.6;
+pub const BRAKE_FRACTION: Real = 0.6;
 /// Slots of reaction before that braking (the attitude turns at most Δθ_max per slot).
-const REACTION_SLOTS: Real = 2.0;
+pub const REACTION_SLOTS: Real = 2.0;
 
 /// The largest acceleration along an axis that ends the slot (from position `p` and velocity
-/// `v`) where the ARIS, moving towards `max`, can still stop before it: `REACTION_SLOTS` slots
+/// `v`) where the ARIS, moving towards `max`, can still stop before it: `reaction` slots
 /// at the new velocity, then braking at `brake`. Solves, for the new velocity
-/// w = v + a δ >= 0, `p + (v + w) δ / 2 + REACTION_SLOTS w δ + w² / (2 brake) = max`; when even w = 0 overshoots, the answer
+/// w = v + a δ >= 0, `p + (v + w) δ / 2 + reaction w δ + w² / (2 brake) = max`; when even w = 0 overshoots, the answer
 /// stops the ARIS within the slot (a = −v/δ), which the disc projection then bounds.
-fn stop_before(p: Real, v: Real, max: Real, brake: Real, dt: Real) -> Real {
-    let b = (0.5 + REACTION_SLOTS) * dt; // the w-terms: w δ/2 from the slot, w δ per reaction slot
+fn stop_before(p: Real, v: Real, max: Real, brake: Real, reaction: Real, dt: Real) -> Real {
+    let b = (0.5 + reaction) * dt; // the w-terms: w δ/2 from the slot, w δ per reaction slot
     let c = p + 0.5 * v * dt - max;
     let disc = b * b - 2.0 * c / brake;
     let w = if c <= 0.0 { brake * (-b + disc.sqrt()) } else { 0.0 };
@@ -217,6 +224,8 @@ mod tests {
         max_speed_mps: 15.0,
         max_accel_mps2: 5.0,
         keep_region: false,
+        brake_fraction: BRAKE_FRACTION,
+        reaction_slots: REACTION_SLOTS,
     };
 
     fn slot(d: &SlotDynamics, s: &FlightState, delta: &EulerAngles) -> (Vec2, Vec2, FlightState) {

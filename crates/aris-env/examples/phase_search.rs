@@ -22,6 +22,12 @@ fn main() {
         refine,
         ..g(levels, sweeps)
     };
+    // Refined, warm-started from the last slot's phases, and with `starts` random starts.
+    let warm = |levels, sweeps, refine, starts| PhaseSearch {
+        warm: true,
+        starts,
+        ..refined(levels, sweeps, refine)
+    };
     let searches: Vec<(&str, PhaseSearch)> = vec![
         ("grid 16x2 (the former default)", g(16, 2)),
         ("grid 16x3", g(16, 3)),
@@ -31,38 +37,10 @@ fn main() {
         ("8x2 + refine 6", refined(8, 2, 6)),
         ("16x2, + 1 random start", PhaseSearch { starts: 1, ..g(16, 2) }),
         ("16x2, + warm start", PhaseSearch { warm: true, ..g(16, 2) }),
-        (
-            "8x1 r4, + warm + 1 random",
-            PhaseSearch {
-                warm: true,
-                starts: 1,
-                ..refined(8, 1, 4)
-            },
-        ),
-        (
-            "8x2 r3, + warm + 1 random",
-            PhaseSearch {
-                warm: true,
-                starts: 1,
-                ..refined(8, 2, 3)
-            },
-        ),
-        (
-            "6x2 r4, + warm + 1 random",
-            PhaseSearch {
-                warm: true,
-                starts: 1,
-                ..refined(6, 2, 4)
-            },
-        ),
-        (
-            "4x2 r5, + warm + 2 random",
-            PhaseSearch {
-                warm: true,
-                starts: 2,
-                ..refined(4, 2, 5)
-            },
-        ),
+        ("8x1 r4, + warm + 1 random", warm(8, 1, 4, 1)),
+        ("8x2 r3, + warm + 1 random", warm(8, 2, 3, 1)),
+        ("6x2 r4, + warm + 1 random", warm(6, 2, 4, 1)),
+        ("4x2 r5, + warm + 2 random", warm(4, 2, 5, 2)),
         ("default: 6x1 r5, + warm + 2 random", PhaseSearch::default()),
         ("fine: 64x6, + 7 random", PhaseSearch::fine()),
     ];

@@ -247,6 +247,58 @@ fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
             .to_string()
             .starts_with("`mdp.safety_margin` (0.7)")
     );
+    for (bad, field) in [
+        (
+            with(|m| m.region_brake_fraction = 0.0),
+            "`mdp.region_brake_fraction` (0)",
+        ),
+        (
+            with(|m| m.region_brake_fraction = 1.5),
+            "`mdp.region_brake_fraction` (1.5)",
+        ),
+        (
+            with(|m| m.region_reaction_slots = -1.0),
+            "`mdp.region_reaction_slots` (-1)",
+        ),
+    ] {
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.starts_with(field), "{e}");
+    }
+}
+
+/// A lighter region rule (braking at a larger fraction of a_max, after fewer slots of
+/// reaction) lets a flight at the wall come closer to it than the default rule, and neither
+/// leaves the region.
+#[test]
+fn a_lighter_region_rule_flies_closer_to_the_wall() {
+    let closest_gap = |brake: f64, reaction: f64| {
+        let mut env = ArisEnv::new(with(|m| {
+            m.action_layer = ActionLayer::Safe;
+            m.keep_region = true;
+            m.region_brake_fraction = brake;
+            m.region_reaction_slots = reaction;
+        }))
+        .unwrap();
+        let east = env.config().region().max_m[0];
+        env.reset(Some(3));
+        let mut a = vec![0.0; env.action_dim()];
+        a[1] = 1.0; // pitch forward as far as allowed, every slot: towards +x, the east wall
+        let (mut gap, mut left) = (f64::INFINITY, false);
+        loop {
+            let s = env.step(&a).unwrap();
+            let aris = &s.info.aris[0];
+            gap = gap.min(east - aris.position_m.x);
+            left |= aris.left_region;
+            if s.truncated {
+                break;
+            }
+        }
+        (gap, left)
+    };
+    let (default_gap, default_left) = closest_gap(0.6, 2.0);
+    let (light_gap, light_left) = closest_gap(0.9, 1.0);
+    assert!(!default_left && !light_left, "{default_gap} {light_gap}");
+    assert!(light_gap < default_gap, "light {light_gap} m, default {default_gap} m");
 }
 
 #[test]

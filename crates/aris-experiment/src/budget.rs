@@ -28,38 +28,20 @@ impl Budget {
     /// Sets the effort fields of `c` to this budget's (the paper's defaults are the paper
     /// budget, so [`Budget::Paper`] changes nothing).
     pub fn apply(self, c: &mut RunConfig) {
-        if self == Budget::Paper {
-            return;
-        }
-        c.run.steps = 30_000;
-        c.run.eval_episodes = 5;
-        c.run.checkpoint_every_episodes = 25;
-        c.sac.hidden = vec![64, 64];
-        c.sac.batch_size = 64;
-        c.sac.buffer_size = 30_000;
-        c.sac.learning_starts = 500;
-        c.ddpg.hidden = vec![64, 64];
-        c.ddpg.batch_size = 64;
-        c.ddpg.buffer_size = 30_000;
-        c.ddpg.learning_starts = 500;
-        c.ppo.hidden = vec![64, 64];
-        c.ppo.n_steps = 600;
-        c.ppo.batch_size = 60;
+        // Steps, evaluation episodes, checkpoint interval, hidden width, minibatch, warm-up
+        // steps of the off-policy learners, PPO's rollout.
+        let (steps, episodes, every, width, batch, starts, rollout) = match self {
+            Budget::Paper => return,
+            Budget::Quick => (30_000, 5, 25, 64, 64, 500, 600),
+            Budget::Smoke => (600, 2, 10, 32, 32, 200, 300),
+        };
+        (c.run.steps, c.run.eval_episodes, c.run.checkpoint_every_episodes) = (steps, episodes, every);
+        (c.sac.hidden, c.ddpg.hidden, c.ppo.hidden) = (vec![width; 2], vec![width; 2], vec![width; 2]);
+        (c.sac.batch_size, c.sac.buffer_size, c.sac.learning_starts) = (batch, 30_000, starts);
+        (c.ddpg.batch_size, c.ddpg.buffer_size, c.ddpg.learning_starts) = (batch, 30_000, starts);
+        (c.ppo.n_steps, c.ppo.batch_size) = (rollout, 60);
         if self == Budget::Smoke {
-            c.run.eval_every_steps = 300;
-            c.run.selection_episodes = 1;
-            c.run.steps = 600;
-            c.run.eval_episodes = 2;
-            c.run.checkpoint_every_episodes = 10;
-            c.sac.hidden = vec![32, 32];
-            c.sac.batch_size = 32;
-            c.sac.learning_starts = 200;
-            c.ppo.hidden = vec![32, 32];
-            c.ppo.n_steps = 300;
-            c.ppo.batch_size = 60;
-            c.ddpg.hidden = vec![32, 32];
-            c.ddpg.batch_size = 32;
-            c.ddpg.learning_starts = 200;
+            (c.run.eval_every_steps, c.run.selection_episodes) = (300, 1);
         }
     }
 

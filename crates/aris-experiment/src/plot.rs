@@ -298,20 +298,21 @@ fn draw_trajectory<DB: DrawingBackend>(
     Ok(())
 }
 
-const PALETTE: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(227, 119, 194),
-    RGBColor(0, 0, 0),
-    RGBColor(174, 199, 232),
-];
+/// Series colours (matplotlib's tab10 order, then black and light blue), as 0xRRGGBB.
+const PALETTE: [RGBColor; 12] = rgb([
+    0x1f77b4, 0xd62728, 0x2ca02c, 0x9467bd, 0xff7f0e, 0x17becf, 0x8c564b, 0x7f7f7f, 0xbcbd22, 0xe377c2, 0x000000,
+    0xaec7e8,
+]);
+
+const fn rgb<const N: usize>(hex: [u32; N]) -> [RGBColor; N] {
+    let mut out = [RGBColor(0, 0, 0); N];
+    let mut i = 0;
+    while i < N {
+        out[i] = RGBColor((hex[i] >> 16) as u8, (hex[i] >> 8) as u8, hex[i] as u8);
+        i += 1;
+    }
+    out
+}
 
 /// A sweep figure: mean Σ sum-rate over training seeds against the swept value, one line per
 /// series, error bars of the 95% bootstrap interval over seeds, a cross on each infeasible

@@ -421,6 +421,20 @@ struct Opened {
     rows: Vec<MetricsRow>,
 }
 
+impl Opened {
+    /// A new run in the (created, empty) `run_dir`: its `config.toml` and an empty metrics file.
+    fn fresh(config: RunConfig, run_dir: PathBuf) -> Result<Self, ExpError> {
+        write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
+        write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
+        Ok(Opened {
+            config,
+            run_dir,
+            agent: None,
+            rows: Vec::new(),
+        })
+    }
+}
+
 /// Trains runs of one configuration (but the seed) standing at one step as one population.
 fn train_group(
     mut runs: Vec<Opened>,
@@ -728,14 +742,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
                 k += 1;
             }
             std::fs::create_dir(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
-            write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
-            write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
-            Ok(Opened {
-                config,
-                run_dir,
-                agent: None,
-                rows: Vec::new(),
-            })
+            Opened::fresh(config, run_dir)
         }
         Start::At { config, run_dir } => {
             let config = *config;
@@ -753,14 +760,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
             }
             ArisEnv::new(config.env.clone())?;
             std::fs::create_dir_all(&run_dir).map_err(|e| ExpError::io(&run_dir, e))?;
-            write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
-            write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
-            Ok(Opened {
-                config,
-                run_dir,
-                agent: None,
-                rows: Vec::new(),
-            })
+            Opened::fresh(config, run_dir)
         }
         Start::Resume { run_dir, steps } => {
             let (version, mut config) = read_run_file(&run_dir)?;

@@ -418,12 +418,17 @@ fn references<'py>(
             d.set_item("id", r.id())?;
             d.set_item("name", row.name)?;
             d.set_item("episodes", e.episodes)?;
-            d.set_item("mean_sum_rate", e.mean_sum_rate)?;
-            d.set_item("std_sum_rate", e.std_sum_rate)?;
-            d.set_item("mean_return", e.mean_return)?;
-            d.set_item("mean_energy_j", e.mean_energy_j)?;
-            d.set_item("mean_violations", e.mean_violations)?;
-            d.set_item("seconds", row.seconds)?;
+            let values = [
+                ("mean_sum_rate", e.mean_sum_rate),
+                ("std_sum_rate", e.std_sum_rate),
+                ("mean_return", e.mean_return),
+                ("mean_energy_j", e.mean_energy_j),
+                ("mean_violations", e.mean_violations),
+                ("seconds", row.seconds),
+            ];
+            for (key, value) in values {
+                d.set_item(key, value)?;
+            }
             Ok(d)
         })
         .collect()

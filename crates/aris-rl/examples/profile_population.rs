@@ -13,15 +13,10 @@ use aris_rl::{
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
-fn recipe_env() -> aris_env::EnvConfig {
-    let mut cfg = aris_env::EnvConfig::default();
-    cfg.uav.max_roll_rad = 0.33;
-    cfg.uav.max_pitch_rad = 0.33;
-    cfg.mdp.phases = aris_env::PhaseDesign::Fixed;
-    cfg.mdp.action_layer = aris_env::ActionLayer::Safe;
-    cfg.mdp.keep_region = false;
-    cfg
-}
+// The golden test's environment (the recipe's flight settings).
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::recipe_flight_env as recipe_env;
 
 fn median_us(mut f: impl FnMut()) -> f64 {
     let mut t: Vec<f64> = (0..15)

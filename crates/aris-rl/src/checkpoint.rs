@@ -281,20 +281,19 @@ impl Reader {
     }
     /// Reads a length-prefixed f32 slice.
     pub fn f32s(&mut self) -> Result<Vec<f32>, RlError> {
-        let n = self.count(4)?;
-        Ok(self
-            .take(4 * n)?
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-            .collect())
+        self.values(f32::from_le_bytes)
     }
     /// Reads a length-prefixed f64 slice.
     pub fn f64s(&mut self) -> Result<Vec<f64>, RlError> {
-        let n = self.count(8)?;
+        self.values(f64::from_le_bytes)
+    }
+    /// Reads a length-prefixed slice of `W`-byte little-endian values.
+    fn values<const W: usize, T>(&mut self, from: fn([u8; W]) -> T) -> Result<Vec<T>, RlError> {
+        let n = self.count(W)?;
         Ok(self
-            .take(8 * n)?
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .take(W * n)?
+            .chunks_exact(W)
+            .map(|c| from(c.try_into().expect("W bytes")))
             .collect())
     }
     /// Reads `N` f64 values.

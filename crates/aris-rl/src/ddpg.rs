@@ -12,12 +12,12 @@
 //! DDPG, 2 for TD3).
 
 use crate::adam::Adam;
-use crate::checkpoint::{Reader, Writer, read_stacked};
+use crate::checkpoint::{Reader, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, open_policy, population_via_core,
-    read_headers, read_optimizers,
+    Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
+    policy_files_via_fields, population_via_core, read_headers, read_optimizers,
 };
 use crate::replay::Replay;
 
@@ -76,21 +76,11 @@ const DDPG_V3: &[u8] = b"ddpg.v3";
 const DDPG_POLICY: &[u8] = b"ddpg.policy.v1";
 const DDPG_JSON: &[u8] = b"ddpg.json";
 
-/// What a DDPG checkpoint stores before the networks.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DdpgHeader {
-    config: DdpgConfig,
-    seed: u64,
-    obs_dim: usize,
-    act_dim: usize,
-    steps: u64,
-    episodes: u64,
-    updates: u64,
-    last_actor_loss: f64,
-}
+/// What a DDPG checkpoint stores before the networks (the off-policy learners' header, with
+/// the last actor loss).
+type DdpgHeader = Header<DdpgConfig>;
 
-impl DdpgHeader {
+impl Header<DdpgConfig> {
     /// The header of a positional format: `ddpg` (`td3` false) or `ddpg2`. Both begin with
     /// lr_actor, lr_critic, gamma, tau, noise_std and batch_size, buffer_size,
     /// learning_starts, seed, obs_dim, act_dim; the second appends its fields.
@@ -136,7 +126,7 @@ impl DdpgHeader {
             steps: r.u64()?,
             episodes: r.u64()?,
             updates,
-            last_actor_loss,
+            last_actor_loss: Some(last_actor_loss),
         })
     }
 }
@@ -354,22 +344,13 @@ impl Ddpg {
             .collect())
     }
 
-    /// Writes everything member 0 needs to resume exactly (see [`save_member`](Self::save_member)).
-    pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
-        self.save_member(0, path)
-    }
-
     /// Writes everything member `member` needs to resume exactly (networks, targets, optimizer
     /// states, replay, generator, counters, configuration with its seed) as a single agent's
     /// checkpoint, atomically. The configuration comes first, by name (the critic count decides
     /// what follows); [`Ddpg::load`] also reads the earlier formats `ddpg.json`, `ddpg2`, `ddpg`.
     pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
         let (s, m) = (self.members(), &self.core.members[member]);
-        let mut w = Writer::new();
-        w.bytes(DDPG_V3);
-        w.json(&self.header(member));
-        w.rng(&m.rng);
-        w.member_module(&self.actor, member, s);
+        let mut w = self.checkpoint_writer(DDPG_V3, member);
         w.member_module(&self.critic, member, s);
         w.member_module(&self.target_actor, member, s);
         w.member_module(&self.target_critic, member, s);
@@ -379,63 +360,11 @@ impl Ddpg {
         w.save(path)
     }
 
-    /// Writes member `member`'s policy alone (the header and the actor; see
-    /// [`Sac::save_policy`](crate::Sac::save_policy)).
-    pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let mut w = Writer::new();
-        w.bytes(DDPG_POLICY);
-        w.json(&self.header(member));
-        w.member_module(&self.actor, member, self.members());
-        w.save(path)
-    }
-
-    /// Reads a policy file of [`save_policy`](Self::save_policy) (it cannot resume training).
-    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let (mut r, h) = open_policy::<DdpgHeader>(path, DDPG_POLICY, "DDPG")?;
-        let mut one = Self::policy_shell(&h, backend)?;
-        one.actor = r.module(one.actor.clone(), &one.core.device)?;
-        Ok(one)
-    }
-
-    /// Member `member`'s checkpoint header: the configuration with its seed, and its counters.
-    fn header(&self, member: usize) -> DdpgHeader {
-        let m = &self.core.members[member];
-        DdpgHeader {
-            config: DdpgConfig {
-                seed: m.seed,
-                ..self.config.clone()
-            },
-            seed: m.seed,
-            obs_dim: self.core.obs_dim,
-            act_dim: self.core.act_dim,
-            steps: m.steps,
-            episodes: m.episodes,
-            updates: self.core.updates,
-            last_actor_loss: self.last_actor_loss[member],
-        }
-    }
-
-    /// A population of one for a member's policy alone (see [`Sac`](crate::Sac)'s); the caller
-    /// sets the actor.
-    fn policy_shell(h: &DdpgHeader, backend: Backend) -> Result<Self, RlError> {
-        let config = DdpgConfig {
-            buffer_size: h.config.batch_size,
-            ..h.config.clone()
-        };
-        let mut one = Ddpg::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
-        (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
-        Ok(one)
-    }
-
-    /// Restores an agent saved by [`Ddpg::save`], or one of the earlier formats: `ddpg.json`,
-    /// `ddpg2`, or the first, `ddpg` (a single critic, no TD3 fields and no updates counter,
-    /// which only a policy delay above 1 reads).
-    pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        Self::load_population(&[path], backend)
-    }
-
     /// Restores a population from one checkpoint per member, in member order; the members must
-    /// share every hyperparameter but the seed, and their step and update counts.
+    /// share every hyperparameter but the seed, and their step and update counts. Reads this
+    /// version's format and the earlier ones: `ddpg.json`, `ddpg2`, and the first, `ddpg` (a
+    /// single critic, no TD3 fields and no updates counter, which only a policy delay above 1
+    /// reads).
     pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
         let (mut readers, tag) = open_members(paths, &[DDPG_V3, DDPG_JSON, b"ddpg", b"ddpg2"])?;
         let (headers, rngs) = read_headers(&mut readers, |r| match tag.as_slice() {
@@ -473,18 +402,10 @@ impl Ddpg {
             agent
                 .core
                 .restore(i, Replay::read(r)?, rngs[i].clone(), h.steps, h.episodes);
-            agent.last_actor_loss[i] = h.last_actor_loss;
+            agent.last_actor_loss[i] = h.last_actor_loss.unwrap_or(0.0);
         }
         agent.core.updates = first.updates;
         Ok(agent)
-    }
-
-    /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
-    /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
-    pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
-        let mut one = Self::policy_shell(&self.header(member), self.core.backend)?;
-        one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        Ok(one)
     }
 
     /// The configuration (its `seed` is member 0's).
@@ -507,6 +428,15 @@ impl Ddpg {
         v
     }
 }
+
+policy_files_via_fields!(
+    Ddpg,
+    DdpgConfig,
+    StackedMlp,
+    DDPG_POLICY,
+    "DDPG",
+    extra = |d: &Ddpg, m: usize| Some(d.last_actor_loss[m])
+);
 
 impl OffPolicy for Ddpg {
     fn core(&self) -> &Core {

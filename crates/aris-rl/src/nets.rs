@@ -47,15 +47,7 @@ impl Mlp {
 
     /// Forward pass on a `[batch, input]` tensor.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
-        let last = self.layers.len() - 1;
-        let mut x = x;
-        for (i, l) in self.layers.iter().enumerate() {
-            x = l.forward(x);
-            if i < last {
-                x = relu(x);
-            }
-        }
-        x
+        relu_chain(&self.layers, x, |l, x| l.forward(x))
     }
 }
 
@@ -172,16 +164,18 @@ impl StackedMlp {
 
     /// Forward pass: `[N, batch, in] → [N, batch, out]`, ReLU between layers.
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
-        let last = self.layers.len() - 1;
-        let mut x = x;
-        for (i, l) in self.layers.iter().enumerate() {
-            x = x.matmul(l.weight.val()) + l.bias.val();
-            if i < last {
-                x = relu(x);
-            }
-        }
-        x
+        relu_chain(&self.layers, x, |l, x| x.matmul(l.weight.val()) + l.bias.val())
     }
+}
+
+/// `layer` applied to `x` for each of `layers` in order, with a ReLU after every one but the
+/// last.
+fn relu_chain<L, const D: usize>(layers: &[L], x: Tensor<D>, layer: impl Fn(&L, Tensor<D>) -> Tensor<D>) -> Tensor<D> {
+    let last = layers.len() - 1;
+    layers.iter().enumerate().fold(x, |x, (i, l)| {
+        let y = layer(l, x);
+        if i < last { relu(y) } else { y }
+    })
 }
 
 /// The tanh-squashed Gaussian policies of a population of SAC agents: for each member the

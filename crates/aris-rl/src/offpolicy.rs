@@ -292,6 +292,194 @@ impl Core {
     }
 }
 
+/// What an off-policy checkpoint or policy file stores before the networks: the learner's
+/// configuration by name (with the member's seed), the dimensions and the counters. DDPG adds
+/// its last actor loss (what a delayed actor update reports in between); SAC's files have none.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Header<C> {
+    pub config: C,
+    pub seed: u64,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub steps: u64,
+    pub episodes: u64,
+    pub updates: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_actor_loss: Option<f64>,
+}
+
+/// What the shared checkpoint code needs of a learner's configuration.
+pub(crate) trait LearnerConfig: Clone + serde::Serialize + serde::de::DeserializeOwned {
+    /// This configuration with `seed`.
+    fn with_seed(&self, seed: u64) -> Self;
+    /// This configuration for a policy alone: a replay of one minibatch (it is never trained).
+    fn for_policy(&self) -> Self;
+}
+
+/// An off-policy learner whose members' policies go to and come from policy files (the
+/// header and the actor alone), shared by SAC and DDPG.
+pub(crate) trait PolicyFiles: OffPolicy + Sized {
+    type Config: LearnerConfig;
+    type Actor: burn::module::Module;
+    /// The policy file's tag, and the learner's name in its errors.
+    const POLICY_TAG: &'static [u8];
+    const NAME: &'static str;
+    /// A population with these seeds (the learner's constructor).
+    fn build(
+        obs_dim: usize,
+        act_dim: usize,
+        config: Self::Config,
+        seeds: &[u64],
+        backend: Backend,
+    ) -> Result<Self, RlError>;
+    /// The configuration (its seed is member 0's).
+    fn learner_config(&self) -> &Self::Config;
+    /// The stacked actor.
+    fn actor_mut(&mut self) -> &mut Self::Actor;
+    /// What the header carries beyond the core's counters (DDPG's last actor loss).
+    fn header_extra(&self, _member: usize) -> Option<f64> {
+        None
+    }
+    /// The stacked actor.
+    fn actor(&self) -> &Self::Actor;
+
+    /// Member `member`'s header: the configuration with its seed, and its counters.
+    fn header(&self, member: usize) -> Header<Self::Config> {
+        let (core, m) = (self.core(), &self.core().members[member]);
+        Header {
+            config: self.learner_config().with_seed(m.seed),
+            seed: m.seed,
+            obs_dim: core.obs_dim,
+            act_dim: core.act_dim,
+            steps: m.steps,
+            episodes: m.episodes,
+            updates: core.updates,
+            last_actor_loss: self.header_extra(member),
+        }
+    }
+
+    /// A population of one for a member's policy alone: the member's configuration and
+    /// counters, a replay of one minibatch; the caller sets the actor.
+    fn policy_shell(h: &Header<Self::Config>, backend: Backend) -> Result<Self, RlError> {
+        let mut one = Self::build(h.obs_dim, h.act_dim, h.config.for_policy(), &[h.seed], backend)?;
+        let m = &mut one.core_mut().members[0];
+        (m.steps, m.episodes) = (h.steps, h.episodes);
+        Ok(one)
+    }
+
+    /// A checkpoint of member `member` begun: `tag`, its header, its generator and its actor;
+    /// the learner writes the rest.
+    fn checkpoint_writer(&self, tag: &[u8], member: usize) -> crate::checkpoint::Writer {
+        let mut w = crate::checkpoint::Writer::new();
+        w.bytes(tag);
+        w.json(&self.header(member));
+        w.rng(&self.core().members[member].rng);
+        w.member_module(self.actor(), member, self.core().len());
+        w
+    }
+
+    /// Writes member `member`'s policy file, atomically.
+    fn write_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let mut w = crate::checkpoint::Writer::new();
+        w.bytes(Self::POLICY_TAG);
+        w.json(&self.header(member));
+        w.member_module(self.actor(), member, self.core().len());
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`write_policy`](Self::write_policy).
+    fn read_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let (mut r, h) = open_policy::<Header<Self::Config>>(path, Self::POLICY_TAG, Self::NAME)?;
+        let mut one = Self::policy_shell(&h, backend)?;
+        let device = one.core().device.clone();
+        let actor = r.module(one.actor().clone(), &device)?;
+        *one.actor_mut() = actor;
+        Ok(one)
+    }
+
+    /// Member `member` alone, for acting: its actor and counters, no optimizer state.
+    fn policy_of(&self, member: usize) -> Result<Self, RlError> {
+        let mut one = Self::policy_shell(&self.header(member), self.core().backend)?;
+        let device = one.core().device.clone();
+        *one.actor_mut() = self.core().slice(self.actor(), member, &device);
+        Ok(one)
+    }
+}
+
+/// [`LearnerConfig`] for a configuration with `seed`, `batch_size` and `buffer_size` fields,
+/// [`PolicyFiles`] for its learner, whose `config` and `actor` fields and `population`
+/// constructor it uses (`extra` gives the header's last actor loss where the learner has one),
+/// and the learner's public `save`, `load`, `save_policy`, `load_policy` and `member_policy`.
+macro_rules! policy_files_via_fields {
+    ($learner:ident, $config:ident, $actor:ty, $tag:expr, $name:literal $(, extra = $extra:expr)?) => {
+        impl $crate::offpolicy::LearnerConfig for $config {
+            fn with_seed(&self, seed: u64) -> Self {
+                $config { seed, ..self.clone() }
+            }
+            fn for_policy(&self) -> Self {
+                $config { buffer_size: self.batch_size, ..self.clone() }
+            }
+        }
+
+        impl $crate::offpolicy::PolicyFiles for $learner {
+            type Config = $config;
+            type Actor = $actor;
+            const POLICY_TAG: &'static [u8] = $tag;
+            const NAME: &'static str = $name;
+            fn build(o: usize, a: usize, c: $config, seeds: &[u64], backend: Backend) -> Result<Self, RlError> {
+                $learner::population(o, a, c, seeds, backend)
+            }
+            fn learner_config(&self) -> &$config {
+                &self.config
+            }
+            fn actor(&self) -> &$actor {
+                &self.actor
+            }
+            fn actor_mut(&mut self) -> &mut $actor {
+                &mut self.actor
+            }
+            $(fn header_extra(&self, member: usize) -> Option<f64> {
+                ($extra)(self, member)
+            })?
+        }
+
+        impl $learner {
+            /// Writes everything member 0 needs to resume exactly (see
+            /// [`save_member`](Self::save_member)).
+            pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+                self.save_member(0, path)
+            }
+
+            /// Restores an agent saved by [`save`](Self::save), a population of one (see
+            /// [`load_population`](Self::load_population) for the formats it reads).
+            pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+                Self::load_population(&[path], backend)
+            }
+
+            /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
+            /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
+            pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+                $crate::offpolicy::PolicyFiles::write_policy(self, member, path)
+            }
+
+            /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
+            /// so every deterministic action) is the saved member's; it cannot resume training.
+            pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+                <Self as $crate::offpolicy::PolicyFiles>::read_policy(path, backend)
+            }
+
+            /// Member `member` alone, for acting (deterministic evaluation): its actor and its
+            /// counters, an empty replay of one minibatch, no optimizer state. Not a checkpoint to
+            /// resume from.
+            pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
+                $crate::offpolicy::PolicyFiles::policy_of(self, member)
+            }
+        }
+    };
+}
+pub(crate) use policy_files_via_fields;
+
 /// An off-policy population on a [`Core`]: what [`population_via_core!`] needs to implement
 /// [`Population`](crate::Population) for it (the length checks, the warm-up, the update gate and
 /// the counters are the core's).

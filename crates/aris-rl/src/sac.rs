@@ -9,13 +9,13 @@
 //! (`tests/population.rs`).
 
 use crate::adam::Adam;
-use crate::checkpoint::{Reader, Writer, read_stacked};
+use crate::checkpoint::{Reader, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::nets::{Critics, Scalars, SquashedGaussian, host3, init_rng, soft_update, tensor3};
 use crate::noise::Ar1Noise;
 use crate::offpolicy::{
-    Core, OffPolicy, check_members, debug_via_core, host_values, open_members, open_policy, population_via_core,
-    read_headers, read_optimizers,
+    Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
+    policy_files_via_fields, population_via_core, read_headers, read_optimizers,
 };
 use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
@@ -83,21 +83,10 @@ const SAC_V3: &[u8] = b"sac.v3";
 const SAC_POLICY: &[u8] = b"sac.policy.v1";
 const SAC_JSON: &[u8] = b"sac.json";
 
-/// What a SAC checkpoint stores before the networks: the configuration by name, the
-/// dimensions and the counters.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SacHeader {
-    config: SacConfig,
-    seed: u64,
-    obs_dim: usize,
-    act_dim: usize,
-    steps: u64,
-    episodes: u64,
-    updates: u64,
-}
+/// What a SAC checkpoint stores before the networks (the off-policy learners' header).
+type SacHeader = Header<SacConfig>;
 
-impl SacHeader {
+impl Header<SacConfig> {
     /// The header of the first format (`sac`): nine floats, six integers, the widths and the
     /// counters, by position.
     fn read_positional(r: &mut Reader) -> Result<Self, RlError> {
@@ -129,6 +118,7 @@ impl SacHeader {
             steps: r.u64()?,
             episodes: r.u64()?,
             updates: r.u64()?,
+            last_actor_loss: None,
         })
     }
 }
@@ -410,22 +400,13 @@ impl Sac {
             .collect())
     }
 
-    /// Writes everything member 0 needs to resume exactly (see [`save_member`](Self::save_member)).
-    pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
-        self.save_member(0, path)
-    }
-
     /// Writes everything member `member` needs to resume exactly, as a single agent's
     /// checkpoint: its networks, targets, temperature, optimizer states, replay (with
     /// priorities and the sum tree), generator state, noise, counters and the configuration
     /// (with its seed). Atomic (temporary file, then rename).
     pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
         let (s, m) = (self.members(), &self.core.members[member]);
-        let mut w = Writer::new();
-        w.bytes(SAC_V3);
-        w.json(&self.header(member));
-        w.rng(&m.rng);
-        w.member_module(&self.actor, member, s);
+        let mut w = self.checkpoint_writer(SAC_V3, member);
         w.member_module(&self.critic, member, s);
         w.member_module(&self.target, member, s);
         w.member_module(&self.log_alpha, member, s);
@@ -435,59 +416,6 @@ impl Sac {
         m.replay.write(&mut w);
         w.f64s(self.noise[member].state());
         w.save(path)
-    }
-
-    /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
-    /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
-    pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let mut w = Writer::new();
-        w.bytes(SAC_POLICY);
-        w.json(&self.header(member));
-        w.member_module(&self.actor, member, self.members());
-        w.save(path)
-    }
-
-    /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
-    /// so every deterministic action) is the saved member's; it cannot resume training.
-    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let (mut r, h) = open_policy::<SacHeader>(path, SAC_POLICY, "SAC")?;
-        let mut one = Self::policy_shell(&h, backend)?;
-        one.actor = r.module(one.actor.clone(), &one.core.device)?;
-        Ok(one)
-    }
-
-    /// Member `member`'s checkpoint header: the configuration with its seed, and its counters.
-    fn header(&self, member: usize) -> SacHeader {
-        let m = &self.core.members[member];
-        SacHeader {
-            config: SacConfig {
-                seed: m.seed,
-                ..self.config.clone()
-            },
-            seed: m.seed,
-            obs_dim: self.core.obs_dim,
-            act_dim: self.core.act_dim,
-            steps: m.steps,
-            episodes: m.episodes,
-            updates: self.core.updates,
-        }
-    }
-
-    /// A population of one for a member's policy alone: the member's configuration and
-    /// counters, a replay of one batch (it is never trained); the caller sets the actor.
-    fn policy_shell(h: &SacHeader, backend: Backend) -> Result<Self, RlError> {
-        let config = SacConfig {
-            buffer_size: h.config.batch_size,
-            ..h.config.clone()
-        };
-        let mut one = Sac::population(h.obs_dim, h.act_dim, config, &[h.seed], backend)?;
-        (one.core.members[0].steps, one.core.members[0].episodes) = (h.steps, h.episodes);
-        Ok(one)
-    }
-
-    /// Restores an agent saved by [`Sac::save`] on `backend` (a population of one).
-    pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        Self::load_population(&[path], backend)
     }
 
     /// Restores a population from one checkpoint per member (written by
@@ -557,14 +485,6 @@ impl Sac {
         Ok(agent)
     }
 
-    /// Member `member` alone, for acting (deterministic evaluation): its actor and its counters,
-    /// an empty replay of one minibatch, no optimizer state. Not a checkpoint to resume from.
-    pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
-        let mut one = Self::policy_shell(&self.header(member), self.core.backend)?;
-        one.actor = self.core.slice(&self.actor, member, &one.core.device);
-        Ok(one)
-    }
-
     /// Gradient updates done.
     pub fn updates(&self) -> u64 {
         self.core.updates
@@ -595,6 +515,8 @@ fn normals(rng: &mut ChaCha8Rng, out: &mut [f32]) {
 }
 
 debug_via_core!(Sac);
+
+policy_files_via_fields!(Sac, SacConfig, SquashedGaussian, SAC_POLICY, "SAC");
 
 impl OffPolicy for Sac {
     fn core(&self) -> &Core {

@@ -199,24 +199,27 @@ mod tests {
         }
     }
 
-    #[test]
-    fn sampling_frequencies_match_priorities_chi_square() {
-        let p = [1.0, 2.0, 0.0, 4.0, 8.0, 0.5, 3.5, 1.0];
+    /// Draws `rounds` stratified batches of `batch` leaves from a tree of priorities `p` (the
+    /// generator seeded with `seed`), handing each drawn leaf to `drawn`; returns the draws.
+    fn stratified_draws(p: &[f64], seed: u64, batch: usize, rounds: usize, mut drawn: impl FnMut(usize)) -> usize {
         let mut t = SumTree::new(p.len());
         for (i, &x) in p.iter().enumerate() {
             t.set(i, x);
         }
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let mut counts = [0usize; 8];
-        let mut batch = [0usize; 64];
-        let rounds = 2000;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut out = vec![0usize; batch];
         for _ in 0..rounds {
-            t.sample_stratified(&mut batch, || rng.random::<f64>());
-            for &i in &batch {
-                counts[i] += 1;
-            }
+            t.sample_stratified(&mut out, || rng.random::<f64>());
+            out.iter().for_each(|&i| drawn(i));
         }
-        let n = (rounds * batch.len()) as f64;
+        rounds * batch
+    }
+
+    #[test]
+    fn sampling_frequencies_match_priorities_chi_square() {
+        let p = [1.0, 2.0, 0.0, 4.0, 8.0, 0.5, 3.5, 1.0];
+        let mut counts = [0usize; 8];
+        let n = stratified_draws(&p, 7, 64, 2000, |i| counts[i] += 1) as f64;
         let total: f64 = p.iter().sum();
         assert_eq!(counts[2], 0, "a zero priority is never drawn");
         let chi2: f64 = p
@@ -239,22 +242,11 @@ mod tests {
         let p: Vec<f64> = (0..1000)
             .map(|i| (i % 7) as f64 * (1.0 + (i as f64 * 0.37).sin().abs()))
             .collect();
-        let mut t = SumTree::new(p.len());
-        for (i, &x) in p.iter().enumerate() {
-            t.set(i, x);
-        }
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut counts = [0usize; 10];
-        let mut batch = [0usize; 256];
-        let rounds = 400;
-        for _ in 0..rounds {
-            t.sample_stratified(&mut batch, || rng.random::<f64>());
-            for &i in &batch {
-                assert!(p[i] > 0.0, "leaf {i} of zero priority drawn");
-                counts[i / 100] += 1;
-            }
-        }
-        let n = (rounds * batch.len()) as f64;
+        let n = stratified_draws(&p, 11, 256, 400, |i| {
+            assert!(p[i] > 0.0, "leaf {i} of zero priority drawn");
+            counts[i / 100] += 1;
+        }) as f64;
         let total: f64 = p.iter().sum();
         let chi2: f64 = (0..10)
             .map(|r| {

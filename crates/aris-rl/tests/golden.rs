@@ -21,13 +21,7 @@ fn fixture() -> PathBuf {
 }
 
 fn recipe_env() -> ArisTask {
-    let mut cfg = aris_env::EnvConfig::default();
-    cfg.uav.max_roll_rad = 0.33;
-    cfg.uav.max_pitch_rad = 0.33;
-    cfg.mdp.phases = aris_env::PhaseDesign::Fixed;
-    cfg.mdp.action_layer = aris_env::ActionLayer::Safe;
-    cfg.mdp.keep_region = false;
-    ArisTask::new(aris_env::ArisEnv::new(cfg).unwrap())
+    ArisTask::new(aris_env::ArisEnv::new(common::recipe_flight_env()).unwrap())
 }
 
 /// `(name, steps, fingerprint)` of every pinned run.

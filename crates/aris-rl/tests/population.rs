@@ -6,34 +6,14 @@ use aris_rl::*;
 use std::ops::ControlFlow;
 
 mod common;
-use common::{small_ddpg, small_sac};
-
-/// The point task whose episode seeds are shifted by `offset` (another fading stream for the
-/// same agent seed).
-struct Shifted(PointTarget, u64);
-
-impl ContinuousEnv for Shifted {
-    type Info = ();
-    fn episode_info(&self) {}
-    fn observation_dim(&self) -> usize {
-        2
-    }
-    fn action_dim(&self) -> usize {
-        2
-    }
-    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
-        self.0.reset(seed.map(|s| s + self.1), obs)
-    }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
-        self.0.step(action, obs)
-    }
-}
+use common::{Altered, small_ddpg, small_sac};
 
 /// Trains `pop` for `steps` on one point task per member (offsets `offsets[i]`); returns each
 /// member's episode returns.
 fn train(pop: &mut dyn Population, seeds: &[u64], offsets: &[u64], steps: u64) -> Vec<Vec<f64>> {
-    let mut envs: Vec<Shifted> = offsets.iter().map(|&o| Shifted(PointTarget::new(0), o)).collect();
-    let mut refs: Vec<&mut Shifted> = envs.iter_mut().collect();
+    let keep = |_: u64, _: &mut StepOutcome| {};
+    let mut envs: Vec<_> = offsets.iter().map(|&o| Altered::new(0, o, keep)).collect();
+    let mut refs: Vec<&mut _> = envs.iter_mut().collect();
     let mut returns = vec![Vec::new(); seeds.len()];
     learn_population(pop, &mut refs, steps, seeds, &mut |i, m| {
         returns[i].push(m.episode_return);

@@ -22,7 +22,7 @@ fn small(replay: ReplayKind, seed: u64) -> SacConfig {
 }
 
 mod common;
-use common::point_score;
+use common::{Altered, point_score};
 
 #[test]
 fn sac_and_sac_per_learn_to_steer_a_point() {
@@ -80,35 +80,15 @@ fn resume_equals_straight(noise_correlation: f64) {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A task whose rewards turn NaN after a while.
-struct Poisoned(PointTarget, u64);
-
-impl ContinuousEnv for Poisoned {
-    type Info = ();
-    fn episode_info(&self) {}
-    fn observation_dim(&self) -> usize {
-        2
-    }
-    fn action_dim(&self) -> usize {
-        2
-    }
-    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
-        self.0.reset(seed, obs)
-    }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
-        self.1 += 1;
-        let mut s = self.0.step(action, obs)?;
-        if self.1 > 400 {
-            s.reward = f64::NAN;
-        }
-        Ok(s)
-    }
-}
-
 #[test]
 fn a_nan_loss_stops_training_with_a_clear_error() {
     let mut agent = Sac::new(2, 2, small(ReplayKind::Uniform, 4), Backend::default_cpu()).unwrap();
-    let mut env = Poisoned(PointTarget::new(1), 0);
+    // A task whose rewards turn NaN after 400 steps.
+    let mut env = Altered::new(1, 0, |steps, s: &mut StepOutcome| {
+        if steps > 400 {
+            s.reward = f64::NAN;
+        }
+    });
     let err = learn(&mut agent, &mut env, 5000, 1, &mut |_| ControlFlow::Continue(())).unwrap_err();
     assert!(
         matches!(

@@ -392,6 +392,11 @@ pub struct MdpConfig {
     /// The safe layer also keeps the region (it brakes before a boundary instead of flying
     /// into it, where P_1 applies and the velocity normal to it is zeroed).
     pub keep_region: bool,
+    /// With `keep_region`: the fraction of a_max the braking distance to a boundary assumes,
+    /// in (0, 1] (0.6; larger keeps a shorter margin).
+    pub region_brake_fraction: f64,
+    /// With `keep_region`: the slots flown at the new velocity before that braking, >= 0 (2).
+    pub region_reaction_slots: f64,
     /// The energy entry of the observation.
     pub energy_observation: EnergyObservation,
     /// Keep the energy budget: when the slot's attitude would leave less energy than hovering
@@ -417,6 +422,8 @@ impl Default for MdpConfig {
             action_layer: ActionLayer::Paper,
             safety_margin: 0.02,
             keep_region: true,
+            region_brake_fraction: aris_dynamics::BRAKE_FRACTION,
+            region_reaction_slots: aris_dynamics::REACTION_SLOTS,
             energy_observation: EnergyObservation::Remaining,
             energy_guard: false,
             phases: PhaseDesign::Learned,

@@ -134,11 +134,15 @@ impl EnvConfig {
             .map_err(|e| physics_error("channel")(e.to_string()))?;
 
         let r = &self.reward;
-        non_negative("reward.penalty_region", r.penalty_region)?;
-        non_negative("reward.penalty_speed", r.penalty_speed)?;
-        non_negative("reward.penalty_accel", r.penalty_accel)?;
-        non_negative("reward.energy_weight_per_j", r.energy_weight_per_j)?;
-        non_negative("reward.penalty_separation", r.penalty_separation)?;
+        for (field, v) in [
+            ("reward.penalty_region", r.penalty_region),
+            ("reward.penalty_speed", r.penalty_speed),
+            ("reward.penalty_accel", r.penalty_accel),
+            ("reward.energy_weight_per_j", r.energy_weight_per_j),
+            ("reward.penalty_separation", r.penalty_separation),
+        ] {
+            non_negative(field, v)?;
+        }
         positive("reward.rate_scale_bps_hz", r.rate_scale_bps_hz)?;
 
         let sc = &self.scheme;
@@ -153,6 +157,14 @@ impl EnvConfig {
         if !(m.safety_margin.is_finite() && (0.0..0.5).contains(&m.safety_margin)) {
             return Err(invalid("mdp.safety_margin", m.safety_margin, "must lie in [0, 0.5)"));
         }
+        if !(m.region_brake_fraction.is_finite() && m.region_brake_fraction > 0.0 && m.region_brake_fraction <= 1.0) {
+            return Err(invalid(
+                "mdp.region_brake_fraction",
+                m.region_brake_fraction,
+                "must lie in (0, 1]",
+            ));
+        }
+        non_negative("mdp.region_reaction_slots", m.region_reaction_slots)?;
         non_negative("mdp.shaping_slots", m.shaping_slots)?;
         if !(0.0..=1.0).contains(&m.shaping_gamma) {
             return Err(invalid("mdp.shaping_gamma", m.shaping_gamma, "must lie in [0, 1]"));

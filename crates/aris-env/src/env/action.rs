@@ -60,6 +60,8 @@ impl ArisEnv {
                 max_speed_mps: keep * u.max_speed_mps,
                 max_accel_mps2: keep * u.max_accel_mps2,
                 keep_region: self.config.mdp.keep_region,
+                brake_fraction: self.config.mdp.region_brake_fraction,
+                reaction_slots: self.config.mdp.region_reaction_slots,
             };
             delta = self.dynamics.safe_change(&self.states[i], &delta, &motion).delta;
         }

@@ -135,16 +135,8 @@ impl ArisEnv {
                     }
                     _ => &mut self.ws,
                 };
-                let rate = search_phases(
-                    designer,
-                    &mut self.zf,
-                    &self.channel,
-                    &mut self.phases,
-                    &mut self.search,
-                    search,
-                    self.noise_w,
-                    p_max,
-                )?;
+                let mut slot = SlotSolver::new(designer, &mut self.zf, &self.channel, self.noise_w, p_max);
+                let rate = search_phases(&mut slot, &mut self.phases, &mut self.search, search)?;
                 if self.ws_level.is_some() {
                     self.rate_of_phases()?
                 } else {
@@ -156,15 +148,14 @@ impl ArisEnv {
 
     /// The sum-rate of the slot's realized channel with the slot's phases as they are.
     fn rate_of_phases(&mut self) -> Result<f64, EnvError> {
-        let p_max = self.config.channel.bs_power_w;
-        slot_rate(
+        let mut slot = SlotSolver::new(
             &mut self.ws,
             &mut self.zf,
             &self.channel,
-            &self.phases,
             self.noise_w,
-            p_max,
-        )
+            self.config.channel.bs_power_w,
+        );
+        slot.rate(&self.phases)
     }
 
     /// Slot evaluations (one zero-forcing and water-filling solve each) that this
@@ -208,38 +199,60 @@ impl ArisEnv {
                 .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)
                 .map_err(|e| EnvError::Physics(e.to_string()))?;
             phases.fill(0.0);
-            total += search_phases(
+            let mut slot = SlotSolver::new(
                 &mut self.ws,
                 &mut self.zf,
                 &self.channel,
-                &mut phases,
-                &mut scratch,
-                search,
                 self.noise_w,
                 self.config.channel.bs_power_w,
-            )?;
+            );
+            total += search_phases(&mut slot, &mut phases, &mut scratch, search)?;
         }
         self.search.evaluations += scratch.evaluations;
         Ok(total / draws.max(1) as f64)
     }
 }
 
-/// Sum-rate of the realized channel with the given phases.
-pub(super) fn slot_rate(
-    ws: &mut ChannelWorkspace,
-    zf: &mut ZfWorkspace,
-    model: &ChannelModel,
-    phases: &[f64],
-    noise_w: f64,
-    p_max: f64,
-) -> Result<f64, EnvError> {
-    let ch = ws
-        .cascade(model, phases)
-        .map_err(|e| EnvError::Physics(e.to_string()))?;
-    Ok(zf
-        .solve(&ch.v, &ch.covered, noise_w, p_max)
-        .map_err(|e| EnvError::Physics(e.to_string()))?
-        .sum_rate)
+/// What evaluating a slot's phases needs: the slot's realized channel (its workspace), the
+/// zero-forcing workspace, the channel model, the noise power and the BS power budget.
+pub(super) struct SlotSolver<'a> {
+    pub(super) ws: &'a mut ChannelWorkspace,
+    pub(super) zf: &'a mut ZfWorkspace,
+    pub(super) model: &'a ChannelModel,
+    pub(super) noise_w: f64,
+    pub(super) p_max: f64,
+}
+
+impl<'a> SlotSolver<'a> {
+    pub(super) fn new(
+        ws: &'a mut ChannelWorkspace,
+        zf: &'a mut ZfWorkspace,
+        model: &'a ChannelModel,
+        noise_w: f64,
+        p_max: f64,
+    ) -> Self {
+        Self {
+            ws,
+            zf,
+            model,
+            noise_w,
+            p_max,
+        }
+    }
+
+    /// Sum-rate of the realized channel with the given phases (zero forcing and
+    /// water-filling); leaves the workspaces holding that solution.
+    pub(super) fn rate(&mut self, phases: &[f64]) -> Result<f64, EnvError> {
+        let ch = self
+            .ws
+            .cascade(self.model, phases)
+            .map_err(|e| EnvError::Physics(e.to_string()))?;
+        Ok(self
+            .zf
+            .solve(&ch.v, &ch.covered, self.noise_w, self.p_max)
+            .map_err(|e| EnvError::Physics(e.to_string()))?
+            .sum_rate)
+    }
 }
 
 /// Buffers of [`search_phases`], and the previous slot's chosen phases for its warm start.
@@ -273,16 +286,11 @@ impl SearchScratch {
 /// rounds of ± δ refinement. Leaves the best phases in `phases` and the workspaces holding
 /// their solution. Only improvements are accepted, so the result is never worse than the
 /// starting phases.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn search_phases(
-    ws: &mut ChannelWorkspace,
-    zf: &mut ZfWorkspace,
-    model: &ChannelModel,
+    slot: &mut SlotSolver<'_>,
     phases: &mut [f64],
     scratch: &mut SearchScratch,
     search: PhaseSearch,
-    noise_w: f64,
-    p_max: f64,
 ) -> Result<f64, EnvError> {
     let SearchScratch {
         trial,
@@ -292,7 +300,7 @@ pub(super) fn search_phases(
         has_previous,
         evaluations,
     } = scratch;
-    let mut best = descend(ws, zf, model, phases, trial, evaluations, search, noise_w, p_max)?;
+    let mut best = descend(slot, phases, trial, evaluations, search)?;
     best_phases.copy_from_slice(phases);
     let warm = (search.warm && *has_previous).then_some(&*previous);
     let mut rng = rng::PHASE_STARTS.generator(0x5EA2_C4E5);
@@ -301,7 +309,7 @@ pub(super) fn search_phases(
             (0, Some(w)) => start.copy_from_slice(w),
             _ => start.iter_mut().for_each(|p| *p = rng.random_range(0.0..TAU)),
         }
-        let r = descend(ws, zf, model, start, trial, evaluations, search, noise_w, p_max)?;
+        let r = descend(slot, start, trial, evaluations, search)?;
         if r > best {
             best = r;
             best_phases.copy_from_slice(start);
@@ -312,27 +320,22 @@ pub(super) fn search_phases(
     *has_previous = true;
     // Leave the workspaces holding the chosen phases' solution.
     *evaluations += 1;
-    slot_rate(ws, zf, model, phases, noise_w, p_max)
+    slot.rate(phases)
 }
 
 /// One start of [`search_phases`]: the grid sweeps, then the refinement; returns the rate of
 /// the phases it leaves in `phases`.
-#[allow(clippy::too_many_arguments)]
 fn descend(
-    ws: &mut ChannelWorkspace,
-    zf: &mut ZfWorkspace,
-    model: &ChannelModel,
+    slot: &mut SlotSolver<'_>,
     phases: &mut [f64],
     trial: &mut [f64],
     evaluations: &mut u64,
     search: PhaseSearch,
-    noise_w: f64,
-    p_max: f64,
 ) -> Result<f64, EnvError> {
     let levels = search.levels.max(1);
     let mut rate = |trial: &[f64]| {
         *evaluations += 1;
-        slot_rate(ws, zf, model, trial, noise_w, p_max)
+        slot.rate(trial)
     };
     let mut best = rate(phases)?;
     trial.copy_from_slice(phases);

@@ -24,10 +24,11 @@ from __future__ import annotations
 import json
 import numbers
 import os
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 
@@ -106,7 +107,7 @@ def _split(
     return path, pairs, allow
 
 
-class ArisEnv(gym.Env):
+class ArisEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     """One aerial-RIS environment (the MDP of docs/model.md section 8).
 
     Observation: ``Box`` of float32, 11 entries per ARIS (attitude, position, velocity,
@@ -142,7 +143,9 @@ class ArisEnv(gym.Env):
         """The resolved environment configuration as TOML."""
         return self._env.config_toml()
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[dict] = None
+    ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
         seed = _seed(seed)
         super().reset(seed=seed)
         # With a seed, the episode's fading restarts from it (as in the Rust env). Without one,
@@ -155,7 +158,7 @@ class ArisEnv(gym.Env):
         info = self._env.reset(self._obs, seed)
         return self._obs.copy(), info
 
-    def step(self, action):
+    def step(self, action: npt.ArrayLike) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         a = np.ascontiguousarray(action, dtype=np.float32).reshape(-1)
         reward, terminated, truncated, info = self._env.step(a, self._obs)
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
@@ -211,7 +214,9 @@ class VectorArisEnv(gym.vector.VectorEnv):
     def _out(self, a: np.ndarray) -> np.ndarray:
         return a.copy() if self._copy else a
 
-    def reset(self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None):
+    def reset(
+        self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None
+    ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
         if seed is None and not self._seeded:
             # As ArisEnv: the first reset without a seed takes one from OS entropy.
             seed = int(np.random.default_rng().integers(0, 2**63))
@@ -222,7 +227,11 @@ class VectorArisEnv(gym.vector.VectorEnv):
             self._env.reset(self._obs, None, [_seed(s, f"seed[{i}]") for i, s in enumerate(seed)])
         return self._out(self._obs), {}
 
-    def step(self, actions):
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> tuple[
+        npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, Any]
+    ]:
         a = np.ascontiguousarray(actions, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(
@@ -243,11 +252,11 @@ class VectorArisEnv(gym.vector.VectorEnv):
 def references(
     config: Config = None,
     *,
-    seeds=range(1, 11),
+    seeds: Iterable[int] = range(1, 11),
     cem_iterations: Optional[int] = None,
     base: Optional[Mapping[str, Any]] = None,
     **overrides: Any,
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """The non-learning references on the evaluation physics of a configuration and the
     fading ``seeds`` (default 1..10, those of ``cargo xtask references``): hover, hover +
     phase-optimized, go-to-best (optimized and fixed phases), planned (optimized and fixed

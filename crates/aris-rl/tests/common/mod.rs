@@ -80,3 +80,59 @@ pub fn small_ddpg(td3: bool, seed: u64) -> DdpgConfig {
         ..DdpgConfig::default()
     }
 }
+
+/// The environment of the golden fixture and the population profile: the paper's, with the
+/// recipe's flight settings (tilt limits 0.33 rad, fixed phases, the safe layer without region
+/// keeping).
+#[allow(dead_code)]
+pub fn recipe_flight_env() -> aris_env::EnvConfig {
+    let mut cfg = aris_env::EnvConfig::default();
+    cfg.uav.max_roll_rad = 0.33;
+    cfg.uav.max_pitch_rad = 0.33;
+    cfg.mdp.phases = aris_env::PhaseDesign::Fixed;
+    cfg.mdp.action_layer = aris_env::ActionLayer::Safe;
+    cfg.mdp.keep_region = false;
+    cfg
+}
+
+/// The point task with its episode seeds shifted by `seed_offset` (another fading stream for
+/// the same agent seed) and `edit` applied to each step's outcome, given the steps taken.
+#[allow(dead_code)]
+pub struct Altered<F> {
+    pub task: PointTarget,
+    pub seed_offset: u64,
+    pub steps: u64,
+    pub edit: F,
+}
+
+#[allow(dead_code)]
+impl<F: FnMut(u64, &mut StepOutcome)> Altered<F> {
+    pub fn new(task_seed: u64, seed_offset: u64, edit: F) -> Self {
+        Self {
+            task: PointTarget::new(task_seed),
+            seed_offset,
+            steps: 0,
+            edit,
+        }
+    }
+}
+
+impl<F: FnMut(u64, &mut StepOutcome)> ContinuousEnv for Altered<F> {
+    type Info = ();
+    fn episode_info(&self) {}
+    fn observation_dim(&self) -> usize {
+        self.task.observation_dim()
+    }
+    fn action_dim(&self) -> usize {
+        self.task.action_dim()
+    }
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        self.task.reset(seed.map(|s| s + self.seed_offset), obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome, RlError> {
+        self.steps += 1;
+        let mut s = self.task.step(action, obs)?;
+        (self.edit)(self.steps, &mut s);
+        Ok(s)
+    }
+}
