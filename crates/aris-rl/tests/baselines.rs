@@ -8,7 +8,7 @@ use common::point_score;
 
 /// DDPG's point-task settings; `td3` switches on TD3's three remedies.
 fn point_ddpg(td3: bool) -> DdpgConfig {
-    DdpgConfig {
+    let config = DdpgConfig {
         hidden: vec![64, 64],
         batch_size: 64,
         buffer_size: 20_000,
@@ -18,12 +18,10 @@ fn point_ddpg(td3: bool) -> DdpgConfig {
         gamma: 0.9,
         tau: 0.02,
         noise_std: 0.2,
-        twin_critics: td3,
-        target_noise_std: if td3 { 0.2 } else { 0.0 },
-        policy_delay: if td3 { 2 } else { 1 },
         seed: 2,
         ..DdpgConfig::default()
-    }
+    };
+    common::with_td3(config, td3)
 }
 
 fn ddpg_steers_a_point(name: &str, cfg: DdpgConfig) {

@@ -148,14 +148,8 @@ impl ArisEnv {
 
     /// The sum-rate of the slot's realized channel with the slot's phases as they are.
     fn rate_of_phases(&mut self) -> Result<f64, EnvError> {
-        let mut slot = SlotSolver::new(
-            &mut self.ws,
-            &mut self.zf,
-            &self.channel,
-            self.noise_w,
-            self.config.channel.bs_power_w,
-        );
-        slot.rate(&self.phases)
+        let p_max = self.config.channel.bs_power_w;
+        SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max).rate(&self.phases)
     }
 
     /// Slot evaluations (one zero-forcing and water-filling solve each) that this
@@ -193,19 +187,13 @@ impl ArisEnv {
         let mut rng = rng::REFERENCE.generator(seed);
         let mut phases = vec![0.0; self.phases.len()];
         let mut scratch = SearchScratch::new(phases.len());
-        let mut total = 0.0;
+        let (mut total, p_max) = (0.0, self.config.channel.bs_power_w);
         for _ in 0..draws.max(1) {
             self.ws
                 .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)
                 .map_err(|e| EnvError::Physics(e.to_string()))?;
             phases.fill(0.0);
-            let mut slot = SlotSolver::new(
-                &mut self.ws,
-                &mut self.zf,
-                &self.channel,
-                self.noise_w,
-                self.config.channel.bs_power_w,
-            );
+            let mut slot = SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max);
             total += search_phases(&mut slot, &mut phases, &mut scratch, search)?;
         }
         self.search.evaluations += scratch.evaluations;

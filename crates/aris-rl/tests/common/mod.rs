@@ -67,17 +67,27 @@ pub fn small_sac(replay: ReplayKind, noise_correlation: f64, seed: u64) -> SacCo
 /// pre-activation penalty is on.
 #[allow(dead_code)]
 pub fn small_ddpg(td3: bool, seed: u64) -> DdpgConfig {
-    DdpgConfig {
+    let config = DdpgConfig {
         hidden: vec![32, 32],
         batch_size: 32,
         buffer_size: 1000,
         learning_starts: 100,
-        twin_critics: td3,
-        target_noise_std: if td3 { 0.2 } else { 0.0 },
-        policy_delay: if td3 { 2 } else { 1 },
         preactivation_penalty: if td3 { 0.0 } else { 3.0 },
         seed,
         ..DdpgConfig::default()
+    };
+    with_td3(config, td3)
+}
+
+/// `config` with TD3's remedies (twin critics, target smoothing 0.2, actor updates every
+/// second step) when `td3`, as DDPG otherwise.
+#[allow(dead_code)]
+pub fn with_td3(config: DdpgConfig, td3: bool) -> DdpgConfig {
+    DdpgConfig {
+        twin_critics: td3,
+        target_noise_std: if td3 { 0.2 } else { 0.0 },
+        policy_delay: if td3 { 2 } else { 1 },
+        ..config
     }
 }
 
