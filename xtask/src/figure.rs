@@ -73,23 +73,33 @@ pub fn reproduce_task(a: ReproduceArgs) -> TaskResult {
 
 /// `reproduce --plan`: what is missing and what it costs, before the spend.
 fn plan(o: &Options) -> TaskResult {
-    use aris_experiment::figures::plan::{SPEED_SOURCE, Speeds, plan};
+    use aris_experiment::figures::plan::{PastCosts, SPEED_SOURCE, Speeds, plan};
     let figs = FigureId::ALL
         .iter()
         .map(|&id| figure(id, o.budget))
         .collect::<Result<Vec<Figure>, _>>()?;
     let speeds = Speeds::read(&crate::root().join(SPEED_SOURCE)).map_err(Failure::runtime)?;
-    let rows = plan(&figs, &o.results, &speeds);
-    println!("| figure | runs missing | estimated core-hours |\n|---|---|---|");
+    let past = PastCosts::read(&o.results);
+    let rows = plan(&figs, &o.results, &speeds, &past);
+    println!("| figure | runs missing | costed from the seed tables | estimated core-hours |\n|---|---|---|---|");
     for r in &rows {
-        println!("| {} | {} | {:.2} |", r.figure, r.runs, r.core_hours);
+        println!(
+            "| {} | {} | {} | {:.2} |",
+            r.figure, r.runs, r.from_tables, r.core_hours
+        );
     }
-    let (runs, hours): (usize, f64) = rows.iter().fold((0, 0.0), |a, r| (a.0 + r.runs, a.1 + r.core_hours));
-    println!("| all | {runs} | {hours:.2} |");
+    let (runs, tables, hours) = rows.iter().fold((0, 0, 0.0), |a, r| {
+        (a.0 + r.runs, a.1 + r.from_tables, a.2 + r.core_hours)
+    });
+    println!("| all | {runs} | {tables} | {hours:.2} |");
     println!(
-        "\nSpeeds from {SPEED_SOURCE} (one core per job; a member of a population of five at the quick \
+        "\nA point the committed seed tables ({}/ID/ID_seeds.csv) record at the same steps costs what its runs \
+         took then (a population's wall time shared by its members; measured beside other work, so an upper \
+         bound); any other from {SPEED_SOURCE} (one core per job; a member of a population of five at the quick \
          networks, one run at the paper's; the phase search scaled with the sub-surfaces; evaluations during \
-         training and the references not counted). With J cores the wall time is about core-hours / J."
+         training not counted), which can be several times low for phase-search points at large N or M. The \
+         references are not counted. With J cores the wall time is about core-hours / J.",
+        o.results.display()
     );
     let b = o.budget.name();
     println!(

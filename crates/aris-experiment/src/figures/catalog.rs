@@ -40,9 +40,15 @@ pub const FIGURE_REFERENCES: [Reference; 5] = [
 pub enum Arm {
     /// A scheme of the environment under a phase design.
     Scheme(Scheme, PhaseDesign),
-    /// The proposed scheme with two ARIS under a phase design.
+    /// The proposed scheme with two ARIS under a phase design, with the separation penalty
+    /// P_4 = 100 (`reward.penalty_separation`; 20 by default): at 20 the pair flies closer than
+    /// d_min in 2-3 slots per episode once P_1 = 100 keeps ARIS 1 off the east wall, at 100 all
+    /// three quick-budget seeds are feasible (docs/rl.md).
     TwoAris(PhaseDesign),
 }
+
+/// P_4 of the two-ARIS arm (see [`Arm::TwoAris`]).
+pub const TWO_ARIS_PENALTY_SEPARATION: f64 = 100.0;
 
 impl Arm {
     /// The paper's method as the recipe flies it, phases searched per slot.
@@ -72,7 +78,11 @@ impl Arm {
     pub fn edits(self) -> Vec<Edit> {
         match self {
             Arm::Scheme(s, d) => vec![Edit::Scheme(s), Edit::Phases(d)],
-            Arm::TwoAris(d) => vec![Edit::NAris(2), Edit::Phases(d)],
+            Arm::TwoAris(d) => vec![
+                Edit::NAris(2),
+                Edit::Phases(d),
+                Edit::PenaltySeparation(TWO_ARIS_PENALTY_SEPARATION),
+            ],
         }
     }
 }
@@ -151,6 +161,8 @@ pub enum Edit {
     EnergyBudgetJ(f64),
     /// `mdp.phases`: the phase design.
     Phases(PhaseDesign),
+    /// `reward.penalty_separation` (P_4 of (35)).
+    PenaltySeparation(f64),
     /// The whole environment back to the paper's MDP (`configs/paper.toml` over the recipe:
     /// the run settings stay).
     PaperMdp,
@@ -179,6 +191,7 @@ impl Edit {
             Edit::BsPowerW(p) => c.env.channel.bs_power_w = p,
             Edit::EnergyBudgetJ(e) => c.env.uav.energy_budget_j = e,
             Edit::Phases(p) => c.env.mdp.phases = p,
+            Edit::PenaltySeparation(p) => c.env.reward.penalty_separation = p,
             Edit::PaperMdp => c.env = aris_env::EnvConfig::default(),
         }
     }

@@ -3,8 +3,8 @@
 
 use super::claims::{Claim, NOT_BUILT, claims, infeasible_points};
 use crate::budget::Budget;
-use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
-use crate::rows::{FigureRow, SeedRow, read_rows};
+use crate::figures::{FigureId, figure_csv, read_figure_csv};
+use crate::rows::FigureRow;
 use std::path::Path;
 
 /// `docs/reproduction.md`: each built figure with its numbers, and the claims table. Every
@@ -23,22 +23,14 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
         );
     }
     // Training time of every run the figures use, from the committed seed rows.
-    let mut runs = std::collections::BTreeMap::new();
-    for id in FigureId::ALL {
-        if let Ok(rows) = read_rows::<SeedRow>(&seeds_csv(results, id)) {
-            for r in rows {
-                runs.insert(r.source.clone(), r.wall_time_s);
-            }
-        }
-    }
-    if !runs.is_empty() {
-        let total: f64 = runs.values().sum();
+    let past = crate::figures::plan::PastCosts::read(results);
+    if past.runs() > 0 {
         s += &format!(
-            " The figures use {} distinct training runs, whose training took {:.0} s summed over the runs (a \
-             member of a population counts its population's wall time, one core per population; `--jobs 2` runs \
-             two at a time), plus the references' evaluations.",
-            runs.len(),
-            total
+            " The figures use {} distinct training runs, whose training took {:.1} core-hours (each population's \
+             wall time counted once, one core per population; `--jobs 2` runs two at a time), plus the \
+             references' evaluations.",
+            past.runs(),
+            past.core_seconds() / 3600.0
         );
     }
     s += "\n\n## Claims\n\n";
