@@ -328,30 +328,17 @@ fn a_configuration_that_validates_but_fails_in_a_slot_exits_1() {
     // An unphysical noise power (accepted with --allow-unphysical) becomes infinite watts in
     // the channel: a runtime failure of the physics, not a usage error.
     let out = temp_dir("runtime-failure");
-    let o = xtask(&[
-        "train",
-        "--budget",
-        "smoke",
-        "--steps",
-        "60",
-        "--set",
-        "channel.noise_dbm=1e6",
-        "--allow-unphysical",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let noisy = |extra: &[&str]| {
+        let mut args = vec!["train", "--budget", "smoke", "--set", "channel.noise_dbm=1e6"];
+        args.extend_from_slice(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        xtask(&args)
+    };
+    let o = noisy(&["--steps", "60", "--allow-unphysical"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stderr).contains("physics"), "{}", text(&o));
     // Without --allow-unphysical the same value is the user's input: exit 2.
-    let o = xtask(&[
-        "train",
-        "--budget",
-        "smoke",
-        "--set",
-        "channel.noise_dbm=1e6",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = noisy(&[]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -37,15 +37,20 @@ fn complex_normal_has_unit_variance_and_zero_mean() {
     assert!(pseudo.norm() < 0.01, "pseudo-covariance {pseudo}");
 }
 
+/// The default channel with Rician factor `k` on both hops.
+fn rician_model(k: f64) -> ChannelModel {
+    let params = ChannelParams {
+        rician_bs_ris: k,
+        rician_ris_gu: k,
+        ..Default::default()
+    };
+    ChannelModel::new(params).unwrap()
+}
+
 #[test]
 fn los_entries_have_unit_modulus() {
     // A huge Rician factor leaves only the LoS part: |G| = |h| = path-loss amplitude.
-    let params = ChannelParams {
-        rician_bs_ris: 1e14,
-        rician_ris_gu: 1e14,
-        ..Default::default()
-    };
-    let model = ChannelModel::new(params).unwrap();
+    let model = rician_model(1e14);
     let mut ws = ChannelWorkspace::new(&model, 4, 1);
     let p = pose(60.0, 40.0, EulerAngles::new(0.1, -0.2, 1.0));
     ws.realize(&model, &[p], &users(), RisMount::Tilted, &mut channel_rng(1))
@@ -67,12 +72,7 @@ fn los_entries_have_unit_modulus() {
 #[test]
 fn path_loss_scales_with_distance() {
     // Pure Rayleigh (K = 0): E|G_nm|² = ρ0 d^-α1. Compare two ARIS heights.
-    let params = ChannelParams {
-        rician_bs_ris: 0.0,
-        rician_ris_gu: 0.0,
-        ..Default::default()
-    };
-    let model = ChannelModel::new(params).unwrap();
+    let model = rician_model(0.0);
     let mut ws = ChannelWorkspace::new(&model, 1, 1);
     let mut rng = channel_rng(7);
     let user = [Vec3::new(100.0, 100.0, 0.0)];

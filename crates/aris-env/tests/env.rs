@@ -171,11 +171,16 @@ proptest! {
     }
 }
 
+/// The environment of the paper's configuration with `edit` applied.
+fn edited_env(edit: impl FnOnce(&mut EnvConfig)) -> ArisEnv {
+    let mut cfg = EnvConfig::default();
+    edit(&mut cfg);
+    ArisEnv::new(cfg).unwrap()
+}
+
 #[test]
 fn fixed_ris_never_moves() {
-    let mut cfg = EnvConfig::default();
-    cfg.scheme.name = Scheme::Fixed;
-    let mut env = ArisEnv::new(cfg).unwrap();
+    let mut env = edited_env(|c| c.scheme.name = Scheme::Fixed);
     assert_eq!(env.action_dim(), 4);
     env.reset(Some(1));
     for l in 0..60 {
@@ -190,9 +195,7 @@ fn fixed_ris_never_moves() {
 
 #[test]
 fn random_phase_ignores_phase_actions() {
-    let mut cfg = EnvConfig::default();
-    cfg.mdp.phases = PhaseDesign::Random;
-    let mut env = ArisEnv::new(cfg).unwrap();
+    let mut env = edited_env(|c| c.mdp.phases = PhaseDesign::Random);
     assert_eq!(env.action_dim(), 3);
     env.reset(Some(4));
     let s = env.step(&[0.0, 0.0, 0.0]).unwrap();
@@ -248,9 +251,7 @@ fn no_tilt_gain_ignores_attitude_and_ignore_tilt_switches_physics() {
         assert_eq!(train.mount(), aris_channel::RisMount::Level);
     }
     // Under no-tilt the gain is the level-RIS gain D_m² sin β_B sin β_k whatever the attitude.
-    let mut cfg = EnvConfig::default();
-    cfg.scheme.name = Scheme::NoTilt;
-    let mut env = ArisEnv::new(cfg).unwrap();
+    let mut env = edited_env(|c| c.scheme.name = Scheme::NoTilt);
     env.reset(Some(5));
     let users = env.users().to_vec();
     let bs = aris_dynamics::Vec3::new(100.0, 100.0, 10.0);

@@ -4,38 +4,32 @@ use aris_rl::*;
 use std::ops::ControlFlow;
 
 mod common;
-use common::point_score;
+use common::{Size, assert_steers, ddpg_of, ppo_of};
+
+/// The point task's off-policy learners: 64×64, batch 64, a buffer of 20 000, 200 warm-up steps.
+const POINT: Size = Size {
+    width: 64,
+    batch: 64,
+    buffer: 20_000,
+    starts: 200,
+};
 
 /// DDPG's point-task settings; `td3` switches on TD3's three remedies.
 fn point_ddpg(td3: bool) -> DdpgConfig {
     let config = DdpgConfig {
-        hidden: vec![64, 64],
-        batch_size: 64,
-        buffer_size: 20_000,
-        learning_starts: 200,
         lr_actor: 1e-3,
         lr_critic: 2e-3,
         gamma: 0.9,
         tau: 0.02,
         noise_std: 0.2,
-        seed: 2,
-        ..DdpgConfig::default()
+        ..ddpg_of(POINT, 2)
     };
     common::with_td3(config, td3)
 }
 
 fn ddpg_steers_a_point(name: &str, cfg: DdpgConfig) {
     let mut agent = Ddpg::new(2, 2, cfg, Backend::default_cpu()).unwrap();
-    learn(&mut agent, &mut PointTarget::new(2), 3000, 11, &mut |_| {
-        ControlFlow::Continue(())
-    })
-    .unwrap();
-    let score = point_score(&mut agent);
-    eprintln!("{name}: normalized score {score:.3} after 3000 steps");
-    assert!(
-        score >= 0.8,
-        "{name}: normalized score {score:.3} after 3000 steps (need 0.8)"
-    );
+    assert_steers(name, &mut agent, 2, 3000, 11);
 }
 
 #[test]
@@ -74,27 +68,13 @@ fn ddpg_first_format_checkpoint_still_loads() {
 #[test]
 fn ppo_learns_to_steer_a_point() {
     let cfg = PpoConfig {
-        hidden: vec![64, 64],
-        n_steps: 500,
-        batch_size: 50,
-        n_epochs: 10,
         // 5e-4: seeds 3 to 6 score 0.93 to 0.99 here; at 1e-3 PPO oscillates (0.72 to 0.91).
         lr: 5e-4,
         gamma: 0.9,
-        seed: 3,
-        ..PpoConfig::default()
+        ..ppo_of(64, 500, 50, 10, 3)
     };
     let mut agent = Ppo::new(2, 2, cfg, Backend::default_cpu()).unwrap();
-    learn(&mut agent, &mut PointTarget::new(3), 20_000, 13, &mut |_| {
-        ControlFlow::Continue(())
-    })
-    .unwrap();
-    let score = point_score(&mut agent);
-    eprintln!("PPO: normalized score {score:.3} after 20000 steps");
-    assert!(
-        score >= 0.8,
-        "PPO: normalized score {score:.3} after 20000 steps (need 0.8)"
-    );
+    assert_steers("PPO", &mut agent, 3, 20_000, 13);
 }
 
 fn resume_matches<A: Agent>(
@@ -127,24 +107,32 @@ fn resume_matches<A: Agent>(
     std::fs::remove_file(&path).ok();
 }
 
+/// [`resume_matches`] for a learner type with `new(2, 2, config, backend)`, `save`, `load` and
+/// `parameters`.
+macro_rules! resume_matches_of {
+    ($learner:ident, $config:expr, $backend:expr, $name:expr) => {{
+        let (config, backend) = ($config, $backend);
+        resume_matches(
+            &|| $learner::new(2, 2, config.clone(), backend).unwrap(),
+            &|a, p| a.save(p).unwrap(),
+            &|p| $learner::load(p, backend).unwrap(),
+            &|a| a.parameters(),
+            $name,
+        )
+    }};
+}
+
 #[test]
 fn ddpg_and_ppo_resume_exactly() {
     let backend = Backend::default_cpu();
-    let dcfg = DdpgConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 5000,
-        learning_starts: 100,
-        seed: 8,
-        ..DdpgConfig::default()
+    let size = Size {
+        width: 32,
+        batch: 32,
+        buffer: 5000,
+        starts: 100,
     };
-    resume_matches(
-        &|| Ddpg::new(2, 2, dcfg.clone(), backend).unwrap(),
-        &|a, p| a.save(p).unwrap(),
-        &|p| Ddpg::load(p, backend).unwrap(),
-        &|a| a.parameters(),
-        "ddpg",
-    );
+    let dcfg = ddpg_of(size, 8);
+    resume_matches_of!(Ddpg, dcfg.clone(), backend, "ddpg");
     // TD3: the delay's counter and the target noise's draws are resumed too (350 steps leave
     // an odd number of updates).
     let tcfg = DdpgConfig {
@@ -153,29 +141,9 @@ fn ddpg_and_ppo_resume_exactly() {
         policy_delay: 2,
         preactivation_penalty: 0.1,
         learning_starts: 101,
-        ..dcfg.clone()
+        ..dcfg
     };
-    resume_matches(
-        &|| Ddpg::new(2, 2, tcfg.clone(), backend).unwrap(),
-        &|a, p| a.save(p).unwrap(),
-        &|p| Ddpg::load(p, backend).unwrap(),
-        &|a| a.parameters(),
-        "td3",
-    );
+    resume_matches_of!(Ddpg, tcfg, backend, "td3");
     // 350 steps leave PPO mid-rollout (rollouts of 200): the rollout is saved too.
-    let pcfg = PpoConfig {
-        hidden: vec![32, 32],
-        n_steps: 200,
-        batch_size: 50,
-        n_epochs: 2,
-        seed: 9,
-        ..PpoConfig::default()
-    };
-    resume_matches(
-        &|| Ppo::new(2, 2, pcfg.clone(), backend).unwrap(),
-        &|a, p| a.save(p).unwrap(),
-        &|p| Ppo::load(p, backend).unwrap(),
-        &|a| a.parameters(),
-        "ppo",
-    );
+    resume_matches_of!(Ppo, ppo_of(32, 200, 50, 2, 9), backend, "ppo");
 }

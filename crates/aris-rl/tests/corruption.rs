@@ -39,15 +39,7 @@ fn checkpoints() -> &'static [(Algo, Vec<u8>)] {
         go(&mut ddpg);
         ddpg.save(&path).unwrap();
         out.push((Algo::Ddpg, std::fs::read(&path).unwrap()));
-        let ppo_config = PpoConfig {
-            hidden: vec![8, 8],
-            n_steps: 64,
-            batch_size: 16,
-            n_epochs: 2,
-            seed: 3,
-            ..PpoConfig::default()
-        };
-        let mut ppo = Ppo::new(2, 2, ppo_config, backend).unwrap();
+        let mut ppo = Ppo::new(2, 2, common::ppo_of(8, 64, 16, 2, 3), backend).unwrap();
         go(&mut ppo);
         ppo.save(&path).unwrap();
         out.push((Algo::Ppo, std::fs::read(&path).unwrap()));

@@ -22,20 +22,13 @@ fn small(replay: ReplayKind, seed: u64) -> SacConfig {
 }
 
 mod common;
-use common::{Altered, point_score};
+use common::{Altered, assert_steers};
 
 #[test]
 fn sac_and_sac_per_learn_to_steer_a_point() {
     for replay in [ReplayKind::Uniform, ReplayKind::Prioritized(PerConfig::default())] {
         let mut agent = Sac::new(2, 2, small(replay, 1), Backend::default_cpu()).unwrap();
-        let mut env = PointTarget::new(1);
-        learn(&mut agent, &mut env, 3000, 5, &mut |_| ControlFlow::Continue(())).unwrap();
-        let score = point_score(&mut agent);
-        eprintln!("{replay:?}: normalized score {score:.3} after 3000 steps");
-        assert!(
-            score >= 0.8,
-            "{replay:?}: normalized score {score:.3} after 3000 steps (need 0.8)"
-        );
+        assert_steers(&format!("{replay:?}"), &mut agent, 1, 3000, 5);
     }
 }
 
@@ -109,28 +102,17 @@ fn a_nan_loss_stops_training_with_a_clear_error() {
 
 #[test]
 fn bad_hyperparameters_are_named() {
-    let e = Sac::new(
-        2,
-        2,
-        SacConfig {
-            gamma: 1.5,
-            ..SacConfig::default()
-        },
-        Backend::default_cpu(),
-    )
-    .unwrap_err();
-    assert_eq!(e.to_string(), "`gamma` (1.5) must lie in [0, 1]");
-    let e = Sac::new(
-        2,
-        2,
-        SacConfig {
-            batch_size: 0,
-            ..SacConfig::default()
-        },
-        Backend::default_cpu(),
-    )
-    .unwrap_err();
-    assert_eq!(e.to_string(), "`batch_size` (0) must be at least 1");
+    let refused = |c: SacConfig| Sac::new(2, 2, c, Backend::default_cpu()).unwrap_err().to_string();
+    let gamma = SacConfig {
+        gamma: 1.5,
+        ..SacConfig::default()
+    };
+    assert_eq!(refused(gamma), "`gamma` (1.5) must lie in [0, 1]");
+    let batch = SacConfig {
+        batch_size: 0,
+        ..SacConfig::default()
+    };
+    assert_eq!(refused(batch), "`batch_size` (0) must be at least 1");
 }
 
 #[test]

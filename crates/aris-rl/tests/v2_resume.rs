@@ -10,7 +10,15 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 mod common;
-use common::fingerprint;
+use common::{Size, ddpg_of, fingerprint, sac_of, with_td3};
+
+/// The fixtures' learners: 16×16, batch 16, a buffer of 400, 50 warm-up steps.
+const TINY: Size = Size {
+    width: 16,
+    batch: 16,
+    buffer: 400,
+    starts: 50,
+};
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
@@ -34,36 +42,15 @@ fn second_format_checkpoints_resume_exactly() {
             2,
             2,
             SacConfig {
-                hidden: vec![16, 16],
-                batch_size: 16,
-                buffer_size: 400,
-                learning_starts: 50,
                 noise_correlation: 0.5,
-                seed: 11,
-                ..SacConfig::default()
+                ..sac_of(TINY, 11)
             },
             b,
         )
         .unwrap();
         go(&mut a, 300);
         a.save(&sac_path).unwrap();
-        let mut d = Ddpg::new(
-            2,
-            2,
-            DdpgConfig {
-                hidden: vec![16, 16],
-                batch_size: 16,
-                buffer_size: 400,
-                learning_starts: 50,
-                twin_critics: true,
-                target_noise_std: 0.2,
-                policy_delay: 2,
-                seed: 12,
-                ..DdpgConfig::default()
-            },
-            b,
-        )
-        .unwrap();
+        let mut d = Ddpg::new(2, 2, with_td3(ddpg_of(TINY, 12), true), b).unwrap();
         go(&mut d, 300);
         d.save(&td3_path).unwrap();
     }

@@ -48,35 +48,102 @@ pub fn fingerprint(values: &[f32]) -> u64 {
     h
 }
 
-/// A small SAC (32×32, batch 32, 100 warm-up steps) for short exact-comparison runs.
+/// The size of a small test learner: two hidden layers of `width`, minibatch, replay buffer
+/// and warm-up steps.
+#[derive(Debug, Clone, Copy)]
 #[allow(dead_code)]
-pub fn small_sac(replay: ReplayKind, noise_correlation: f64, seed: u64) -> SacConfig {
-    SacConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
-        noise_correlation,
-        replay,
+pub struct Size {
+    pub width: usize,
+    pub batch: usize,
+    pub buffer: usize,
+    pub starts: u64,
+}
+
+/// 32×32, batch 32, a buffer of 1000 and 100 warm-up steps: short exact-comparison runs.
+#[allow(dead_code)]
+pub const SMALL: Size = Size {
+    width: 32,
+    batch: 32,
+    buffer: 1000,
+    starts: 100,
+};
+
+/// `$config`'s defaults at a [`Size`] and seed (SAC and DDPG share these fields).
+macro_rules! sized {
+    ($config:ident, $size:expr, $seed:expr) => {{
+        let s: Size = $size;
+        $config {
+            hidden: vec![s.width; 2],
+            batch_size: s.batch,
+            buffer_size: s.buffer,
+            learning_starts: s.starts,
+            seed: $seed,
+            ..$config::default()
+        }
+    }};
+}
+
+/// SAC's defaults at `size` and `seed`.
+#[allow(dead_code)]
+pub fn sac_of(size: Size, seed: u64) -> SacConfig {
+    sized!(SacConfig, size, seed)
+}
+
+/// DDPG's defaults at `size` and `seed`.
+#[allow(dead_code)]
+pub fn ddpg_of(size: Size, seed: u64) -> DdpgConfig {
+    sized!(DdpgConfig, size, seed)
+}
+
+/// PPO's defaults with two hidden layers of `width`, rollouts of `n_steps`, minibatch `batch`,
+/// `epochs` passes and `seed`.
+#[allow(dead_code)]
+pub fn ppo_of(width: usize, n_steps: usize, batch: usize, epochs: usize, seed: u64) -> PpoConfig {
+    PpoConfig {
+        hidden: vec![width; 2],
+        n_steps,
+        batch_size: batch,
+        n_epochs: epochs,
         seed,
-        ..SacConfig::default()
+        ..PpoConfig::default()
     }
 }
 
-/// A small DDPG (as [`small_sac`]); `td3` switches on TD3's remedies, otherwise the
-/// pre-activation penalty is on.
+/// A small SAC ([`SMALL`]) for short exact-comparison runs.
+#[allow(dead_code)]
+pub fn small_sac(replay: ReplayKind, noise_correlation: f64, seed: u64) -> SacConfig {
+    SacConfig {
+        noise_correlation,
+        replay,
+        ..sac_of(SMALL, seed)
+    }
+}
+
+/// A small DDPG ([`SMALL`]); `td3` switches on TD3's remedies, otherwise the pre-activation
+/// penalty is on.
 #[allow(dead_code)]
 pub fn small_ddpg(td3: bool, seed: u64) -> DdpgConfig {
     let config = DdpgConfig {
-        hidden: vec![32, 32],
-        batch_size: 32,
-        buffer_size: 1000,
-        learning_starts: 100,
         preactivation_penalty: if td3 { 0.0 } else { 3.0 },
-        seed,
-        ..DdpgConfig::default()
+        ..ddpg_of(SMALL, seed)
     };
     with_td3(config, td3)
+}
+
+/// Trains `agent` for `steps` on the point task of `task_seed` (learner seed `learn_seed`) and
+/// asserts that its normalized score ([`point_score`]) reaches 0.8.
+#[allow(dead_code)]
+pub fn assert_steers(name: &str, agent: &mut dyn Agent, task_seed: u64, steps: u64, learn_seed: u64) {
+    learn(agent, &mut PointTarget::new(task_seed), steps, learn_seed, &mut |_| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    let score = point_score(agent);
+    eprintln!("{name}: normalized score {score:.3} after {steps} steps");
+    assert!(
+        score >= 0.8,
+        "{name}: normalized score {score:.3} after {steps} steps (need 0.8)"
+    );
 }
 
 /// `config` with TD3's remedies (twin critics, target smoothing 0.2, actor updates every
