@@ -263,6 +263,11 @@ pub fn train(start: Start, stop: &AtomicBool, on_progress: &mut dyn FnMut(&Progr
     Ok(out.remove(0))
 }
 
+/// [`train`] to the end: no stop flag, no progress callback (tests, scripts, notebooks).
+pub fn train_to_end(start: Start) -> Result<Outcome, ExpError> {
+    train(start, &AtomicBool::new(false), &mut |_| {})
+}
+
 /// The most runs [`train_many`] trains as one population (and `--seeds` accepts).
 pub const MAX_MEMBERS: usize = 64;
 

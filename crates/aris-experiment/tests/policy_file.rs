@@ -3,8 +3,7 @@
 //! checkpoint's size, for every learner.
 
 use aris_env::references::CemOptions;
-use aris_experiment::{Algo, Budget, RunConfig, Start, evaluate_run, export_policy, train};
-use std::sync::atomic::AtomicBool;
+use aris_experiment::{Algo, Budget, RunConfig, Start, evaluate_run, export_policy, train_to_end};
 
 #[test]
 fn a_policy_directory_evaluates_as_its_run() {
@@ -21,14 +20,10 @@ fn a_policy_directory_evaluates_as_its_run() {
         config.run.algo = algo;
         config.run.steps = 600;
         let run_dir = root.join(algo.name());
-        train(
-            Start::At {
-                config: Box::new(config),
-                run_dir: run_dir.clone(),
-            },
-            &AtomicBool::new(false),
-            &mut |_| {},
-        )
+        train_to_end(Start::At {
+            config: Box::new(config),
+            run_dir: run_dir.clone(),
+        })
         .unwrap();
         let out = root.join(format!("{}-policy", algo.name()));
         let file = export_policy(&run_dir, &out, false).unwrap();

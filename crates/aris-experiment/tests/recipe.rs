@@ -4,8 +4,7 @@
 
 use aris_env::references::{Hover, evaluate};
 use aris_env::{ArisEnv, EnvRole};
-use aris_experiment::{Budget, EVAL_SEED_BASE, RunConfig, Start, train};
-use std::sync::atomic::AtomicBool;
+use aris_experiment::{Budget, EVAL_SEED_BASE, RunConfig, Start, train_to_end};
 
 #[test]
 fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
@@ -14,8 +13,9 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     // 1200, 1332 (hover 523, so 1.55× to 2.54×; this seed, 2, at 2.32×). Before the layer:
     // 1075, 1243, 1243, 954, 1246. The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps
     // (docs/rl.md), so 1.6× fails if the recipe regresses towards it. With the energy guard
-    // in the recipe (issue 21, 2026-12-17) this seed reaches 967 against hover's 525, 1.84×
-    // (0 violations); the other seeds are not re-measured yet.
+    // in the recipe (issue 21, 2026-12-17) this seed reached 967 against hover's 525, 1.84×
+    // (0 violations), and with P_1 = 100 in the recipe 1104.0 against 524.9, 2.10× (debug
+    // build, 0 violations); the other seeds are not re-measured yet.
     let mut config = RunConfig::recipe(Budget::Quick);
     config.run.steps = 12_000;
     config.run.seed = 2;
@@ -25,14 +25,10 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     let out = std::env::temp_dir().join(format!("aris-recipe-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let env_config = config.env.clone();
-    let outcome = train(
-        Start::Fresh {
-            config: Box::new(config),
-            out_root: out.clone(),
-        },
-        &AtomicBool::new(false),
-        &mut |_| {},
-    )
+    let outcome = train_to_end(Start::Fresh {
+        config: Box::new(config),
+        out_root: out.clone(),
+    })
     .unwrap();
     let mut env = ArisEnv::with_role(env_config, EnvRole::Evaluate).unwrap();
     let seeds: Vec<u64> = (0..5).map(|i| EVAL_SEED_BASE + i).collect();

@@ -2,8 +2,7 @@
 //! configuration is the same run (the sections of learners it does not train may differ, as
 //! the figures' cache keys ignore them) and refuses one that is not.
 
-use aris_experiment::{Budget, RunConfig, Start, train};
-use std::sync::atomic::AtomicBool;
+use aris_experiment::{Budget, RunConfig, Start, train_to_end};
 
 #[test]
 fn a_run_directory_resumes_the_same_run_and_refuses_another() {
@@ -15,14 +14,10 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     let dir = std::env::temp_dir().join(format!("aris-run-dirs-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let at = |c: &RunConfig| {
-        train(
-            Start::At {
-                config: Box::new(c.clone()),
-                run_dir: dir.clone(),
-            },
-            &AtomicBool::new(false),
-            &mut |_| {},
-        )
+        train_to_end(Start::At {
+            config: Box::new(c.clone()),
+            run_dir: dir.clone(),
+        })
     };
     at(&config).unwrap();
     // The same SAC-PER run with other DDPG and PPO settings: resumed (nothing left to train).
@@ -39,14 +34,10 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     let e = at(&other_run).unwrap_err().to_string();
     assert!(e.contains("holds a run of another configuration"), "{e}");
     // Resuming with a new total rewrites config.toml and keeps its model version line.
-    let longer = train(
-        Start::Resume {
-            run_dir: dir.clone(),
-            steps: Some(180),
-        },
-        &AtomicBool::new(false),
-        &mut |_| {},
-    )
+    let longer = train_to_end(Start::Resume {
+        run_dir: dir.clone(),
+        steps: Some(180),
+    })
     .unwrap();
     assert_eq!(longer.summary.steps, 180);
     // A run of another model version (the physics or the MDP changed since) is not continued.
