@@ -379,7 +379,24 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             push(
                 id,
                 &format!("the proposed scheme beats {what} (both with phases designed per slot where they can be)"),
-                data.as_ref().and_then(|d| beats(d, &SAC_PER, baseline)),
+                data.as_ref()
+                    .and_then(|d| beats(d, &SAC_PER, baseline))
+                    .map(|(m, v, r)| {
+                        if baseline != &FIXED_RIS {
+                            return (m, v, r);
+                        }
+                        let note = "the fixed RIS hovers at its point (60, 60) from the first slot, while every flying \
+                                scheme starts at (20, 20) and spends its first slots in transit (docs/rl.md)";
+                        (
+                            m,
+                            v,
+                            if r.is_empty() {
+                                note.into()
+                            } else {
+                                format!("{note}; {r}")
+                            },
+                        )
+                    }),
             );
         }
     }
