@@ -303,6 +303,7 @@ def _register() -> None:
                 "mdp.action_layer": "safe",
                 "mdp.keep_region": False,
                 "mdp.energy_guard": True,
+                "reward.penalty_region": 100.0,
             }
         },
     )
