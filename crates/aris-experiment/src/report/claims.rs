@@ -158,6 +158,19 @@ fn excluded(points: &[(&Series, &Scores)]) -> String {
 
 /// "A beats B" over the points both have feasible: the per-point differences and the
 /// probability of improvement over the sweep (stratified bootstrap), judged on the latter.
+/// A judged claim with `note` put before its reading.
+fn with_note(note: &str, (m, v, r): (String, Option<Verdict>, String)) -> (String, Option<Verdict>, String) {
+    (
+        m,
+        v,
+        if r.is_empty() {
+            note.into()
+        } else {
+            format!("{note}; {r}")
+        },
+    )
+}
+
 fn beats(data: &Data, a: &Series, b: &Series) -> Option<(String, Option<Verdict>, String)> {
     let (la, lb) = (data.line(a), data.line(b));
     let mut pairs = Vec::new();
@@ -379,24 +392,16 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             push(
                 id,
                 &format!("the proposed scheme beats {what} (both with phases designed per slot where they can be)"),
-                data.as_ref()
-                    .and_then(|d| beats(d, &SAC_PER, baseline))
-                    .map(|(m, v, r)| {
-                        if baseline != &FIXED_RIS {
-                            return (m, v, r);
-                        }
-                        let note = "the fixed RIS hovers at its point (60, 60) from the first slot, while every flying \
-                                scheme starts at (20, 20) and spends its first slots in transit (docs/rl.md)";
-                        (
-                            m,
-                            v,
-                            if r.is_empty() {
-                                note.into()
-                            } else {
-                                format!("{note}; {r}")
-                            },
-                        )
-                    }),
+                data.as_ref().and_then(|d| beats(d, &SAC_PER, baseline)).map(|j| {
+                    if baseline != &FIXED_RIS {
+                        return j;
+                    }
+                    with_note(
+                        "the fixed RIS hovers at its point (60, 60) from the first slot, while every flying \
+                                scheme starts at (20, 20) and spends its first slots in transit (docs/rl.md)",
+                        j,
+                    )
+                }),
             );
         }
     }
@@ -427,7 +432,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             FigureId::Fig9,
             &format!("the proposed scheme beats {what} (all with phases designed per slot)"),
             f9.as_ref().and_then(|d| {
-                beats(d, &SAC_PER, baseline).map(|(m, v, r)| {
+                beats(d, &SAC_PER, baseline).map(|j| {
                     let note = if baseline == &NO_TILT {
                         "no-tilt is a gimballed RIS (always level), which no attitude can hurt: in physics it bounds \
                          the proposed scheme from above; ignore-tilt is the test of tilt awareness"
@@ -435,15 +440,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                         "ignore-tilt flies a policy trained on a level RIS and designs its phases on the level-RIS \
                          channel: the test of tilt awareness"
                     };
-                    (
-                        m,
-                        v,
-                        if r.is_empty() {
-                            note.into()
-                        } else {
-                            format!("{note}; {r}")
-                        },
-                    )
+                    with_note(note, j)
                 })
             }),
         );
