@@ -270,45 +270,44 @@ fn bad_input_is_named() {
     let mut ws = ChannelWorkspace::new(&model, 4, 1);
     let mut rng = channel_rng(0);
     let good = [pose(60.0, 60.0, EulerAngles::LEVEL)];
-    let e = ws
-        .draw(&model, &good, &users(), &[0.0; 3], RisMount::Tilted, &mut rng)
-        .unwrap_err();
-    assert_eq!(e.to_string(), "`phases_rad` has length 3, expected 4");
-    let e = ws
-        .draw(
-            &model,
+    // The message of one refused draw.
+    let mut refused = |aris: &[ArisPose], users_m: &[Vec3], phases: &[f64]| {
+        let e = ws.draw(&model, aris, users_m, phases, RisMount::Tilted, &mut rng);
+        e.unwrap_err().to_string()
+    };
+    let mut nan_user = users();
+    nan_user[2].y = f64::NAN;
+    let on_top = [Vec3::new(60.0, 60.0, 100.0)];
+    let nan_pitch = [pose(60.0, 60.0, EulerAngles::new(0.0, f64::NAN, 0.0))];
+    for (aris, users_m, phases, message) in [
+        (
+            &good[..],
+            &users()[..],
+            &[0.0; 3][..],
+            "`phases_rad` has length 3, expected 4",
+        ),
+        (
             &good,
             &users(),
             &[0.0, f64::INFINITY, 0.0, 0.0],
-            RisMount::Tilted,
-            &mut rng,
-        )
-        .unwrap_err();
-    assert_eq!(e.to_string(), "`phases_rad` (inf) must be finite");
-    let mut us = users();
-    us[2].y = f64::NAN;
-    let e = ws
-        .draw(&model, &good, &us, &[0.0; 4], RisMount::Tilted, &mut rng)
-        .unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "`users_m[2]` has a coordinate NaN; positions must be finite"
-    );
-    let on_top = [Vec3::new(60.0, 60.0, 100.0)];
-    let e = ws
-        .draw(&model, &good, &on_top, &[0.0; 4], RisMount::Tilted, &mut rng)
-        .unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "`users_m[0]` is at distance 0 from the ARIS; directions are undefined"
-    );
-    let bad = [pose(60.0, 60.0, EulerAngles::new(0.0, f64::NAN, 0.0))];
-    assert_eq!(
-        ws.draw(&model, &bad, &users(), &[0.0; 4], RisMount::Tilted, &mut rng)
-            .unwrap_err()
-            .to_string(),
-        "`pitch_rad` (NaN) must be finite"
-    );
+            "`phases_rad` (inf) must be finite",
+        ),
+        (
+            &good,
+            &nan_user,
+            &[0.0; 4],
+            "`users_m[2]` has a coordinate NaN; positions must be finite",
+        ),
+        (
+            &good,
+            &on_top,
+            &[0.0; 4],
+            "`users_m[0]` is at distance 0 from the ARIS; directions are undefined",
+        ),
+        (&nan_pitch, &users(), &[0.0; 4], "`pitch_rad` (NaN) must be finite"),
+    ] {
+        assert_eq!(refused(aris, users_m, phases), message);
+    }
     assert!(ws.draw(&model, &[], &users(), &[], RisMount::Tilted, &mut rng).is_err());
     assert!(
         ws.draw(&model, &good, &[], &[0.0; 4], RisMount::Tilted, &mut rng)

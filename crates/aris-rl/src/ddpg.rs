@@ -172,47 +172,34 @@ debug_via_core!(Ddpg);
 impl DdpgConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), RlError> {
-        use crate::error::{check_hidden, check_positive, check_unit};
-        check_positive("lr_actor", self.lr_actor)?;
-        check_positive("lr_critic", self.lr_critic)?;
+        use crate::error::{check_hidden, check_non_negative, check_positive, check_unit, ensure};
+        for (field, v) in [("lr_actor", self.lr_actor), ("lr_critic", self.lr_critic)] {
+            check_positive(field, v)?;
+        }
         check_unit("gamma", self.gamma)?;
-        check_positive("tau", self.tau)?;
-        check_unit("tau", self.tau)?;
+        check_positive("tau", self.tau).and(check_unit("tau", self.tau))?;
         check_hidden(&self.hidden)?;
-        if self.batch_size == 0 || self.buffer_size < self.batch_size {
-            return Err(RlError::Config {
-                field: "batch_size",
-                value: self.batch_size.to_string(),
-                rule: "must be positive and at most buffer_size",
-            });
-        }
-        if !(self.noise_std.is_finite() && self.noise_std >= 0.0) {
-            return Err(RlError::Config {
-                field: "noise_std",
-                value: self.noise_std.to_string(),
-                rule: "must be finite and not negative",
-            });
-        }
+        let batch_ok = self.batch_size > 0 && self.buffer_size >= self.batch_size;
+        ensure(
+            batch_ok,
+            "batch_size",
+            self.batch_size,
+            "must be positive and at most buffer_size",
+        )?;
         for (field, v) in [
+            ("noise_std", self.noise_std),
             ("target_noise_std", self.target_noise_std),
             ("target_noise_clip", self.target_noise_clip),
             ("preactivation_penalty", self.preactivation_penalty),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(RlError::Config {
-                    field,
-                    value: v.to_string(),
-                    rule: "must be finite and not negative",
-                });
-            }
+            check_non_negative(field, v)?;
         }
-        if self.policy_delay == 0 {
-            return Err(RlError::Config {
-                field: "policy_delay",
-                value: "0".into(),
-                rule: "must be at least 1",
-            });
-        }
+        ensure(
+            self.policy_delay > 0,
+            "policy_delay",
+            self.policy_delay,
+            "must be at least 1",
+        )?;
         Ok(())
     }
 }

@@ -56,41 +56,47 @@ pub(crate) fn check_loss(what: &'static str, value: f64, step: u64) -> Result<()
     }
 }
 
-/// `Ok` when `v` is finite and positive, else a [`RlError::Config`] naming `field`.
-pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), RlError> {
-    if v.is_finite() && v > 0.0 {
+/// `Ok` when `ok`, else a [`RlError::Config`] naming `field`, its `value` and the `rule` it
+/// breaks: the one shape of every configuration check.
+pub(crate) fn ensure(
+    ok: bool,
+    field: &'static str,
+    value: impl std::fmt::Display,
+    rule: &'static str,
+) -> Result<(), RlError> {
+    if ok {
         Ok(())
     } else {
         Err(RlError::Config {
             field,
-            value: v.to_string(),
-            rule: "must be finite and positive",
+            value: value.to_string(),
+            rule,
         })
     }
+}
+
+/// `Ok` when `v` is finite and positive, else a [`RlError::Config`] naming `field`.
+pub(crate) fn check_positive(field: &'static str, v: f64) -> Result<(), RlError> {
+    ensure(v.is_finite() && v > 0.0, field, v, "must be finite and positive")
+}
+
+/// `Ok` when `v` is finite and not negative.
+pub(crate) fn check_non_negative(field: &'static str, v: f64) -> Result<(), RlError> {
+    ensure(v.is_finite() && v >= 0.0, field, v, "must be finite and not negative")
 }
 
 /// `Ok` when `v` lies in `[0, 1]`.
 pub(crate) fn check_unit(field: &'static str, v: f64) -> Result<(), RlError> {
-    if (0.0..=1.0).contains(&v) {
-        Ok(())
-    } else {
-        Err(RlError::Config {
-            field,
-            value: v.to_string(),
-            rule: "must lie in [0, 1]",
-        })
-    }
+    ensure((0.0..=1.0).contains(&v), field, v, "must lie in [0, 1]")
 }
 
 /// `Ok` when every width is positive and there is at least one.
 pub(crate) fn check_hidden(hidden: &[usize]) -> Result<(), RlError> {
-    if hidden.is_empty() || hidden.contains(&0) {
-        Err(RlError::Config {
-            field: "hidden",
-            value: format!("{hidden:?}"),
-            rule: "must list at least one positive width",
-        })
-    } else {
-        Ok(())
-    }
+    let ok = !hidden.is_empty() && !hidden.contains(&0);
+    ensure(
+        ok,
+        "hidden",
+        format!("{hidden:?}"),
+        "must list at least one positive width",
+    )
 }

@@ -57,8 +57,8 @@ impl Mlp {
 pub struct GaussianActor {
     net: Mlp,
     act_dim: usize,
-    log_std_min: f64,
-    log_std_max: f64,
+    /// The clamp of the log-std head, (min, max).
+    log_std: (f64, f64),
 }
 
 impl GaussianActor {
@@ -74,18 +74,13 @@ impl GaussianActor {
         Self {
             net: Mlp::new(&sizes(obs_dim, hidden, 2 * act_dim), device, rng),
             act_dim,
-            log_std_min: log_std.0,
-            log_std_max: log_std.1,
+            log_std,
         }
     }
 
     /// Mean and clamped log-std, each `[batch, act]`.
     pub fn distribution(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        gaussian_head(
-            self.net.forward(obs),
-            self.act_dim,
-            (self.log_std_min, self.log_std_max),
-        )
+        gaussian_head(self.net.forward(obs), self.act_dim, self.log_std)
     }
 }
 
@@ -185,8 +180,8 @@ fn relu_chain<L, const D: usize>(layers: &[L], x: Tensor<D>, layer: impl Fn(&L, 
 pub struct SquashedGaussian {
     net: StackedMlp,
     act_dim: usize,
-    log_std_min: f64,
-    log_std_max: f64,
+    /// The clamp of the log-std head, (min, max).
+    log_std: (f64, f64),
 }
 
 impl SquashedGaussian {
@@ -205,18 +200,13 @@ impl SquashedGaussian {
         Self {
             net: StackedMlp::from_draws(&sizes, &nets, device),
             act_dim,
-            log_std_min: log_std.0,
-            log_std_max: log_std.1,
+            log_std,
         }
     }
 
     /// Mean and clamped log-std, each `[members, batch, act]`.
     pub fn distribution(&self, obs: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
-        gaussian_head(
-            self.net.forward(obs),
-            self.act_dim,
-            (self.log_std_min, self.log_std_max),
-        )
+        gaussian_head(self.net.forward(obs), self.act_dim, self.log_std)
     }
 
     /// A reparameterized sample `a = tanh(mean + std ε)` with its log-probability

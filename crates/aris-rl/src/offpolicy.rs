@@ -175,23 +175,24 @@ impl Core {
 
 /// Ok for a non-empty list of distinct seeds.
 pub(crate) fn check_seeds(seeds: &[u64]) -> Result<(), RlError> {
-    if seeds.is_empty() {
-        return Err(RlError::Config {
-            field: "seeds",
-            value: "[]".into(),
-            rule: "a population needs at least one member",
-        });
-    }
+    use crate::error::ensure;
+    ensure(
+        !seeds.is_empty(),
+        "seeds",
+        "[]",
+        "a population needs at least one member",
+    )?;
     let mut sorted = seeds.to_vec();
     sorted.sort_unstable();
-    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
-        return Err(RlError::Config {
-            field: "seeds",
-            value: w[0].to_string(),
-            rule: "must be distinct (two members with one seed would be one run twice)",
-        });
+    match sorted.windows(2).find(|w| w[0] == w[1]) {
+        Some(w) => ensure(
+            false,
+            "seeds",
+            w[0],
+            "must be distinct (two members with one seed would be one run twice)",
+        ),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The per-member values of a `[members, 1, 1]` (or any) tensor on the host, as f64.

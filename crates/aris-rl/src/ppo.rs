@@ -151,34 +151,23 @@ impl std::fmt::Debug for Ppo {
 impl PpoConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), RlError> {
-        use crate::error::{check_hidden, check_positive, check_unit};
+        use crate::error::{check_hidden, check_non_negative, check_positive, check_unit, ensure};
         check_positive("lr", self.lr)?;
-        check_unit("gamma", self.gamma)?;
-        check_unit("gae_lambda", self.gae_lambda)?;
+        for (field, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
+            check_unit(field, v)?;
+        }
         check_positive("clip", self.clip)?;
         check_hidden(&self.hidden)?;
-        if self.n_steps == 0 || self.batch_size == 0 || self.batch_size > self.n_steps {
-            return Err(RlError::Config {
-                field: "batch_size",
-                value: self.batch_size.to_string(),
-                rule: "must be positive and at most n_steps",
-            });
-        }
-        if self.n_epochs == 0 {
-            return Err(RlError::Config {
-                field: "n_epochs",
-                value: "0".into(),
-                rule: "must be at least 1",
-            });
-        }
+        let batch_ok = self.n_steps > 0 && self.batch_size > 0 && self.batch_size <= self.n_steps;
+        ensure(
+            batch_ok,
+            "batch_size",
+            self.batch_size,
+            "must be positive and at most n_steps",
+        )?;
+        ensure(self.n_epochs > 0, "n_epochs", self.n_epochs, "must be at least 1")?;
         for (field, v) in [("vf_coef", self.vf_coef), ("ent_coef", self.ent_coef)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(RlError::Config {
-                    field,
-                    value: v.to_string(),
-                    rule: "must be finite and not negative",
-                });
-            }
+            check_non_negative(field, v)?;
         }
         Ok(())
     }

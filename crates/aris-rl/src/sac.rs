@@ -148,41 +148,33 @@ impl Default for SacConfig {
 impl SacConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), RlError> {
-        use crate::error::{check_hidden, check_positive, check_unit};
-        check_positive("lr_actor", self.lr_actor)?;
-        check_positive("lr_critic", self.lr_critic)?;
-        check_positive("lr_alpha", self.lr_alpha)?;
+        use crate::error::{check_hidden, check_positive, check_unit, ensure};
+        for (field, v) in [
+            ("lr_actor", self.lr_actor),
+            ("lr_critic", self.lr_critic),
+            ("lr_alpha", self.lr_alpha),
+        ] {
+            check_positive(field, v)?;
+        }
         check_positive("init_alpha", self.init_alpha)?;
         check_unit("gamma", self.gamma)?;
-        if !(self.tau > 0.0 && self.tau <= 1.0) {
-            return Err(RlError::Config {
-                field: "tau",
-                value: self.tau.to_string(),
-                rule: "must lie in (0, 1]",
-            });
-        }
-        if self.batch_size == 0 {
-            return Err(RlError::Config {
-                field: "batch_size",
-                value: "0".into(),
-                rule: "must be at least 1",
-            });
-        }
-        if self.buffer_size < self.batch_size {
-            return Err(RlError::Config {
-                field: "buffer_size",
-                value: self.buffer_size.to_string(),
-                rule: "must be at least batch_size",
-            });
-        }
+        ensure(self.tau > 0.0 && self.tau <= 1.0, "tau", self.tau, "must lie in (0, 1]")?;
+        ensure(self.batch_size > 0, "batch_size", self.batch_size, "must be at least 1")?;
+        let buffer = self.buffer_size;
+        ensure(
+            buffer >= self.batch_size,
+            "buffer_size",
+            buffer,
+            "must be at least batch_size",
+        )?;
         check_hidden(&self.hidden)?;
-        if !(0.0..1.0).contains(&self.noise_correlation) {
-            return Err(RlError::Config {
-                field: "noise_correlation",
-                value: self.noise_correlation.to_string(),
-                rule: "must lie in [0, 1)",
-            });
-        }
+        let rho = self.noise_correlation;
+        ensure(
+            (0.0..1.0).contains(&rho),
+            "noise_correlation",
+            rho,
+            "must lie in [0, 1)",
+        )?;
         Ok(())
     }
 }
