@@ -275,6 +275,39 @@ pub struct CurveRow {
     pub smoothed_return: f64,
 }
 
+/// One periodic evaluation of a training seed of a figure's point (`results/{id}/{id}_evals.csv`):
+/// its run's `evals.csv` row ([`EvalPoint`], on the selection seeds), keyed like [`SeedRow`], so
+/// that the report can say of an infeasible seed whether any of its checkpoints was feasible.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SeedEvalRow {
+    /// Figure id.
+    pub figure: String,
+    /// Series.
+    pub series: String,
+    /// Swept value.
+    #[serde(serialize_with = "float")]
+    pub x: f64,
+    /// The training seed.
+    pub seed: u64,
+    /// Environment steps trained when evaluated.
+    pub step: u64,
+    /// Mean return over the selection episodes (what `best.ckpt` maximizes).
+    #[serde(serialize_with = "float")]
+    pub mean_return: f64,
+    /// Mean Σ sum-rate, bit/s/Hz.
+    #[serde(serialize_with = "float")]
+    pub mean_sum_rate: f64,
+    /// Mean violations per episode.
+    #[serde(serialize_with = "float")]
+    pub mean_violations: f64,
+    /// Mean energy of all ARIS per episode, J.
+    #[serde(serialize_with = "float")]
+    pub mean_energy_j: f64,
+    /// Whether this checkpoint kept the limits on the selection seeds (the feasibility rule of
+    /// the figures).
+    pub feasible: bool,
+}
+
 /// The one row of a cached reference evaluation (`results/refs/{key}.csv`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub(crate) struct ReferenceCacheRow {

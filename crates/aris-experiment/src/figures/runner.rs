@@ -7,8 +7,8 @@ use crate::budget::Budget;
 use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
-use crate::rows::{CurveRow, FigureRow, SeedRow, TrajectoryRow, read_rows, write_rows};
-use crate::run::{EVAL_TRAJECTORY, METRICS, SUMMARY, Start, read_metrics, read_summary, train_many};
+use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, TrajectoryRow, read_rows, write_rows};
+use crate::run::{EVAL_TRAJECTORY, EVALS, METRICS, SUMMARY, Start, read_evals, read_metrics, read_summary, train_many};
 use crate::stats;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -111,10 +111,11 @@ pub fn run_figure(
     }
     let out_dir = results.join(fig.id.as_str());
     std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
-    let (rows, seed_rows) = evaluate_points(fig, budget, results, log)?;
+    let (rows, seed_rows, eval_rows) = evaluate_points(fig, budget, results, log)?;
     let csv = figure_csv(results, fig.id);
     write_rows(&csv, &rows)?;
     write_rows(&seeds_csv(results, fig.id), &seed_rows)?;
+    write_rows(&evals_csv(results, fig.id), &eval_rows)?;
     let stem = out_dir.join(fig.id.as_str());
     let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
     match fig.kind {
@@ -174,16 +175,20 @@ pub fn feasible(mean_violations: f64, mean_energy_j: f64, config: &RunConfig) ->
     mean_violations <= 0.1 && mean_energy_j <= budget
 }
 
-/// The figure's rows and its seeds' rows: each run's evaluation from its summary, each
-/// reference evaluated (or read from its cache).
+/// A figure's rows, its seeds' rows and their periodic evaluations.
+type Evaluated = (Vec<FigureRow>, Vec<SeedRow>, Vec<SeedEvalRow>);
+
+/// The figure's rows, its seeds' rows and their periodic evaluations: each run's evaluation
+/// from its summary, each reference evaluated (or read from its cache).
 fn evaluate_points(
     fig: &Figure,
     budget: Budget,
     results: &Path,
     log: &(dyn Fn(&str) + Sync),
-) -> Result<(Vec<FigureRow>, Vec<SeedRow>), ExpError> {
+) -> Result<Evaluated, ExpError> {
     let mut rows = Vec::new();
     let mut seed_rows = Vec::new();
+    let mut eval_rows = Vec::new();
     for p in &fig.points {
         let row = match &p.source {
             Source::Runs(configs) => {
@@ -226,6 +231,20 @@ fn evaluate_points(
                         wall_time_s: s.wall_time_s,
                         source: format!("runs/{}", run_key(c)),
                     });
+                    for e in read_evals(&dir.join(EVALS))? {
+                        eval_rows.push(SeedEvalRow {
+                            figure: fig.id.to_string(),
+                            series: p.series.to_string(),
+                            x: p.x,
+                            seed: c.run.seed,
+                            step: e.step,
+                            mean_return: e.mean_return,
+                            mean_sum_rate: e.mean_sum_rate,
+                            mean_violations: e.mean_violations,
+                            mean_energy_j: e.mean_energy_j,
+                            feasible: feasible(e.mean_violations, e.mean_energy_j, c),
+                        });
+                    }
                 }
                 let seeds = &seed_rows[first..];
                 let of = |f: fn(&SeedRow) -> f64| stats::mean(&seeds.iter().map(f).collect::<Vec<_>>());
@@ -275,7 +294,7 @@ fn evaluate_points(
         };
         rows.push(row);
     }
-    Ok((rows, seed_rows))
+    Ok((rows, seed_rows, eval_rows))
 }
 
 /// Reads a figure's CSV back (columns by name).
@@ -296,4 +315,10 @@ pub fn curves_csv(results: &Path, id: FigureId) -> PathBuf {
 /// `results/{id}/{id}_seeds.csv`: one row per training seed of every learned point.
 pub fn seeds_csv(results: &Path, id: FigureId) -> PathBuf {
     results.join(id.as_str()).join(format!("{id}_seeds.csv"))
+}
+
+/// `results/{id}/{id}_evals.csv`: every periodic evaluation of every training seed of a learned
+/// point (on the selection seeds).
+pub fn evals_csv(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join(format!("{id}_evals.csv"))
 }

@@ -9,8 +9,8 @@
 //! claim without a verdict, never a guess.
 
 use crate::config::{Algo, PAPER_STEPS};
-use crate::figures::{Arm, FigureId, SAC_PER, SAC_PER_FIXED, Series, curves_csv, figure_csv, seeds_csv};
-use crate::rows::{CurveRow, FigureRow, SeedRow, read_rows};
+use crate::figures::{Arm, FigureId, SAC_PER, SAC_PER_FIXED, Series, curves_csv, evals_csv, figure_csv, seeds_csv};
+use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, read_rows};
 use crate::stats::{self, BOOTSTRAP_REPS, Interval, Verdict};
 use aris_env::references::Reference;
 use aris_env::{PhaseDesign, Scheme};
@@ -55,6 +55,7 @@ const SEED: u64 = 21;
 struct Data {
     rows: Vec<FigureRow>,
     seeds: Vec<SeedRow>,
+    evals: Vec<SeedEvalRow>,
 }
 
 /// A series' scores at one point: the seeds' values (a reference: its one value).
@@ -70,6 +71,7 @@ impl Data {
         Some(Self {
             rows: read_rows(&figure_csv(results, id)).ok()?,
             seeds: read_rows(&seeds_csv(results, id)).unwrap_or_default(),
+            evals: read_rows(&evals_csv(results, id)).unwrap_or_default(),
         })
     }
 
@@ -566,14 +568,48 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     out
 }
 
-/// Every infeasible point of the figures under `results`: figure, series, x, violations and
-/// energy, for the report's list.
-pub fn infeasible_points(results: &Path) -> Vec<(FigureId, FigureRow)> {
-    FigureId::ALL
-        .into_iter()
-        .filter_map(|id| Data::load(results, id).map(|d| (id, d)))
-        .flat_map(|(id, d)| d.rows.into_iter().filter(|r| !r.feasible).map(move |r| (id, r)))
-        .collect()
+/// An infeasible point of a figure, for the report's list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasible {
+    /// The figure.
+    pub figure: FigureId,
+    /// The point.
+    pub row: FigureRow,
+    /// Each infeasible seed of a learned point: (seed, its feasible periodic evaluations, all
+    /// of them). None feasible means no checkpoint of the run kept the limits on the selection
+    /// seeds (the learner, not the choice of `best.ckpt`); some feasible means the choice by
+    /// return passed over a feasible checkpoint.
+    pub seeds: Vec<(u64, usize, usize)>,
+}
+
+/// Every infeasible point of the figures under `results`, with its infeasible seeds' periodic
+/// evaluations (`{id}_evals.csv`).
+pub fn infeasible_points(results: &Path) -> Vec<Infeasible> {
+    let mut out = Vec::new();
+    for id in FigureId::ALL {
+        let Some(d) = Data::load(results, id) else { continue };
+        for row in d.rows.iter().filter(|r| !r.feasible) {
+            let seeds = d
+                .seeds
+                .iter()
+                .filter(|s| s.series == row.series && s.x == row.x && !s.feasible)
+                .map(|s| {
+                    let evals: Vec<&SeedEvalRow> = d
+                        .evals
+                        .iter()
+                        .filter(|e| e.series == s.series && e.x == s.x && e.seed == s.seed)
+                        .collect();
+                    (s.seed, evals.iter().filter(|e| e.feasible).count(), evals.len())
+                })
+                .collect();
+            out.push(Infeasible {
+                figure: id,
+                row: row.clone(),
+                seeds,
+            });
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -691,9 +727,29 @@ mod tests {
             .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("beats random phase"))
             .unwrap();
         assert_eq!(r.measured, NO_FEASIBLE, "{r:?}");
+        // Seed 1 at fig6's infeasible N = 80 had one feasible checkpoint of three; seed 2 none.
+        let eval = |seed: u64, step: u64, feasible: bool| SeedEvalRow {
+            figure: "fig6".into(),
+            series: sac.clone(),
+            x: 80.0,
+            seed,
+            step,
+            feasible,
+            ..Default::default()
+        };
+        let evals = [
+            eval(1, 100, false),
+            eval(1, 200, true),
+            eval(1, 300, false),
+            eval(2, 100, false),
+            eval(2, 200, false),
+        ];
+        crate::rows::write_rows(&evals_csv(&dir, FigureId::Fig6), &evals).unwrap();
         let bad = infeasible_points(&dir);
         assert_eq!(bad.len(), 4);
-        assert_eq!((bad[0].0, bad[0].1.x), (FigureId::Fig6, 80.0));
+        assert_eq!((bad[0].figure, bad[0].row.x), (FigureId::Fig6, 80.0));
+        assert_eq!(&bad[0].seeds[..2], &[(1, 1, 3), (2, 0, 2)], "{:?}", bad[0]);
+        assert_eq!(bad[0].seeds[2], (3, 0, 0), "a seed without evaluations");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

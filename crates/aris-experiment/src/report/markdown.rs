@@ -50,11 +50,28 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
           Schemes are compared within one design.\n";
     let bad = infeasible_points(results);
     if !bad.is_empty() {
-        s += "\n### Infeasible points\n\n| figure | series | x | violations per episode | energy (J) |\n|---|---|---|---|---|\n";
-        for (id, r) in &bad {
+        s += "\n### Infeasible points\n\nThe last column gives each infeasible seed of a point as *seed: feasible / all* of \
+              its run's periodic evaluations (on the selection seeds, `{id}_evals.csv`). *0 / n* means no checkpoint \
+              of that run kept the limits: the learner did not find a feasible policy at this budget, and no choice \
+              of checkpoint would help. *k / n* with k > 0 means the choice of `best.ckpt` by return passed over a \
+              feasible checkpoint.\n\n\
+              | figure | series | x | violations per episode | energy (J) | infeasible seeds: feasible / all evaluations |\n\
+              |---|---|---|---|---|---|\n";
+        for p in &bad {
+            let r = &p.row;
+            let seeds: Vec<String> = p
+                .seeds
+                .iter()
+                .map(|(seed, ok, n)| format!("{seed}: {ok} / {n}"))
+                .collect();
+            let seeds = if seeds.is_empty() {
+                "—".to_string()
+            } else {
+                seeds.join(", ")
+            };
             s += &format!(
-                "| {id} | {} | {} | {:.2} | {:.0} |\n",
-                r.series, r.x, r.mean_violations, r.mean_energy_j
+                "| {} | {} | {} | {:.2} | {:.0} | {seeds} |\n",
+                p.figure, r.series, r.x, r.mean_violations, r.mean_energy_j
             );
         }
     }
@@ -183,7 +200,7 @@ mod tests {
         assert!(report.contains("### fig8\n\nNot built yet."));
         assert!(report.contains("### Infeasible points"));
         assert!(
-            report.contains("| fig6 | SAC-PER / proposed + optimized phases | 40 | 2.50 | 8000 |"),
+            report.contains("| fig6 | SAC-PER / proposed + optimized phases | 40 | 2.50 | 8000 | — |"),
             "{report}"
         );
         assert!(!report.contains("At the paper budget"), "no paper-budget figure yet");

@@ -5,5 +5,5 @@ mod claims;
 pub mod generated;
 mod markdown;
 
-pub use claims::{Claim, claims, infeasible_points};
+pub use claims::{Claim, Infeasible, claims, infeasible_points};
 pub use markdown::reproduction;
