@@ -36,6 +36,14 @@ pub struct RunSettings {
     pub eval_every_steps: u64,
     /// Episodes of each periodic evaluation.
     pub selection_episodes: usize,
+    /// Choose `best.ckpt` among the periodic evaluations that keep the limits first (at most
+    /// 0.1 violations per episode, energy within the budget, on the selection seeds), by mean
+    /// return among those, and by return alone only while none does. Off (the default): by mean
+    /// return alone, which charges a violation its penalty and no more. The choice does not feed
+    /// back into training. Written to a run's `config.toml` only when set, so it keys no run
+    /// that leaves it off.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub select_feasible_first: bool,
     /// Accept environment values outside their documented physical ranges
     /// (`aris_env::PLAUSIBLE_RANGES`; `cargo xtask train --allow-unphysical`). Written to a
     /// run's `config.toml` only when set, so it keys no run that leaves it off.
@@ -66,6 +74,7 @@ impl Default for RunSettings {
             flush_denormals: true,
             eval_every_steps: 0,
             selection_episodes: 3,
+            select_feasible_first: false,
             allow_unphysical: false,
         }
     }

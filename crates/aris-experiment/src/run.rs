@@ -76,6 +76,22 @@ pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
 pub(crate) const POLICY: &str = "policy.ckpt";
 pub(crate) const EVALS: &str = "evals.csv";
 
+/// Whether the periodic evaluation `point` beats every earlier one of its run (`earlier`), so
+/// that its checkpoint becomes `best.ckpt`: by mean return, or with
+/// `run.select_feasible_first` by (feasible, mean return) in that order.
+pub(crate) fn is_new_best(point: &EvalPoint, earlier: &[EvalPoint], config: &RunConfig) -> bool {
+    let rank = |e: &EvalPoint| {
+        let feasible =
+            config.run.select_feasible_first && crate::figures::feasible(e.mean_violations, e.mean_energy_j, config);
+        (feasible, e.mean_return)
+    };
+    let (f, r) = rank(point);
+    earlier.iter().all(|b| {
+        let (fb, rb) = rank(b);
+        (f && !fb) || (f == fb && r > rb)
+    })
+}
+
 /// Reads `evals.csv` (empty when the file does not exist).
 pub fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, ExpError> {
     if !path.exists() {
@@ -597,7 +613,7 @@ fn train_group(
                     mean_violations: e.mean_violations,
                     mean_energy_j: e.mean_energy_j,
                 };
-                if evals[i].iter().all(|b| point.mean_return > b.mean_return) {
+                if is_new_best(&point, &evals[i], &config) {
                     agent.save_member(i, &runs[i].run_dir.join(BEST_CHECKPOINT))?;
                 }
                 evals[i].push(point);
@@ -852,5 +868,50 @@ mod tests {
         assert_eq!(civil_from_days(19_722), (2023, 12, 31));
         assert_eq!(civil_from_days(20_801), (2026, 12, 14));
         assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+    }
+
+    #[test]
+    fn best_checkpoint_by_return_or_feasible_first() {
+        let eval = |mean_return: f64, mean_violations: f64| EvalPoint {
+            mean_return,
+            mean_violations,
+            mean_energy_j: 8000.0,
+            ..Default::default()
+        };
+        // A checkpoint 200 ahead with two wall slots per episode, then a feasible one.
+        let history = [eval(3700.0, 2.0)];
+        let feasible = eval(3600.0, 0.0);
+        let mut c = RunConfig::default();
+        assert!(!is_new_best(&feasible, &history, &c), "by return, the paper's rule");
+        assert!(is_new_best(&eval(3800.0, 2.0), &history, &c));
+        c.run.select_feasible_first = true;
+        assert!(is_new_best(&feasible, &history, &c), "feasible first");
+        let history = [eval(3700.0, 2.0), feasible];
+        assert!(
+            !is_new_best(&eval(3900.0, 1.0), &history, &c),
+            "an infeasible one never beats a feasible one"
+        );
+        assert!(
+            is_new_best(&eval(3650.0, 0.1), &history, &c),
+            "0.1 violations per episode is feasible"
+        );
+        assert!(!is_new_best(&eval(3550.0, 0.0), &history, &c));
+        let over_budget = EvalPoint {
+            mean_energy_j: c.env.uav.energy_budget_j + 1.0,
+            ..eval(3650.0, 0.0)
+        };
+        assert!(
+            !is_new_best(&over_budget, &history, &c),
+            "over the energy budget is infeasible"
+        );
+        // While none is feasible, by return.
+        assert!(is_new_best(&eval(3800.0, 3.0), &[eval(3700.0, 2.0)], &c));
+        assert!(
+            is_new_best(&eval(1.0, 0.0), &[], &c),
+            "the first evaluation is the best so far"
+        );
+        // Off, it keys no run: config.toml does not mention it.
+        assert!(!RunConfig::default().to_toml_string().contains("select_feasible_first"));
+        assert!(c.to_toml_string().contains("select_feasible_first = true"));
     }
 }
