@@ -6,7 +6,7 @@
 //! result depends on, so a cached result is reused only where recomputing it would give the
 //! same numbers.
 
-use super::catalog::{Figure, Source};
+use super::catalog::{Figure, Point, Source};
 use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::policy_eval::eval_seeds;
@@ -185,13 +185,21 @@ pub(crate) fn finished(dir: &Path) -> bool {
 
 /// The training runs of `fig` that have not finished, without duplicates.
 pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
-    let mut out: Vec<(PathBuf, RunConfig)> = Vec::new();
+    missing_points(fig, results)
+        .into_iter()
+        .map(|(dir, c, _)| (dir, c.clone()))
+        .collect()
+}
+
+/// [`missing_runs`] with the point each run belongs to (its first, where several share it).
+pub(crate) fn missing_points<'f>(fig: &'f Figure, results: &Path) -> Vec<(PathBuf, &'f RunConfig, &'f Point)> {
+    let mut out: Vec<(PathBuf, &RunConfig, &Point)> = Vec::new();
     for p in &fig.points {
         if let Source::Runs(configs) = &p.source {
             for c in configs {
                 let dir = run_dir(results, c);
-                if !finished(&dir) && !out.iter().any(|(d, _)| *d == dir) {
-                    out.push((dir, c.clone()));
+                if !finished(&dir) && !out.iter().any(|(d, ..)| *d == dir) {
+                    out.push((dir, c, p));
                 }
             }
         }

@@ -1,8 +1,8 @@
 //! The cost of what is missing, before the spend (`cargo xtask reproduce --plan`): per figure
 //! the runs still to train and their estimated core-hours from measured training speeds.
 
-use super::cache::{finished, run_dir};
-use super::catalog::{Figure, FigureId, Source};
+use super::cache::missing_points;
+use super::catalog::{Figure, FigureId};
 use super::seeds_csv;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
@@ -153,18 +153,14 @@ pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds, past: &PastCosts) 
                 core_hours: 0.0,
                 from_tables: 0,
             };
-            for p in &f.points {
-                let Source::Runs(configs) = &p.source else { continue };
-                for c in configs {
-                    let dir = run_dir(results, c);
-                    if finished(&dir) || !seen.insert(dir) {
-                        continue;
-                    }
-                    row.runs += 1;
-                    let recorded = past.run_seconds(f.id, &p.series.to_string(), p.x, c.run.steps);
-                    row.from_tables += usize::from(recorded.is_some());
-                    row.core_hours += recorded.unwrap_or_else(|| speeds.run_seconds(c)) / 3600.0;
+            for (dir, c, p) in missing_points(f, results) {
+                if !seen.insert(dir) {
+                    continue;
                 }
+                row.runs += 1;
+                let recorded = past.run_seconds(f.id, &p.series.to_string(), p.x, c.run.steps);
+                row.from_tables += usize::from(recorded.is_some());
+                row.core_hours += recorded.unwrap_or_else(|| speeds.run_seconds(c)) / 3600.0;
             }
             row
         })
