@@ -31,7 +31,8 @@ pub struct RunSettings {
     pub flush_denormals: bool,
     /// Every this many steps (0: never) the deterministic policy is evaluated on
     /// `selection_episodes` fading seeds from `SELECTION_SEED_BASE` (outside both the training
-    /// and the evaluation seeds); the best mean return so far is kept as `best.ckpt`, and
+    /// and the evaluation seeds); the best mean return so far is kept as `best.ckpt` (see
+    /// `select_feasible_first`), and
     /// `cargo xtask eval` evaluates that one unless told `--last` (SB3's EvalCallback).
     pub eval_every_steps: u64,
     /// Episodes of each periodic evaluation.

@@ -75,7 +75,7 @@ pub struct EvalPoint {
     pub step: u64,
     /// Episodes trained.
     pub episode: u64,
-    /// Mean return over the selection episodes (what `best.ckpt` maximizes).
+    /// Mean return over the selection episodes (what `best.ckpt` maximizes, by default).
     #[serde(serialize_with = "float")]
     pub mean_return: f64,
     /// Mean Σ sum-rate, bit/s/Hz.
@@ -291,7 +291,7 @@ pub struct SeedEvalRow {
     pub seed: u64,
     /// Environment steps trained when evaluated.
     pub step: u64,
-    /// Mean return over the selection episodes (what `best.ckpt` maximizes).
+    /// Mean return over the selection episodes (what `best.ckpt` maximizes, by default).
     #[serde(serialize_with = "float")]
     pub mean_return: f64,
     /// Mean Σ sum-rate, bit/s/Hz.

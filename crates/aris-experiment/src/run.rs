@@ -897,7 +897,7 @@ mod tests {
         );
         assert!(!is_new_best(&eval(3550.0, 0.0), &history, &c));
         let over_budget = EvalPoint {
-            mean_energy_j: c.env.uav.energy_budget_j + 1.0,
+            mean_energy_j: c.env.uav.energy_budget_j * c.env.scheme.n_aris as f64 + 1.0,
             ..eval(3650.0, 0.0)
         };
         assert!(

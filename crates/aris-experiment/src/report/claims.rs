@@ -577,8 +577,8 @@ pub struct Infeasible {
     pub row: FigureRow,
     /// Each infeasible seed of a learned point: (seed, its feasible periodic evaluations, all
     /// of them). None feasible means no checkpoint of the run kept the limits on the selection
-    /// seeds (the learner, not the choice of `best.ckpt`); some feasible means the choice by
-    /// return passed over a feasible checkpoint.
+    /// seeds (the learner, not the choice of `best.ckpt`); some feasible means a choice that
+    /// puts feasibility first might have kept a feasible one.
     pub seeds: Vec<(u64, usize, usize)>,
 }
 
@@ -750,6 +750,8 @@ mod tests {
         assert_eq!((bad[0].figure, bad[0].row.x), (FigureId::Fig6, 80.0));
         assert_eq!(&bad[0].seeds[..2], &[(1, 1, 3), (2, 0, 2)], "{:?}", bad[0]);
         assert_eq!(bad[0].seeds[2], (3, 0, 0), "a seed without evaluations");
+        let report = crate::report::reproduction(&dir, crate::Budget::Smoke, "../results/", None);
+        assert!(report.contains("| 1: 1 / 3, 2: 0 / 2, 3: no evaluations,"), "{report}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

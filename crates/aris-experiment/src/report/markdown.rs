@@ -53,8 +53,8 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
         s += "\n### Infeasible points\n\nThe last column gives each infeasible seed of a point as *seed: feasible / all* of \
               its run's periodic evaluations (on the selection seeds, `{id}_evals.csv`). *0 / n* means no checkpoint \
               of that run kept the limits: the learner did not find a feasible policy at this budget, and no choice \
-              of checkpoint would help. *k / n* with k > 0 means the choice of `best.ckpt` by return passed over a \
-              feasible checkpoint.\n\n\
+              of checkpoint would help. *k / n* with k > 0 means some checkpoint kept them on the selection seeds, \
+              so choosing `best.ckpt` among those first (`run.select_feasible_first`) might make the seed feasible.\n\n\
               | figure | series | x | violations per episode | energy (J) | infeasible seeds: feasible / all evaluations |\n\
               |---|---|---|---|---|---|\n";
         for p in &bad {
@@ -62,7 +62,10 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
             let seeds: Vec<String> = p
                 .seeds
                 .iter()
-                .map(|(seed, ok, n)| format!("{seed}: {ok} / {n}"))
+                .map(|&(seed, ok, n)| match n {
+                    0 => format!("{seed}: no evaluations"),
+                    _ => format!("{seed}: {ok} / {n}"),
+                })
                 .collect();
             let seeds = if seeds.is_empty() {
                 "—".to_string()
