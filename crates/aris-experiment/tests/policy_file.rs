@@ -3,7 +3,8 @@
 //! checkpoint's size, for every learner.
 
 use aris_env::references::CemOptions;
-use aris_experiment::{Algo, Budget, RunConfig, Start, evaluate_run, export_policy, train_to_end};
+use aris_experiment::figures::{FigureId, export_policies, policies_dir};
+use aris_experiment::{Algo, Budget, RunConfig, SeedRow, Start, evaluate_run, export_policy, train_to_end};
 
 #[test]
 fn a_policy_directory_evaluates_as_its_run() {
@@ -15,11 +16,16 @@ fn a_policy_directory_evaluates_as_its_run() {
         elites: 2,
         ..CemOptions::default()
     };
+    let mut seeds = Vec::new();
     for algo in [Algo::SacPer, Algo::Ddpg, Algo::Ppo] {
         let mut config = RunConfig::recipe(Budget::Smoke);
         config.run.algo = algo;
         config.run.steps = 600;
-        let run_dir = root.join(algo.name());
+        let run_dir = root.join("runs").join(algo.name());
+        seeds.push(SeedRow {
+            source: format!("runs/{}", algo.name()),
+            ..Default::default()
+        });
         train_to_end(Start::At {
             config: Box::new(config),
             run_dir: run_dir.clone(),
@@ -41,6 +47,22 @@ fn a_policy_directory_evaluates_as_its_run() {
             );
             assert!(5 * p < c, "{algo:?}: policy {p} B against checkpoint {c} B");
         }
+    }
+    // A paper-budget figure commits its seeds' policies under policies/{key}, rewritten whole.
+    let dir = policies_dir(&root, FigureId::Fig4a);
+    std::fs::create_dir_all(dir.join("stale")).unwrap();
+    export_policies(&root, FigureId::Fig4a, &seeds).unwrap();
+    assert!(!dir.join("stale").exists(), "an earlier build's policy does not stay");
+    // PPO's policy file is its whole state (no replay buffer to leave out), whose optimizer
+    // record burn writes in map order, so two exports of one PPO run differ in byte order.
+    assert!(dir.join("ppo").join("policy.ckpt").exists());
+    for algo in [Algo::SacPer, Algo::Ddpg] {
+        let exported = std::fs::read(dir.join(algo.name()).join("policy.ckpt")).unwrap();
+        let direct = std::fs::read(root.join(format!("{}-policy", algo.name())).join("policy.ckpt")).unwrap();
+        assert!(
+            exported == direct,
+            "{algo:?}: the figure's policy is the run's export, byte for byte"
+        );
     }
     std::fs::remove_dir_all(&root).unwrap();
 }

@@ -23,4 +23,7 @@ pub use catalog::{
     Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source, edited,
     figure,
 };
-pub use runner::{FigureResult, curves_csv, evals_csv, feasible, figure_csv, read_figure_csv, run_figure, seeds_csv};
+pub use runner::{
+    FigureResult, curves_csv, evals_csv, export_policies, feasible, figure_csv, policies_dir, read_figure_csv,
+    run_figure, seeds_csv,
+};

@@ -116,6 +116,9 @@ pub fn run_figure(
     write_rows(&csv, &rows)?;
     write_rows(&seeds_csv(results, fig.id), &seed_rows)?;
     write_rows(&evals_csv(results, fig.id), &eval_rows)?;
+    if budget == Budget::Paper {
+        export_policies(results, fig.id, &seed_rows)?;
+    }
     let stem = out_dir.join(fig.id.as_str());
     let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
     match fig.kind {
@@ -321,4 +324,27 @@ pub fn seeds_csv(results: &Path, id: FigureId) -> PathBuf {
 /// point (on the selection seeds).
 pub fn evals_csv(results: &Path, id: FigureId) -> PathBuf {
     results.join(id.as_str()).join(format!("{id}_evals.csv"))
+}
+
+/// `results/{id}/policies`: where a paper-budget figure's policies are committed.
+pub fn policies_dir(results: &Path, id: FigureId) -> PathBuf {
+    results.join(id.as_str()).join("policies")
+}
+
+/// Writes the policy of every training seed in `seeds` (its `best.ckpt`, the policy the figure
+/// evaluates) as the policy directory `results/{id}/policies/{key}`, where the seed row's
+/// `source` is `runs/{key}`: the run's `config.toml` and its actor alone, a few hundred KB at the
+/// paper's networks, which `cargo xtask eval` evaluates beside the references in seconds. The
+/// folder is rewritten whole, so no policy of an earlier build stays. Paper-budget figures do
+/// this when they are built.
+pub fn export_policies(results: &Path, id: FigureId, seeds: &[SeedRow]) -> Result<(), ExpError> {
+    let dir = policies_dir(results, id);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).map_err(|e| ExpError::io(&dir, e))?;
+    }
+    for s in seeds {
+        let key = s.source.strip_prefix("runs/").unwrap_or(&s.source);
+        crate::export_policy(&results.join(&s.source), &dir.join(key), false)?;
+    }
+    Ok(())
 }
