@@ -40,12 +40,19 @@ fn a_policy_directory_evaluates_as_its_run() {
             "{algo:?}: the policy file acts as the run's best checkpoint"
         );
         assert!(policy.policy.name.contains("policy file"), "{}", policy.policy.name);
-        if algo != Algo::Ppo {
-            let (p, c) = (
-                std::fs::metadata(&file).unwrap().len(),
-                std::fs::metadata(run_dir.join("best.ckpt")).unwrap().len(),
-            );
-            assert!(5 * p < c, "{algo:?}: policy {p} B against checkpoint {c} B");
+        let (p, c) = (
+            std::fs::metadata(&file).unwrap().len(),
+            std::fs::metadata(run_dir.join("best.ckpt")).unwrap().len(),
+        );
+        assert!(5 * p < c, "{algo:?}: policy {p} B against checkpoint {c} B");
+        if algo == Algo::Ppo {
+            // PPO's policy files were whole checkpoints before: such a directory still evaluates.
+            let old = root.join("ppo-policy-as-checkpoint");
+            std::fs::create_dir_all(&old).unwrap();
+            std::fs::copy(run_dir.join("config.toml"), old.join("config.toml")).unwrap();
+            std::fs::copy(run_dir.join("best.ckpt"), old.join("policy.ckpt")).unwrap();
+            let from_old = evaluate_run(&old, Some(2), &cem, false, None).unwrap();
+            assert_eq!(from_old.policy.evaluation, run.policy.evaluation);
         }
     }
     // A paper-budget figure commits its seeds' policies under policies/{key}, rewritten whole.
@@ -53,10 +60,7 @@ fn a_policy_directory_evaluates_as_its_run() {
     std::fs::create_dir_all(dir.join("stale")).unwrap();
     export_policies(&root, FigureId::Fig4a, &seeds).unwrap();
     assert!(!dir.join("stale").exists(), "an earlier build's policy does not stay");
-    // PPO's policy file is its whole state (no replay buffer to leave out), whose optimizer
-    // record burn writes in map order, so two exports of one PPO run differ in byte order.
-    assert!(dir.join("ppo").join("policy.ckpt").exists());
-    for algo in [Algo::SacPer, Algo::Ddpg] {
+    for algo in [Algo::SacPer, Algo::Ddpg, Algo::Ppo] {
         let exported = std::fs::read(dir.join(algo.name()).join("policy.ckpt")).unwrap();
         let direct = std::fs::read(root.join(format!("{}-policy", algo.name())).join("policy.ckpt")).unwrap();
         assert!(

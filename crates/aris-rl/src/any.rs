@@ -80,15 +80,14 @@ impl AnyAgent {
         })
     }
 
-    /// Writes member `member`'s policy file (atomically): SAC and DDPG their actor alone, PPO
-    /// (no replay) its whole checkpoint. [`AnyAgent::load_policy`] reads it back; every
-    /// deterministic action equals the member's.
+    /// Writes member `member`'s policy file (atomically): its actor alone.
+    /// [`AnyAgent::load_policy`] reads it back; every deterministic action equals the member's.
     pub fn save_policy(&self, member: usize, path: &Path) -> Result<(), RlError> {
         match self {
             AnyAgent::Sac(a) => a.save_policy(member, path),
             AnyAgent::Ddpg(a) => a.save_policy(member, path),
-            AnyAgent::Ppo(a) => a.save(path),
-            AnyAgent::Ppos(a) => a[member].save(path),
+            AnyAgent::Ppo(a) => a.save_policy(path),
+            AnyAgent::Ppos(a) => a[member].save_policy(path),
         }
     }
 
@@ -96,7 +95,7 @@ impl AnyAgent {
     pub fn load_policy(algo: Algo, path: &Path, backend: Backend) -> Result<Self, RlError> {
         Ok(match algo {
             Algo::SacPer | Algo::Sac => AnyAgent::Sac(Box::new(Sac::load_policy(path, backend)?)),
-            Algo::Ppo => AnyAgent::Ppo(Box::new(Ppo::load(path, backend)?)),
+            Algo::Ppo => AnyAgent::Ppo(Box::new(Ppo::load_policy(path, backend)?)),
             Algo::Ddpg => AnyAgent::Ddpg(Box::new(Ddpg::load_policy(path, backend)?)),
         })
     }

@@ -43,6 +43,10 @@ pub struct PpoConfig {
 /// The tag of a PPO checkpoint whose configuration is a named-field header ([`PpoHeader`]);
 /// the first format's tag, `ppo`, stored the fields by position.
 const PPO_JSON: &[u8] = b"ppo.json";
+/// The tag of a PPO policy file: the header and the actor alone (no value network, optimizer
+/// state or rollout). Earlier PPO policy files were whole checkpoints; [`Ppo::load_policy`]
+/// reads both.
+const PPO_POLICY: &[u8] = b"ppo.policy.v1";
 
 /// What a PPO checkpoint stores before the networks.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -329,14 +333,7 @@ impl Ppo {
     pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = Writer::new();
         w.bytes(PPO_JSON);
-        w.json(&PpoHeader {
-            config: self.config.clone(),
-            seed: self.config.seed,
-            obs_dim: self.obs_dim,
-            act_dim: self.act_dim,
-            steps: self.steps,
-            episodes: self.episodes,
-        });
+        w.json(&self.header());
         w.rng(&self.rng);
         w.module(&self.nets);
         write_optimizer(&mut w, &self.opt, path)?;
@@ -352,6 +349,52 @@ impl Ppo {
             w.f32s(v);
         }
         w.save(path)
+    }
+
+    /// Writes the policy file (atomically): the header and the actor alone, a third of the
+    /// networks and none of the optimizer state or rollout. [`Ppo::load_policy`] reads it back
+    /// and acts deterministically as this agent does; it cannot resume training.
+    pub fn save_policy(&self, path: &std::path::Path) -> Result<(), RlError> {
+        let mut w = Writer::new();
+        w.bytes(PPO_POLICY);
+        w.json(&self.header());
+        w.module(&self.nets.actor);
+        w.save(path)
+    }
+
+    /// Reads a policy file of [`Ppo::save_policy`], or a whole checkpoint (what PPO's policy
+    /// files were before).
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let mut r = Reader::open(path)?;
+        match r.bytes()?.as_slice() {
+            PPO_POLICY => {}
+            PPO_JSON | b"ppo" => return Self::load(path, backend),
+            _ => return Err(r.fail("not a PPO policy file")),
+        }
+        let header = r.json::<PpoHeader>()?;
+        let config = PpoConfig {
+            seed: header.seed,
+            ..header.config
+        };
+        let mut agent = Ppo::new(header.obs_dim, header.act_dim, config, backend)?;
+        agent.steps = header.steps;
+        agent.episodes = header.episodes;
+        let PpoNets { actor, value } = agent.nets;
+        let actor = r.module(actor, &agent.device)?;
+        agent.nets = PpoNets { actor, value };
+        Ok(agent)
+    }
+
+    /// What a checkpoint or policy file stores first.
+    fn header(&self) -> PpoHeader {
+        PpoHeader {
+            config: self.config.clone(),
+            seed: self.config.seed,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            steps: self.steps,
+            episodes: self.episodes,
+        }
     }
 
     /// Restores an agent saved by [`Ppo::save`].
