@@ -372,6 +372,16 @@ impl Ppo {
             _ => return Err(r.fail("not a PPO policy file")),
         }
         let header = r.json::<PpoHeader>()?;
+        let mut agent = Self::shell(header, backend)?;
+        let PpoNets { actor, value } = agent.nets;
+        let actor = r.module(actor, &agent.device)?;
+        agent.nets = PpoNets { actor, value };
+        Ok(agent)
+    }
+
+    /// A fresh agent with the configuration and counters of `header`, its networks and state
+    /// to be read.
+    fn shell(header: PpoHeader, backend: Backend) -> Result<Self, RlError> {
         let config = PpoConfig {
             seed: header.seed,
             ..header.config
@@ -379,9 +389,6 @@ impl Ppo {
         let mut agent = Ppo::new(header.obs_dim, header.act_dim, config, backend)?;
         agent.steps = header.steps;
         agent.episodes = header.episodes;
-        let PpoNets { actor, value } = agent.nets;
-        let actor = r.module(actor, &agent.device)?;
-        agent.nets = PpoNets { actor, value };
         Ok(agent)
     }
 
@@ -405,13 +412,7 @@ impl Ppo {
             b"ppo" => PpoHeader::read_positional(&mut r)?,
             _ => return Err(r.fail("not a PPO checkpoint")),
         };
-        let config = PpoConfig {
-            seed: header.seed,
-            ..header.config
-        };
-        let mut agent = Ppo::new(header.obs_dim, header.act_dim, config, backend)?;
-        agent.steps = header.steps;
-        agent.episodes = header.episodes;
+        let mut agent = Self::shell(header, backend)?;
         agent.rng = r.rng()?;
         agent.nets = r.module(agent.nets, &agent.device)?;
         agent.opt = read_adam(&mut r)?;
