@@ -52,6 +52,14 @@ pub struct RunSettings {
     pub allow_unphysical: bool,
 }
 
+/// Whether an evaluated policy keeps the limits: at most 0.1 violations per episode and no
+/// more energy than the budget of all ARIS (issue 21's feasibility rule; the figures mark a
+/// point by it, and `run.select_feasible_first` chooses `best.ckpt` by it).
+pub fn feasible(mean_violations: f64, mean_energy_j: f64, config: &RunConfig) -> bool {
+    let budget = config.env.uav.energy_budget_j * config.env.scheme.n_aris as f64;
+    mean_violations <= 0.1 && mean_energy_j <= budget
+}
+
 /// Fading seeds of evaluation episodes start here, far from the training episodes' seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_000;
 

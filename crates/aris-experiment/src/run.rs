@@ -80,16 +80,14 @@ pub(crate) const EVALS: &str = "evals.csv";
 /// that its checkpoint becomes `best.ckpt`: by mean return, or with
 /// `run.select_feasible_first` by (feasible, mean return) in that order.
 pub(crate) fn is_new_best(point: &EvalPoint, earlier: &[EvalPoint], config: &RunConfig) -> bool {
+    // Tuples order lexicographically; a NaN return compares as false, as it did before.
     let rank = |e: &EvalPoint| {
         let feasible =
-            config.run.select_feasible_first && crate::figures::feasible(e.mean_violations, e.mean_energy_j, config);
+            config.run.select_feasible_first && crate::config::feasible(e.mean_violations, e.mean_energy_j, config);
         (feasible, e.mean_return)
     };
-    let (f, r) = rank(point);
-    earlier.iter().all(|b| {
-        let (fb, rb) = rank(b);
-        (f && !fb) || (f == fb && r > rb)
-    })
+    let mine = rank(point);
+    earlier.iter().all(|b| mine > rank(b))
 }
 
 /// Reads `evals.csv` (empty when the file does not exist).

@@ -4,7 +4,6 @@
 use super::cache::{missing_runs, population_jobs, reference_evaluation, run_dir, run_key};
 use super::catalog::{Figure, FigureId, FigureKind, Source};
 use crate::budget::Budget;
-use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
 use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, TrajectoryRow, read_rows, write_rows};
@@ -171,12 +170,9 @@ pub fn run_figure(
     })
 }
 
-/// Whether an evaluated policy keeps the limits: at most 0.1 violations per episode and no
-/// more energy than the budget of all ARIS (issue 21's feasibility rule).
-pub fn feasible(mean_violations: f64, mean_energy_j: f64, config: &RunConfig) -> bool {
-    let budget = config.env.uav.energy_budget_j * config.env.scheme.n_aris as f64;
-    mean_violations <= 0.1 && mean_energy_j <= budget
-}
+/// The feasibility rule, at home beside the run configuration it reads (training's choice of
+/// `best.ckpt` uses it too).
+pub use crate::config::feasible;
 
 /// A figure's rows, its seeds' rows and their periodic evaluations.
 type Evaluated = (Vec<FigureRow>, Vec<SeedRow>, Vec<SeedEvalRow>);
