@@ -184,15 +184,13 @@ pub(crate) fn check_seeds(seeds: &[u64]) -> Result<(), RlError> {
     )?;
     let mut sorted = seeds.to_vec();
     sorted.sort_unstable();
-    match sorted.windows(2).find(|w| w[0] == w[1]) {
-        Some(w) => ensure(
-            false,
-            "seeds",
-            w[0],
-            "must be distinct (two members with one seed would be one run twice)",
-        ),
-        None => Ok(()),
-    }
+    let twice = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
+    ensure(
+        twice.is_none(),
+        "seeds",
+        twice.unwrap_or_default(),
+        "must be distinct (two members with one seed would be one run twice)",
+    )
 }
 
 /// The per-member values of a `[members, 1, 1]` (or any) tensor on the host, as f64.
