@@ -397,13 +397,20 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 .map(|&a| Ok(point(Series::Algorithm(a), 0.0, runs(&[Edit::Algo(a)], compared)?)))
                 .collect::<Result<Vec<_>, ExpError>>()?;
             pts.push(point(Series::PaperMdp, 0.0, runs(&[Edit::PaperMdp], compared)?));
-            for design in [PhaseDesign::Optimized, PhaseDesign::Random, PhaseDesign::Learned] {
+            // Searched phases get the compared seeds: at the default point it is fig6's N = 40
+            // series, and its ratio to go-to-best is a claim (issue 21's 0.98x target), which
+            // this figure judges at the paper budget.
+            for (design, seeds) in [
+                (PhaseDesign::Optimized, compared),
+                (PhaseDesign::Random, plotted),
+                (PhaseDesign::Learned, plotted),
+            ] {
                 let arm = Arm::Scheme(Scheme::Proposed, design);
-                pts.push(point(
-                    Series::Learned(Algo::SacPer, arm),
-                    0.0,
-                    runs(&arm.edits(), plotted)?,
-                ));
+                pts.push(point(Series::Learned(Algo::SacPer, arm), 0.0, runs(&arm.edits(), seeds)?));
+            }
+            // The yardsticks of flight alone and of searched phases at this point.
+            for r in [Reference::GoToBest, Reference::GoToBestFixed] {
+                pts.push(point(Series::Reference(r), 0.0, Source::Reference(r, Box::new(base.clone()))));
             }
             fig(
                 FigureKind::Convergence,

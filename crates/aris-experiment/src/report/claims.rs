@@ -357,6 +357,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
     );
 
     let f6 = Data::load(results, FigureId::Fig6);
+    let f4a = Data::load(results, FigureId::Fig4a);
     push(
         FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
@@ -482,11 +483,17 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
     );
     // Ours: the yardsticks, as ratios.
+    // Judged on fig6 at N = 40, or where fig6 is not built (the paper budget) on fig4a, whose
+    // searched-phase series and references are the same point.
+    let (target_figure, target) = match &f6 {
+        Some(d) => (FigureId::Fig6, Some((d, DEFAULT_N))),
+        None => (FigureId::Fig4a, f4a.as_ref().map(|d| (d, 0.0))),
+    };
     push(
-        FigureId::Fig6,
+        target_figure,
         "(ours, a target of issue 21) SAC-PER with phases searched per slot reaches ≥ 0.98× go-to-best at N = 40",
-        f6.as_ref().and_then(|d| {
-            let (p, g) = (d.at(&SAC_PER, DEFAULT_N)?, d.at(&GO_TO_BEST, DEFAULT_N)?);
+        target.and_then(|(d, x)| {
+            let (p, g) = (d.at(&SAC_PER, x)?, d.at(&GO_TO_BEST, x)?);
             let r = ratio(&p.values, &g.values);
             Some((
                 format!("÷ go-to-best: {}", fmt(&r, 3)),
