@@ -406,11 +406,19 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 (PhaseDesign::Learned, plotted),
             ] {
                 let arm = Arm::Scheme(Scheme::Proposed, design);
-                pts.push(point(Series::Learned(Algo::SacPer, arm), 0.0, runs(&arm.edits(), seeds)?));
+                pts.push(point(
+                    Series::Learned(Algo::SacPer, arm),
+                    0.0,
+                    runs(&arm.edits(), seeds)?,
+                ));
             }
             // The yardsticks of flight alone and of searched phases at this point.
             for r in [Reference::GoToBest, Reference::GoToBestFixed] {
-                pts.push(point(Series::Reference(r), 0.0, Source::Reference(r, Box::new(base.clone()))));
+                pts.push(point(
+                    Series::Reference(r),
+                    0.0,
+                    Source::Reference(r, Box::new(base.clone())),
+                ));
             }
             fig(
                 FigureKind::Convergence,
