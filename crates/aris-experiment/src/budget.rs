@@ -110,6 +110,8 @@ mod tests {
         );
         assert_eq!(recipe.env.uav.max_roll_rad, 0.33);
         assert_eq!(recipe.run.eval_every_steps, 5000);
+        // best.ckpt among the feasible evaluations first; the paper defaults by return alone.
+        assert!(recipe.run.select_feasible_first && !RunConfig::default().run.select_feasible_first);
         assert_eq!(
             (recipe.run.steps, recipe.sac.hidden.clone()),
             (crate::PAPER_STEPS, vec![256, 256])

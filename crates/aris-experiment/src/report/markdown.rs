@@ -53,8 +53,9 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
         s += "\n### Infeasible points\n\nThe last column gives each infeasible seed of a point as *seed: feasible / all* of \
               its run's periodic evaluations (on the selection seeds, `{id}_evals.csv`). *0 / n* means no checkpoint \
               of that run kept the limits: the learner did not find a feasible policy at this budget, and no choice \
-              of checkpoint would help. *k / n* with k > 0 means some checkpoint kept them on the selection seeds, \
-              so choosing `best.ckpt` among those first (`run.select_feasible_first`) might make the seed feasible.\n\n\
+              of checkpoint would help. *k / n* with k > 0 means some checkpoint kept them on the selection seeds; \
+              the recipe then takes `best.ckpt` among those (`run.select_feasible_first`), so that policy keeps \
+              the limits on the selection seeds and breaks them on the evaluation seeds' fading.\n\n\
               | figure | series | x | violations per episode | energy (J) | infeasible seeds: feasible / all evaluations |\n\
               |---|---|---|---|---|---|\n";
         for p in &bad {
