@@ -215,6 +215,7 @@ impl RunConfig {
             aris_rl::RlError::Config { field, value, rule } => invalid(&format!("{section}.{field}"), value, rule),
             other => ExpError::Rl(other),
         };
+        self.per.validate().map_err(|e| prefixed("per", e))?;
         self.sac_config().validate().map_err(|e| prefixed("sac", e))?;
         self.ddpg.validate().map_err(|e| prefixed("ddpg", e))?;
         self.ppo.validate().map_err(|e| prefixed("ppo", e))?;

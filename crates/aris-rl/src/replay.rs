@@ -125,6 +125,25 @@ pub struct PerConfig {
     pub beta2_steps: u64,
     /// ε added to |δ|.
     pub epsilon: f64,
+    /// The TD error at which a priority stops growing: p = min(|δ|, clip) + ε. Infinite (the
+    /// default, the paper's (52)) does not clip. A clip keeps a few large errors (a penalty's
+    /// slots) from drawing most of each minibatch and from raising every new transition's
+    /// priority (the max seen) for the rest of training.
+    #[serde(skip_serializing_if = "unclipped")]
+    pub priority_clip: f64,
+}
+
+/// Whether a priority clip is off (so the key of a run without one is unchanged).
+fn unclipped(clip: &f64) -> bool {
+    clip.is_infinite()
+}
+
+impl PerConfig {
+    /// Checks the settings, naming the field and its value.
+    pub fn validate(&self) -> Result<(), crate::RlError> {
+        let c = self.priority_clip;
+        crate::error::ensure(c > 0.0, "priority_clip", c, "must be positive (inf: no clip)")
+    }
 }
 
 impl Default for PerConfig {
@@ -135,6 +154,7 @@ impl Default for PerConfig {
             beta2_end: 1.0,
             beta2_steps: 100_000,
             epsilon: 1e-6,
+            priority_clip: f64::INFINITY,
         }
     }
 }
@@ -263,7 +283,7 @@ impl Replay {
                 if !d.is_finite() {
                     continue;
                 }
-                let raw = d.abs() + p.config.epsilon;
+                let raw = d.abs().min(p.config.priority_clip) + p.config.epsilon;
                 p.max_priority = p.max_priority.max(raw);
                 p.tree.set(i, raw.powf(p.config.beta1));
             }
@@ -350,7 +370,9 @@ impl Replay {
                 s.write(w);
             }
             Replay::Prioritized(p) => {
-                w.u32(1);
+                // Kind 2 appends the clip; an unclipped buffer keeps kind 1, the format before it.
+                let clipped = !unclipped(&p.config.priority_clip);
+                w.u32(if clipped { 2 } else { 1 });
                 p.storage.write(w);
                 // Leaves past the filled part are zero.
                 let leaves: Vec<f64> = (0..p.storage.len()).map(|i| p.tree.get(i)).collect();
@@ -362,6 +384,9 @@ impl Replay {
                 w.u64(p.config.beta2_steps);
                 w.f64(p.config.epsilon);
                 w.u64(p.steps);
+                if clipped {
+                    w.f64(p.config.priority_clip);
+                }
             }
         }
     }
@@ -370,7 +395,7 @@ impl Replay {
     pub(crate) fn read(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::RlError> {
         match r.u32()? {
             0 => Ok(Replay::Uniform(Storage::read(r)?)),
-            _ => {
+            kind => {
                 let storage = Storage::read(r)?;
                 let leaves = r.f64s()?;
                 if leaves.iter().any(|p| !p.is_finite() || *p < 0.0) {
@@ -384,14 +409,18 @@ impl Replay {
                     tree.set(i, p);
                 }
                 let max_priority = r.f64()?;
-                let config = PerConfig {
+                let mut config = PerConfig {
                     beta1: r.f64()?,
                     beta2_start: r.f64()?,
                     beta2_end: r.f64()?,
                     beta2_steps: r.u64()?,
                     epsilon: r.f64()?,
+                    priority_clip: f64::INFINITY,
                 };
                 let steps = r.u64()?;
+                if kind == 2 {
+                    config.priority_clip = r.f64()?;
+                }
                 Ok(Replay::Prioritized(Prioritized {
                     storage,
                     tree,
@@ -455,6 +484,49 @@ mod tests {
             assert!(b.weights.contains(&1.0));
         }
         assert!(r.beta2() > 0.4);
+    }
+
+    #[test]
+    fn a_priority_clip_bounds_priorities_and_survives_a_checkpoint() {
+        let config = PerConfig {
+            priority_clip: 2.0,
+            ..PerConfig::default()
+        };
+        let mut clipped = Replay::prioritized(100, 2, 1, config);
+        for i in 0..10 {
+            let x = i as f32;
+            clipped.push(&[x, -x], &[0.5], x, &[x + 1.0, -x - 1.0], false);
+        }
+        clipped.update_priorities(&[3, 4], &[9.0, 0.5]);
+        let Replay::Prioritized(p) = &clipped else {
+            unreachable!()
+        };
+        assert!((p.tree.get(3) - (2.0f64 + 1e-6).powf(0.6)).abs() < 1e-9);
+        assert!((p.tree.get(4) - (0.5f64 + 1e-6).powf(0.6)).abs() < 1e-9);
+        assert!(
+            (p.max_priority - (2.0 + 1e-6)).abs() < 1e-12,
+            "new rows get the clipped max"
+        );
+        // A clipped buffer reads back clipped; an unclipped one (the format before the clip)
+        // reads back unclipped.
+        for (i, r) in [clipped, filled(true, 10)].into_iter().enumerate() {
+            let path = std::env::temp_dir().join(format!("aris-per-clip-{}-{i}.ckpt", std::process::id()));
+            let mut w = crate::checkpoint::Writer::new();
+            r.write(&mut w);
+            w.save(&path).unwrap();
+            let back = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap()).unwrap();
+            std::fs::remove_file(&path).ok();
+            let (Replay::Prioritized(a), Replay::Prioritized(b)) = (&r, &back) else {
+                unreachable!()
+            };
+            assert_eq!((a.config, a.max_priority, a.steps), (b.config, b.max_priority, b.steps));
+        }
+        let bad = PerConfig {
+            priority_clip: 0.0,
+            ..PerConfig::default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("priority_clip") && e.contains('0'), "{e}");
     }
 
     #[test]

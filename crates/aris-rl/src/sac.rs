@@ -168,6 +168,9 @@ impl SacConfig {
             "must be at least batch_size",
         )?;
         check_hidden(&self.hidden)?;
+        if let ReplayKind::Prioritized(per) = &self.replay {
+            per.validate()?;
+        }
         let rho = self.noise_correlation;
         ensure(
             (0.0..1.0).contains(&rho),
