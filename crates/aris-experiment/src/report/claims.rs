@@ -659,6 +659,41 @@ mod tests {
     }
 
     #[test]
+    fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
+        // The paper budget builds fig4a alone: its searched-phase series and go-to-best are the
+        // target's point.
+        let dir = std::env::temp_dir().join(format!("aris-claims-target-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (sac, gtb) = (SAC_PER.to_string(), GO_TO_BEST.to_string());
+        write(
+            &dir,
+            FigureId::Fig4a,
+            &[
+                (&sac, 0.0, &[2050.0, 2080.0, 2070.0, 2060.0, 2090.0], true),
+                (&gtb, 0.0, &[2000.0], true),
+            ],
+        );
+        let c = claims(&dir);
+        let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
+        assert_eq!(target.figure, FigureId::Fig4a, "{target:?}");
+        assert!(target.measured.contains("1.035"), "{target:?}");
+        assert_eq!(target.verdict, Some(Verdict::Holds), "{target:?}");
+        // With fig6 built beside it, fig6 judges it.
+        write(
+            &dir,
+            FigureId::Fig6,
+            &[
+                (&sac, 40.0, &[930.0, 940.0, 920.0, 935.0, 925.0], true),
+                (&gtb, 40.0, &[950.0], true),
+            ],
+        );
+        let c = claims(&dir);
+        let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
+        assert_eq!(target.figure, FigureId::Fig6, "{target:?}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
     fn verdicts_come_from_intervals_over_seeds_and_skip_infeasible_points() {
         let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
