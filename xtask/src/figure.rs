@@ -52,7 +52,7 @@ struct Options {
     collect: bool,
     /// first re-file the cached runs of DIR/runs under the keys this version gives their
     /// config.toml (after an upgrade that added settings whose defaults keep the old
-    /// behaviour; not after physics changes)
+    /// behaviour; not after physics changes); a run being trained is left where it is
     #[arg(long)]
     rekey: bool,
 }

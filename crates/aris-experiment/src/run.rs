@@ -433,6 +433,15 @@ fn lock_run_dir(dir: &Path) -> Result<RunLock, ExpError> {
     }
 }
 
+/// Whether another process holds `dir`'s run lock, i.e. is training the run now (a directory
+/// without a lock file was never trained by this version, so nobody is).
+pub(crate) fn in_training(dir: &Path) -> bool {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(dir.join(LOCK))
+        .is_ok_and(|f| matches!(f.try_lock(), Err(std::fs::TryLockError::WouldBlock)))
+}
+
 struct Opened {
     config: RunConfig,
     run_dir: PathBuf,

@@ -130,8 +130,9 @@ pub struct Rekeyed {
 /// (docs/rl.md), and a stored `config.toml` lists every value the run used. Physics or MDP
 /// changes bump [`aris_env::MODEL_VERSION`] instead, which is part of the key: a run of
 /// another model version is never re-filed. A directory whose `config.toml` is missing or
-/// does not parse, whose model version is not this build's, or whose new key is taken, stays
-/// where it is and is listed in [`Rekeyed::skipped`].
+/// does not parse, whose model version is not this build's, whose new key is taken, or which
+/// a process is training (it holds the run's lock), stays where it is and is listed in
+/// [`Rekeyed::skipped`].
 pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
     let runs = results.join("runs");
     let mut out = Rekeyed::default();
@@ -148,6 +149,13 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
+        // Moving a run that a process is training would break that process's next write.
+        if crate::run::in_training(&dir) {
+            out.skipped.push(format!(
+                "runs/{name}: a process is training it; rekey again when it stops"
+            ));
+            continue;
+        }
         let config = match read_run_file(&dir) {
             Ok((v, c)) if v == aris_env::MODEL_VERSION => c,
             Ok((v, _)) => {
@@ -372,9 +380,21 @@ mod tests {
         let stale = results.join("runs").join("00000000000000cc");
         std::fs::create_dir_all(&stale).unwrap();
         std::fs::write(stale.join("config.toml"), format!("# aris model version 999\n{text}")).unwrap();
+        // The same old configuration in a run a process is training (it holds the lock).
+        let busy = results.join("runs").join("00000000000000dd");
+        std::fs::create_dir_all(&busy).unwrap();
+        std::fs::copy(old.join("config.toml"), busy.join("config.toml")).unwrap();
+        let lock = std::fs::File::create(busy.join(crate::run::LOCK)).unwrap();
+        lock.lock().unwrap();
         let r = rekey_runs(&results).unwrap();
-        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 2), "{r:?}");
+        assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 3), "{r:?}");
         assert!(r.skipped[1].contains("trained by model version 999"), "{r:?}");
+        assert!(
+            r.skipped[2].contains("00000000000000dd: a process is training it"),
+            "{r:?}"
+        );
+        drop(lock);
+        std::fs::remove_dir_all(&busy).unwrap();
         let now = run_dir(&results, &config);
         assert_eq!(
             std::fs::read_to_string(now.join("config.toml")).unwrap(),
