@@ -420,6 +420,9 @@ impl Replay {
                 let steps = r.u64()?;
                 if kind == 2 {
                     config.priority_clip = r.f64()?;
+                    if config.validate().is_err() {
+                        return Err(r.fail("corrupted: the replay's priority clip is not positive"));
+                    }
                 }
                 Ok(Replay::Prioritized(Prioritized {
                     storage,
@@ -527,6 +530,20 @@ mod tests {
         };
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("priority_clip") && e.contains('0'), "{e}");
+        // A file whose clip is not positive is refused, not read into NaN priorities.
+        let bad = PerConfig {
+            priority_clip: -1.0,
+            ..PerConfig::default()
+        };
+        let path = std::env::temp_dir().join(format!("aris-per-clip-{}-bad.ckpt", std::process::id()));
+        let mut w = crate::checkpoint::Writer::new();
+        Replay::prioritized(10, 2, 1, bad).write(&mut w);
+        w.save(&path).unwrap();
+        let e = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap())
+            .err()
+            .unwrap();
+        std::fs::remove_file(&path).ok();
+        assert!(e.to_string().contains("priority clip"), "{e}");
     }
 
     #[test]
