@@ -12,8 +12,9 @@
 //! `docs/reproduction.md` is the report of the committed figures. `cargo xtask docs`
 //! rewrites them; [`stale`] (a test of the workspace, so CI) lists those that differ.
 //!
-//! Generators: `figure-table ID [x=V]`: the figure's rows (at x = V only) as a table of the
-//! series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility.
+//! Generators: `figure-table ID [x=V] [budget=B]`: the figure's rows (at x = V only; built at
+//! budget B, under `results/B`, where B is not the quick budget of `results/`) as a table of
+//! the series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -35,16 +36,27 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     match words.as_slice() {
         ["figure-table", id, rest @ ..] => {
             let id: FigureId = id.parse()?;
-            let x = match rest {
-                [] => None,
-                [x] => Some(
-                    x.strip_prefix("x=")
-                        .and_then(|v| v.parse::<f64>().ok())
-                        .ok_or_else(|| invalid("takes `x=VALUE`"))?,
-                ),
-                _ => return Err(invalid("figure-table takes an id and at most `x=VALUE`")),
-            };
-            let rows = read_figure_csv(&figure_csv(results, id))?;
+            let (mut x, mut dir) = (None, results.to_path_buf());
+            for word in rest {
+                if let Some(v) = word.strip_prefix("x=") {
+                    if x.is_some() {
+                        return Err(invalid("takes `x=VALUE` at most once"));
+                    }
+                    x = Some(v.parse::<f64>().map_err(|_| invalid("takes `x=VALUE` with a number"))?);
+                } else if let Some(b) = word.strip_prefix("budget=") {
+                    // The committed figures are the quick budget's, under `results/`; the
+                    // others live under `results/{budget}` (`--results results/paper`).
+                    let budget: Budget = b.parse()?;
+                    if budget != Budget::Quick {
+                        dir = results.join(budget.name());
+                    }
+                } else {
+                    return Err(invalid(
+                        "figure-table takes an id, then `x=VALUE` and `budget=NAME` at most",
+                    ));
+                }
+            }
+            let rows = read_figure_csv(&figure_csv(&dir, id))?;
             let mut s = format!(
                 "| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n"
             );
@@ -184,6 +196,20 @@ mod tests {
              <!-- end generated -->\noutro\n"
         );
         assert_eq!(refresh(&fresh, &dir).unwrap(), fresh, "a fresh text is a fixed point");
+        // `budget=paper` reads the figure built under results/paper instead.
+        std::fs::create_dir_all(dir.join("paper/fig6")).unwrap();
+        write_rows(&figure_csv(&dir.join("paper"), FigureId::Fig6), &[row(40.0, 700.0)]).unwrap();
+        let paper = refresh(
+            "<!-- generated: figure-table fig6 x=40 budget=paper -->\n<!-- end generated -->",
+            &dir,
+        )
+        .unwrap();
+        assert!(paper.contains("| 40 | 700.0 [700.0, 700.0] |"), "{paper}");
+        assert!(!paper.contains("600.0"), "{paper}");
+        for bad in ["budget=large", "x=forty", "x=40 x=20", "seeds=5"] {
+            let doc = format!("<!-- generated: figure-table fig6 {bad} -->\n<!-- end generated -->");
+            assert!(refresh(&doc, &dir).is_err(), "{bad} is refused");
+        }
         assert!(refresh("<!-- generated: plot fig6 -->\n<!-- end generated -->", &dir).is_err());
         assert!(refresh("<!-- generated: figure-table fig6 -->\nno end", &dir).is_err());
         let prose = "the `<!-- generated: ... -->` blocks";

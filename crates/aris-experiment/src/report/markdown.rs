@@ -89,10 +89,12 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
         .collect();
     if budget != Budget::Paper && !built.is_empty() {
         s += &format!(
-            "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results {}` \
+            // The path as the header names `results/` (the report's text does not depend on
+            // where the checkout lies).
+            "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results results/{}` \
              (150K steps, 256×256, batch 256, 10 evaluation episodes). The claims these figures can judge:\n\n",
             built.iter().map(|id| id.as_str()).collect::<Vec<_>>().join(", "),
-            paper.display()
+            Budget::Paper.name()
         );
         let judged: Vec<Claim> = claims(&paper)
             .into_iter()
@@ -214,6 +216,9 @@ mod tests {
         let paper = &text[text.find("## At the paper budget: fig6").expect("paper section")..];
         assert!(paper.contains("![fig6](../results/paper/fig6/fig6.png)"), "{paper}");
         assert!(!paper.contains("Not built yet"), "{paper}");
+        // The text names the results as the header does, not where this checkout lies.
+        assert!(paper.contains("--results results/paper`"), "{paper}");
+        assert!(!text.contains(&*dir.to_string_lossy()), "{paper}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
