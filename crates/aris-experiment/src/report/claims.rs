@@ -358,6 +358,64 @@ pub fn claims(results: &Path) -> Vec<Claim> {
 
     let f6 = Data::load(results, FigureId::Fig6);
     let f4a = Data::load(results, FigureId::Fig4a);
+    // Ours, beside the paper's training-return claim: the evaluated policies (best.ckpt,
+    // deterministic, the evaluation seeds), the number every other figure compares.
+    let sac_per_algo = Series::Algorithm(Algo::SacPer);
+    push(
+        FigureId::Fig4a,
+        "(ours) SAC-PER's evaluated policy beats those of SAC, PPO and DDPG (best.ckpt, the evaluation seeds)",
+        f4a.as_ref().and_then(|d| {
+            let p = d.at(&sac_per_algo, 0.0)?;
+            let mut left = vec![(&sac_per_algo, p.clone())];
+            let mut effects = Vec::new();
+            let others: Vec<Series> = others.iter().map(|&a| Series::Algorithm(a)).collect();
+            for o in &others {
+                let Some(q) = d.at(o, 0.0) else { continue };
+                if p.feasible && q.feasible {
+                    effects.push((o, difference(&p.values, &q.values)));
+                }
+                left.push((o, q));
+            }
+            let left: Vec<(&Series, &Scores)> = left.iter().map(|(s, q)| (*s, q)).collect();
+            if effects.is_empty() {
+                return Some((NO_FEASIBLE.into(), None, excluded(&left)));
+            }
+            let text: Vec<String> = effects
+                .iter()
+                .map(|(o, i)| format!("SAC-PER − {o}: {}", fmt(i, 1)))
+                .collect();
+            Some((
+                format!("evaluated sum-rate, over {} seeds: {}", p.values.len(), text.join(", ")),
+                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
+                excluded(&left),
+            ))
+        }),
+    );
+    push(
+        FigureId::Fig4a,
+        "(ours) the aris recipe against the paper's MDP (SAC-PER, evaluated policies)",
+        f4a.as_ref().and_then(|d| {
+            let (p, q) = (d.at(&sac_per_algo, 0.0)?, d.at(&Series::PaperMdp, 0.0)?);
+            if !(p.feasible && q.feasible) {
+                return Some((
+                    NO_FEASIBLE.into(),
+                    None,
+                    excluded(&[(&sac_per_algo, &p), (&Series::PaperMdp, &q)]),
+                ));
+            }
+            Some((
+                format!(
+                    "{sac_per_algo} ÷ {}: {}",
+                    Series::PaperMdp,
+                    fmt(&ratio(&p.values, &q.values), 2)
+                ),
+                None,
+                "the recipe holds the tilt within 0.33 rad, projects each slot into the safe set and keeps the \
+                 phases fixed (configs/aris.toml)"
+                    .into(),
+            ))
+        }),
+    );
     push(
         FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
@@ -690,6 +748,60 @@ mod tests {
         let c = claims(&dir);
         let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
         assert_eq!(target.figure, FigureId::Fig6, "{target:?}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn fig4a_compares_the_evaluated_learners_and_the_recipe_on_feasible_points() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-learners-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let name = |a: Algo| Series::Algorithm(a).to_string();
+        let paper = Series::PaperMdp.to_string();
+        let fig = |ppo: f64, paper_feasible: bool| {
+            write(
+                &dir,
+                FigureId::Fig4a,
+                &[
+                    (
+                        &name(Algo::SacPer),
+                        0.0,
+                        &[1340.0, 1350.0, 1345.0, 1335.0, 1342.0],
+                        true,
+                    ),
+                    (&name(Algo::Sac), 0.0, &[1300.0, 1310.0, 1305.0, 1295.0, 1302.0], true),
+                    (
+                        &name(Algo::Ppo),
+                        0.0,
+                        &[ppo, ppo + 10.0, ppo + 5.0, ppo - 5.0, ppo + 2.0],
+                        true,
+                    ),
+                    (&name(Algo::Ddpg), 0.0, &[1200.0, 1210.0, 1205.0, 1195.0, 1202.0], false),
+                    (&paper, 0.0, &[1100.0, 1120.0, 1110.0, 1090.0, 1130.0], paper_feasible),
+                ],
+            )
+        };
+        let find = |c: &[Claim], what: &str| c.iter().find(|c| c.claim.contains(what)).unwrap().clone();
+        // SAC-PER above SAC and PPO: holds; DDPG's infeasible point is left out and named.
+        fig(1200.0, true);
+        let c = claims(&dir);
+        let learners = find(&c, "evaluated policy beats");
+        assert_eq!(learners.verdict, Some(Verdict::Holds), "{learners:?}");
+        assert!(learners.measured.contains("SAC-PER − SAC: 40.0 ["), "{learners:?}");
+        assert!(!learners.measured.contains("DDPG"), "{learners:?}");
+        assert!(
+            learners.reading.contains("infeasible, left out: DDPG at 0"),
+            "{learners:?}"
+        );
+        let recipe = find(&c, "against the paper's MDP");
+        assert!(recipe.measured.contains("÷ SAC-PER (paper MDP): 1.21"), "{recipe:?}");
+        assert_eq!(recipe.verdict, None, "a ratio of ours, no claim to judge");
+        // PPO above SAC-PER: contradicted; an infeasible paper MDP gives no ratio.
+        fig(1400.0, false);
+        let c = claims(&dir);
+        assert_eq!(find(&c, "evaluated policy beats").verdict, Some(Verdict::Contradicted));
+        let recipe = find(&c, "against the paper's MDP");
+        assert_eq!(recipe.measured, NO_FEASIBLE, "{recipe:?}");
+        assert!(recipe.reading.contains("SAC-PER (paper MDP) at 0"), "{recipe:?}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
