@@ -14,11 +14,14 @@
 //!
 //! Generators: `figure-table ID [x=V] [budget=B]`: the figure's rows (at x = V only; built at
 //! budget B, under `results/B`, where B is not the quick budget of `results/`) as a table of
-//! the series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility.
+//! the series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility;
+//! `figure-seeds ID [x=V] [budget=B]`: each learned series' seeds (`{id}_seeds.csv`) with
+//! their sum-rates and the range of their training wall times.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
-use crate::figures::{FigureId, figure_csv, read_figure_csv};
+use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
+use crate::rows::{SeedRow, read_rows};
 use std::path::{Path, PathBuf};
 
 const OPEN: &str = "<!-- generated: ";
@@ -33,47 +36,81 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         value: spec.into(),
         rule: rule.into(),
     };
-    match words.as_slice() {
-        ["figure-table", id, rest @ ..] => {
-            let id: FigureId = id.parse()?;
-            let (mut x, mut dir) = (None, results.to_path_buf());
-            for word in rest {
-                if let Some(v) = word.strip_prefix("x=") {
-                    if x.is_some() {
-                        return Err(invalid("takes `x=VALUE` at most once"));
-                    }
-                    x = Some(v.parse::<f64>().map_err(|_| invalid("takes `x=VALUE` with a number"))?);
-                } else if let Some(b) = word.strip_prefix("budget=") {
-                    // The committed figures are the quick budget's, under `results/`; the
-                    // others live under `results/{budget}` (`--results results/paper`).
-                    let budget: Budget = b.parse()?;
-                    if budget != Budget::Quick {
-                        dir = results.join(budget.name());
-                    }
-                } else {
-                    return Err(invalid(
-                        "figure-table takes an id, then `x=VALUE` and `budget=NAME` at most",
-                    ));
-                }
-            }
-            let rows = read_figure_csv(&figure_csv(&dir, id))?;
-            let mut s = format!(
-                "| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n"
-            );
-            for r in rows.iter().filter(|r| x.is_none_or(|x| r.x == x)) {
-                s += &format!(
-                    "| {} | {} | {} | {} | {} |\n",
-                    r.series,
-                    r.x,
-                    super::markdown::sum_rate_cell(r),
-                    r.seeds,
-                    super::markdown::feasible_cell(r)
-                );
-            }
-            Ok(s)
-        }
-        _ => Err(invalid("unknown generator (known: figure-table)")),
+    let [generator, id, rest @ ..] = words.as_slice() else {
+        return Err(invalid("takes a generator and a figure id"));
+    };
+    if !matches!(*generator, "figure-table" | "figure-seeds") {
+        return Err(invalid("unknown generator (known: figure-table, figure-seeds)"));
     }
+    let id: FigureId = id.parse()?;
+    let (mut x, mut dir) = (None, results.to_path_buf());
+    for word in rest {
+        if let Some(v) = word.strip_prefix("x=") {
+            if x.is_some() {
+                return Err(invalid("takes `x=VALUE` at most once"));
+            }
+            x = Some(v.parse::<f64>().map_err(|_| invalid("takes `x=VALUE` with a number"))?);
+        } else if let Some(b) = word.strip_prefix("budget=") {
+            // The committed figures are the quick budget's, under `results/`; the others live
+            // under `results/{budget}` (`--results results/paper`).
+            let budget: Budget = b.parse()?;
+            if budget != Budget::Quick {
+                dir = results.join(budget.name());
+            }
+        } else {
+            return Err(invalid("takes a figure id, then `x=VALUE` and `budget=NAME` at most"));
+        }
+    }
+    let at = |v: f64| x.is_none_or(|x| v == x);
+    let mut s = String::new();
+    if *generator == "figure-table" {
+        let rows = read_figure_csv(&figure_csv(&dir, id))?;
+        s += &format!(
+            "| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n"
+        );
+        for r in rows.iter().filter(|r| at(r.x)) {
+            s += &format!(
+                "| {} | {} | {} | {} | {} |\n",
+                r.series,
+                r.x,
+                super::markdown::sum_rate_cell(r),
+                r.seeds,
+                super::markdown::feasible_cell(r)
+            );
+        }
+    } else {
+        // One line per learned series and point: its seeds' sum-rates in seed order (an
+        // infeasible seed marked), and the range of their training wall times.
+        let mut rows: Vec<SeedRow> = read_rows(&seeds_csv(&dir, id))?;
+        rows.retain(|r| at(r.x));
+        rows.sort_by_key(|r| r.seed);
+        s += &format!("| {id} series | x | best.ckpt sum-rate by seed | wall time (s) |\n|---|---|---|---|\n");
+        let mut keys: Vec<(String, f64)> = Vec::new();
+        for r in &rows {
+            if !keys.iter().any(|(n, v)| *n == r.series && *v == r.x) {
+                keys.push((r.series.clone(), r.x));
+            }
+        }
+        // In the figure's series order, then by x.
+        let order = read_figure_csv(&figure_csv(&dir, id))?;
+        let rank = |n: &str| order.iter().position(|r| r.series == n).unwrap_or(usize::MAX);
+        keys.sort_by(|a, b| rank(&a.0).cmp(&rank(&b.0)).then(a.1.total_cmp(&b.1)));
+        for (name, xv) in keys {
+            let seeds: Vec<&SeedRow> = rows.iter().filter(|r| r.series == name && r.x == xv).collect();
+            let values: Vec<String> = seeds
+                .iter()
+                .map(|r| {
+                    let mark = if r.feasible { "" } else { " (infeasible)" };
+                    format!("{}: {:.1}{mark}", r.seed, r.mean_sum_rate)
+                })
+                .collect();
+            let (lo, hi) = seeds.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+                (lo.min(r.wall_time_s), hi.max(r.wall_time_s))
+            });
+            s += &format!("| {name} | {xv} | {} | {lo:.0}–{hi:.0} |\n", values.join(", "));
+        }
+    }
+    Ok(s)
 }
 
 /// `text` with every generated block rewritten from `results`.
@@ -206,11 +243,37 @@ mod tests {
         .unwrap();
         assert!(paper.contains("| 40 | 700.0 [700.0, 700.0] |"), "{paper}");
         assert!(!paper.contains("600.0"), "{paper}");
+        // `figure-seeds`: each series' seeds in seed order, an infeasible one marked.
+        let seed = |seed: u64, v: f64, feasible: bool, wall: f64| SeedRow {
+            figure: "fig6".into(),
+            series: "SAC-PER".into(),
+            x: 40.0,
+            seed,
+            mean_sum_rate: v,
+            feasible,
+            wall_time_s: wall,
+            ..Default::default()
+        };
+        write_rows(
+            &seeds_csv(&dir.join("paper"), FigureId::Fig6),
+            &[seed(2, 710.25, false, 1200.0), seed(1, 690.0, true, 1100.4)],
+        )
+        .unwrap();
+        let seeds = refresh(
+            "<!-- generated: figure-seeds fig6 budget=paper -->\n<!-- end generated -->",
+            &dir,
+        )
+        .unwrap();
+        assert!(
+            seeds.contains("| SAC-PER | 40 | 1: 690.0, 2: 710.2 (infeasible) | 1100–1200 |"),
+            "{seeds}"
+        );
         for bad in ["budget=large", "x=forty", "x=40 x=20", "seeds=5"] {
             let doc = format!("<!-- generated: figure-table fig6 {bad} -->\n<!-- end generated -->");
             assert!(refresh(&doc, &dir).is_err(), "{bad} is refused");
         }
         assert!(refresh("<!-- generated: plot fig6 -->\n<!-- end generated -->", &dir).is_err());
+        assert!(refresh("<!-- generated: figure-seeds -->\n<!-- end generated -->", &dir).is_err());
         assert!(refresh("<!-- generated: figure-table fig6 -->\nno end", &dir).is_err());
         let prose = "the `<!-- generated: ... -->` blocks";
         assert_eq!(
