@@ -395,14 +395,11 @@ impl Replay {
     pub(crate) fn read(r: &mut crate::checkpoint::Reader) -> Result<Self, crate::RlError> {
         match r.u32()? {
             0 => Ok(Replay::Uniform(Storage::read(r)?)),
-            kind => {
+            kind @ (1 | 2) => {
                 let storage = Storage::read(r)?;
                 let leaves = r.f64s()?;
                 if leaves.iter().any(|p| !p.is_finite() || *p < 0.0) {
-                    return Err(crate::RlError::Checkpoint {
-                        path: r.path().to_string(),
-                        message: "corrupted: a replay priority is negative or not finite".into(),
-                    });
+                    return Err(r.fail("corrupted: a replay priority is negative or not finite"));
                 }
                 let mut tree = SumTree::new(storage.capacity());
                 for (i, &p) in leaves.iter().enumerate().take(storage.len()) {
@@ -433,6 +430,7 @@ impl Replay {
                     scratch: Vec::new(),
                 }))
             }
+            kind => Err(r.fail(&format!("corrupted: unknown replay kind {kind}"))),
         }
     }
 }
@@ -544,6 +542,15 @@ mod tests {
             .unwrap();
         std::fs::remove_file(&path).ok();
         assert!(e.to_string().contains("priority clip"), "{e}");
+        // A replay kind this build does not know is refused, not read as another kind.
+        let mut w = crate::checkpoint::Writer::new();
+        w.u32(3);
+        w.save(&path).unwrap();
+        let e = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap())
+            .err()
+            .unwrap();
+        std::fs::remove_file(&path).ok();
+        assert!(e.to_string().contains("unknown replay kind 3"), "{e}");
     }
 
     #[test]

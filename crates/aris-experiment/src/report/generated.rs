@@ -82,21 +82,17 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         // One line per learned series and point: its seeds' sum-rates in seed order (an
         // infeasible seed marked), and the range of their training wall times.
         let mut rows: Vec<SeedRow> = read_rows(&seeds_csv(&dir, id))?;
-        rows.retain(|r| at(r.x));
         rows.sort_by_key(|r| r.seed);
         s += &format!("| {id} series | x | best.ckpt sum-rate by seed | wall time (s) |\n|---|---|---|---|\n");
-        let mut keys: Vec<(String, f64)> = Vec::new();
-        for r in &rows {
-            if !keys.iter().any(|(n, v)| *n == r.series && *v == r.x) {
-                keys.push((r.series.clone(), r.x));
+        // The figure's rows give the series and points in its order; a reference has no seeds.
+        for point in read_figure_csv(&figure_csv(&dir, id))?.iter().filter(|r| at(r.x)) {
+            let seeds: Vec<&SeedRow> = rows
+                .iter()
+                .filter(|r| r.series == point.series && r.x == point.x)
+                .collect();
+            if seeds.is_empty() {
+                continue;
             }
-        }
-        // In the figure's series order, then by x.
-        let order = read_figure_csv(&figure_csv(&dir, id))?;
-        let rank = |n: &str| order.iter().position(|r| r.series == n).unwrap_or(usize::MAX);
-        keys.sort_by(|a, b| rank(&a.0).cmp(&rank(&b.0)).then(a.1.total_cmp(&b.1)));
-        for (name, xv) in keys {
-            let seeds: Vec<&SeedRow> = rows.iter().filter(|r| r.series == name && r.x == xv).collect();
             let values: Vec<String> = seeds
                 .iter()
                 .map(|r| {
@@ -107,7 +103,12 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
             let (lo, hi) = seeds.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
                 (lo.min(r.wall_time_s), hi.max(r.wall_time_s))
             });
-            s += &format!("| {name} | {xv} | {} | {lo:.0}–{hi:.0} |\n", values.join(", "));
+            s += &format!(
+                "| {} | {} | {} | {lo:.0}–{hi:.0} |\n",
+                point.series,
+                point.x,
+                values.join(", ")
+            );
         }
     }
     Ok(s)
@@ -254,6 +255,16 @@ mod tests {
             wall_time_s: wall,
             ..Default::default()
         };
+        // The series come from the figure's rows, in its order; the reference has no seeds.
+        let learned = FigureRow {
+            series: "SAC-PER".into(),
+            ..row(40.0, 700.0)
+        };
+        write_rows(
+            &figure_csv(&dir.join("paper"), FigureId::Fig6),
+            &[row(40.0, 700.0), learned],
+        )
+        .unwrap();
         write_rows(
             &seeds_csv(&dir.join("paper"), FigureId::Fig6),
             &[seed(2, 710.25, false, 1200.0), seed(1, 690.0, true, 1100.4)],
@@ -268,6 +279,7 @@ mod tests {
             seeds.contains("| SAC-PER | 40 | 1: 690.0, 2: 710.2 (infeasible) | 1100–1200 |"),
             "{seeds}"
         );
+        assert!(!seeds.contains("hover"), "a reference has no seeds: {seeds}");
         for bad in ["budget=large", "x=forty", "x=40 x=20", "seeds=5"] {
             let doc = format!("<!-- generated: figure-table fig6 {bad} -->\n<!-- end generated -->");
             assert!(refresh(&doc, &dir).is_err(), "{bad} is refused");
