@@ -534,23 +534,22 @@ mod tests {
             ..PerConfig::default()
         };
         let path = std::env::temp_dir().join(format!("aris-per-clip-{}-bad.ckpt", std::process::id()));
-        let mut w = crate::checkpoint::Writer::new();
-        Replay::prioritized(10, 2, 1, bad).write(&mut w);
-        w.save(&path).unwrap();
-        let e = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap())
-            .err()
-            .unwrap();
-        std::fs::remove_file(&path).ok();
-        assert!(e.to_string().contains("priority clip"), "{e}");
+        // The error reading back what `write` puts in a checkpoint file.
+        let refused = |write: &dyn Fn(&mut crate::checkpoint::Writer)| {
+            let mut w = crate::checkpoint::Writer::new();
+            write(&mut w);
+            w.save(&path).unwrap();
+            let e = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap())
+                .err()
+                .unwrap();
+            std::fs::remove_file(&path).ok();
+            e.to_string()
+        };
+        let e = refused(&|w| Replay::prioritized(10, 2, 1, bad.clone()).write(w));
+        assert!(e.contains("priority clip"), "{e}");
         // A replay kind this build does not know is refused, not read as another kind.
-        let mut w = crate::checkpoint::Writer::new();
-        w.u32(3);
-        w.save(&path).unwrap();
-        let e = Replay::read(&mut crate::checkpoint::Reader::open(&path).unwrap())
-            .err()
-            .unwrap();
-        std::fs::remove_file(&path).ok();
-        assert!(e.to_string().contains("unknown replay kind 3"), "{e}");
+        let e = refused(&|w| w.u32(3));
+        assert!(e.contains("unknown replay kind 3"), "{e}");
     }
 
     #[test]
