@@ -545,7 +545,7 @@ mod tests {
             std::fs::remove_file(&path).ok();
             e.to_string()
         };
-        let e = refused(&|w| Replay::prioritized(10, 2, 1, bad.clone()).write(w));
+        let e = refused(&|w| Replay::prioritized(10, 2, 1, bad).write(w));
         assert!(e.contains("priority clip"), "{e}");
         // A replay kind this build does not know is refused, not read as another kind.
         let e = refused(&|w| w.u32(3));
