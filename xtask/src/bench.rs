@@ -257,7 +257,17 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     let previous: Option<serde_json::Value> = std::fs::read_to_string(&saved)
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
-    println!("\n{:<36} {:>12} {:>22}", "benchmark", "median", "ratio to previous run");
+    let path = aris_rl::kernel_path();
+    let cpu = cpu_model();
+    println!("\nkernel path {path} ({cpu})");
+    if let Some(before) = previous
+        .as_ref()
+        .and_then(|p| p.get("kernel_path")?.as_str())
+        .filter(|b| *b != path)
+    {
+        println!("the previous run took kernel path {before}: its ratios compare two paths");
+    }
+    println!("{:<36} {:>12} {:>22}", "benchmark", "median", "ratio to previous run");
     let mut out = serde_json::Map::new();
     for (name, secs) in &rows {
         let prev = previous.as_ref().and_then(|p| p.get("medians_s")?.get(*name)?.as_f64());
@@ -268,6 +278,8 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     let doc = serde_json::json!({
         "samples": samples,
         "flush_denormals": true,
+        "kernel_path": path,
+        "cpu": cpu,
         "medians_s": out,
     });
     let text = serde_json::to_string_pretty(&doc).expect("plain data");
@@ -282,6 +294,17 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         eprintln!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// The CPU's model name (`/proc/cpuinfo`), or `unknown CPU`.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            let line = t.lines().find(|l| l.starts_with("model name"))?;
+            Some(line.split_once(':')?.1.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
 }
 
 /// The criterion suites of every crate, then a table of their medians read back from

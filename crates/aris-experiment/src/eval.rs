@@ -4,7 +4,7 @@
 use crate::config::EVAL_SEED_BASE;
 use crate::error::ExpError;
 use crate::policy_eval::{evaluate_on_seeds, seeds_from};
-use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG, POLICY, read_run_config};
+use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG, POLICY, SUMMARY, UNRECORDED, read_run_config, read_summary};
 use aris_env::references::{CemOptions, EvaluationRow, reference_table};
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::Agent;
@@ -25,6 +25,10 @@ pub struct EvalReport {
     pub policy: EvaluationRow,
     /// hover, hover + phase-optimized, go-to-best, go-to-best with fixed phases, planned.
     pub references: Vec<EvaluationRow>,
+    /// The kernel path the policy trained on (its `summary.json`; `unrecorded` without one).
+    pub trained_on: String,
+    /// The kernel path this evaluation ran on (`aris_rl::kernel_path()` of the run's backend).
+    pub evaluated_on: String,
 }
 
 impl EvalReport {
@@ -53,7 +57,23 @@ impl EvalReport {
                 e.mean_sum_rate / r.mean_sum_rate
             );
         }
+        if let Some(note) = self.kernel_note() {
+            s += &format!("\n{note}\n");
+        }
         s
+    }
+
+    /// A note when the policy trained on another kernel path than this evaluation runs on (or
+    /// on one not recorded); `None` when they are the same.
+    pub fn kernel_note(&self) -> Option<String> {
+        (self.trained_on != self.evaluated_on).then(|| {
+            format!(
+                "Note: the policy trained on kernel path {}, and this evaluation ran on {}. Retraining \
+                 it here gives another policy of the same distribution; evaluating it runs only its \
+                 forward pass (docs/training.md says what reproduces where).",
+                self.trained_on, self.evaluated_on
+            )
+        })
     }
 }
 
@@ -116,11 +136,14 @@ pub fn evaluate_run(
         seed_base,
         policy,
         references,
+        trained_on: read_summary(&run_dir.join(SUMMARY)).map_or_else(|_| UNRECORDED.to_string(), |s| s.kernel_path),
+        evaluated_on: backend.kernel_path().to_string(),
     })
 }
 
 /// Writes the policy of the run in `run_dir` (its `best.ckpt`, or with `last` its last
-/// checkpoint) as a policy directory `out_dir`: the run's `config.toml` and `policy.ckpt`, the
+/// checkpoint) as a policy directory `out_dir`: the run's `config.toml`, its `summary.json`
+/// (where it has one) and `policy.ckpt`, the
 /// actor alone (no critics, optimizer states or replay buffer), which [`evaluate_run`] reads as
 /// it reads a run directory. This is how trained policies are committed (as
 /// rl-baselines3-zoo ships its agents): a reader checks a number in seconds instead of
@@ -132,6 +155,13 @@ pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathB
     std::fs::create_dir_all(out_dir).map_err(|e| ExpError::io(out_dir, e))?;
     let text = std::fs::read(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir.join(CONFIG), e))?;
     crate::write_atomic(&out_dir.join(CONFIG), &text)?;
+    // The run's summary travels with its policy: what it trained on (its kernel path among
+    // it) and what it gave.
+    let summary = run_dir.join(SUMMARY);
+    if summary.exists() {
+        let text = std::fs::read(&summary).map_err(|e| ExpError::io(&summary, e))?;
+        crate::write_atomic(&out_dir.join(SUMMARY), &text)?;
+    }
     let path = out_dir.join(POLICY);
     agent.save_policy(0, &path)?;
     Ok(path)

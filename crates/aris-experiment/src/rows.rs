@@ -252,6 +252,10 @@ pub struct SeedRow {
     pub wall_time_s: f64,
     /// The run directory relative to the results folder.
     pub source: String,
+    /// The kernel path it trained on (its summary's `kernel_path`: `x86-64-v4`, `x86-64-v3`,
+    /// several joined by `+`, or `unrecorded` for runs trained before runs recorded it).
+    #[serde(default = "crate::run::unrecorded")]
+    pub kernel_path: String,
 }
 
 /// One point of a training seed's learning curve (`results/{id}/{id}_curves.csv`, convergence

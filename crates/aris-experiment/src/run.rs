@@ -193,10 +193,32 @@ pub struct Summary {
     /// 1). The wall time is the population's: S runs trained in it.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub population: usize,
+    /// The kernel path its training ran on (`aris_rl::kernel_path()`, e.g. `x86-64-v4`): the
+    /// property of the machine that decides its bits. Sittings on different paths are joined
+    /// by `+` in the order they first ran; `unrecorded` for a run (or a sitting before the
+    /// last summary) written before runs recorded it.
+    #[serde(default = "unrecorded")]
+    pub kernel_path: String,
 }
 
 fn one() -> usize {
     1
+}
+
+/// The kernel path of a run written before runs recorded one.
+pub const UNRECORDED: &str = "unrecorded";
+
+pub(crate) fn unrecorded() -> String {
+    UNRECORDED.into()
+}
+
+/// `recorded` (paths joined by `+`, or none) with `now` added if it is not among them.
+pub(crate) fn merge_kernel_paths(recorded: Option<&str>, now: &str) -> String {
+    let mut paths: Vec<&str> = recorded.map_or(Vec::new(), |r| r.split('+').filter(|p| !p.is_empty()).collect());
+    if !paths.contains(&now) {
+        paths.push(now);
+    }
+    paths.join("+")
 }
 
 fn is_one(n: &usize) -> bool {
@@ -225,6 +247,7 @@ impl Summary {
             mean_violations: 0.0,
             best: None,
             population: 1,
+            kernel_path: UNRECORDED.into(),
         }
     }
 }
@@ -510,6 +533,7 @@ fn train_group(
             .map_err(|e| ExpError::io(&path, e))?;
         metrics.push((path, file));
     }
+    let kernel_paths = runs.iter().map(note_kernel_path).collect::<Result<Vec<_>, _>>()?;
     let sitting = Instant::now();
     let prior_wall: Vec<f64> = runs
         .iter()
@@ -649,6 +673,7 @@ fn train_group(
             wall,
             steps_per_s,
             s,
+            kernel_paths[i].clone(),
         )?;
         out.push(Outcome {
             run_dir: r.run_dir.clone(),
@@ -657,6 +682,27 @@ fn train_group(
         });
     }
     Ok(out)
+}
+
+/// The kernel paths of a run's sittings, this one's included: those its summary records (a
+/// resumed run without a summary: [`UNRECORDED`]) and this machine's. Where the summary lacks
+/// this machine's path it is rewritten with it now, so a sitting killed before its own summary
+/// is still named.
+fn note_kernel_path(run: &Opened) -> Result<String, ExpError> {
+    let now = run.config.backend()?.kernel_path();
+    let path = run.run_dir.join(SUMMARY);
+    match read_summary(&path) {
+        Ok(mut s) => {
+            let merged = merge_kernel_paths(Some(&s.kernel_path), now);
+            if merged != s.kernel_path {
+                s.kernel_path = merged.clone();
+                write_atomic(&path, serde_json::to_string_pretty(&s).expect("plain data").as_bytes())?;
+            }
+            Ok(merged)
+        }
+        Err(_) if run.rows.is_empty() => Ok(now.into()),
+        Err(_) => Ok(merge_kernel_paths(Some(UNRECORDED), now)),
+    }
 }
 
 /// Checks a start's configuration (or, to resume, its run directory's) without writing.
@@ -690,6 +736,7 @@ fn finish(
     wall_time_s: f64,
     steps_per_s: f64,
     population: usize,
+    kernel_path: String,
 ) -> Result<Summary, ExpError> {
     let (evaluation, trajectory) = evaluate_policy(agent, &config.env, config.run.eval_episodes)?;
     write_rows(&run_dir.join(EVAL_TRAJECTORY), &TrajectoryRow::of(&trajectory))?;
@@ -742,6 +789,7 @@ fn finish(
         mean_violations: evaluation.mean_violations,
         best,
         population,
+        kernel_path,
     };
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     write_atomic(&run_dir.join(SUMMARY), json.as_bytes())?;

@@ -1,24 +1,23 @@
 //! Training trajectories pinned bit for bit: each learner trains a few hundred steps on the
 //! point task and on the ARIS recipe's environment, and the fingerprint of every parameter it
-//! ends with (actor, critics, targets, temperature) must equal the one committed in
-//! `tests/fixtures/golden.txt`.
+//! ends with (actor, critics, targets, temperature) must equal the one committed for this
+//! machine's kernel path, `tests/fixtures/golden.{path}.txt` (`aris_rl::kernel_path()`: gemm's
+//! AVX-512 and AVX2 kernels sum in other orders, so each path has its own bits).
 //!
-//! The fixture was written by the learners as they were before the population code (issue 20),
-//! so this test is the proof that a single run is a population of one without a changed bit:
-//! every run, figure and cached result trained before still reproduces. Set
-//! `ARIS_BLESS_GOLDEN=1` to rewrite the fixture (only for a deliberate change, stated in the
-//! commit).
+//! The x86-64-v4 fixture was written by the learners as they were before the population code
+//! (issue 20), so this test is the proof that a single run is a population of one without a
+//! changed bit: every run, figure and cached result trained before still reproduces. On a path
+//! without a fixture the test says so and checks what holds on every path: the same runs,
+//! trained twice in one process, end with the same bits. `ARIS_GOLDEN_KERNEL_PATH=NAME`
+//! compares with another path's fixture (a name without one runs the fallback), and
+//! `ARIS_BLESS_GOLDEN=1` writes this path's fixture (only for a new path, or a deliberate change
+//! stated in the commit).
 
 use aris_rl::*;
 use std::ops::ControlFlow;
-use std::path::PathBuf;
 
 mod common;
-use common::{fingerprint, small_ddpg as ddpg, small_sac as sac};
-
-fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/golden.txt")
-}
+use common::{Golden, fingerprint, fixture_kernel_path, fixture_paths, golden, small_ddpg as ddpg, small_sac as sac};
 
 fn recipe_env() -> ArisTask {
     ArisTask::new(aris_env::ArisEnv::new(common::recipe_flight_env()).unwrap())
@@ -67,16 +66,66 @@ fn runs() -> Vec<(String, u64)> {
     out
 }
 
+fn lines(runs: &[(String, u64)]) -> String {
+    runs.iter().map(|(n, f)| format!("{n} {f:016x}\n")).collect()
+}
+
+/// What holds on every kernel path: the runs, trained again in this process, end with the bits
+/// they ended with the first time.
+fn check_everywhere(first: &str, again: &str) {
+    assert_eq!(
+        first, again,
+        "the same runs, trained twice in one process, ended with other bits"
+    );
+}
+
+/// The golden test against the fixture of `path`: the comparison where it exists, the fallback
+/// otherwise. Returns which it was.
+fn golden_for(path: &str) -> Golden {
+    let got = lines(&runs());
+    let found = golden("golden", path, &got);
+    if found == Golden::NoFixture {
+        check_everywhere(&got, &lines(&runs()));
+    }
+    found
+}
+
 #[test]
 fn learners_reproduce_their_pinned_trajectories_bit_for_bit() {
-    let got: String = runs().iter().map(|(n, f)| format!("{n} {f:016x}\n")).collect();
+    let path = fixture_kernel_path();
+    let found = golden_for(&path);
+    eprintln!("kernel path {path}: {found:?}");
+}
+
+/// The fallback is run, not only written: on a path no fixture exists for (as
+/// `ARIS_GOLDEN_KERNEL_PATH` makes it on any machine), it compares two trainings.
+#[test]
+fn a_path_without_a_fixture_checks_what_holds_everywhere() {
     if std::env::var_os("ARIS_BLESS_GOLDEN").is_some() {
-        std::fs::write(fixture(), &got).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(fixture()).unwrap();
-    assert_eq!(
-        got, want,
-        "a learner no longer trains as it did when the fixture was written"
-    );
+    assert_eq!(golden_for("no-such-path"), Golden::NoFixture);
+}
+
+/// The fallback's comparison can fail: one changed bit in a fingerprint is caught.
+#[test]
+#[should_panic(expected = "ended with other bits")]
+fn the_fallback_catches_a_changed_bit() {
+    let first = "point/sac/1 d2f489bea69e63e9\n";
+    check_everywhere(first, "point/sac/1 d2f489bea69e63e8\n");
+}
+
+/// Both kinds of x86-64 machine this project runs on have their fixture, each with the header
+/// that names its path.
+#[test]
+fn fixtures_exist_for_both_x86_paths() {
+    for stem in ["golden", "v2-resume"] {
+        let paths = fixture_paths(stem);
+        for want in [aris_rl::kernels::X86_64_V3, aris_rl::kernels::X86_64_V4] {
+            assert!(
+                paths.iter().any(|p| p == want),
+                "no {stem} fixture for {want}: {paths:?}"
+            );
+        }
+    }
 }

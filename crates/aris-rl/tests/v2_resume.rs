@@ -1,24 +1,19 @@
 //! Checkpoints of the second format (`sac.json`, `ddpg.json`: named-field header, burn's
 //! optimizer records), written by the learners before the population code, resume exactly:
 //! the committed fixtures `tests/fixtures/{sac-per,td3}-v2.ckpt` were saved after 300 steps on
-//! the point task, and 200 more steps from them must end where the writers' own continuation
-//! ended (the fingerprints in `tests/fixtures/v2-resume.txt`, written with the fixtures).
-//! `ARIS_BLESS_GOLDEN=1` rewrites both (only for a deliberate change).
+//! the point task (16×16, batch 16, a buffer of 400, 50 warm-up steps; SAC-PER with AR(1)
+//! noise 0.5, seed 11, and TD3, seed 12), and 200 more steps from them must end where the
+//! writers' own continuation ended on this machine's kernel path
+//! (`tests/fixtures/v2-resume.{path}.txt`; see tests/golden.rs for the paths and the
+//! fallback). `ARIS_BLESS_GOLDEN=1` writes this path's fingerprints; the checkpoints
+//! themselves are of a format this code no longer writes, and are never rewritten.
 
 use aris_rl::*;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 mod common;
-use common::{Size, ddpg_of, fingerprint, sac_of, with_td3};
-
-/// The fixtures' learners: 16×16, batch 16, a buffer of 400, 50 warm-up steps.
-const TINY: Size = Size {
-    width: 16,
-    batch: 16,
-    buffer: 400,
-    starts: 50,
-};
+use common::{Golden, fingerprint, fixture_kernel_path, golden};
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
@@ -31,42 +26,41 @@ fn go(agent: &mut dyn Agent, steps: u64) {
     .unwrap();
 }
 
-#[test]
-fn second_format_checkpoints_resume_exactly() {
+/// Both fixtures loaded and trained 200 steps on: their fingerprints, one line each.
+fn resumed() -> String {
     let b = Backend::default_cpu();
-    let bless = std::env::var_os("ARIS_BLESS_GOLDEN").is_some();
-    let sac_path = fixtures().join("sac-per-v2.ckpt");
-    let td3_path = fixtures().join("td3-v2.ckpt");
-    if bless {
-        let mut a = Sac::new(
-            2,
-            2,
-            SacConfig {
-                noise_correlation: 0.5,
-                ..sac_of(TINY, 11)
-            },
-            b,
-        )
-        .unwrap();
-        go(&mut a, 300);
-        a.save(&sac_path).unwrap();
-        let mut d = Ddpg::new(2, 2, with_td3(ddpg_of(TINY, 12), true), b).unwrap();
-        go(&mut d, 300);
-        d.save(&td3_path).unwrap();
-    }
-    let mut sac = Sac::load(&sac_path, b).unwrap();
+    let mut sac = Sac::load(&fixtures().join("sac-per-v2.ckpt"), b).unwrap();
     go(&mut sac, 200);
-    let mut td3 = Ddpg::load(&td3_path, b).unwrap();
+    let mut td3 = Ddpg::load(&fixtures().join("td3-v2.ckpt"), b).unwrap();
     go(&mut td3, 200);
-    let got = format!(
+    assert_eq!((sac.steps(), td3.steps()), (500, 500), "each fixture holds 300 steps");
+    format!(
         "sac-per-v2 {:016x}\ntd3-v2 {:016x}\n",
         fingerprint(&sac.parameters()),
         fingerprint(&td3.parameters())
-    );
-    let want = fixtures().join("v2-resume.txt");
-    if bless {
-        std::fs::write(&want, &got).unwrap();
+    )
+}
+
+fn resume_for(path: &str) -> Golden {
+    let got = resumed();
+    let found = golden("v2-resume", path, &got);
+    if found == Golden::NoFixture {
+        assert_eq!(got, resumed(), "the same resumption, run twice, ended with other bits");
+    }
+    found
+}
+
+#[test]
+fn second_format_checkpoints_resume_exactly() {
+    let path = fixture_kernel_path();
+    let found = resume_for(&path);
+    eprintln!("kernel path {path}: {found:?}");
+}
+
+#[test]
+fn a_path_without_a_fixture_resumes_alike_twice() {
+    if std::env::var_os("ARIS_BLESS_GOLDEN").is_some() {
         return;
     }
-    assert_eq!(got, std::fs::read_to_string(want).unwrap());
+    assert_eq!(resume_for("no-such-path"), Golden::NoFixture);
 }

@@ -111,6 +111,9 @@ pub fn run_figure(
     let out_dir = results.join(fig.id.as_str());
     std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
     let (rows, seed_rows, eval_rows) = evaluate_points(fig, budget, results, log)?;
+    if let Some(note) = kernel_note(fig.id, &seed_rows, aris_rl::kernel_path()) {
+        log(&note);
+    }
     let csv = figure_csv(results, fig.id);
     write_rows(&csv, &rows)?;
     write_rows(&seeds_csv(results, fig.id), &seed_rows)?;
@@ -229,6 +232,7 @@ fn evaluate_points(
                         steps: s.steps,
                         wall_time_s: s.wall_time_s,
                         source: format!("runs/{}", run_key(c)),
+                        kernel_path: s.kernel_path.clone(),
                     });
                     for e in read_evals(&dir.join(EVALS))? {
                         eval_rows.push(SeedEvalRow {
@@ -327,9 +331,31 @@ pub fn policies_dir(results: &Path, id: FigureId) -> PathBuf {
     results.join(id.as_str()).join("policies")
 }
 
+/// A note when a figure's runs trained on another kernel path than `here` (or on one not
+/// recorded): how many runs took each path. `None` when every run took `here`.
+pub fn kernel_note(id: FigureId, seeds: &[SeedRow], here: &str) -> Option<String> {
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for s in seeds {
+        match counts.iter_mut().find(|(p, _)| *p == s.kernel_path) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((&s.kernel_path, 1)),
+        }
+    }
+    if counts.iter().all(|(p, _)| *p == here) {
+        return None;
+    }
+    let paths: Vec<String> = counts.iter().map(|(p, n)| format!("{p} ({n} runs)")).collect();
+    Some(format!(
+        "{id}: note: its runs trained on kernel path {}, and this machine takes {here}. A run \
+         retrained here gives other bits of the same distribution (docs/figures.md says what \
+         reproduces where)",
+        paths.join(", ")
+    ))
+}
+
 /// Writes the policy of every training seed in `seeds` (its `best.ckpt`, the policy the figure
 /// evaluates) as the policy directory `results/{id}/policies/{key}`, where the seed row's
-/// `source` is `runs/{key}`: the run's `config.toml` and its actor alone, a few hundred KB at the
+/// `source` is `runs/{key}`: the run's `config.toml`, its `summary.json` and its actor alone, a few hundred KB at the
 /// paper's networks, which `cargo xtask eval` evaluates beside the references in seconds. The
 /// folder is rewritten whole, so no policy of an earlier build stays. Paper-budget figures do
 /// this when they are built.

@@ -213,3 +213,102 @@ impl<F: FnMut(u64, &mut StepOutcome)> ContinuousEnv for Altered<F> {
         Ok(s)
     }
 }
+
+/// The environment variable that makes a golden test compare with another kernel path's
+/// fixture than this machine's (a path with no fixture takes the fallback): how the fallback
+/// is run on a machine that has a fixture.
+#[allow(dead_code)]
+pub const KERNEL_PATH_OVERRIDE: &str = "ARIS_GOLDEN_KERNEL_PATH";
+
+/// The kernel path whose fixture a golden test compares with: [`KERNEL_PATH_OVERRIDE`] when
+/// set, else this machine's (`aris_rl::kernel_path()`).
+#[allow(dead_code)]
+pub fn fixture_kernel_path() -> String {
+    std::env::var(KERNEL_PATH_OVERRIDE).unwrap_or_else(|_| kernel_path().to_string())
+}
+
+/// What a golden comparison found.
+#[allow(dead_code)]
+#[derive(Debug, PartialEq, Eq)]
+pub enum Golden {
+    /// The fixture of the path exists and equals what was computed.
+    Matched,
+    /// `ARIS_BLESS_GOLDEN` is set: the fixture of the path was (re)written.
+    Blessed,
+    /// No fixture exists for the path: nothing was compared (the caller checks what holds on
+    /// every path instead).
+    NoFixture,
+}
+
+/// Compares `got` (one `name fingerprint` line per run) with the fixture
+/// `tests/fixtures/{stem}.{path}.txt`, whose `#` lines are its header (the kernel path and how
+/// it was written). Fails when the fixture exists and differs; with `ARIS_BLESS_GOLDEN` set
+/// it writes the fixture instead; without a fixture it says so and returns
+/// [`Golden::NoFixture`].
+#[allow(dead_code)]
+pub fn golden(stem: &str, path: &str, got: &str) -> Golden {
+    let file = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(format!("{stem}.{path}.txt"));
+    if std::env::var_os("ARIS_BLESS_GOLDEN").is_some() {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown CPU".into());
+        let header = format!(
+            "# kernel path: {path}\n# written by `ARIS_BLESS_GOLDEN=1 cargo test -p aris-rl --test {}` on a machine of this path ({cpu})\n",
+            stem.replace('-', "_")
+        );
+        std::fs::write(&file, header + got).unwrap();
+        return Golden::Blessed;
+    }
+    let Ok(text) = std::fs::read_to_string(&file) else {
+        eprintln!(
+            "no {stem} fixture for kernel path {path} ({} is absent): checking only what holds on every path",
+            file.display()
+        );
+        return Golden::NoFixture;
+    };
+    let header = format!("# kernel path: {path}\n");
+    assert!(
+        text.starts_with(&header),
+        "{} does not open with `{}`",
+        file.display(),
+        header.trim()
+    );
+    let want: String = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_eq!(
+        got,
+        want,
+        "a learner no longer trains on kernel path {path} as it did when {} was written",
+        file.display()
+    );
+    Golden::Matched
+}
+
+/// The fixture kernel paths that exist for `stem` (the `{stem}.{path}.txt` files).
+#[allow(dead_code)]
+pub fn fixture_paths(stem: &str) -> Vec<String> {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let mut out: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().ok()?;
+            Some(
+                name.strip_prefix(&format!("{stem}."))?
+                    .strip_suffix(".txt")?
+                    .to_string(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}

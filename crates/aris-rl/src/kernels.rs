@@ -1,0 +1,96 @@
+//! The path the matrix kernels take on this machine: the one property of the CPU that changes
+//! the bits a training run computes.
+//!
+//! Every matrix product of the networks goes through `gemm` (burn-flex's matmul), which picks
+//! its microkernels once per process by CPU detection: the AVX-512 kernels where the CPU has
+//! `avx512f` (and the crate was built with burn-flex's `x86-v4` feature, this crate's
+//! `avx512` feature), else the AVX2 + FMA kernels where it has `fma`, else portable scalar
+//! code. The kernels sum in different orders (16 f32 lanes against 8), so a run trained on one
+//! path and the same run trained on another differ in the last bits of the first product, and
+//! training amplifies that into another (equally valid) trajectory. Within one path a seed
+//! gives the same bits on every machine: the depth of every product here is at most 512
+//! (widths and batches ≤ 512), which gemm never splits, so the cache sizes it reads do not
+//! change the order of a sum. The elementwise operations (flex built without its `simd`
+//! feature) and the physics (f64, aris-env) are compiled for the baseline x86-64 and take one
+//! path on every machine.
+//!
+//! [`kernel_path`] names the path; runs record it (`summary.json`, the figures' seed tables),
+//! and so do the benchmarks and the golden fixtures of the tests.
+
+use crate::Backend;
+
+/// gemm's AVX-512 kernels (x86-64-v4 machines, built with the `avx512` feature).
+pub const X86_64_V4: &str = "x86-64-v4";
+/// gemm's AVX2 + FMA kernels (x86-64-v3 machines, or any AVX-512 machine when the crate is
+/// built without the `avx512` feature: the portable build).
+pub const X86_64_V3: &str = "x86-64-v3";
+/// gemm's scalar kernels (an x86-64 CPU without FMA).
+pub const X86_64_SCALAR: &str = "x86-64-scalar";
+
+/// The path the default backend's matrix kernels take on this machine (see the module docs):
+/// [`X86_64_V4`], [`X86_64_V3`], [`X86_64_SCALAR`], or the target architecture's name
+/// elsewhere.
+pub fn kernel_path() -> &'static str {
+    Backend::default_cpu().kernel_path()
+}
+
+impl Backend {
+    /// The path this backend's matrix kernels take on this machine, as [`kernel_path`] names
+    /// it; ndarray's (matrixmultiply's) paths carry the prefix `ndarray/`.
+    pub fn kernel_path(self) -> &'static str {
+        match self {
+            #[cfg(feature = "flex")]
+            Backend::Flex => gemm_path(),
+            #[cfg(feature = "ndarray")]
+            Backend::NdArray => match gemm_path() {
+                X86_64_V4 => "ndarray/x86-64-v4",
+                X86_64_V3 => "ndarray/x86-64-v3",
+                X86_64_SCALAR => "ndarray/x86-64-scalar",
+                other => other,
+            },
+        }
+    }
+}
+
+/// gemm's own dispatch (gemm-common's `gemm_def!`: `avx512f` behind the `x86-v4` feature, then
+/// `fma`), mirrored.
+#[allow(unreachable_code)]
+fn gemm_path() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[cfg(feature = "avx512")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return X86_64_V4;
+        }
+        if std::arch::is_x86_feature_detected!("fma") {
+            return X86_64_V3;
+        }
+        return X86_64_SCALAR;
+    }
+    std::env::consts::ARCH
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_path_follows_the_cpu() {
+        let path = kernel_path();
+        #[cfg(target_arch = "x86_64")]
+        {
+            let want = if cfg!(feature = "avx512") && std::arch::is_x86_feature_detected!("avx512f") {
+                X86_64_V4
+            } else if std::arch::is_x86_feature_detected!("fma") {
+                X86_64_V3
+            } else {
+                X86_64_SCALAR
+            };
+            assert_eq!(path, want);
+        }
+        assert!(
+            !path.is_empty() && path.is_ascii() && !path.contains([',', ' ', '+']),
+            "{path}"
+        );
+    }
+}
