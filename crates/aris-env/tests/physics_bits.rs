@@ -1,7 +1,8 @@
-//! The physics gives the same bits on every x86-64 machine: unlike the learners (whose matrix
-//! kernels differ between AVX-512 and AVX2 CPUs, aris-rl's `kernel_path`), the environment and
-//! the references are plain f64 code compiled for the baseline x86-64, with no run-time CPU
-//! dispatch of their own, so one fixture holds for every kernel path.
+//! The physics gives the same bits on every x86-64-v3 and v4 machine: unlike the learners
+//! (whose matrix kernels differ between AVX-512 and AVX2 CPUs, aris-rl's `kernel_path`), the
+//! environment and the references are plain f64 code compiled for the baseline x86-64, with no
+//! run-time CPU dispatch of their own (glibc's math functions pick their FMA variants on both
+//! kinds), so one fixture holds for both kernel paths.
 //! `tests/fixtures/physics-bits.txt` pins, bit for bit, episodes of the paper's MDP and of the
 //! recipe's (the safe layer, searched phases, the energy-margin observation), and every
 //! reference (the CEM planner at a small effort) on two fading seeds. It was written on an
@@ -87,7 +88,7 @@ fn lines() -> String {
 }
 
 #[test]
-fn the_physics_gives_the_same_bits_on_every_x86_64_machine() {
+fn the_physics_gives_the_same_bits_on_every_kernel_path() {
     let got = format!("# aris model version {}\n{}", aris_env::MODEL_VERSION, lines());
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/physics-bits.txt");
     if std::env::var_os("ARIS_WRITE_FIXTURES").is_some() {

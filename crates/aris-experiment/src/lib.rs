@@ -33,7 +33,9 @@ pub use error::ExpError;
 pub use eval::{EvalReport, evaluate_run, export_policy};
 pub use figures::{Figure, FigureId, FigureResult, emit_jobs, figure, run_figure};
 pub use policy_eval::{evaluate_on_seeds, evaluate_policy};
-pub use rows::{CurveRow, EvalPoint, FigureRow, MetricsRow, SeedEvalRow, SeedRow, TrajectoryRow, read_csv, read_rows};
+pub use rows::{
+    CurveRow, EvalPoint, FigureRow, MetricsRow, SeedEvalRow, SeedRow, TrajectoryRow, read_csv, read_rows, write_rows,
+};
 pub use run::{
     BestSummary, MAX_MEMBERS, Outcome, POPULATION_MAX_WIDTH, Progress, Start, Summary, max_members, read_evals,
     read_metrics, read_summary, train, train_many, train_to_end,

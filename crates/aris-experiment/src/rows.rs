@@ -355,7 +355,7 @@ pub(crate) fn csv_text<T: Serialize + Default>(rows: &[T]) -> Result<String, Exp
 }
 
 /// Writes `rows` to `path` atomically, with the header.
-pub(crate) fn write_rows<T: Serialize + Default>(path: &Path, rows: &[T]) -> Result<(), ExpError> {
+pub fn write_rows<T: Serialize + Default>(path: &Path, rows: &[T]) -> Result<(), ExpError> {
     write_atomic(path, csv_text(rows)?.as_bytes())
 }
 

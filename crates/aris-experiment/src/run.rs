@@ -918,6 +918,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn kernel_paths_of_sittings_are_joined_once_each_in_order() {
+        assert_eq!(merge_kernel_paths(None, "x86-64-v3"), "x86-64-v3");
+        assert_eq!(merge_kernel_paths(Some("x86-64-v3"), "x86-64-v3"), "x86-64-v3");
+        assert_eq!(
+            merge_kernel_paths(Some("x86-64-v4"), "x86-64-v3"),
+            "x86-64-v4+x86-64-v3"
+        );
+        assert_eq!(
+            merge_kernel_paths(Some("x86-64-v4+x86-64-v3"), "x86-64-v4"),
+            "x86-64-v4+x86-64-v3"
+        );
+        assert_eq!(
+            merge_kernel_paths(Some(UNRECORDED), "x86-64-v3"),
+            "unrecorded+x86-64-v3"
+        );
+    }
+
+    #[test]
     fn dates_from_day_counts() {
         assert_eq!(civil_from_days(0), (1970, 1, 1));
         assert_eq!(civil_from_days(19_722), (2023, 12, 31));

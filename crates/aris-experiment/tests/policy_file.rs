@@ -70,3 +70,35 @@ fn a_policy_directory_evaluates_as_its_run() {
     }
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+/// Evaluating a committed policy runs only its forward pass, and that gives the committed
+/// number to the last bit on every kernel path: the paper-budget fig4a policies of SAC-PER
+/// seed 1 (fixed phases) and of the hybrid (searched phases) seed 1, trained on an AVX-512
+/// machine, on the 10 standard evaluation seeds against their rows of
+/// `results/paper/fig4a/fig4a_seeds.csv`. (Their networks are 256×256; a batch-1 forward pass
+/// through gemm's AVX2 or AVX-512 kernels gives the same bits, which this test shows on
+/// whichever machine runs it.)
+#[test]
+fn committed_policies_evaluate_to_their_committed_numbers_bit_for_bit() {
+    use aris_experiment::{AnyAgent, EVAL_SEED_BASE, evaluate_on_seeds, read_rows};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results/paper/fig4a");
+    let rows: Vec<SeedRow> = read_rows(&root.join("fig4a_seeds.csv")).unwrap();
+    for series in ["SAC-PER", "SAC-PER / proposed + optimized phases"] {
+        let row = rows.iter().find(|r| r.series == series && r.seed == 1).unwrap();
+        let dir = root.join("policies").join(row.source.strip_prefix("runs/").unwrap());
+        let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        let config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).unwrap();
+        let mut agent =
+            AnyAgent::load_policy(config.run.algo, &dir.join("policy.ckpt"), config.backend().unwrap()).unwrap();
+        let seeds: Vec<u64> = (0..row.episodes as u64).map(|i| EVAL_SEED_BASE + i).collect();
+        let e = evaluate_on_seeds(&mut agent, &config.env, &seeds).unwrap();
+        assert_eq!(
+            (e.mean_sum_rate.to_bits(), e.mean_energy_j.to_bits()),
+            (row.mean_sum_rate.to_bits(), row.mean_energy_j.to_bits()),
+            "{series}: {} against the committed {} on kernel path {}",
+            e.mean_sum_rate,
+            row.mean_sum_rate,
+            aris_rl::kernel_path()
+        );
+    }
+}

@@ -40,6 +40,34 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     })
     .unwrap();
     assert_eq!(longer.summary.steps, 180);
+    // Every sitting names the kernel path it trained on: this machine's, and after a sitting on
+    // another path (as a summary written there records it) both, in the order they ran.
+    let here = aris_rl::kernel_path();
+    assert_eq!(longer.summary.kernel_path, here);
+    let summary = dir.join("summary.json");
+    let text = std::fs::read_to_string(&summary).unwrap();
+    let there = text.replace(
+        &format!("\"kernel_path\": \"{here}\""),
+        "\"kernel_path\": \"elsewhere\"",
+    );
+    assert_ne!(text, there, "summary.json names the kernel path");
+    std::fs::write(&summary, there).unwrap();
+    let mixed = train_to_end(Start::Resume {
+        run_dir: dir.clone(),
+        steps: Some(240),
+    })
+    .unwrap();
+    assert_eq!(mixed.summary.kernel_path, format!("elsewhere+{here}"));
+    // A summary written before runs recorded the path reads as `unrecorded`.
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    json.as_object_mut().unwrap().remove("kernel_path");
+    let old = json.to_string();
+    std::fs::write(&summary, &old).unwrap();
+    assert_eq!(
+        aris_experiment::read_summary(&summary).unwrap().kernel_path,
+        "unrecorded",
+        "{old}"
+    );
     // A run of another model version (the physics or the MDP changed since) is not continued.
     let cfg = dir.join("config.toml");
     let text = std::fs::read_to_string(&cfg).unwrap();

@@ -24,6 +24,6 @@ pub use catalog::{
     figure,
 };
 pub use runner::{
-    FigureResult, curves_csv, evals_csv, export_policies, feasible, figure_csv, policies_dir, read_figure_csv,
-    run_figure, seeds_csv,
+    FigureResult, curves_csv, evals_csv, export_policies, feasible, figure_csv, kernel_note, policies_dir,
+    read_figure_csv, run_figure, seed_row, seed_rows_of_runs, seeds_csv,
 };

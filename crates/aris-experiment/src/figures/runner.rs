@@ -2,8 +2,9 @@
 //! write `results/{id}/{id}.csv` and draw it.
 
 use super::cache::{missing_runs, population_jobs, reference_evaluation, run_dir, run_key};
-use super::catalog::{Figure, FigureId, FigureKind, Source};
+use super::catalog::{Figure, FigureId, FigureKind, Series, Source};
 use crate::budget::Budget;
+use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
 use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, TrajectoryRow, read_rows, write_rows};
@@ -180,6 +181,91 @@ pub use crate::config::feasible;
 /// A figure's rows, its seeds' rows and their periodic evaluations.
 type Evaluated = (Vec<FigureRow>, Vec<SeedRow>, Vec<SeedEvalRow>);
 
+/// The seed-table row of the run of `config` in `dir` (its summary's evaluation of the policy
+/// `cargo xtask eval` evaluates: `best.ckpt` where the run kept one, chosen on the selection
+/// seeds and never on the evaluation seeds, else the last).
+pub fn seed_row(id: FigureId, series: &Series, x: f64, config: &RunConfig, dir: &Path) -> Result<SeedRow, ExpError> {
+    let s = read_summary(&dir.join(SUMMARY))?;
+    let e = s.best.as_ref().map_or(
+        (
+            s.mean_sum_rate,
+            s.std_sum_rate,
+            s.mean_return,
+            s.mean_energy_j,
+            s.mean_violations,
+        ),
+        |b| {
+            (
+                b.mean_sum_rate,
+                b.std_sum_rate,
+                b.mean_return,
+                b.mean_energy_j,
+                b.mean_violations,
+            )
+        },
+    );
+    let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = e;
+    Ok(SeedRow {
+        figure: id.to_string(),
+        series: series.to_string(),
+        x,
+        seed: config.run.seed,
+        mean_sum_rate,
+        std_sum_rate,
+        episodes: s.eval_episodes,
+        mean_return,
+        mean_energy_j,
+        mean_violations,
+        feasible: feasible(mean_violations, mean_energy_j, config),
+        steps: s.steps,
+        wall_time_s: s.wall_time_s,
+        source: format!("runs/{}", run_key(config)),
+        kernel_path: s.kernel_path,
+    })
+}
+
+/// The seed rows of finished run directories `dirs` of one learned point of `fig` (the series
+/// named `series` at `x`), without training or evaluating anything: runs a user trained of a
+/// figure's point, on another machine or with other seeds, to set beside its committed seed
+/// table. A directory that holds a run of another configuration (its seed aside), or an
+/// unfinished one, is refused.
+pub fn seed_rows_of_runs(fig: &Figure, series: &str, x: f64, dirs: &[PathBuf]) -> Result<Vec<SeedRow>, ExpError> {
+    let point = fig
+        .points
+        .iter()
+        .find(|p| p.series.to_string() == series && p.x == x)
+        .ok_or_else(|| ExpError::Invalid {
+            field: "series".into(),
+            value: format!("{series} at x = {x}"),
+            rule: format!("must be a point of {}", fig.id),
+        })?;
+    let Source::Runs(configs) = &point.source else {
+        return Err(ExpError::Invalid {
+            field: "series".into(),
+            value: series.into(),
+            rule: "must be a learned series (a reference has no runs)".into(),
+        });
+    };
+    let mut out = Vec::new();
+    for dir in dirs {
+        let config = crate::run::read_run_config(dir)?;
+        let mut want = configs[0].clone();
+        want.run.seed = config.run.seed;
+        if config.keyed() != want.keyed() {
+            return Err(ExpError::io(
+                dir,
+                format!("holds a run of another configuration than {}'s {series}", fig.id),
+            ));
+        }
+        if !read_summary(&dir.join(SUMMARY)).is_ok_and(|s| s.finished) {
+            return Err(ExpError::io(dir, "has not finished training"));
+        }
+        out.push(seed_row(fig.id, &point.series, x, &config, dir)?);
+    }
+    out.sort_by_key(|r| r.seed);
+    Ok(out)
+}
+
 /// The figure's rows, its seeds' rows and their periodic evaluations: each run's evaluation
 /// from its summary, each reference evaluated (or read from its cache).
 fn evaluate_points(
@@ -197,43 +283,7 @@ fn evaluate_points(
                 let first = seed_rows.len();
                 for c in configs {
                     let dir = run_dir(results, c);
-                    let s = read_summary(&dir.join(SUMMARY))?;
-                    // The policy `cargo xtask eval` evaluates: best.ckpt where the run kept
-                    // one (chosen on the selection seeds, never on the evaluation seeds), else
-                    // the last.
-                    let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
-                        Some(b) => (
-                            b.mean_sum_rate,
-                            b.std_sum_rate,
-                            b.mean_return,
-                            b.mean_energy_j,
-                            b.mean_violations,
-                        ),
-                        None => (
-                            s.mean_sum_rate,
-                            s.std_sum_rate,
-                            s.mean_return,
-                            s.mean_energy_j,
-                            s.mean_violations,
-                        ),
-                    };
-                    seed_rows.push(SeedRow {
-                        figure: fig.id.to_string(),
-                        series: p.series.to_string(),
-                        x: p.x,
-                        seed: c.run.seed,
-                        mean_sum_rate,
-                        std_sum_rate,
-                        episodes: s.eval_episodes,
-                        mean_return,
-                        mean_energy_j,
-                        mean_violations,
-                        feasible: feasible(mean_violations, mean_energy_j, c),
-                        steps: s.steps,
-                        wall_time_s: s.wall_time_s,
-                        source: format!("runs/{}", run_key(c)),
-                        kernel_path: s.kernel_path.clone(),
-                    });
+                    seed_rows.push(seed_row(fig.id, &p.series, p.x, c, &dir)?);
                     for e in read_evals(&dir.join(EVALS))? {
                         eval_rows.push(SeedEvalRow {
                             figure: fig.id.to_string(),
@@ -369,4 +419,30 @@ pub fn export_policies(results: &Path, id: FigureId, seeds: &[SeedRow]) -> Resul
         crate::export_policy(&results.join(&s.source), &dir.join(key), false)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_note_names_the_paths_that_differ_from_this_machines() {
+        let row = |path: &str| SeedRow {
+            kernel_path: path.into(),
+            ..SeedRow::default()
+        };
+        let same = [row("x86-64-v3"), row("x86-64-v3")];
+        assert_eq!(kernel_note(FigureId::Fig4a, &same, "x86-64-v3"), None);
+        let mixed = [row("x86-64-v4"), row("unrecorded"), row("x86-64-v4")];
+        let note = kernel_note(FigureId::Fig4a, &mixed, "x86-64-v3").unwrap();
+        assert!(
+            note.starts_with("fig4a: note: its runs trained on kernel path x86-64-v4 (2 runs), unrecorded (1 runs), and this machine takes x86-64-v3"),
+            "{note}"
+        );
+        assert_eq!(
+            kernel_note(FigureId::Fig4a, &[], "x86-64-v3"),
+            None,
+            "a figure of references only"
+        );
+    }
 }

@@ -16,7 +16,11 @@
 //! budget B, under `results/B`, where B is not the quick budget of `results/`) as a table of
 //! the series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility;
 //! `figure-seeds ID [x=V] [budget=B]`: each learned series' seeds (`{id}_seeds.csv`) with
-//! their sum-rates and the range of their training wall times.
+//! their sum-rates and the range of their training wall times;
+//! `kernel-compare ID`: the seeds retrained on another kernel path
+//! (`results/kernel-paths/{id}/{id}_seeds.csv`) against the committed figure's same seeds: each
+//! side's mean with its 95% interval and kernel path, the difference of means with its 95%
+//! interval, and how many seeds gave the same bits.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -39,8 +43,10 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
-    if !matches!(*generator, "figure-table" | "figure-seeds") {
-        return Err(invalid("unknown generator (known: figure-table, figure-seeds)"));
+    if !matches!(*generator, "figure-table" | "figure-seeds" | "kernel-compare") {
+        return Err(invalid(
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare)",
+        ));
     }
     let id: FigureId = id.parse()?;
     let (mut x, mut dir) = (None, results.to_path_buf());
@@ -63,6 +69,9 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     }
     let at = |v: f64| x.is_none_or(|x| v == x);
     let mut s = String::new();
+    if *generator == "kernel-compare" {
+        return kernel_compare(id, &dir);
+    }
     if *generator == "figure-table" {
         let rows = read_figure_csv(&figure_csv(&dir, id))?;
         s += &format!(
@@ -109,6 +118,97 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
                 point.x,
                 values.join(", ")
             );
+        }
+    }
+    Ok(s)
+}
+
+/// Where seeds of a committed figure retrained on another kernel path are committed:
+/// `results/kernel-paths/{id}/{id}_seeds.csv`, rows of the figure's own seed table.
+pub fn rerun_seeds_csv(results: &Path, id: FigureId) -> PathBuf {
+    seeds_csv(&results.join("kernel-paths"), id)
+}
+
+/// The `kernel-compare` table: per series and point of the rerun, the committed seeds against
+/// the same seeds retrained.
+fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
+    use crate::stats::{difference_interval, mean_interval};
+    let committed: Vec<SeedRow> = read_rows(&seeds_csv(results, id))?;
+    let rerun: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
+    let paths = |rows: &[&SeedRow]| {
+        let mut p: Vec<&str> = Vec::new();
+        for r in rows {
+            if !p.contains(&r.kernel_path.as_str()) {
+                p.push(&r.kernel_path);
+            }
+        }
+        p.join(", ")
+    };
+    let cell = |v: &[f64]| {
+        let i = mean_interval(v, 0);
+        format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high)
+    };
+    let mut s = String::new();
+    let mut points: Vec<(&str, f64)> = Vec::new();
+    for r in &rerun {
+        if !points.contains(&(r.series.as_str(), r.x)) {
+            points.push((&r.series, r.x));
+        }
+    }
+    for (series, x) in points {
+        let mut new: Vec<&SeedRow> = rerun.iter().filter(|r| r.series == series && r.x == x).collect();
+        new.sort_by_key(|r| r.seed);
+        let of_committed = |seed: u64| {
+            committed
+                .iter()
+                .find(|c| c.series == series && c.x == x && c.seed == seed)
+        };
+        let (pairs, others): (Vec<&SeedRow>, Vec<&SeedRow>) = new.iter().partition(|n| of_committed(n.seed).is_some());
+        if pairs.is_empty() {
+            return Err(ExpError::Mismatch(format!(
+                "{id}: {series} at x = {x}: no retrained seed is a committed one"
+            )));
+        }
+        let old: Vec<&SeedRow> = pairs.iter().filter_map(|n| of_committed(n.seed)).collect();
+        let rates = |rows: &[&SeedRow]| rows.iter().map(|r| r.mean_sum_rate).collect::<Vec<f64>>();
+        let seed_list = |rows: &[&SeedRow]| rows.iter().map(|r| r.seed.to_string()).collect::<Vec<_>>().join(", ");
+        let diff = |x: &[&SeedRow], y: &[&SeedRow]| {
+            let d = difference_interval(&rates(x), &rates(y), 0);
+            format!("{:+.1} [{:+.1}, {:+.1}]", d.estimate, d.low, d.high)
+        };
+        let same = old
+            .iter()
+            .zip(&pairs)
+            .filter(|(p, q)| p.mean_sum_rate.to_bits() == q.mean_sum_rate.to_bits())
+            .count();
+        s += &format!(
+            "| {id} {series} at x = {x} | seeds | kernel path | sum-rate, mean [95% interval] |\n|---|---|---|---|\n"
+        );
+        let mut line = |what: &str, rows: &[&SeedRow]| {
+            s += &format!(
+                "| {what} | {} | {} | {} |\n",
+                seed_list(rows),
+                paths(rows),
+                cell(&rates(rows))
+            );
+        };
+        line("committed", &old);
+        line("retrained, the same seeds", &pairs);
+        if !others.is_empty() {
+            line("retrained, other seeds", &others);
+            line("retrained, all", &new);
+        }
+        s += &format!(
+            "| the same seeds: retrained − committed ({same} of {} with the same bits) | | | {} |\n",
+            pairs.len(),
+            diff(&pairs, &old)
+        );
+        if !others.is_empty() {
+            s += &format!(
+                "| one path: other seeds − the same seeds | | | {} |\n",
+                diff(&others, &pairs)
+            );
+            s += &format!("| all retrained − committed | | | {} |\n", diff(&new, &old));
         }
     }
     Ok(s)
