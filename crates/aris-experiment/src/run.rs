@@ -205,6 +205,10 @@ fn one() -> usize {
     1
 }
 
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
 /// The kernel path of a run written before runs recorded one.
 pub const UNRECORDED: &str = "unrecorded";
 
@@ -219,10 +223,6 @@ pub(crate) fn merge_kernel_paths(recorded: Option<&str>, now: &str) -> String {
         paths.push(now);
     }
     paths.join("+")
-}
-
-fn is_one(n: &usize) -> bool {
-    *n == 1
 }
 
 impl Summary {

@@ -146,7 +146,11 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
     };
     let cell = |v: &[f64]| {
         let i = mean_interval(v, 0);
-        format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high)
+        if v.len() < 2 {
+            format!("{:.1}", i.estimate)
+        } else {
+            format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high)
+        }
     };
     let mut s = String::new();
     let mut points: Vec<(&str, f64)> = Vec::new();
@@ -174,8 +178,14 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
         let seed_list = |rows: &[&SeedRow]| rows.iter().map(|r| r.seed.to_string()).collect::<Vec<_>>().join(", ");
         let diff = |x: &[&SeedRow], y: &[&SeedRow]| {
             let d = difference_interval(&rates(x), &rates(y), 0);
-            format!("{:+.1} [{:+.1}, {:+.1}]", d.estimate, d.low, d.high)
+            if x.len() < 2 || y.len() < 2 {
+                format!("{:+.1} (a single seed: no interval)", d.estimate)
+            } else {
+                format!("{:+.1} [{:+.1}, {:+.1}]", d.estimate, d.low, d.high)
+            }
         };
+        let mut every: Vec<&SeedRow> = committed.iter().filter(|c| c.series == series && c.x == x).collect();
+        every.sort_by_key(|r| r.seed);
         let same = old
             .iter()
             .zip(&pairs)
@@ -193,6 +203,9 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
             );
         };
         line("committed", &old);
+        if every.len() > old.len() {
+            line("committed, every seed", &every);
+        }
         line("retrained, the same seeds", &pairs);
         if !others.is_empty() {
             line("retrained, other seeds", &others);
