@@ -17,7 +17,10 @@ use aris_rl::*;
 use std::ops::ControlFlow;
 
 mod common;
-use common::{Golden, fingerprint, fixture_kernel_path, fixture_paths, golden, small_ddpg as ddpg, small_sac as sac};
+use common::{
+    Golden, check_everywhere, fingerprint, fixture_kernel_path, fixture_paths, golden_or_twice, small_ddpg as ddpg,
+    small_sac as sac,
+};
 
 fn recipe_env() -> ArisTask {
     ArisTask::new(aris_env::ArisEnv::new(common::recipe_flight_env()).unwrap())
@@ -70,24 +73,10 @@ fn lines(runs: &[(String, u64)]) -> String {
     runs.iter().map(|(n, f)| format!("{n} {f:016x}\n")).collect()
 }
 
-/// What holds on every kernel path: the runs, trained again in this process, end with the bits
-/// they ended with the first time.
-fn check_everywhere(first: &str, again: &str) {
-    assert_eq!(
-        first, again,
-        "the same runs, trained twice in one process, ended with other bits"
-    );
-}
-
 /// The golden test against the fixture of `path`: the comparison where it exists, the fallback
 /// otherwise. Returns which it was.
 fn golden_for(path: &str) -> Golden {
-    let got = lines(&runs());
-    let found = golden("golden", path, &got);
-    if found == Golden::NoFixture {
-        check_everywhere(&got, &lines(&runs()));
-    }
-    found
+    golden_or_twice("golden", path, || lines(&runs()))
 }
 
 #[test]

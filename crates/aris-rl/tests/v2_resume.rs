@@ -13,7 +13,7 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 mod common;
-use common::{Golden, fingerprint, fixture_kernel_path, golden};
+use common::{Golden, fingerprint, fixture_kernel_path, golden_or_twice};
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
@@ -42,12 +42,7 @@ fn resumed() -> String {
 }
 
 fn resume_for(path: &str) -> Golden {
-    let got = resumed();
-    let found = golden("v2-resume", path, &got);
-    if found == Golden::NoFixture {
-        assert_eq!(got, resumed(), "the same resumption, run twice, ended with other bits");
-    }
-    found
+    golden_or_twice("v2-resume", path, resumed)
 }
 
 #[test]

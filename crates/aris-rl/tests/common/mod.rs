@@ -294,6 +294,29 @@ pub fn golden(stem: &str, path: &str, got: &str) -> Golden {
     Golden::Matched
 }
 
+/// What holds on every kernel path: the same computation, run again in this process, gives
+/// the bits it gave the first time.
+#[allow(dead_code)]
+pub fn check_everywhere(first: &str, again: &str) {
+    assert_eq!(
+        first, again,
+        "the same runs, trained twice in one process, ended with other bits"
+    );
+}
+
+/// [`golden`] for the fingerprints `compute` gives on kernel path `path`; without a fixture of
+/// the path, the fallback: `compute` run a second time must give the same fingerprints
+/// ([`check_everywhere`]).
+#[allow(dead_code)]
+pub fn golden_or_twice(stem: &str, path: &str, compute: impl Fn() -> String) -> Golden {
+    let got = compute();
+    let found = golden(stem, path, &got);
+    if found == Golden::NoFixture {
+        check_everywhere(&got, &compute());
+    }
+    found
+}
+
 /// The fixture kernel paths that exist for `stem` (the `{stem}.{path}.txt` files).
 #[allow(dead_code)]
 pub fn fixture_paths(stem: &str) -> Vec<String> {
