@@ -149,8 +149,13 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         c
     };
     let hybrid = with(&|m| m.phases = aris_env::PhaseDesign::Optimized);
-    let variants: [(&'static str, EnvConfig); 6] = [
-        ("env/step/paper", paper),
+    let at_n200 = |mut c: EnvConfig| {
+        c.scenario.n_elements = 200;
+        c
+    };
+    let variants: [(&'static str, EnvConfig); 8] = [
+        ("env/step/paper", paper.clone()),
+        ("env/step/paper/N200", at_n200(paper)),
         (
             "env/step/safe-layer",
             with(&|m| m.action_layer = aris_env::ActionLayer::Safe),
@@ -161,9 +166,13 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         ),
         ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
         ("env/step/hybrid-phase-search", hybrid.clone()),
+        ("env/step/hybrid-phase-search/N200", at_n200(hybrid.clone())),
         // The search before issue 21 (16 levels × 2 sweeps from π), beside today's.
         ("env/step/hybrid-phase-search/grid16x2", hybrid),
     ];
+    // Counted, not timed: the phase search's slot evaluations (one zero forcing and
+    // water-filling each) per step.
+    let mut counts: Vec<(String, f64)> = Vec::new();
     let actions: Vec<f64> = (0..64 * 7).map(|_| rng.random_range(-1.0..1.0)).collect();
     for (name, cfg) in variants {
         let mut env = ArisEnv::new(cfg).expect("valid config");
@@ -173,6 +182,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         env.reset(Some(1));
         let d = env.action_dim();
         let mut k = 0;
+        let before = env.phase_evaluations();
         run(name, &mut || {
             let a = &actions[(k % 64) * 7..(k % 64) * 7 + d];
             k += 1;
@@ -181,6 +191,10 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
                 env.reset(None);
             }
         });
+        if let Some(variant) = name.strip_prefix("env/step/hybrid-phase-search") {
+            let per_step = (env.phase_evaluations() - before) as f64 / k.max(1) as f64;
+            counts.push((format!("env/phase_search/evaluations{variant}"), per_step));
+        }
     }
 
     let v = DMatrix::from_fn(8, 8, |_, _| {
@@ -209,6 +223,19 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         batch.indices = idx;
     });
 
+    // The FLOP floor's yardstick: one core's f32 matrix-product rate through the networks'
+    // own kernels (burn-flex's gemm), measured in this run.
+    let mut probe = aris_rl::kernels::matmul_probe(Backend::default_cpu(), 256);
+    run("floor/matmul/256x256x256", &mut || {
+        black_box(probe());
+    });
+    // The arithmetic of each training row: S members' updates of (obs, act, hidden, batch).
+    let mut floors: Vec<(&'static str, f64)> = Vec::new();
+    let update_flop = |o: usize, a: usize, h: usize, b: usize, members: usize| {
+        2.0 * (aris_rl::kernels::sac_update_macs_per_row(o, a, h) * b * members) as f64
+    };
+    floors.push(("rl/sac_per_update/256x256_b256", update_flop(11, 7, 256, 256, 1)));
+    floors.push(("rl/train_loop_step/256x256_b256", update_flop(11, 7, 256, 256, 1)));
     let cfg = SacConfig {
         learning_starts: 0,
         buffer_size: 50_000,
@@ -249,9 +276,18 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
             buffer_size: 50_000,
             ..recipe.sac_config()
         };
+        let probe_env = ArisTask::new(ArisEnv::new(recipe.env.clone()).expect("recipe config"));
+        let (o, a) = (probe_env.observation_dim(), probe_env.action_dim());
+        floors.push((name, update_flop(o, a, hidden, batch, members)));
         let mut step = population_step(cfg, &recipe.env, members);
         run(name, &mut || step());
     }
+    let matmul_s = rows
+        .iter()
+        .find(|(n, _)| *n == "floor/matmul/256x256x256")
+        .map(|(_, s)| *s)
+        .expect("measured above");
+    let gflops = 2.0 * 256f64.powi(3) / matmul_s / 1e9;
 
     let saved = crate::root().join("target").join("xtask-bench.json");
     let previous: Option<serde_json::Value> = std::fs::read_to_string(&saved)
@@ -267,20 +303,41 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     {
         println!("the previous run took kernel path {before}: its ratios compare two paths");
     }
-    println!("{:<36} {:>12} {:>22}", "benchmark", "median", "ratio to previous run");
+    println!("one core's f32 matrix products: {gflops:.1} GFLOP/s (256x256x256, this run)");
+    println!(
+        "{:<40} {:>12} {:>22} {:>16}",
+        "benchmark", "median", "ratio to previous run", "÷ FLOP floor"
+    );
     let mut out = serde_json::Map::new();
+    let mut floor_ratios = serde_json::Map::new();
     for (name, secs) in &rows {
         let prev = previous.as_ref().and_then(|p| p.get("medians_s")?.get(*name)?.as_f64());
         let ratio = prev.map_or("-".to_string(), |p| format!("{:.2}x", secs / p));
-        println!("{name:<36} {:>12} {ratio:>22}", crate::human(secs * 1e9));
+        let floor = floors
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, flop)| flop / (gflops * 1e9));
+        let over = floor.map_or("-".to_string(), |f| format!("{:.2}x", secs / f));
+        println!("{name:<40} {:>12} {ratio:>22} {over:>16}", crate::human(secs * 1e9));
         out.insert(name.to_string(), serde_json::json!(secs));
+        if let Some(f) = floor {
+            floor_ratios.insert(name.to_string(), serde_json::json!(secs / f));
+        }
+    }
+    let mut count_map = serde_json::Map::new();
+    for (name, per_step) in &counts {
+        println!("{name:<40} {per_step:>12.1} per step");
+        count_map.insert(name.clone(), serde_json::json!(per_step));
     }
     let doc = serde_json::json!({
         "samples": samples,
         "flush_denormals": true,
         "kernel_path": path,
         "cpu": cpu,
+        "matmul_gflops": gflops,
         "medians_s": out,
+        "floor_ratios": floor_ratios,
+        "counts": count_map,
     });
     let text = serde_json::to_string_pretty(&doc).expect("plain data");
     if let Some(dir) = saved.parent() {

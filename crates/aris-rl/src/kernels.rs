@@ -70,8 +70,57 @@ fn gemm_path() -> &'static str {
     std::env::consts::ARCH
 }
 
+/// One `n`×`n` by `n`×`n` f32 matrix product on `backend`'s device per call, through the
+/// kernels the networks' products take: the yardstick of the FLOP floor (2n³ FLOP a call), so
+/// that a benchmark's update time can be read as a multiple of its arithmetic on this machine.
+pub fn matmul_probe(backend: Backend, n: usize) -> impl FnMut() -> f32 {
+    use burn::tensor::{Tensor, TensorData};
+    let device = backend.device();
+    let data = |shift: f32| {
+        TensorData::new(
+            (0..n * n)
+                .map(|i| (i as f32 * 0.37 + shift).sin())
+                .collect::<Vec<f32>>(),
+            [n, n],
+        )
+    };
+    let a = Tensor::<2>::from_data(data(0.0), &device);
+    let b = Tensor::<2>::from_data(data(1.0), &device);
+    move || {
+        let c = a.clone().matmul(b.clone());
+        c.slice([0..1, 0..1]).into_scalar::<f32>()
+    }
+}
+
+/// Multiply-adds of the matrix products of one SAC update per minibatch row, for networks of
+/// two hidden layers of `hidden` on `obs` observations and `act` actions: the target actor
+/// and both target critics forward, the twin critics forward and backward, and the actor
+/// through the frozen critics forward and backward (the input gradients a layer's backward
+/// needs, the weight gradients of the trained networks). 16h² + 209h at 11 observations and
+/// 3 actions (docs/benchmarks.md, "The FLOP floor").
+pub fn sac_update_macs_per_row(obs: usize, act: usize, hidden: usize) -> usize {
+    let (o, a, h) = (obs, act, hidden);
+    let actor_fwd = o * h + h * h + h * 2 * a;
+    let critic_fwd = (o + a) * h + h * h + h;
+    // Weight gradients of all three layers, input gradients of the two upper ones.
+    let critic_bwd = (o + a) * h + h * h + h + h * h + h;
+    // Input gradients only, down to the action.
+    let critic_to_action = h + h * h + (o + a) * h;
+    let actor_bwd = h * 2 * a + h * 2 * a + h * h + h * h + o * h;
+    actor_fwd + 2 * critic_fwd // targets
+        + 2 * (critic_fwd + critic_bwd) // the critics' loss
+        + actor_fwd + 2 * (critic_fwd + critic_to_action) + actor_bwd // the actor's loss
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_update_flops_match_the_hand_count() {
+        for h in [32, 64, 256] {
+            assert_eq!(super::sac_update_macs_per_row(11, 3, h), 16 * h * h + 209 * h);
+        }
+    }
+
     use super::*;
 
     #[test]
