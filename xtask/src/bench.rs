@@ -181,10 +181,13 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         }
         env.reset(Some(1));
         let d = env.action_dim();
+        // 64 actions of d entries: those of the N = 40 rows, and for the N = 200 paper row's
+        // 23 entries the same numbers taken cyclically.
+        let acts: Vec<f64> = (0..64 * d).map(|i| actions[((i / d) * 7 + i % d) % actions.len()]).collect();
         let mut k = 0;
         let before = env.phase_evaluations();
         run(name, &mut || {
-            let a = &actions[(k % 64) * 7..(k % 64) * 7 + d];
+            let a = &acts[(k % 64) * d..(k % 64 + 1) * d];
             k += 1;
             let s = env.step(a).expect("valid action");
             if s.truncated {
