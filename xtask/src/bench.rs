@@ -183,7 +183,9 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         let d = env.action_dim();
         // 64 actions of d entries: those of the N = 40 rows, and for the N = 200 paper row's
         // 23 entries the same numbers taken cyclically.
-        let acts: Vec<f64> = (0..64 * d).map(|i| actions[((i / d) * 7 + i % d) % actions.len()]).collect();
+        let acts: Vec<f64> = (0..64 * d)
+            .map(|i| actions[((i / d) * 7 + i % d) % actions.len()])
+            .collect();
         let mut k = 0;
         let before = env.phase_evaluations();
         run(name, &mut || {
