@@ -299,7 +299,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     let path = aris_rl::kernel_path();
-    let cpu = cpu_model();
+    let cpu = aris_rl::kernels::cpu_model();
     println!("\nkernel path {path} ({cpu})");
     if let Some(before) = previous
         .as_ref()
@@ -356,17 +356,6 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         eprintln!("wrote {}", f.display());
     }
     Ok(())
-}
-
-/// The CPU's model name (`/proc/cpuinfo`), or `unknown CPU`.
-fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            let line = t.lines().find(|l| l.starts_with("model name"))?;
-            Some(line.split_once(':')?.1.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into())
 }
 
 /// The criterion suites of every crate, then a table of their medians read back from

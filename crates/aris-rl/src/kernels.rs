@@ -70,6 +70,18 @@ fn gemm_path() -> &'static str {
     std::env::consts::ARCH
 }
 
+/// The CPU's model name (`/proc/cpuinfo`'s first `model name`), or `unknown CPU`: what
+/// benchmarks and fixture headers name beside the kernel path.
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            let line = t.lines().find(|l| l.starts_with("model name"))?;
+            Some(line.split_once(':')?.1.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
+}
+
 /// One `n`×`n` by `n`×`n` f32 matrix product on `backend`'s device per call, through the
 /// kernels the networks' products take: the yardstick of the FLOP floor (2n³ FLOP a call), so
 /// that a benchmark's update time can be read as a multiple of its arithmetic on this machine.
@@ -114,14 +126,14 @@ pub fn sac_update_macs_per_row(obs: usize, act: usize, hidden: usize) -> usize {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn the_update_flops_match_the_hand_count() {
         for h in [32, 64, 256] {
-            assert_eq!(super::sac_update_macs_per_row(11, 3, h), 16 * h * h + 209 * h);
+            assert_eq!(sac_update_macs_per_row(11, 3, h), 16 * h * h + 209 * h);
         }
     }
-
-    use super::*;
 
     #[test]
     fn the_path_follows_the_cpu() {

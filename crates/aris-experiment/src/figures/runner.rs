@@ -8,7 +8,9 @@ use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
 use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, TrajectoryRow, read_rows, write_rows};
-use crate::run::{EVAL_TRAJECTORY, EVALS, METRICS, SUMMARY, Start, read_evals, read_metrics, read_summary, train_many};
+use crate::run::{
+    EVAL_TRAJECTORY, EVALS, METRICS, SUMMARY, Start, Summary, read_evals, read_metrics, read_summary, train_many,
+};
 use crate::stats;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -181,31 +183,27 @@ pub use crate::config::feasible;
 /// A figure's rows, its seeds' rows and their periodic evaluations.
 type Evaluated = (Vec<FigureRow>, Vec<SeedRow>, Vec<SeedEvalRow>);
 
-/// The seed-table row of the run of `config` in `dir` (its summary's evaluation of the policy
-/// `cargo xtask eval` evaluates: `best.ckpt` where the run kept one, chosen on the selection
-/// seeds and never on the evaluation seeds, else the last).
-pub fn seed_row(id: FigureId, series: &Series, x: f64, config: &RunConfig, dir: &Path) -> Result<SeedRow, ExpError> {
-    let s = read_summary(&dir.join(SUMMARY))?;
-    let e = s.best.as_ref().map_or(
-        (
+/// The seed-table row of the run of `config` whose summary is `s`: the evaluation of the
+/// policy `cargo xtask eval` evaluates, `best.ckpt` where the run kept one (chosen on the
+/// selection seeds, never on the evaluation seeds), else the last.
+pub fn seed_row(id: FigureId, series: &Series, x: f64, config: &RunConfig, s: Summary) -> SeedRow {
+    let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = match &s.best {
+        Some(b) => (
+            b.mean_sum_rate,
+            b.std_sum_rate,
+            b.mean_return,
+            b.mean_energy_j,
+            b.mean_violations,
+        ),
+        None => (
             s.mean_sum_rate,
             s.std_sum_rate,
             s.mean_return,
             s.mean_energy_j,
             s.mean_violations,
         ),
-        |b| {
-            (
-                b.mean_sum_rate,
-                b.std_sum_rate,
-                b.mean_return,
-                b.mean_energy_j,
-                b.mean_violations,
-            )
-        },
-    );
-    let (mean_sum_rate, std_sum_rate, mean_return, mean_energy_j, mean_violations) = e;
-    Ok(SeedRow {
+    };
+    SeedRow {
         figure: id.to_string(),
         series: series.to_string(),
         x,
@@ -221,7 +219,7 @@ pub fn seed_row(id: FigureId, series: &Series, x: f64, config: &RunConfig, dir: 
         wall_time_s: s.wall_time_s,
         source: format!("runs/{}", run_key(config)),
         kernel_path: s.kernel_path,
-    })
+    }
 }
 
 /// The seed rows of finished run directories `dirs` of one learned point of `fig` (the series
@@ -257,10 +255,11 @@ pub fn seed_rows_of_runs(fig: &Figure, series: &str, x: f64, dirs: &[PathBuf]) -
                 format!("holds a run of another configuration than {}'s {series}", fig.id),
             ));
         }
-        if !read_summary(&dir.join(SUMMARY)).is_ok_and(|s| s.finished) {
+        let summary = read_summary(&dir.join(SUMMARY)).ok().filter(|s| s.finished);
+        let Some(summary) = summary else {
             return Err(ExpError::io(dir, "has not finished training"));
-        }
-        out.push(seed_row(fig.id, &point.series, x, &config, dir)?);
+        };
+        out.push(seed_row(fig.id, &point.series, x, &config, summary));
     }
     out.sort_by_key(|r| r.seed);
     Ok(out)
@@ -283,7 +282,8 @@ fn evaluate_points(
                 let first = seed_rows.len();
                 for c in configs {
                     let dir = run_dir(results, c);
-                    seed_rows.push(seed_row(fig.id, &p.series, p.x, c, &dir)?);
+                    let summary = read_summary(&dir.join(SUMMARY))?;
+                    seed_rows.push(seed_row(fig.id, &p.series, p.x, c, summary));
                     for e in read_evals(&dir.join(EVALS))? {
                         eval_rows.push(SeedEvalRow {
                             figure: fig.id.to_string(),

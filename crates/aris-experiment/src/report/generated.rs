@@ -17,10 +17,11 @@
 //! the series' mean sum-rate with its 95% interval over seeds, the seeds and feasibility;
 //! `figure-seeds ID [x=V] [budget=B]`: each learned series' seeds (`{id}_seeds.csv`) with
 //! their sum-rates and the range of their training wall times;
-//! `kernel-compare ID`: the seeds retrained on another kernel path
-//! (`results/kernel-paths/{id}/{id}_seeds.csv`) against the committed figure's same seeds: each
-//! side's mean with its 95% interval and kernel path, the difference of means with its 95%
-//! interval, and how many seeds gave the same bits.
+//! `kernel-compare ID [budget=B]`: per point of the seeds retrained elsewhere
+//! (`results/[B/]kernel-paths/{id}/{id}_seeds.csv`), the committed seeds of the same numbers
+//! against them, the committed point's every seed and the retrained seeds it lacks (each with
+//! its mean, 95% interval and kernel paths), the differences of means with their 95% intervals
+//! (none from a single seed), and how many seeds gave the same bits.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -70,6 +71,11 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     let at = |v: f64| x.is_none_or(|x| v == x);
     let mut s = String::new();
     if *generator == "kernel-compare" {
+        if x.is_some() {
+            return Err(invalid(
+                "kernel-compare takes no `x=VALUE`: it compares every retrained point",
+            ));
+        }
         return kernel_compare(id, &dir);
     }
     if *generator == "figure-table" {

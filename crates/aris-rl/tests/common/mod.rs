@@ -251,14 +251,7 @@ pub fn golden(stem: &str, path: &str, got: &str) -> Golden {
         .join("tests/fixtures")
         .join(format!("{stem}.{path}.txt"));
     if std::env::var_os("ARIS_BLESS_GOLDEN").is_some() {
-        let cpu = std::fs::read_to_string("/proc/cpuinfo")
-            .ok()
-            .and_then(|t| {
-                t.lines()
-                    .find(|l| l.starts_with("model name"))
-                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-            })
-            .unwrap_or_else(|| "unknown CPU".into());
+        let cpu = aris_rl::kernels::cpu_model();
         let header = format!(
             "# kernel path: {path}\n# written by `ARIS_BLESS_GOLDEN=1 cargo test -p aris-rl --test {}` on a machine of this path ({cpu})\n",
             stem.replace('-', "_")
