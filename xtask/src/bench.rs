@@ -153,7 +153,11 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         c.scenario.n_elements = 200;
         c
     };
-    let variants: [(&'static str, EnvConfig); 8] = [
+    let issue_21 = |mut c: EnvConfig| {
+        c.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
+        c
+    };
+    let variants: [(&'static str, EnvConfig); 10] = [
         ("env/step/paper", paper.clone()),
         ("env/step/paper/N200", at_n200(paper)),
         (
@@ -167,6 +171,12 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
         ("env/step/hybrid-phase-search", hybrid.clone()),
         ("env/step/hybrid-phase-search/N200", at_n200(hybrid.clone())),
+        // Issue 21's search, every candidate from scratch (`mdp.phase_search = "issue-21"`).
+        ("env/step/hybrid-phase-search/issue-21", issue_21(hybrid.clone())),
+        (
+            "env/step/hybrid-phase-search/issue-21/N200",
+            issue_21(at_n200(hybrid.clone())),
+        ),
         // The search before issue 21 (16 levels × 2 sweeps from π), beside today's.
         ("env/step/hybrid-phase-search/grid16x2", hybrid),
     ];

@@ -8,6 +8,7 @@ use num_complex::Complex64 as C;
 /// triangle filled, upper zeroed). Returns `false` when a pivot is not safely positive, that
 /// is when `a` is singular or indefinite to working precision.
 pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
+    let (a, l) = (&a[..n * n], &mut l[..n * n]);
     let max_diag = (0..n).map(|i| a[i * n + i].re).fold(0.0f64, f64::max);
     // A pivot this small relative to the largest diagonal entry means rank loss.
     let tiny = max_diag * 1e-15;
@@ -15,23 +16,27 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
     if max_diag.is_nan() || max_diag <= 0.0 {
         return false;
     }
-    l[..n * n].fill(C::new(0.0, 0.0));
+    l.fill(C::new(0.0, 0.0));
+    // Row by row over contiguous row prefixes (the sums run over k < j in increasing order).
     for j in 0..n {
+        let (row_j, below_rows) = l[j * n..].split_at_mut(n);
         let mut d = a[j * n + j].re;
-        for k in 0..j {
-            d -= l[j * n + k].norm_sqr();
+        for z in &row_j[..j] {
+            d -= z.norm_sqr();
         }
         if d.is_nan() || d <= tiny {
             return false;
         }
         let ljj = d.sqrt();
-        l[j * n + j] = C::new(ljj, 0.0);
-        for i in j + 1..n {
+        row_j[j] = C::new(ljj, 0.0);
+        let row_j = &*row_j;
+        for (i, below) in below_rows.chunks_exact_mut(n).enumerate() {
+            let i = i + j + 1;
             let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k].conj();
+            for (x, y) in below[..j].iter().zip(&row_j[..j]) {
+                s -= x * y.conj();
             }
-            l[i * n + j] = s / ljj;
+            below[j] = s / ljj;
         }
     }
     true
@@ -39,17 +44,7 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
 
 /// Computes `a⁻¹ = L⁻ᴴ L⁻¹` from the Cholesky factor `l`, using `x` as scratch for `L⁻¹`.
 pub(crate) fn cholesky_inverse(l: &[C], n: usize, x: &mut [C], inv: &mut [C]) {
-    x[..n * n].fill(C::new(0.0, 0.0));
-    for j in 0..n {
-        x[j * n + j] = C::new(1.0 / l[j * n + j].re, 0.0);
-        for i in j + 1..n {
-            let mut s = C::new(0.0, 0.0);
-            for k in j..i {
-                s += l[i * n + k] * x[k * n + j];
-            }
-            x[i * n + j] = -s / l[i * n + i].re;
-        }
-    }
+    lower_inverse(l, n, x);
     // The inverse is Hermitian: compute the upper triangle and mirror it.
     for i in 0..n {
         for j in i..n {
@@ -59,6 +54,46 @@ pub(crate) fn cholesky_inverse(l: &[C], n: usize, x: &mut [C], inv: &mut [C]) {
             }
             inv[i * n + j] = s;
             inv[j * n + i] = s.conj();
+        }
+    }
+}
+
+/// The diagonal of `a⁻¹ = L⁻ᴴ L⁻¹` from the Cholesky factor `l` into `diag` (len n), using
+/// `x` as scratch for `L⁻¹`: `[a⁻¹]_jj = Σ_{i>=j} |[L⁻¹]_ij|²`, about half the work of
+/// [`cholesky_inverse`]. `L⁻¹` is formed row by row, `X_i = (e_i − Σ_{k<i} L_ik X_k) / L_ii`,
+/// so every inner loop runs over a contiguous row.
+pub(crate) fn cholesky_inverse_diag(l: &[C], n: usize, x: &mut [C], diag: &mut [f64]) {
+    let (l, x, diag) = (&l[..n * n], &mut x[..n * n], &mut diag[..n]);
+    diag.fill(0.0);
+    for i in 0..n {
+        let (done, rest) = x.split_at_mut(i * n);
+        let row = &mut rest[..n];
+        row[..=i].fill(C::new(0.0, 0.0));
+        for (k, lik) in l[i * n..i * n + i].iter().enumerate() {
+            for (r, xk) in row[..=k].iter_mut().zip(&done[k * n..k * n + k + 1]) {
+                *r -= lik * xk;
+            }
+        }
+        row[i] = C::new(1.0, 0.0);
+        let inv = 1.0 / l[i * n + i].re;
+        for (r, d) in row[..=i].iter_mut().zip(diag.iter_mut()) {
+            *r *= inv;
+            *d += r.norm_sqr();
+        }
+    }
+}
+
+/// `L⁻¹` of the lower-triangular `l` into `x` (forward substitution, column by column).
+fn lower_inverse(l: &[C], n: usize, x: &mut [C]) {
+    x[..n * n].fill(C::new(0.0, 0.0));
+    for j in 0..n {
+        x[j * n + j] = C::new(1.0 / l[j * n + j].re, 0.0);
+        for i in j + 1..n {
+            let mut s = C::new(0.0, 0.0);
+            for k in j..i {
+                s += l[i * n + k] * x[k * n + j];
+            }
+            x[i * n + j] = -s / l[i * n + i].re;
         }
     }
 }
@@ -97,6 +132,46 @@ mod tests {
             assert_relative_eq!(g.im, e.im, epsilon = 1e-14);
         }
         assert_relative_eq!(norm1(&a, 2), 4.0 + 2f64.sqrt());
+    }
+
+    #[test]
+    fn inverse_diagonal_equals_the_inverse_s() {
+        // A = B Bᴴ + I for a fixed complex B, 5×5.
+        let n = 5;
+        let b: Vec<C> = (0..n * n)
+            .map(|i| {
+                C::new(
+                    ((i * 7 + 3) % 11) as f64 / 5.0 - 1.0,
+                    ((i * 5 + 1) % 13) as f64 / 6.0 - 1.0,
+                )
+            })
+            .collect();
+        let mut a = vec![C::default(); n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..n).map(|k| b[i * n + k] * b[j * n + k].conj()).sum::<C>()
+                    + if i == j { C::new(1.0, 0.0) } else { C::default() };
+            }
+        }
+        let (mut l, mut x, mut inv) = (
+            vec![C::default(); n * n],
+            vec![C::default(); n * n],
+            vec![C::default(); n * n],
+        );
+        assert!(cholesky(&a, n, &mut l));
+        cholesky_inverse(&l, n, &mut x, &mut inv);
+        let mut diag = vec![0.0; n];
+        cholesky_inverse_diag(&l, n, &mut x, &mut diag);
+        for i in 0..n {
+            assert_relative_eq!(diag[i], inv[i * n + i].re, max_relative = 1e-13);
+        }
+        // And A A⁻¹ = I.
+        for i in 0..n {
+            for j in 0..n {
+                let e: C = (0..n).map(|k| a[i * n + k] * inv[k * n + j]).sum();
+                assert!((e - if i == j { C::new(1.0, 0.0) } else { C::default() }).norm() < 1e-12);
+            }
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Zero forcing over the covered users with water-filling power (32)-(34).
 
 use crate::error::{BeamformingError, check_matrix, check_noise, check_power};
-use crate::linalg::{cholesky, cholesky_inverse, norm1};
+use crate::linalg::{cholesky, cholesky_inverse, cholesky_inverse_diag, norm1};
 use crate::water::{bisect_into, water_fill_into};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
@@ -95,10 +95,29 @@ pub struct ZfWorkspace {
     chol: Vec<C>,
     scratch: Vec<C>,
     inv: Vec<C>,
+    /// The diagonal of the inverse Gram matrix, ν_k (`gram_sum_rate`).
+    nu: Vec<f64>,
     floors: Vec<f64>,
     alloc: Vec<f64>,
     order: Vec<usize>,
     solution: ZfSolution,
+}
+
+/// Every entry of a Gram matrix finite, or the first that is not, named.
+fn check_gram(gram: &[C]) -> Result<(), BeamformingError> {
+    for (index, z) in gram.iter().enumerate() {
+        for part in [z.re, z.im] {
+            if !part.is_finite() {
+                return Err(BeamformingError::InvalidEntry {
+                    field: "gram",
+                    index,
+                    value: part,
+                    rule: "must be finite",
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 impl ZfWorkspace {
@@ -112,6 +131,7 @@ impl ZfWorkspace {
             chol: Vec::new(),
             scratch: Vec::new(),
             inv: Vec::new(),
+            nu: Vec::new(),
             floors: Vec::new(),
             alloc: Vec::new(),
             order: Vec::new(),
@@ -187,6 +207,134 @@ impl ZfWorkspace {
             self.active.remove(weakest);
         }
         Ok(&self.solution)
+    }
+
+    /// The sum-rate that [`solve`](Self::solve) returns for a channel `V` whose Gram matrix
+    /// `gram = V Vᴴ` (K×K, row-major, Hermitian) is given: the same served users, the same
+    /// conditioning fallback (the weakest user by `‖v_k‖² = gram[k][k]`) and the same
+    /// water-filling, without V or the precoder. A search that changes V by a few terms can
+    /// update the Gram matrix instead of rebuilding it (`aris-env`'s phase search does).
+    ///
+    /// The condition test first tries the bound `‖A‖₁ ≤ max_j √a_jj · Σ_i √a_ii` (as
+    /// `|a_ij| ≤ √(a_ii a_jj)` for a positive definite A) on A and A⁻¹, which needs only the
+    /// diagonal of A⁻¹; only where the bound exceeds [`ZfOptions::max_condition`] is the full
+    /// inverse formed, so the users served are those of `solve`. The factorization reads the
+    /// diagonal and lower triangle of the served users' block; a non-finite entry there is an
+    /// error. Allocates nothing after the first call with a given K.
+    pub fn gram_sum_rate(
+        &mut self,
+        gram: &[C],
+        covered: &[bool],
+        noise: f64,
+        power: f64,
+    ) -> Result<f64, BeamformingError> {
+        let k = covered.len();
+        if k == 0 {
+            return Err(BeamformingError::Empty { field: "covered" });
+        }
+        if gram.len() != k * k {
+            return Err(BeamformingError::ShapeMismatch {
+                field: "gram",
+                found: (gram.len(), 1),
+                expected: (k * k, 1),
+            });
+        }
+        check_noise(noise)?;
+        check_power(power)?;
+        self.active.clear();
+        self.active.extend((0..k).filter(|&r| covered[r]));
+        let mut checked = false;
+        while !self.active.is_empty() {
+            if self.factor_gram(gram, k) {
+                return Ok(self.gram_rate(noise, power));
+            }
+            // A non-finite entry makes the factorization fail (it reaches a pivot), so the
+            // entries are checked only here, off the hot path.
+            if !checked {
+                check_gram(gram)?;
+                checked = true;
+            }
+            let weakest = (0..self.active.len())
+                .min_by(|&a, &b| {
+                    let (ra, rb) = (self.active[a], self.active[b]);
+                    gram[ra * k + ra].re.total_cmp(&gram[rb * k + rb].re)
+                })
+                .expect("active is not empty");
+            self.active.remove(weakest);
+        }
+        Ok(0.0)
+    }
+
+    /// [`factor`](Self::factor) from a given Gram matrix: factors the active users' block and
+    /// leaves the diagonal of its inverse in `nu`; `false` if singular or ill-conditioned.
+    fn factor_gram(&mut self, gram: &[C], k: usize) -> bool {
+        let n = self.active.len();
+        for buf in [&mut self.gram, &mut self.chol, &mut self.scratch, &mut self.inv] {
+            buf.resize(n * n, C::new(0.0, 0.0));
+        }
+        // The active users' block (the whole matrix when every user is active).
+        let block: &[C] = if n == k {
+            gram
+        } else {
+            for (i, &ri) in self.active.iter().enumerate() {
+                for (j, &rj) in self.active.iter().enumerate() {
+                    self.gram[i * n + j] = gram[ri * k + rj];
+                }
+            }
+            &self.gram
+        };
+        if !cholesky(block, n, &mut self.chol) {
+            return false;
+        }
+        self.nu.resize(n, 0.0);
+        cholesky_inverse_diag(&self.chol, n, &mut self.scratch, &mut self.nu);
+        let bound = |diag: &mut dyn Iterator<Item = f64>| {
+            let (mut max, mut sum) = (0.0f64, 0.0);
+            for d in diag {
+                let r = d.max(0.0).sqrt();
+                max = max.max(r);
+                sum += r;
+            }
+            max * sum
+        };
+        let a_bound = bound(&mut (0..n).map(|i| block[i * n + i].re));
+        let inv_bound = bound(&mut self.nu.iter().copied());
+        let cond = a_bound * inv_bound;
+        if cond.is_finite() && cond <= self.options.max_condition {
+            return true;
+        }
+        // The bound is not enough: the exact test of `factor`.
+        cholesky_inverse(&self.chol, n, &mut self.scratch, &mut self.inv);
+        let cond = norm1(block, n) * norm1(&self.inv, n);
+        cond.is_finite() && cond <= self.options.max_condition
+    }
+
+    /// Water-filling over the users [`factor_gram`](Self::factor_gram) kept, whose inverse
+    /// diagonal ν_k is in `nu`: the sum-rate of (32)-(34).
+    fn gram_rate(&mut self, noise: f64, power: f64) -> f64 {
+        let n = self.active.len();
+        self.floors.clear();
+        self.floors.extend(self.nu.iter().map(|nu| nu * noise));
+        self.alloc.resize(n, 0.0);
+        self.order.resize(n, 0);
+        match self.options.solver {
+            PowerSolver::Exact => water_fill_into(&self.floors, power, &mut self.order, &mut self.alloc), // (33), (34)
+            PowerSolver::Bisection { tol } => {
+                bisect_into(&self.floors, None, power, tol, &mut self.alloc).expect("inputs validated")
+            }
+        }
+        // Σ log2(1 + p_k/σ²) as one logarithm of the product (one log instead of n); the sum
+        // of logarithms where the product would overflow.
+        let mut product = 1.0;
+        for i in 0..n {
+            let p = self.alloc[i] / self.nu[i]; // received power p_k (33)
+            product *= 1.0 + p / noise;
+        }
+        if product.is_finite() {
+            product.log2()
+        } else {
+            (0..n).map(|i| (1.0 + self.alloc[i] / self.nu[i] / noise).log2()).sum()
+        }
     }
 
     fn reset_solution(&mut self, m: usize, k: usize) {
@@ -300,9 +448,13 @@ mod tests {
             let vw = &v * &sol.w;
             let served: Vec<usize> = (0..k).filter(|&i| sol.served[i]).collect();
             prop_assume!(!served.is_empty());
-            // Power spent exactly: Tr(Wᴴ W) = P.
+            // Power spent exactly: Tr(Wᴴ W) = P, to the rounding of A⁻¹ A A⁻¹ = A⁻¹, which
+            // grows with the served Gram matrix's condition number κ (accepted up to 1e10).
             let spent: f64 = sol.w.iter().map(|z| z.norm_sqr()).sum();
-            prop_assert!((spent - p).abs() <= 1e-9 * p);
+            let vs = v.select_rows(&served);
+            let sv = (&vs * vs.adjoint()).singular_values();
+            let kappa = sv.max() / sv.min();
+            prop_assert!((spent - p).abs() <= (1e-9 + 1e-14 * kappa) * p, "spent {spent} of {p}, κ {kappa:e}");
             for &i in &served {
                 let signal = vw[(i, i)].norm_sqr();
                 for j in 0..k {
@@ -322,6 +474,31 @@ mod tests {
         }
 
         #[test]
+        fn gram_sum_rate_equals_solve(
+            v in channel(),
+            p in 0.1f64..100.0,
+            noise_db in -140.0f64..-60.0,
+            mask in proptest::collection::vec(proptest::bool::weighted(0.8), 8),
+            rank_loss in proptest::bool::weighted(0.3),
+        ) {
+            let noise = 10f64.powf(noise_db / 10.0);
+            let mut v = v;
+            let k = v.nrows();
+            // Sometimes two users with parallel channels: the conditioning fallback must drop
+            // the same user in both paths.
+            if rank_loss && k >= 2 {
+                let row = v.row(0) * C::new(0.5, -0.25);
+                v.set_row(1, &row);
+            }
+            let covered = &mask[..k];
+            let gram = gram_of(&v);
+            let mut ws = ZfWorkspace::new(ZfOptions::default());
+            let full = ws.solve(&v, covered, noise, p).unwrap().sum_rate;
+            let from_gram = ws.gram_sum_rate(&gram, covered, noise, p).unwrap();
+            prop_assert!((full - from_gram).abs() <= 1e-9 * full.max(1e-300), "{full} vs {from_gram}");
+        }
+
+        #[test]
         fn bisection_solver_agrees(v in channel(), p in 0.1f64..100.0) {
             let k = v.nrows();
             let exact = zf_water_filling(&v, &vec![true; k], 1e-3, p).unwrap();
@@ -331,6 +508,36 @@ mod tests {
                 prop_assert!((exact.powers[i] - bis.powers[i]).abs() <= 1e-9 * p);
             }
         }
+    }
+
+    /// V Vᴴ, K×K row-major.
+    fn gram_of(v: &DMatrix<C>) -> Vec<C> {
+        let g = v * v.adjoint();
+        let k = v.nrows();
+        (0..k * k).map(|i| g[(i / k, i % k)]).collect()
+    }
+
+    #[test]
+    fn gram_sum_rate_rejects_bad_input() {
+        let mut ws = ZfWorkspace::new(ZfOptions::default());
+        let g = vec![C::new(1.0, 0.0); 4];
+        assert!(matches!(
+            ws.gram_sum_rate(&g[..3], &[true, true], 1e-3, 1.0),
+            Err(BeamformingError::ShapeMismatch { field: "gram", .. })
+        ));
+        let mut bad = g.clone();
+        bad[2] = C::new(f64::NAN, 0.0);
+        assert!(matches!(
+            ws.gram_sum_rate(&bad, &[true, true], 1e-3, 1.0),
+            Err(BeamformingError::InvalidEntry {
+                field: "gram",
+                index: 2,
+                ..
+            })
+        ));
+        assert!(ws.gram_sum_rate(&g, &[true, true], -1.0, 1.0).is_err());
+        assert!(ws.gram_sum_rate(&[], &[], 1e-3, 1.0).is_err());
+        assert_eq!(ws.gram_sum_rate(&g, &[false, false], 1e-3, 1.0).unwrap(), 0.0);
     }
 
     #[test]

@@ -536,6 +536,43 @@ impl ChannelWorkspace {
         Ok(&self.out)
     }
 
+    /// The terms of V (27) one sub-surface at a time, for a search that changes one phase at
+    /// a time: `V = direct + Σ_q θ_q U_q`, where q = i·N̄ + s runs over the sub-surfaces ARIS
+    /// by ARIS (the order of [`cascade`](Self::cascade)'s phases) and `U_q ∈ C^{K×M}` has row
+    /// k = g_{i,k} B_{i,k}[s, :] (zero where the gain is 0). Fills `out` with I·N̄ blocks of
+    /// K×M, each row-major (entry (q, k, m) at (q·K + k)·M + m); the direct links are
+    /// [`direct`](Self::direct). Allocates only when `out` is too short.
+    pub fn subsurface_terms(&self, model: &ChannelModel, out: &mut Vec<C>) -> Result<(), ChannelError> {
+        if !self.realized {
+            return Err(ChannelError::NotRealized);
+        }
+        let p = &model.params;
+        let (m, n_sub) = (p.m_antennas, p.n_subsurfaces());
+        if self.a_b.len() != m || self.theta.len() != n_sub {
+            return Err(ChannelError::ModelMismatch);
+        }
+        let k = self.k;
+        out.resize(self.i * n_sub * k * m, C::default());
+        for i in 0..self.i {
+            for j in 0..k {
+                let gain = self.out.gains[i * k + j];
+                for s in 0..n_sub {
+                    let q = i * n_sub + s;
+                    let row = &mut out[(q * k + j) * m..(q * k + j + 1) * m];
+                    if gain == 0.0 {
+                        row.fill(C::default()); // behind the surface (26); B was not computed
+                        continue;
+                    }
+                    let b = &self.b[i][(j * n_sub + s) * m..(j * n_sub + s + 1) * m];
+                    for (o, bb) in row.iter_mut().zip(b) {
+                        *o = bb * gain;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// [`realize`](Self::realize) then [`cascade`](Self::cascade).
     pub fn draw<R: Rng + ?Sized>(
         &mut self,

@@ -209,6 +209,68 @@ fn level_mount_ignores_attitude() {
         assert_relative_eq!(a.gains[k], 16.0 * sin_b * sin_k, epsilon = 1e-12);
     }
 }
+/// V from `subsurface_terms`: direct + Σ_q θ_q U_q.
+fn v_of_terms(ws: &ChannelWorkspace, model: &ChannelModel, phases: &[f64], k: usize) -> DMatrix<Complex64> {
+    let m = model.params().m_antennas;
+    let mut terms = Vec::new();
+    ws.subsurface_terms(model, &mut terms).unwrap();
+    assert_eq!(terms.len(), phases.len() * k * m);
+    let mut v = ws.direct().clone();
+    for (q, &ph) in phases.iter().enumerate() {
+        let theta = Complex64::from_polar(1.0, ph);
+        for r in 0..k {
+            for c in 0..m {
+                v[(r, c)] += theta * terms[(q * k + r) * m + c];
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn subsurface_terms_sum_to_the_cascade() {
+    let model = ChannelModel::new(ChannelParams {
+        direct_link: DirectLink::RAYLEIGH_BLOCKED,
+        ..Default::default()
+    })
+    .unwrap();
+    // The second ARIS pitched hard so that some users are behind it (terms zero, B stale).
+    let aris = [
+        pose(50.0, 60.0, EulerAngles::new(0.2, -0.1, 0.7)),
+        pose(140.0, 75.0, EulerAngles::new(0.0, -1.4, 0.0)),
+    ];
+    let phases = [0.1, 1.2, 2.3, 3.4, 4.5, 5.6, 0.7, 1.8];
+    let mut ws = ChannelWorkspace::new(&model, 4, 2);
+    assert!(matches!(
+        ws.subsurface_terms(&model, &mut Vec::new()),
+        Err(ChannelError::NotRealized)
+    ));
+    for seed in 0..3 {
+        let v = ws
+            .draw(
+                &model,
+                &aris,
+                &users(),
+                &phases,
+                RisMount::Tilted,
+                &mut channel_rng(seed),
+            )
+            .unwrap()
+            .v
+            .clone();
+        let r = v_of_terms(&ws, &model, &phases, 4);
+        let scale = v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let err = (v - &r).iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(
+            scale > 0.0 && err <= 1e-12 * scale,
+            "seed {seed}: error {err} of {scale}"
+        );
+    }
+    assert!(
+        ws.channel().gains.contains(&0.0),
+        "the geometry must put a user behind an ARIS"
+    );
+}
 
 #[test]
 fn users_behind_the_surface_get_nothing() {

@@ -1,22 +1,27 @@
-//! How much rate the per-slot phase search leaves unused: searches of the paper scenario's
-//! slot at go-to-best's hover points, each against a much finer one on the same fading draws.
+//! How much rate the per-slot phase search leaves unused, and what it costs: searches of the
+//! paper scenario's slot at hover points (go-to-best's two and (20, 20), where every flight
+//! starts), each against a much finer one on the same fading draws.
 //!
-//!     cargo run --release -p aris-env --example phase_search -- [DRAWS] [SEED]
+//!     cargo run --release -p aris-env --example phase_search -- [DRAWS] [SEED] [N]
 //!
 //! For each hover point and search: the mean slot sum-rate over DRAWS fading draws from SEED
-//! (30 from 11 by default; issue 21 tuned on seed 11 and checked on 12), its ratio to the
-//! finest search's, the slot evaluations per search (and their ratio to the first row's) and
-//! the time per search.
+//! (30 from 11 by default; issue 21 tuned on seed 11, seed 12 is held out) with N RIS
+//! elements (40), its ratio to the finest search's, the candidate evaluations per search and
+//! the time per search, with every candidate evaluated from scratch (`full`) and by the
+//! rank-2 Gram update (`structured`); the two must agree to rounding.
 
 use aris_dynamics::Vec2;
-use aris_env::{ArisEnv, EnvConfig, PhaseSearch};
+use aris_env::{ArisEnv, EnvConfig, PhaseEvaluation, PhaseSearch, SearchOrder};
 use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let draws: usize = args.get(1).map_or(30, |n| n.parse().expect("DRAWS is a number"));
     let seed: u64 = args.get(2).map_or(11, |n| n.parse().expect("SEED is a number"));
-    let mut env = ArisEnv::new(EnvConfig::default()).expect("the paper scenario is valid");
+    let n: usize = args.get(3).map_or(40, |n| n.parse().expect("N is a number"));
+    let mut config = EnvConfig::default();
+    config.scenario.n_elements = n;
+    let mut env = ArisEnv::new(config).expect("the scenario is valid");
     let g = PhaseSearch::grid;
     let refined = |levels, sweeps, refine| PhaseSearch {
         refine,
@@ -28,40 +33,66 @@ fn main() {
         starts,
         ..refined(levels, sweeps, refine)
     };
-    let searches: Vec<(&str, PhaseSearch)> = vec![
-        ("grid 16x2 (the former default)", g(16, 2)),
-        ("grid 16x3", g(16, 3)),
-        ("grid 32x2", g(32, 2)),
-        ("grid 64x6", g(64, 6)),
-        ("16x2 + refine 4", refined(16, 2, 4)),
-        ("8x2 + refine 6", refined(8, 2, 6)),
-        ("16x2, + 1 random start", PhaseSearch { starts: 1, ..g(16, 2) }),
-        ("16x2, + warm start", PhaseSearch { warm: true, ..g(16, 2) }),
-        ("8x1 r4, + warm + 1 random", warm(8, 1, 4, 1)),
-        ("8x2 r3, + warm + 1 random", warm(8, 2, 3, 1)),
-        ("6x2 r4, + warm + 1 random", warm(6, 2, 4, 1)),
-        ("4x2 r5, + warm + 2 random", warm(4, 2, 5, 2)),
-        ("default: 6x1 r5, + warm + 2 random", PhaseSearch::default()),
-        ("fine: 64x6, + 7 random", PhaseSearch::fine()),
+    // Each coordinate given its grid and refinement in one visit (one structured setup).
+    let per = |levels, sweeps, refine, starts| PhaseSearch {
+        order: SearchOrder::PerCoordinate,
+        ..warm(levels, sweeps, refine, starts)
+    };
+    let searches: Vec<(String, PhaseSearch)> = vec![
+        ("grid 16x2 (issue 20's default)".into(), g(16, 2)),
+        ("6x1 r5, + warm + 2 random (issue 21)".into(), PhaseSearch::issue_21()),
+        ("8x2 r5, + warm + 2 random".into(), warm(8, 2, 5, 2)),
+        ("6x1 r5, + warm + 4 random".into(), warm(6, 1, 5, 4)),
+        ("per-coord 6x2 r4, + warm + 2 random".into(), per(6, 2, 4, 2)),
+        ("per-coord 8x2 r4, + warm + 2 random".into(), per(8, 2, 4, 2)),
+        ("per-coord 6x2 r4, + warm + 4 random".into(), per(6, 2, 4, 4)),
+        ("per-coord 8x3 r5, + warm + 3 random".into(), per(8, 3, 5, 3)),
+        ("per-coord 4x2 r5, + warm + 4 random".into(), per(4, 2, 5, 4)),
+        ("default".into(), PhaseSearch::default()),
+        ("fine: 64x6, + 7 random".into(), PhaseSearch::fine()),
     ];
-    for point in [Vec2::new(90.0, 80.0), Vec2::new(60.0, 60.0)] {
-        println!("hover point ({}, {}), {draws} draws from seed {seed}", point.x, point.y);
+    println!("N = {n}, {draws} draws from seed {seed}");
+    for point in [Vec2::new(90.0, 80.0), Vec2::new(60.0, 60.0), Vec2::new(20.0, 20.0)] {
+        println!("hover point ({}, {})", point.x, point.y);
         let mut rows = Vec::new();
         for (name, search) in &searches {
-            let (t, e0) = (Instant::now(), env.phase_evaluations());
-            let rate = env
-                .hover_sum_rate(&[point], draws, *search, seed)
-                .expect("the slot evaluates");
-            let evals = (env.phase_evaluations() - e0) as f64 / draws as f64;
-            rows.push((name, rate, evals, t.elapsed().as_secs_f64() / draws as f64 * 1e6));
+            let mut run = |evaluation| {
+                let search = PhaseSearch { evaluation, ..*search };
+                let (t, e0) = (Instant::now(), env.phase_evaluations());
+                let rate = env
+                    .hover_sum_rate(&[point], draws, search, seed)
+                    .expect("the slot evaluates");
+                let evals = (env.phase_evaluations() - e0) as f64 / draws as f64;
+                (rate, evals, t.elapsed().as_secs_f64() / draws as f64 * 1e6)
+            };
+            // ARIS_PHASE_SEARCH_ONLY=structured skips the full evaluation (for a profile).
+            let full = if std::env::var("ARIS_PHASE_SEARCH_ONLY").as_deref() == Ok("structured") {
+                (f64::NAN, f64::NAN, f64::NAN)
+            } else {
+                run(PhaseEvaluation::Full)
+            };
+            let structured = run(PhaseEvaluation::Structured);
+            rows.push((name, full, structured));
         }
-        let finest = rows.last().map_or(1.0, |r| r.1);
-        let base = rows.first().map_or(1.0, |r| r.2);
-        for (name, rate, evals, us) in rows {
+        let finest = rows.last().map_or(1.0, |r| r.2.0);
+        println!(
+            "  {:<40} {:>9} {:>8} {:>7} {:>10} {:>10} {:>6}",
+            "search", "bit/s/Hz", "÷ fine", "evals", "full µs", "struct µs", "×"
+        );
+        for (name, full, st) in rows {
+            let agree = if full.0.is_nan() || (full.0 - st.0).abs() <= 1e-9 * full.0 {
+                ""
+            } else {
+                "  (full and structured differ)"
+            };
             println!(
-                "  {name:<36} {rate:8.3} bit/s/Hz {:7.4}x  {evals:7.1} evaluations ({:5.2}x) {us:8.1} us",
-                rate / finest,
-                evals / base
+                "  {name:<40} {:9.3} {:8.4} {:7.1} {:10.1} {:10.1} {:6.1}{agree}",
+                st.0,
+                st.0 / finest,
+                st.1,
+                full.2,
+                st.2,
+                full.2 / st.2
             );
         }
     }

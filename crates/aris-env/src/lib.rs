@@ -39,10 +39,12 @@ mod trajectory;
 
 pub use config::{
     ActionLayer, AttitudeAction, ChannelConfig, DirectLinkKind, EnergyObservation, EnvConfig, MdpConfig,
-    PLAUSIBLE_RANGES, PhaseDesign, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig, SeedConfig, UavConfig,
+    PLAUSIBLE_RANGES, PhaseDesign, PhaseSearchPreset, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig,
+    SeedConfig, UavConfig,
 };
 pub use env::{
-    ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseMode, PhaseSearch, RewardTerms, Step, StepInfo,
+    ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseEvaluation, PhaseMode, PhaseSearch, RewardTerms,
+    SearchOrder, Step, StepInfo,
 };
 pub use error::{ConfigError, EnvError};
 pub use names::UnknownName;

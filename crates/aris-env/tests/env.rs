@@ -320,22 +320,54 @@ fn phase_optimized_is_never_worse_than_the_policys_phases() {
 #[test]
 fn the_phase_search_comes_within_a_few_percent_of_a_much_finer_one() {
     // Issue 21: at go-to-best's hover points the former 16 × 2 grid left 3.5–7% of a 64 × 6,
-    // eight-start search's rate unused; the default search (warm start, two random starts,
-    // refinement) keeps within 1% on 30 draws (examples/phase_search.rs). Here 6 draws of a
-    // seed that example did not tune on, with a margin.
+    // eight-start search's rate unused; the default search keeps within 1% on 30 draws, also
+    // at (20, 20) where flights start (examples/phase_search.rs, docs/model.md section 8).
+    // Here 6 draws of a seed that example did not tune on, with a margin.
     let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
     for xy in [
         aris_dynamics::Vec2::new(90.0, 80.0),
         aris_dynamics::Vec2::new(60.0, 60.0),
+        aris_dynamics::Vec2::new(20.0, 20.0),
     ] {
         let fine = env.hover_sum_rate(&[xy], 6, PhaseSearch::fine(), 13).unwrap();
         let before = env.phase_evaluations();
         let ours = env.hover_sum_rate(&[xy], 6, PhaseSearch::default(), 13).unwrap();
         let evaluations = env.phase_evaluations() - before;
         let former = env.hover_sum_rate(&[xy], 6, PhaseSearch::grid(16, 2), 13).unwrap();
-        assert!(ours >= 0.98 * fine, "{ours} vs the fine search's {fine}");
+        assert!(ours >= 0.985 * fine, "{ours} vs the fine search's {fine}");
         assert!(ours > former, "{ours} vs the former grid's {former}");
-        assert!(evaluations <= 2 * 6 * 130, "{evaluations} slot evaluations for 6 draws");
+        assert!(evaluations <= 3 * 6 * 130, "{evaluations} slot evaluations for 6 draws");
+    }
+}
+
+#[test]
+fn the_structured_search_never_loses_to_its_start_and_repeats_itself() {
+    // With the direct link blocked, every all-equal phase vector (all π, all 0) gives the same
+    // V up to a common factor, so the same rate: `grid(1, 0)` evaluates only the start.
+    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    for (seed, xy) in [
+        (3, (30.0, 40.0)),
+        (4, (20.0, 20.0)),
+        (5, (120.0, 90.0)),
+        (6, (75.0, 140.0)),
+    ] {
+        let xy = [aris_dynamics::Vec2::new(xy.0, xy.1)];
+        let start = env.hover_sum_rate(&xy, 1, PhaseSearch::grid(1, 0), seed).unwrap();
+        let searched = env.hover_sum_rate(&xy, 1, PhaseSearch::default(), seed).unwrap();
+        let again = env.hover_sum_rate(&xy, 1, PhaseSearch::default(), seed).unwrap();
+        assert!(searched >= start, "seed {seed}: {searched} below the start's {start}");
+        assert_eq!(searched.to_bits(), again.to_bits(), "seed {seed}: not deterministic");
+        // The same search, every candidate from scratch: the same candidates, so the same
+        // rate unless rounding flips a near-tie.
+        let full = PhaseSearch {
+            evaluation: aris_env::PhaseEvaluation::Full,
+            ..PhaseSearch::default()
+        };
+        let by_full = env.hover_sum_rate(&xy, 1, full, seed).unwrap();
+        assert!(
+            (by_full - searched).abs() <= 1e-3 * by_full,
+            "seed {seed}: {by_full} vs {searched}"
+        );
     }
 }
 

@@ -12,7 +12,7 @@
 //! `ARIS_WRITE_FIXTURES=1 cargo test -p aris-env --test physics_bits`.
 
 use aris_env::references::{CemOptions, Reference};
-use aris_env::{ActionLayer, ArisEnv, EnvConfig, PhaseDesign, PhaseSearch};
+use aris_env::{ActionLayer, ArisEnv, EnvConfig, PhaseDesign, PhaseSearch, PhaseSearchPreset};
 
 /// FNV-1a over the bits of every value.
 fn fingerprint(values: &[f64]) -> u64 {
@@ -65,6 +65,10 @@ fn lines() -> String {
     let mut out = Vec::new();
     out.push(format!("episode/paper/7 {:016x}", episode(EnvConfig::default(), 7)));
     out.push(format!("episode/recipe-like/3 {:016x}", episode(recipe_like(), 3)));
+    // The switch back to issue 21's phase search gives the bits of the runs before it existed.
+    let mut legacy = recipe_like();
+    legacy.mdp.phase_search = PhaseSearchPreset::Issue21;
+    out.push(format!("episode/recipe-like-issue-21/3 {:016x}", episode(legacy, 3)));
     let cem = CemOptions {
         population: 8,
         elites: 2,

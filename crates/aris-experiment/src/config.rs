@@ -113,7 +113,7 @@ pub const RECIPE_TOML: &str = include_str!("../../../configs/aris.toml");
 
 impl RunConfig {
     /// This configuration with the sections of the learners `run.algo` does not train reset to
-    /// their defaults: two runs are the same run when their keyed forms are equal (what the
+    /// their defaults, and `mdp.phase_search` too unless the phase design searches: two runs are the same run when their keyed forms are equal (what the
     /// figures' cache keys hash, and what resuming into a run directory compares).
     pub fn keyed(&self) -> RunConfig {
         let mut keyed = self.clone();
@@ -130,6 +130,10 @@ impl RunConfig {
         }
         if algo != Algo::Ddpg {
             keyed.ddpg = d.ddpg;
+        }
+        if keyed.env.mdp.phases != aris_env::PhaseDesign::Optimized {
+            // Only the `optimized` design searches phases.
+            keyed.env.mdp.phase_search = d.env.mdp.phase_search;
         }
         keyed
     }

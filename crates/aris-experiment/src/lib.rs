@@ -38,6 +38,6 @@ pub use rows::{
 };
 pub use run::{
     BestSummary, MAX_MEMBERS, Outcome, POPULATION_MAX_WIDTH, Progress, Start, Summary, max_members, read_evals,
-    read_metrics, read_summary, train, train_many, train_to_end,
+    read_metrics, read_run_config, read_summary, train, train_many, train_to_end,
 };
 pub use tables::write_atomic;

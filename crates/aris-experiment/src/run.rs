@@ -33,7 +33,8 @@ pub(crate) fn config_file_text(config: &RunConfig) -> String {
 
 /// A run directory's `config.toml`, read once: the model version that trained it (the first
 /// line; runs written before the line existed are version 1) and the configuration, resolved
-/// over the defaults so that settings added since the run keep their defaults.
+/// over the defaults so that settings added since the run keep their defaults, except
+/// `mdp.phase_search`, which a file without it reads as `issue-21` (the search of its time).
 pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError> {
     let path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
@@ -44,7 +45,17 @@ pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError
             .parse()
             .map_err(|_| ExpError::io(&path, format!("unreadable model version `{v}`")))?,
     };
-    Ok((version, RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?))
+    let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
+    let table: Option<toml::Table> = text.parse().ok();
+    let has_key = table
+        .as_ref()
+        .and_then(|t| t.get("env")?.get("mdp")?.get("phase_search"))
+        .is_some();
+    if !has_key {
+        // Written before `mdp.phase_search` existed: issue 21's search trained it.
+        config.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
+    }
+    Ok((version, config))
 }
 
 /// Ok when a run directory's model version is this build's: a run of another version (the
@@ -63,8 +74,10 @@ fn check_model_version(run_dir: &Path, version: u32) -> Result<(), ExpError> {
     ))
 }
 
-/// The configuration a run directory holds ([`read_run_file`] without the version).
-pub(crate) fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
+/// The configuration a run (or policy) directory's `config.toml` holds, resolved over the
+/// defaults; a file older than `mdp.phase_search` reads it as `issue-21`, the search that
+/// trained it.
+pub fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
     read_run_file(run_dir).map(|(_, config)| config)
 }
 pub(crate) const METRICS: &str = "metrics.csv";

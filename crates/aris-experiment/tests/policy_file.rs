@@ -86,8 +86,9 @@ fn committed_policies_evaluate_to_their_committed_numbers_bit_for_bit() {
     for series in ["SAC-PER", "SAC-PER / proposed + optimized phases"] {
         let row = rows.iter().find(|r| r.series == series && r.seed == 1).unwrap();
         let dir = root.join("policies").join(row.source.strip_prefix("runs/").unwrap());
-        let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
-        let config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).unwrap();
+        // As `cargo xtask eval` reads it: a file older than `mdp.phase_search` keeps the
+        // search that trained it (issue 21's).
+        let config = aris_experiment::read_run_config(&dir).unwrap();
         let mut agent =
             AnyAgent::load_policy(config.run.algo, &dir.join("policy.ckpt"), config.backend().unwrap()).unwrap();
         let seeds: Vec<u64> = (0..row.episodes as u64).map(|i| EVAL_SEED_BASE + i).collect();

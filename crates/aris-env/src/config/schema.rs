@@ -370,6 +370,37 @@ crate::named_enum!(
     { Learned => "learned", Fixed => "fixed", Random => "random", Optimized => "optimized" }
 );
 
+/// The per-slot phase search of the `optimized` design ([`crate::PhaseSearch`]); the other
+/// designs do not search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum PhaseSearchPreset {
+    /// Issue 21's search ([`crate::PhaseSearch::issue_21`]), every candidate evaluated from
+    /// scratch: what trained and evaluated every run before this key existed.
+    Issue21,
+    /// [`crate::PhaseSearch::default`]: candidates evaluated by the rank-2 Gram update, more
+    /// starts for the rate lost where flights start (docs/model.md section 8).
+    #[default]
+    Structured,
+}
+
+crate::named_enum!(
+    PhaseSearchPreset,
+    field = "mdp.phase_search",
+    { Issue21 => "issue-21", Structured => "structured" }
+);
+
+impl PhaseSearchPreset {
+    /// The search's settings.
+    pub const fn search(self) -> crate::PhaseSearch {
+        match self {
+            PhaseSearchPreset::Issue21 => crate::PhaseSearch::issue_21(),
+            PhaseSearchPreset::Structured => crate::PhaseSearch::structured(),
+        }
+    }
+}
+
 impl PhaseDesign {
     /// Whether the action carries the phases.
     pub const fn in_action(self) -> bool {
@@ -405,6 +436,8 @@ pub struct MdpConfig {
     pub energy_guard: bool,
     /// The phase design.
     pub phases: PhaseDesign,
+    /// The phase search of the `optimized` design (unused by the others).
+    pub phase_search: PhaseSearchPreset,
     /// κ of the potential-based shaping (Ng et al., 1999) added to the learner's reward,
     /// `F = γ Φ(s') − Φ(s)` with `Φ(s) = κ m(q)`, where m is the expected slot sum-rate of
     /// hovering level at q with fixed phases (a 16 × 16 map of the region, bilinear), and
@@ -427,6 +460,7 @@ impl Default for MdpConfig {
             energy_observation: EnergyObservation::Remaining,
             energy_guard: false,
             phases: PhaseDesign::Learned,
+            phase_search: PhaseSearchPreset::Structured,
             shaping_slots: 0.0,
             shaping_gamma: 0.99,
         }

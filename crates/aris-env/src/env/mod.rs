@@ -10,13 +10,14 @@ mod flight;
 mod info;
 mod observation;
 mod penalties;
+mod phase_terms;
 mod phases;
 mod shaping;
 
 pub use action::ATTITUDE_ACTIONS;
 pub use info::{ArisInfo, RewardTerms, Step, StepInfo};
 pub use observation::{OBS_PER_ARIS, ObsEntry};
-pub use phases::{PhaseMode, PhaseSearch};
+pub use phases::{PhaseEvaluation, PhaseMode, PhaseSearch, SearchOrder};
 
 use crate::config::{EnvConfig, PhaseDesign};
 use crate::error::{ConfigError, EnvError};
@@ -141,7 +142,7 @@ impl ArisEnv {
             role,
             mount: scheme.mount(role),
             phase_mode: if hybrid {
-                PhaseMode::Optimized(PhaseSearch::default())
+                PhaseMode::Optimized(config.mdp.phase_search.search())
             } else {
                 PhaseMode::FromAction
             },

@@ -1,6 +1,7 @@
 //! The phases of a slot: learned (from the action), fixed, random, or searched on the slot's
 //! channel (`PhaseSearch`), and the slot's channel and sum-rate.
 
+use super::phase_terms::SlotTerms;
 use super::{ATTITUDE_ACTIONS, ArisEnv};
 use crate::config::PhaseDesign;
 use crate::error::EnvError;
@@ -40,6 +41,40 @@ pub struct PhaseSearch {
     pub starts: usize,
     /// Also start from the previous slot's chosen phases (an episode's first slot has none).
     pub warm: bool,
+    /// How each candidate is evaluated; both give the same rates (to rounding), at different
+    /// costs.
+    pub evaluation: PhaseEvaluation,
+    /// The order of the grid and the refinement.
+    pub order: SearchOrder,
+}
+
+/// In which order a start's coordinate descent takes the grid and the refinement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SearchOrder {
+    /// `sweeps` passes of the grid over every coordinate (stopping early when a pass changes
+    /// nothing), then `refine` passes of ± δ over every coordinate, δ halving per pass (issue
+    /// 21's search).
+    #[default]
+    GridThenRefine,
+    /// Each pass visits every coordinate once and gives it the grid, then `refine` ± δ steps
+    /// with δ halving, while its candidates share one structured setup; `sweeps` passes,
+    /// stopping early when a pass changes nothing.
+    PerCoordinate,
+}
+
+/// How a phase search evaluates its candidate phases. Both give every candidate the sum-rate
+/// of zero forcing and water-filling on the slot's channel, equal to within rounding, so the
+/// search visits the same candidates either way; they differ in cost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PhaseEvaluation {
+    /// Each candidate from scratch: its V (27), Gram matrix, factorization, precoder and
+    /// water-filling (issue 21's search).
+    Full,
+    /// The candidates of one coordinate share all but one term of V, so the Gram matrix is a
+    /// rank-2 update in that phase, `V Vᴴ = G0 + θ C + conj(θ) Cᴴ`; each candidate costs a
+    /// K×K sum, a K×K factorization and the water-filling (`phase_terms.rs`).
+    #[default]
+    Structured,
 }
 
 impl PhaseSearch {
@@ -51,6 +86,8 @@ impl PhaseSearch {
             refine: 0,
             starts: 0,
             warm: false,
+            evaluation: PhaseEvaluation::Structured,
+            order: SearchOrder::GridThenRefine,
         }
     }
 
@@ -63,24 +100,51 @@ impl PhaseSearch {
             refine: 0,
             starts: 7,
             warm: false,
+            evaluation: PhaseEvaluation::Structured,
+            order: SearchOrder::GridThenRefine,
         }
     }
 }
 
-impl Default for PhaseSearch {
-    /// Four starts (the given phases π, the previous slot's phases and two random ones), each
-    /// 6 levels × 1 sweep and 5 rounds of ± δ refinement: about 1.9× the
-    /// evaluations of the former 16 × 2 grid (130 per slot with N̄ = 4) for 99.1–99.4% of a
-    /// 64 × 6, eight-start search's rate at go-to-best's hover points, against 93–97% before
-    /// (`examples/phase_search.rs`, docs/model.md section 8).
-    fn default() -> Self {
+impl PhaseSearch {
+    /// Issue 21's default, each candidate evaluated from scratch ([`PhaseEvaluation::Full`]):
+    /// four starts (the given phases π, the previous slot's phases and two random ones), each
+    /// 6 levels × 1 sweep and 5 rounds of ± δ refinement.
+    pub const fn issue_21() -> Self {
         Self {
             levels: 6,
             sweeps: 1,
             refine: 5,
             starts: 2,
             warm: true,
+            evaluation: PhaseEvaluation::Full,
+            order: SearchOrder::GridThenRefine,
         }
+    }
+}
+
+impl PhaseSearch {
+    /// The structured search (`mdp.phase_search = "structured"`): issue 21's grid and
+    /// refinement from the given phases, the previous slot's and four random starts (two
+    /// more than issue 21, for the rate it left at (20, 20), where flights start), every
+    /// candidate evaluated by the rank-2 Gram update ([`PhaseEvaluation::Structured`]).
+    pub const fn structured() -> Self {
+        Self {
+            levels: 6,
+            sweeps: 1,
+            refine: 5,
+            starts: 4,
+            warm: true,
+            evaluation: PhaseEvaluation::Structured,
+            order: SearchOrder::GridThenRefine,
+        }
+    }
+}
+
+impl Default for PhaseSearch {
+    /// [`PhaseSearch::structured`], the default of `mdp.phase_search`.
+    fn default() -> Self {
+        Self::structured()
     }
 }
 
@@ -150,6 +214,12 @@ impl ArisEnv {
     fn rate_of_phases(&mut self) -> Result<f64, EnvError> {
         let p_max = self.config.channel.bs_power_w;
         SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max).rate(&self.phases)
+    }
+
+    /// The phase search `mdp.phase_search` configures: what the hybrid scheme and the
+    /// phase-optimized references run.
+    pub fn configured_phase_search(&self) -> PhaseSearch {
+        self.config.mdp.phase_search.search()
     }
 
     /// Slot evaluations (one zero-forcing and water-filling solve each) that this
@@ -254,6 +324,8 @@ pub(super) struct SearchScratch {
     pub(super) has_previous: bool,
     /// Slot evaluations (zero forcing and water-filling) of every search so far.
     pub(super) evaluations: u64,
+    /// The slot's V term by term, for [`PhaseEvaluation::Structured`].
+    terms: SlotTerms,
 }
 
 impl SearchScratch {
@@ -265,7 +337,72 @@ impl SearchScratch {
             previous: vec![0.0; n],
             has_previous: false,
             evaluations: 0,
+            terms: SlotTerms::default(),
         }
+    }
+}
+
+/// How a search evaluates its candidates: the one search algorithm ([`descend`]) over either.
+trait Candidates {
+    /// The rate of `phases` as they are.
+    fn rate_of(&mut self, phases: &[f64]) -> Result<f64, EnvError>;
+    /// Coordinate `idx` is about to be varied, the others staying as in `phases`.
+    fn open(&mut self, phases: &[f64], idx: usize);
+    /// The rate of `phases` with entry `idx` (the open one) replaced by `phase`.
+    fn rate_with(&mut self, phases: &[f64], idx: usize, phase: f64) -> Result<f64, EnvError>;
+    /// Coordinate `idx` settled at `phases[idx]`.
+    fn close(&mut self, phases: &[f64], idx: usize);
+    /// A pass over the coordinates begins at `phases` (where an evaluator that updates its
+    /// state coordinate by coordinate drops its rounding).
+    fn refresh(&mut self, phases: &[f64]);
+}
+
+/// [`PhaseEvaluation::Full`]: every candidate's V, Gram matrix, zero forcing and water-filling.
+struct FullCandidates<'s, 'a> {
+    slot: &'s mut SlotSolver<'a>,
+    trial: &'s mut [f64],
+}
+
+impl Candidates for FullCandidates<'_, '_> {
+    fn rate_of(&mut self, phases: &[f64]) -> Result<f64, EnvError> {
+        self.slot.rate(phases)
+    }
+    fn open(&mut self, phases: &[f64], _idx: usize) {
+        self.trial.copy_from_slice(phases);
+    }
+    fn rate_with(&mut self, _phases: &[f64], idx: usize, phase: f64) -> Result<f64, EnvError> {
+        self.trial[idx] = phase;
+        self.slot.rate(self.trial)
+    }
+    fn close(&mut self, _phases: &[f64], _idx: usize) {}
+    fn refresh(&mut self, _phases: &[f64]) {}
+}
+
+/// [`PhaseEvaluation::Structured`]: a coordinate's candidates by the rank-2 update of its Gram
+/// matrix ([`SlotTerms`]).
+struct StructuredCandidates<'s> {
+    terms: &'s mut SlotTerms,
+    zf: &'s mut ZfWorkspace,
+    noise_w: f64,
+    p_max: f64,
+}
+
+impl Candidates for StructuredCandidates<'_> {
+    fn rate_of(&mut self, phases: &[f64]) -> Result<f64, EnvError> {
+        self.terms.rate_at_phases(self.zf, phases, self.noise_w, self.p_max)
+    }
+    fn open(&mut self, phases: &[f64], idx: usize) {
+        self.terms.open(idx, phases[idx]);
+    }
+    fn rate_with(&mut self, _phases: &[f64], idx: usize, phase: f64) -> Result<f64, EnvError> {
+        debug_assert_eq!(idx, self.terms.open_coordinate());
+        self.terms.rate_at(self.zf, phase, self.noise_w, self.p_max)
+    }
+    fn close(&mut self, phases: &[f64], idx: usize) {
+        self.terms.close(phases[idx]);
+    }
+    fn refresh(&mut self, phases: &[f64]) {
+        self.terms.set_phases(phases);
     }
 }
 
@@ -273,7 +410,7 @@ impl SearchScratch {
 /// `search.starts` random starts, each given coordinate descent over a grid and `search.refine`
 /// rounds of ± δ refinement. Leaves the best phases in `phases` and the workspaces holding
 /// their solution. Only improvements are accepted, so the result is never worse than the
-/// starting phases.
+/// starting phases. The rate returned is always that of a full evaluation of the chosen phases.
 pub(super) fn search_phases(
     slot: &mut SlotSolver<'_>,
     phases: &mut [f64],
@@ -287,23 +424,28 @@ pub(super) fn search_phases(
         previous,
         has_previous,
         evaluations,
+        terms,
     } = scratch;
-    let mut best = descend(slot, phases, trial, evaluations, search)?;
-    best_phases.copy_from_slice(phases);
     let warm = (search.warm && *has_previous).then_some(&*previous);
-    let mut rng = rng::PHASE_STARTS.generator(0x5EA2_C4E5);
-    for k in 0..search.starts + usize::from(warm.is_some()) {
-        match (k, warm) {
-            (0, Some(w)) => start.copy_from_slice(w),
-            _ => start.iter_mut().for_each(|p| *p = rng.random_range(0.0..TAU)),
+    match search.evaluation {
+        PhaseEvaluation::Full => {
+            let mut eval = FullCandidates {
+                slot: &mut *slot,
+                trial,
+            };
+            starts(&mut eval, phases, start, best_phases, warm, evaluations, search)?;
         }
-        let r = descend(slot, start, trial, evaluations, search)?;
-        if r > best {
-            best = r;
-            best_phases.copy_from_slice(start);
+        PhaseEvaluation::Structured => {
+            terms.load(slot.ws, slot.model)?;
+            let mut eval = StructuredCandidates {
+                terms,
+                zf: &mut *slot.zf,
+                noise_w: slot.noise_w,
+                p_max: slot.p_max,
+            };
+            starts(&mut eval, phases, start, best_phases, warm, evaluations, search)?;
         }
     }
-    phases.copy_from_slice(best_phases);
     previous.copy_from_slice(phases);
     *has_previous = true;
     // Leave the workspaces holding the chosen phases' solution.
@@ -311,55 +453,144 @@ pub(super) fn search_phases(
     slot.rate(phases)
 }
 
-/// One start of [`search_phases`]: the grid sweeps, then the refinement; returns the rate of
-/// the phases it leaves in `phases`.
-fn descend(
-    slot: &mut SlotSolver<'_>,
+/// The starts of [`search_phases`]: `phases` itself, the warm start and the random ones, each
+/// descended; leaves the best in `phases`.
+fn starts<E: Candidates>(
+    eval: &mut E,
     phases: &mut [f64],
-    trial: &mut [f64],
+    start: &mut [f64],
+    best_phases: &mut [f64],
+    warm: Option<&Vec<f64>>,
+    evaluations: &mut u64,
+    search: PhaseSearch,
+) -> Result<(), EnvError> {
+    let mut best = descend(eval, phases, evaluations, search)?;
+    best_phases.copy_from_slice(phases);
+    let mut rng = rng::PHASE_STARTS.generator(0x5EA2_C4E5);
+    for k in 0..search.starts + usize::from(warm.is_some()) {
+        match (k, warm) {
+            (0, Some(w)) => start.copy_from_slice(w),
+            _ => start.iter_mut().for_each(|p| *p = rng.random_range(0.0..TAU)),
+        }
+        let r = descend(eval, start, evaluations, search)?;
+        if r > best {
+            best = r;
+            best_phases.copy_from_slice(start);
+        }
+    }
+    phases.copy_from_slice(best_phases);
+    Ok(())
+}
+
+/// One start of [`search_phases`]: the grid sweeps and the refinement in `search.order`;
+/// returns the rate of the phases it leaves in `phases`.
+fn descend<E: Candidates>(
+    eval: &mut E,
+    phases: &mut [f64],
     evaluations: &mut u64,
     search: PhaseSearch,
 ) -> Result<f64, EnvError> {
-    let levels = search.levels.max(1);
-    let mut rate = |trial: &[f64]| {
-        *evaluations += 1;
-        slot.rate(trial)
+    *evaluations += 1;
+    let best = eval.rate_of(phases)?;
+    let mut d = Descent {
+        eval,
+        phases,
+        evaluations,
+        best,
+        levels: search.levels.max(1),
     };
-    let mut best = rate(phases)?;
-    trial.copy_from_slice(phases);
-    for _ in 0..search.sweeps {
-        let mut improved = false;
-        for idx in 0..phases.len() {
-            for g in 0..levels {
-                trial[idx] = TAU * g as f64 / levels as f64;
-                let r = rate(trial)?;
-                if r > best {
-                    best = r;
-                    phases[idx] = trial[idx];
-                    improved = true;
+    let delta0 = PI / d.levels as f64;
+    let n = d.phases.len();
+    match search.order {
+        SearchOrder::GridThenRefine => {
+            for sweep in 0..search.sweeps {
+                if sweep > 0 {
+                    d.eval.refresh(d.phases);
                 }
-            }
-            trial[idx] = phases[idx];
-        }
-        if !improved {
-            break;
-        }
-    }
-    let mut delta = PI / levels as f64;
-    for _ in 0..search.refine {
-        for idx in 0..phases.len() {
-            for step in [delta, -delta] {
-                trial[idx] = wrap_two_pi(phases[idx] + step);
-                let r = rate(trial)?;
-                if r > best {
-                    best = r;
-                    phases[idx] = trial[idx];
+                let mut improved = false;
+                for idx in 0..n {
+                    d.eval.open(d.phases, idx);
+                    improved |= d.grid(idx)?;
+                    d.eval.close(d.phases, idx);
+                }
+                if !improved {
                     break;
                 }
             }
-            trial[idx] = phases[idx];
+            let mut delta = delta0;
+            for _ in 0..search.refine {
+                d.eval.refresh(d.phases);
+                for idx in 0..n {
+                    d.eval.open(d.phases, idx);
+                    d.step(idx, delta)?;
+                    d.eval.close(d.phases, idx);
+                }
+                delta *= 0.5;
+            }
         }
-        delta *= 0.5;
+        SearchOrder::PerCoordinate => {
+            for sweep in 0..search.sweeps {
+                if sweep > 0 {
+                    d.eval.refresh(d.phases);
+                }
+                let mut improved = false;
+                for idx in 0..n {
+                    d.eval.open(d.phases, idx);
+                    improved |= d.grid(idx)?;
+                    let mut delta = delta0;
+                    for _ in 0..search.refine {
+                        improved |= d.step(idx, delta)?;
+                        delta *= 0.5;
+                    }
+                    d.eval.close(d.phases, idx);
+                }
+                if !improved {
+                    break;
+                }
+            }
+        }
     }
-    Ok(best)
+    Ok(d.best)
+}
+
+/// The state of one [`descend`]: the phases, the best rate so far, the count.
+struct Descent<'d, E> {
+    eval: &'d mut E,
+    phases: &'d mut [f64],
+    evaluations: &'d mut u64,
+    best: f64,
+    levels: usize,
+}
+
+impl<E: Candidates> Descent<'_, E> {
+    /// Tries phase `candidate` at the open coordinate `idx`; keeps it if it improves the rate.
+    fn try_phase(&mut self, idx: usize, candidate: f64) -> Result<bool, EnvError> {
+        *self.evaluations += 1;
+        let r = self.eval.rate_with(self.phases, idx, candidate)?;
+        if r > self.best {
+            self.best = r;
+            self.phases[idx] = candidate;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// The grid of `levels` phases at coordinate `idx`; whether it moved.
+    fn grid(&mut self, idx: usize) -> Result<bool, EnvError> {
+        let mut moved = false;
+        for g in 0..self.levels {
+            moved |= self.try_phase(idx, TAU * g as f64 / self.levels as f64)?;
+        }
+        Ok(moved)
+    }
+
+    /// One ± δ step at coordinate `idx` (+δ first, −δ only where +δ fails); whether it moved.
+    fn step(&mut self, idx: usize, delta: f64) -> Result<bool, EnvError> {
+        for s in [delta, -delta] {
+            if self.try_phase(idx, wrap_two_pi(self.phases[idx] + s))? {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
 }

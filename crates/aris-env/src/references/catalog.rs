@@ -2,7 +2,7 @@
 //! figure), `Hover`, and the reference table.
 
 use super::*;
-use crate::env::{ArisEnv, PhaseMode, PhaseSearch};
+use crate::env::{ArisEnv, PhaseMode};
 use crate::error::EnvError;
 
 /// Stays level where it starts: no attitude change, every phase action 0 (φ = π).
@@ -100,7 +100,7 @@ impl Reference {
     pub fn evaluate(self, env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<EvaluationRow, EnvError> {
         let started = std::time::Instant::now();
         let mode = if self.optimizes_phases() {
-            PhaseMode::Optimized(PhaseSearch::default())
+            PhaseMode::Optimized(env.configured_phase_search())
         } else {
             PhaseMode::FromAction
         };

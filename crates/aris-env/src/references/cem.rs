@@ -246,13 +246,13 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
 }
 
 /// Plans with [`plan_cem`] and evaluates the plan open loop on `seeds`, in the phase mode the
-/// plan was made for: phase-optimized (the default search), or `PhaseMode::FromAction` with
+/// plan was made for: phase-optimized (the search `mdp.phase_search` configures), or `PhaseMode::FromAction` with
 /// `opts.fixed_phases`. `env`'s own phase mode is restored before it returns.
 pub fn evaluate_plan(env: &mut ArisEnv, opts: &CemOptions, seeds: &[u64]) -> Result<(Plan, Evaluation), EnvError> {
     let mode = if opts.fixed_phases {
         PhaseMode::FromAction
     } else {
-        PhaseMode::Optimized(PhaseSearch::default())
+        PhaseMode::Optimized(env.configured_phase_search())
     };
     in_mode(env, mode, |env| {
         let plan = plan_cem(env, opts)?;

@@ -349,6 +349,35 @@ mod tests {
         assert_eq!(key(&f6, 40.0), key(&f7b, 20.0));
     }
 
+    #[test]
+    fn the_phase_search_keys_only_the_runs_that_search() {
+        use aris_env::{PhaseDesign, PhaseSearchPreset};
+        let a = RunConfig::recipe(Budget::Smoke);
+        let mut b = a.clone();
+        b.env.mdp.phase_search = PhaseSearchPreset::Issue21;
+        assert_eq!(run_key(&a), run_key(&b), "learned phases do not search");
+        let (mut h, mut h21) = (a.clone(), b.clone());
+        h.env.mdp.phases = PhaseDesign::Optimized;
+        h21.env.mdp.phases = PhaseDesign::Optimized;
+        assert_ne!(run_key(&h), run_key(&h21));
+        // A hybrid run written before the key existed was trained by issue 21's search.
+        let dir = std::env::temp_dir().join(format!("aris-phase-search-key-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let older: String = config_file_text(&h)
+            .lines()
+            .filter(|l| !l.starts_with("phase_search"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(older, config_file_text(&h), "the test drops a line that exists");
+        std::fs::write(dir.join("config.toml"), older).unwrap();
+        let (_, read) = read_run_file(&dir).unwrap();
+        assert_eq!(read.env.mdp.phase_search, PhaseSearchPreset::Issue21);
+        assert_eq!(run_key(&read), run_key(&h21));
+        std::fs::write(dir.join("config.toml"), config_file_text(&h)).unwrap();
+        assert_eq!(run_key(&read_run_file(&dir).unwrap().1), run_key(&h));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     /// A run filed under the key an older version gave it (its config.toml lacks a setting
     /// added since) moves to its key now; a second pass moves nothing; a directory without a
     /// readable configuration stays.
