@@ -44,7 +44,17 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
 
 /// Computes `a⁻¹ = L⁻ᴴ L⁻¹` from the Cholesky factor `l`, using `x` as scratch for `L⁻¹`.
 pub(crate) fn cholesky_inverse(l: &[C], n: usize, x: &mut [C], inv: &mut [C]) {
-    lower_inverse(l, n, x);
+    x[..n * n].fill(C::new(0.0, 0.0));
+    for j in 0..n {
+        x[j * n + j] = C::new(1.0 / l[j * n + j].re, 0.0);
+        for i in j + 1..n {
+            let mut s = C::new(0.0, 0.0);
+            for k in j..i {
+                s += l[i * n + k] * x[k * n + j];
+            }
+            x[i * n + j] = -s / l[i * n + i].re;
+        }
+    }
     // The inverse is Hermitian: compute the upper triangle and mirror it.
     for i in 0..n {
         for j in i..n {
@@ -58,44 +68,87 @@ pub(crate) fn cholesky_inverse(l: &[C], n: usize, x: &mut [C], inv: &mut [C]) {
     }
 }
 
-/// The diagonal of `a⁻¹ = L⁻ᴴ L⁻¹` from the Cholesky factor `l` into `diag` (len n), using
-/// `x` as scratch for `L⁻¹`: `[a⁻¹]_jj = Σ_{i>=j} |[L⁻¹]_ij|²`, about half the work of
-/// [`cholesky_inverse`]. `L⁻¹` is formed row by row, `X_i = (e_i − Σ_{k<i} L_ik X_k) / L_ii`,
-/// so every inner loop runs over a contiguous row.
-pub(crate) fn cholesky_inverse_diag(l: &[C], n: usize, x: &mut [C], diag: &mut [f64]) {
-    let (l, x, diag) = (&l[..n * n], &mut x[..n * n], &mut diag[..n]);
-    diag.fill(0.0);
-    for i in 0..n {
-        let (done, rest) = x.split_at_mut(i * n);
-        let row = &mut rest[..n];
-        row[..=i].fill(C::new(0.0, 0.0));
-        for (k, lik) in l[i * n..i * n + i].iter().enumerate() {
-            for (r, xk) in row[..=k].iter_mut().zip(&done[k * n..k * n + k + 1]) {
-                *r -= lik * xk;
-            }
-        }
-        row[i] = C::new(1.0, 0.0);
-        let inv = 1.0 / l[i * n + i].re;
-        for (r, d) in row[..=i].iter_mut().zip(diag.iter_mut()) {
-            *r *= inv;
-            *d += r.norm_sqr();
-        }
+/// The diagonal of `a⁻¹` for the Hermitian positive-definite `a` (n×n, row-major; only its
+/// diagonal and lower triangle are read) into `diag`, the Gram-only path's fused form of
+/// [`cholesky`] and [`cholesky_inverse`]: row i of the factor L (into `l`), then row i of
+/// `X = L⁻¹` (into `x`), `X_i = (e_i − Σ_{k<i} L_ik X_k) / L_ii`, and `[a⁻¹]_jj = Σ_i |X_ij|²`,
+/// every inner loop over a contiguous row, dividing by the pivots through their reciprocals
+/// (`rinv`). About half the work of the two, and the same rank test: `false` when a pivot is
+/// not safely positive; `l` then holds no factor.
+pub(crate) fn cholesky_inverse_diag(
+    a: &[C],
+    n: usize,
+    l: &mut [C],
+    x: &mut [C],
+    rinv: &mut [f64],
+    diag: &mut [f64],
+) -> bool {
+    // The sizes of a few users get their own copy of the body, n a constant there, so that
+    // its short loops unroll (the loop overhead otherwise costs as much as the arithmetic).
+    match n {
+        1 => inverse_diag_body(a, 1, l, x, rinv, diag),
+        2 => inverse_diag_body(a, 2, l, x, rinv, diag),
+        3 => inverse_diag_body(a, 3, l, x, rinv, diag),
+        4 => inverse_diag_body(a, 4, l, x, rinv, diag),
+        5 => inverse_diag_body(a, 5, l, x, rinv, diag),
+        6 => inverse_diag_body(a, 6, l, x, rinv, diag),
+        7 => inverse_diag_body(a, 7, l, x, rinv, diag),
+        8 => inverse_diag_body(a, 8, l, x, rinv, diag),
+        _ => inverse_diag_body(a, n, l, x, rinv, diag),
     }
 }
 
-/// `L⁻¹` of the lower-triangular `l` into `x` (forward substitution, column by column).
-fn lower_inverse(l: &[C], n: usize, x: &mut [C]) {
-    x[..n * n].fill(C::new(0.0, 0.0));
-    for j in 0..n {
-        x[j * n + j] = C::new(1.0 / l[j * n + j].re, 0.0);
-        for i in j + 1..n {
-            let mut s = C::new(0.0, 0.0);
-            for k in j..i {
-                s += l[i * n + k] * x[k * n + j];
+#[inline(always)]
+fn inverse_diag_body(a: &[C], n: usize, l: &mut [C], x: &mut [C], rinv: &mut [f64], diag: &mut [f64]) -> bool {
+    let (a, l, x, rinv, diag) = (
+        &a[..n * n],
+        &mut l[..n * n],
+        &mut x[..n * n],
+        &mut rinv[..n],
+        &mut diag[..n],
+    );
+    let max_diag = (0..n).map(|i| a[i * n + i].re).fold(0.0f64, f64::max);
+    let tiny = max_diag * 1e-15; // as in `cholesky`
+    if max_diag.is_nan() || max_diag <= 0.0 {
+        return false;
+    }
+    diag.fill(0.0);
+    for i in 0..n {
+        let (prev, rest) = l.split_at_mut(i * n);
+        let row = &mut rest[..n];
+        for j in 0..i {
+            let mut s = a[i * n + j];
+            for (p, q) in row[..j].iter().zip(&prev[j * n..j * n + j]) {
+                s -= p * q.conj();
             }
-            x[i * n + j] = -s / l[i * n + i].re;
+            row[j] = s * rinv[j];
+        }
+        let mut d = a[i * n + i].re;
+        for z in &row[..i] {
+            d -= z.norm_sqr();
+        }
+        if d.is_nan() || d <= tiny {
+            return false;
+        }
+        let lii = d.sqrt();
+        row[i] = C::new(lii, 0.0);
+        row[i + 1..].fill(C::new(0.0, 0.0));
+        rinv[i] = 1.0 / lii;
+        let (done, xrest) = x.split_at_mut(i * n);
+        let xr = &mut xrest[..n];
+        xr.fill(C::new(0.0, 0.0));
+        for (k, lik) in row[..i].iter().enumerate() {
+            for (r, xk) in xr[..=k].iter_mut().zip(&done[k * n..k * n + k + 1]) {
+                *r -= lik * xk;
+            }
+        }
+        xr[i] = C::new(1.0, 0.0);
+        for (r, dd) in xr[..=i].iter_mut().zip(diag.iter_mut()) {
+            *r *= rinv[i];
+            *dd += r.norm_sqr();
         }
     }
+    true
 }
 
 /// The matrix 1-norm (largest column sum of moduli) of an n×n row-major matrix.
@@ -160,10 +213,13 @@ mod tests {
         );
         assert!(cholesky(&a, n, &mut l));
         cholesky_inverse(&l, n, &mut x, &mut inv);
-        let mut diag = vec![0.0; n];
-        cholesky_inverse_diag(&l, n, &mut x, &mut diag);
+        let (mut l2, mut rinv, mut diag) = (vec![C::default(); n * n], vec![0.0; n], vec![0.0; n]);
+        assert!(cholesky_inverse_diag(&a, n, &mut l2, &mut x, &mut rinv, &mut diag));
         for i in 0..n {
             assert_relative_eq!(diag[i], inv[i * n + i].re, max_relative = 1e-13);
+        }
+        for (p, q) in l.iter().zip(&l2) {
+            assert!((p - q).norm() <= 1e-14 * l[0].norm(), "the same factor");
         }
         // And A A⁻¹ = I.
         for i in 0..n {
@@ -180,5 +236,7 @@ mod tests {
         let mut l = [C::default(); 4];
         assert!(!cholesky(&a, 2, &mut l));
         assert!(!cholesky(&[C::default(); 4], 2, &mut l));
+        let (mut x, mut r, mut d) = ([C::default(); 4], [0.0; 2], [0.0; 2]);
+        assert!(!cholesky_inverse_diag(&a, 2, &mut l, &mut x, &mut r, &mut d));
     }
 }

@@ -95,8 +95,10 @@ pub struct ZfWorkspace {
     chol: Vec<C>,
     scratch: Vec<C>,
     inv: Vec<C>,
-    /// The diagonal of the inverse Gram matrix, ν_k (`gram_sum_rate`).
+    /// The diagonal of the inverse Gram matrix, ν_k, and the reciprocals of the Cholesky
+    /// pivots (`gram_sum_rate`).
     nu: Vec<f64>,
+    pivots: Vec<f64>,
     floors: Vec<f64>,
     alloc: Vec<f64>,
     order: Vec<usize>,
@@ -132,6 +134,7 @@ impl ZfWorkspace {
             scratch: Vec::new(),
             inv: Vec::new(),
             nu: Vec::new(),
+            pivots: Vec::new(),
             floors: Vec::new(),
             alloc: Vec::new(),
             order: Vec::new(),
@@ -283,11 +286,18 @@ impl ZfWorkspace {
             }
             &self.gram
         };
-        if !cholesky(block, n, &mut self.chol) {
+        self.nu.resize(n, 0.0);
+        self.pivots.resize(n, 0.0);
+        if !cholesky_inverse_diag(
+            block,
+            n,
+            &mut self.chol,
+            &mut self.scratch,
+            &mut self.pivots,
+            &mut self.nu,
+        ) {
             return false;
         }
-        self.nu.resize(n, 0.0);
-        cholesky_inverse_diag(&self.chol, n, &mut self.scratch, &mut self.nu);
         let bound = |diag: &mut dyn Iterator<Item = f64>| {
             let (mut max, mut sum) = (0.0f64, 0.0);
             for d in diag {

@@ -38,17 +38,22 @@ fn main() {
         order: SearchOrder::PerCoordinate,
         ..warm(levels, sweeps, refine, starts)
     };
+    // Every start given the grid, only the `m` best of them refined.
+    let best = |levels, sweeps, refine, starts, m| PhaseSearch {
+        order: SearchOrder::RefineBest(m),
+        ..warm(levels, sweeps, refine, starts)
+    };
     let searches: Vec<(String, PhaseSearch)> = vec![
         ("grid 16x2 (issue 20's default)".into(), g(16, 2)),
         ("6x1 r5, + warm + 2 random (issue 21)".into(), PhaseSearch::issue_21()),
         ("8x2 r5, + warm + 2 random".into(), warm(8, 2, 5, 2)),
         ("6x1 r5, + warm + 4 random".into(), warm(6, 1, 5, 4)),
-        ("per-coord 6x2 r4, + warm + 2 random".into(), per(6, 2, 4, 2)),
-        ("per-coord 8x2 r4, + warm + 2 random".into(), per(8, 2, 4, 2)),
+        ("6x1, + warm + 8 random, r5 best 2".into(), best(6, 1, 5, 8, 2)),
+        ("6x2, + warm + 4 random, r5 best 2".into(), best(6, 2, 5, 4, 2)),
+        ("6x2, + warm + 6 random, r5 best 2".into(), best(6, 2, 5, 6, 2)),
+        ("6x2, + warm + 8 random, r5 best 2".into(), best(6, 2, 5, 8, 2)),
         ("per-coord 6x2 r4, + warm + 4 random".into(), per(6, 2, 4, 4)),
-        ("per-coord 8x3 r5, + warm + 3 random".into(), per(8, 3, 5, 3)),
-        ("per-coord 4x2 r5, + warm + 4 random".into(), per(4, 2, 5, 4)),
-        ("default".into(), PhaseSearch::default()),
+        ("default (structured)".into(), PhaseSearch::default()),
         ("fine: 64x6, + 7 random".into(), PhaseSearch::fine()),
     ];
     println!("N = {n}, {draws} draws from seed {seed}");

@@ -336,7 +336,7 @@ fn the_phase_search_comes_within_a_few_percent_of_a_much_finer_one() {
         let former = env.hover_sum_rate(&[xy], 6, PhaseSearch::grid(16, 2), 13).unwrap();
         assert!(ours >= 0.985 * fine, "{ours} vs the fine search's {fine}");
         assert!(ours > former, "{ours} vs the former grid's {former}");
-        assert!(evaluations <= 3 * 6 * 130, "{evaluations} slot evaluations for 6 draws");
+        assert!(evaluations <= 5 * 6 * 130, "{evaluations} slot evaluations for 6 draws");
     }
 }
 

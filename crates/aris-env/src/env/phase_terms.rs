@@ -39,6 +39,9 @@ pub(super) struct SlotTerms {
     g0: Vec<C>,
     c: Vec<C>,
     trial: Vec<C>,
+    /// C + Cᴴ and i(C − Cᴴ) of the open coordinate.
+    cos_part: Vec<C>,
+    sin_part: Vec<C>,
     /// The open coordinate and its phase factor when opened.
     open: usize,
     theta_open: C,
@@ -67,7 +70,14 @@ impl SlotTerms {
             gram(u, u, k, m, &mut self.uu[q * k * k..(q + 1) * k * k], true);
         }
         self.v.resize(k * m, C::default());
-        for buf in [&mut self.g, &mut self.g0, &mut self.c, &mut self.trial] {
+        for buf in [
+            &mut self.g,
+            &mut self.g0,
+            &mut self.c,
+            &mut self.trial,
+            &mut self.cos_part,
+            &mut self.sin_part,
+        ] {
             buf.resize(k * k, C::default());
         }
         Ok(())
@@ -111,6 +121,15 @@ impl SlotTerms {
             *c -= theta.conj() * uu;
         }
         combine(&self.g, &self.c, -theta, k, &mut self.g0);
+        // θ C + conj(θ) Cᴴ = cos φ (C + Cᴴ) + sin φ · i(C − Cᴴ), both parts Hermitian: a
+        // candidate's Gram matrix is then two real scalings and a sum, entry by entry.
+        for i in 0..k {
+            for j in 0..k {
+                let (cij, cji) = (self.c[i * k + j], self.c[j * k + i].conj());
+                self.cos_part[i * k + j] = cij + cji;
+                self.sin_part[i * k + j] = C::new(0.0, 1.0) * (cij - cji);
+            }
+        }
         (self.open, self.theta_open) = (q, theta);
     }
 
@@ -122,7 +141,16 @@ impl SlotTerms {
         noise: f64,
         power: f64,
     ) -> Result<f64, EnvError> {
-        combine(&self.g0, &self.c, C::from_polar(1.0, phase), self.k, &mut self.trial);
+        let (sin, cos) = phase.sin_cos();
+        for (((t, g0), c), s) in self
+            .trial
+            .iter_mut()
+            .zip(&self.g0)
+            .zip(&self.cos_part)
+            .zip(&self.sin_part)
+        {
+            *t = g0 + c * cos + s * sin;
+        }
         zf.gram_sum_rate(&self.trial, &self.covered, noise, power)
             .map_err(|e| EnvError::Physics(e.to_string()))
     }

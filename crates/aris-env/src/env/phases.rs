@@ -60,6 +60,10 @@ pub enum SearchOrder {
     /// with δ halving, while its candidates share one structured setup; `sweeps` passes,
     /// stopping early when a pass changes nothing.
     PerCoordinate,
+    /// As `GridThenRefine`, but only the given number of starts, those with the best rates
+    /// after their grid sweeps, get the refinement (most of a start's evaluations): the other
+    /// starts only screen the landscape.
+    RefineBest(usize),
 }
 
 /// How a phase search evaluates its candidate phases. Both give every candidate the sum-rate
@@ -124,19 +128,22 @@ impl PhaseSearch {
 }
 
 impl PhaseSearch {
-    /// The structured search (`mdp.phase_search = "structured"`): issue 21's grid and
-    /// refinement from the given phases, the previous slot's and four random starts (two
-    /// more than issue 21, for the rate it left at (20, 20), where flights start), every
-    /// candidate evaluated by the rank-2 Gram update ([`PhaseEvaluation::Structured`]).
+    /// The structured search (`mdp.phase_search = "structured"`, the default): ten starts
+    /// (the given phases, the previous slot's and eight random ones), each given two sweeps
+    /// of the 6-level grid; the two best after the grid get issue 21's 5 rounds of ± δ
+    /// refinement ([`SearchOrder::RefineBest`]); every candidate evaluated by the rank-2 Gram
+    /// update ([`PhaseEvaluation::Structured`]). It reaches ≥ 0.99× the fine yardstick at
+    /// (90, 80), (60, 60) and (20, 20), N = 40 and 200, on tuning and held-out draws, where
+    /// issue 21's reached 0.974× at (20, 20) with N = 200 (docs/model.md section 8).
     pub const fn structured() -> Self {
         Self {
             levels: 6,
-            sweeps: 1,
+            sweeps: 2,
             refine: 5,
-            starts: 4,
+            starts: 8,
             warm: true,
             evaluation: PhaseEvaluation::Structured,
-            order: SearchOrder::GridThenRefine,
+            order: SearchOrder::RefineBest(2),
         }
     }
 }
@@ -326,6 +333,8 @@ pub(super) struct SearchScratch {
     pub(super) evaluations: u64,
     /// The slot's V term by term, for [`PhaseEvaluation::Structured`].
     terms: SlotTerms,
+    /// [`SearchOrder::RefineBest`]: every start's phases after its grid, then its rate.
+    pool: Vec<f64>,
 }
 
 impl SearchScratch {
@@ -338,6 +347,7 @@ impl SearchScratch {
             has_previous: false,
             evaluations: 0,
             terms: SlotTerms::default(),
+            pool: Vec::new(),
         }
     }
 }
@@ -425,6 +435,7 @@ pub(super) fn search_phases(
         has_previous,
         evaluations,
         terms,
+        pool,
     } = scratch;
     let warm = (search.warm && *has_previous).then_some(&*previous);
     match search.evaluation {
@@ -433,7 +444,12 @@ pub(super) fn search_phases(
                 slot: &mut *slot,
                 trial,
             };
-            starts(&mut eval, phases, start, best_phases, warm, evaluations, search)?;
+            let bufs = StartBuffers {
+                start,
+                best_phases,
+                pool,
+            };
+            starts(&mut eval, phases, bufs, warm, evaluations, search)?;
         }
         PhaseEvaluation::Structured => {
             terms.load(slot.ws, slot.model)?;
@@ -443,7 +459,12 @@ pub(super) fn search_phases(
                 noise_w: slot.noise_w,
                 p_max: slot.p_max,
             };
-            starts(&mut eval, phases, start, best_phases, warm, evaluations, search)?;
+            let bufs = StartBuffers {
+                start,
+                best_phases,
+                pool,
+            };
+            starts(&mut eval, phases, bufs, warm, evaluations, search)?;
         }
     }
     previous.copy_from_slice(phases);
@@ -453,33 +474,106 @@ pub(super) fn search_phases(
     slot.rate(phases)
 }
 
+/// The buffers of [`starts`].
+struct StartBuffers<'b> {
+    start: &'b mut [f64],
+    best_phases: &'b mut [f64],
+    pool: &'b mut Vec<f64>,
+}
+
 /// The starts of [`search_phases`]: `phases` itself, the warm start and the random ones, each
-/// descended; leaves the best in `phases`.
+/// descended (under [`SearchOrder::RefineBest`], each given its grid and the best refined);
+/// leaves the best in `phases`.
 fn starts<E: Candidates>(
     eval: &mut E,
     phases: &mut [f64],
-    start: &mut [f64],
-    best_phases: &mut [f64],
+    bufs: StartBuffers<'_>,
     warm: Option<&Vec<f64>>,
     evaluations: &mut u64,
     search: PhaseSearch,
 ) -> Result<(), EnvError> {
-    let mut best = descend(eval, phases, evaluations, search)?;
+    let StartBuffers {
+        start,
+        best_phases,
+        pool,
+    } = bufs;
+    let refine_best = match search.order {
+        SearchOrder::RefineBest(m) => Some(m.max(1)),
+        _ => None,
+    };
+    // Under RefineBest every start first gets the grid alone.
+    let first_stage = match refine_best {
+        Some(_) => PhaseSearch {
+            refine: 0,
+            order: SearchOrder::GridThenRefine,
+            ..search
+        },
+        None => search,
+    };
+    let n = phases.len();
+    pool.clear();
+    let mut best = descend(eval, phases, evaluations, first_stage)?;
     best_phases.copy_from_slice(phases);
+    if refine_best.is_some() {
+        pool.extend_from_slice(phases);
+        pool.push(best);
+    }
     let mut rng = rng::PHASE_STARTS.generator(0x5EA2_C4E5);
     for k in 0..search.starts + usize::from(warm.is_some()) {
         match (k, warm) {
             (0, Some(w)) => start.copy_from_slice(w),
             _ => start.iter_mut().for_each(|p| *p = rng.random_range(0.0..TAU)),
         }
-        let r = descend(eval, start, evaluations, search)?;
+        let r = descend(eval, start, evaluations, first_stage)?;
+        if refine_best.is_some() {
+            pool.extend_from_slice(start);
+            pool.push(r);
+        }
         if r > best {
             best = r;
             best_phases.copy_from_slice(start);
         }
     }
+    if let Some(m) = refine_best {
+        // The m best starts after the grid (the earlier start on a tie), each refined.
+        let mut best_refined = f64::NEG_INFINITY;
+        for _ in 0..m.min(pool.len() / (n + 1)) {
+            let chosen = (0..pool.len() / (n + 1))
+                .filter(|&s| pool[s * (n + 1) + n] > f64::NEG_INFINITY)
+                .max_by(|&a, &b| pool[a * (n + 1) + n].total_cmp(&pool[b * (n + 1) + n]).then(b.cmp(&a)))
+                .expect("a start is left");
+            start.copy_from_slice(&pool[chosen * (n + 1)..chosen * (n + 1) + n]);
+            let rate = std::mem::replace(&mut pool[chosen * (n + 1) + n], f64::NEG_INFINITY);
+            eval.refresh(start);
+            let r = refine_from(eval, start, rate, evaluations, search)?;
+            if r > best_refined {
+                best_refined = r;
+                best_phases.copy_from_slice(start);
+            }
+        }
+    }
     phases.copy_from_slice(best_phases);
     Ok(())
+}
+
+/// The refinement of [`SearchOrder::GridThenRefine`] alone, from `phases` at rate `rate` (the
+/// evaluator refreshed at them); returns the rate of the phases it leaves.
+fn refine_from<E: Candidates>(
+    eval: &mut E,
+    phases: &mut [f64],
+    rate: f64,
+    evaluations: &mut u64,
+    search: PhaseSearch,
+) -> Result<f64, EnvError> {
+    let mut d = Descent {
+        eval,
+        phases,
+        evaluations,
+        best: rate,
+        levels: search.levels.max(1),
+    };
+    d.refine(search.refine)?;
+    Ok(d.best)
 }
 
 /// One start of [`search_phases`]: the grid sweeps and the refinement in `search.order`;
@@ -517,17 +611,9 @@ fn descend<E: Candidates>(
                     break;
                 }
             }
-            let mut delta = delta0;
-            for _ in 0..search.refine {
-                d.eval.refresh(d.phases);
-                for idx in 0..n {
-                    d.eval.open(d.phases, idx);
-                    d.step(idx, delta)?;
-                    d.eval.close(d.phases, idx);
-                }
-                delta *= 0.5;
-            }
+            d.refine(search.refine)?;
         }
+        SearchOrder::RefineBest(_) => unreachable!("`starts` splits RefineBest into its stages"),
         SearchOrder::PerCoordinate => {
             for sweep in 0..search.sweeps {
                 if sweep > 0 {
@@ -582,6 +668,21 @@ impl<E: Candidates> Descent<'_, E> {
             moved |= self.try_phase(idx, TAU * g as f64 / self.levels as f64)?;
         }
         Ok(moved)
+    }
+
+    /// `rounds` passes of ± δ over every coordinate, δ from half the grid spacing, halving.
+    fn refine(&mut self, rounds: usize) -> Result<(), EnvError> {
+        let mut delta = PI / self.levels as f64;
+        for _ in 0..rounds {
+            self.eval.refresh(self.phases);
+            for idx in 0..self.phases.len() {
+                self.eval.open(self.phases, idx);
+                self.step(idx, delta)?;
+                self.eval.close(self.phases, idx);
+            }
+            delta *= 0.5;
+        }
+        Ok(())
     }
 
     /// One ± δ step at coordinate `idx` (+δ first, −δ only where +δ fails); whether it moved.
