@@ -344,8 +344,25 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         println!("{name:<40} {per_step:>12.1} per step");
         count_map.insert(name.clone(), serde_json::json!(per_step));
     }
+    // The phase search's price: each hybrid step against the plain step at its N, measured in
+    // this run (issue 33's targets: ≤ 5× at N = 40, ≤ 8× at N = 200).
+    let median = |name: &str| rows.iter().find(|(n, _)| *n == name).map(|(_, s)| *s);
+    let mut step_ratios = serde_json::Map::new();
+    for (hybrid, plain) in [
+        ("env/step/hybrid-phase-search", "env/step/paper"),
+        ("env/step/hybrid-phase-search/N200", "env/step/paper/N200"),
+        ("env/step/hybrid-phase-search/issue-21", "env/step/paper"),
+        ("env/step/hybrid-phase-search/issue-21/N200", "env/step/paper/N200"),
+        ("env/step/hybrid-phase-search/grid16x2", "env/step/paper"),
+    ] {
+        if let (Some(h), Some(p)) = (median(hybrid), median(plain)) {
+            println!("{:<40} {:>12}", format!("{hybrid} ÷ {plain}"), format!("{:.1}x", h / p));
+            step_ratios.insert(hybrid.to_string(), serde_json::json!(h / p));
+        }
+    }
     let doc = serde_json::json!({
         "samples": samples,
+        "step_ratios": step_ratios,
         "flush_denormals": true,
         "kernel_path": path,
         "cpu": cpu,

@@ -327,6 +327,26 @@ impl ZfWorkspace {
         self.floors.extend(self.nu.iter().map(|nu| nu * noise));
         self.alloc.resize(n, 0.0);
         self.order.resize(n, 0);
+        if self.options.solver == PowerSolver::Exact {
+            // Every user above water, the common case: the level μ = (P + Σ f_k) / n clears
+            // the highest floor, q_k = μ − f_k, and Σ log2(1 + q_k / f_k) = log2 Π (μ / f_k);
+            // no sort (the floors shifted by the lowest, as `water_fill_into` does). Under a
+            // bit the general path below keeps the precision.
+            let (lo, hi) = self
+                .floors
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &f| {
+                    (lo.min(f), hi.max(f))
+                });
+            let sum: f64 = self.floors.iter().map(|f| f - lo).sum();
+            let level = (power + sum) / n as f64;
+            if level > hi - lo {
+                let product: f64 = self.floors.iter().map(|f| (level + lo) / f).product();
+                if product.is_finite() && product > 2.0 {
+                    return product.log2();
+                }
+            }
+        }
         match self.options.solver {
             PowerSolver::Exact => water_fill_into(&self.floors, power, &mut self.order, &mut self.alloc), // (33), (34)
             PowerSolver::Bisection { tol } => {
@@ -334,16 +354,20 @@ impl ZfWorkspace {
             }
         }
         // Σ log2(1 + p_k/σ²) as one logarithm of the product (one log instead of n); the sum
-        // of logarithms where the product would overflow.
+        // of ln_1p where the product would overflow, or where it is so near 1 (a sum-rate
+        // under a bit) that its logarithm would cancel.
         let mut product = 1.0;
         for i in 0..n {
             let p = self.alloc[i] / self.nu[i]; // received power p_k (33)
             product *= 1.0 + p / noise;
         }
-        if product.is_finite() {
+        if product.is_finite() && product > 2.0 {
             product.log2()
         } else {
-            (0..n).map(|i| (1.0 + self.alloc[i] / self.nu[i] / noise).log2()).sum()
+            (0..n)
+                .map(|i| (self.alloc[i] / self.nu[i] / noise).ln_1p())
+                .sum::<f64>()
+                / std::f64::consts::LN_2
         }
     }
 
@@ -505,7 +529,9 @@ mod tests {
             let mut ws = ZfWorkspace::new(ZfOptions::default());
             let full = ws.solve(&v, covered, noise, p).unwrap().sum_rate;
             let from_gram = ws.gram_sum_rate(&gram, covered, noise, p).unwrap();
-            prop_assert!((full - from_gram).abs() <= 1e-9 * full.max(1e-300), "{full} vs {from_gram}");
+            // Relative, with an absolute floor of 1e-12 bit/s/Hz: under it `solve`'s
+            // log2(1 + p/σ²) rounds 1 + p/σ² to 1 where the Gram path's ln_1p does not.
+            prop_assert!((full - from_gram).abs() <= 1e-9 * full + 1e-12, "{full} vs {from_gram}");
         }
 
         #[test]

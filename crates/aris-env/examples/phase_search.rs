@@ -43,16 +43,23 @@ fn main() {
         order: SearchOrder::RefineBest(m),
         ..warm(levels, sweeps, refine, starts)
     };
+    // Every start given one grid sweep, only the `m` best of them the rest.
+    let screen = |levels, sweeps, refine, starts, m| PhaseSearch {
+        order: SearchOrder::ScreenBest(m),
+        ..warm(levels, sweeps, refine, starts)
+    };
     let searches: Vec<(String, PhaseSearch)> = vec![
         ("grid 16x2 (issue 20's default)".into(), g(16, 2)),
         ("6x1 r5, + warm + 2 random (issue 21)".into(), PhaseSearch::issue_21()),
-        ("8x2 r5, + warm + 2 random".into(), warm(8, 2, 5, 2)),
         ("6x1 r5, + warm + 4 random".into(), warm(6, 1, 5, 4)),
-        ("6x1, + warm + 8 random, r5 best 2".into(), best(6, 1, 5, 8, 2)),
-        ("6x2, + warm + 4 random, r5 best 2".into(), best(6, 2, 5, 4, 2)),
-        ("6x2, + warm + 6 random, r5 best 2".into(), best(6, 2, 5, 6, 2)),
-        ("6x2, + warm + 8 random, r5 best 2".into(), best(6, 2, 5, 8, 2)),
         ("per-coord 6x2 r4, + warm + 4 random".into(), per(6, 2, 4, 4)),
+        ("6x1, + warm + 8 random, r5 best 2".into(), best(6, 1, 5, 8, 2)),
+        ("6x2, + warm + 8 random, r5 best 2".into(), best(6, 2, 5, 8, 2)),
+        ("6x2, + warm + 8 random, screen best 3".into(), screen(6, 2, 5, 8, 3)),
+        ("6x3 r5, + warm, no random".into(), warm(6, 3, 5, 0)),
+        ("6x3, + warm + 2 random, screen best 2".into(), screen(6, 3, 5, 2, 2)),
+        ("6x3, + warm + 4 random, screen best 2".into(), screen(6, 3, 5, 4, 2)),
+        ("4x3, + warm + 8 random, screen best 3".into(), screen(4, 3, 5, 8, 3)),
         ("default (structured)".into(), PhaseSearch::default()),
         ("fine: 64x6, + 7 random".into(), PhaseSearch::fine()),
     ];

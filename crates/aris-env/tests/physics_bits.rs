@@ -98,6 +98,12 @@ fn the_physics_gives_the_same_bits_on_every_kernel_path() {
     if std::env::var_os("ARIS_WRITE_FIXTURES").is_some() {
         std::fs::write(path, &got).unwrap();
     }
+    // Before `mdp.phase_search` existed the recipe-like episode gave these bits (the
+    // fixture's `episode/recipe-like/3` then); the switch back must keep giving them.
+    assert!(
+        got.contains("episode/recipe-like-issue-21/3 0170c1107293153a\n"),
+        "`mdp.phase_search = \"issue-21\"` no longer gives the bits of the runs before it:\n{got}"
+    );
     let want = std::fs::read_to_string(path).expect("the fixture is committed");
     assert_eq!(got, want, "the physics no longer gives the committed bits");
 }

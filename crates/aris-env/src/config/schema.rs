@@ -379,7 +379,7 @@ pub enum PhaseSearchPreset {
     /// Issue 21's search ([`crate::PhaseSearch::issue_21`]), every candidate evaluated from
     /// scratch: what trained and evaluated every run before this key existed.
     Issue21,
-    /// [`crate::PhaseSearch::structured`]: more starts, the best two refined, candidates
+    /// [`crate::PhaseSearch::structured`]: more starts, the best three searched on, candidates
     /// evaluated by the rank-2 Gram update; ≥ 0.99× the fine yardstick also where flights
     /// start and at N = 200 (docs/model.md section 8).
     #[default]

@@ -31,9 +31,10 @@ pub(super) struct SlotTerms {
     /// D, K×M row-major.
     direct: Vec<C>,
     covered: Vec<bool>,
-    /// V at the phases set, K×M row-major.
+    /// V at the phases set, K×M row-major, and without the open coordinate's term.
     v: Vec<C>,
-    /// V Vᴴ at the phases set: formed by `rate_at_phases`, then updated as coordinates close.
+    v0: Vec<C>,
+    /// V Vᴴ at the phases set (`set_phases`).
     g: Vec<C>,
     /// The open coordinate's G0 and C, and a candidate's Gram matrix, K×K row-major.
     g0: Vec<C>,
@@ -70,6 +71,7 @@ impl SlotTerms {
             gram(u, u, k, m, &mut self.uu[q * k * k..(q + 1) * k * k], true);
         }
         self.v.resize(k * m, C::default());
+        self.v0.resize(k * m, C::default());
         for buf in [
             &mut self.g,
             &mut self.g0,
@@ -116,11 +118,17 @@ impl SlotTerms {
     pub(super) fn open(&mut self, q: usize, phase: f64) {
         let (k, m) = (self.k, self.m);
         let theta = C::from_polar(1.0, phase);
-        gram(&self.u[q * k * m..(q + 1) * k * m], &self.v, k, m, &mut self.c, false);
-        for (c, uu) in self.c.iter_mut().zip(&self.uu[q * k * k..(q + 1) * k * k]) {
-            *c -= theta.conj() * uu;
+        let u = &self.u[q * k * m..(q + 1) * k * m];
+        for ((v0, v), u) in self.v0.iter_mut().zip(&self.v).zip(u) {
+            *v0 = v - theta * u;
         }
-        combine(&self.g, &self.c, -theta, k, &mut self.g0);
+        // G0 and C formed afresh from V0 (updating V Vᴴ instead would carry the updates'
+        // rounding into G0's small eigenvalues, which the rates are sensitive to).
+        gram(&self.v0, &self.v0, k, m, &mut self.g0, true);
+        for (g0, uu) in self.g0.iter_mut().zip(&self.uu[q * k * k..(q + 1) * k * k]) {
+            *g0 += uu;
+        }
+        gram(u, &self.v0, k, m, &mut self.c, false);
         // θ C + conj(θ) Cᴴ = cos φ (C + Cᴴ) + sin φ · i(C − Cᴴ), both parts Hermitian: a
         // candidate's Gram matrix is then two real scalings and a sum, entry by entry.
         for i in 0..k {
@@ -160,54 +168,65 @@ impl SlotTerms {
         self.open
     }
 
-    /// Closes the open coordinate at `phase`: V += (θ − θ_q) U_q and V Vᴴ = G0 + θ C + conj(θ) Cᴴ
-    /// (unchanged where the phase is).
+    /// Closes the open coordinate at `phase`: V = V0 + θ U_q (unchanged where the phase is).
     pub(super) fn close(&mut self, phase: f64) {
         let (k, m, q) = (self.k, self.m, self.open);
         let theta = C::from_polar(1.0, phase);
         if theta == self.theta_open {
             return;
         }
-        let delta = theta - self.theta_open;
-        for (v, u) in self.v.iter_mut().zip(&self.u[q * k * m..(q + 1) * k * m]) {
-            *v += delta * u;
+        for ((v, v0), u) in self.v.iter_mut().zip(&self.v0).zip(&self.u[q * k * m..(q + 1) * k * m]) {
+            *v = v0 + theta * u;
         }
-        combine(&self.g0, &self.c, theta, k, &mut self.g);
     }
 
-    /// V Vᴴ as updated, and as formed from scratch from the V updated (for tests).
+    /// The largest entry of V as updated minus V formed from scratch at `phases`, relative to
+    /// V's largest entry (for tests).
     #[cfg(test)]
-    fn grams(&self) -> (Vec<C>, Vec<C>) {
-        let mut fresh = vec![C::default(); self.k * self.k];
-        gram(&self.v, &self.v, self.k, self.m, &mut fresh, true);
-        (self.g.clone(), fresh)
-    }
-}
-
-/// `out = base + θ c + conj(θ) cᴴ` (K×K row-major, Hermitian when `base` is): the upper
-/// triangle, mirrored.
-fn combine(base: &[C], c: &[C], theta: C, k: usize, out: &mut [C]) {
-    for i in 0..k {
-        for j in i..k {
-            let z = base[i * k + j] + theta * c[i * k + j] + (theta * c[j * k + i]).conj();
-            out[i * k + j] = z;
-            out[j * k + i] = z.conj();
-        }
+    fn v_drift(&self, phases: &[f64]) -> f64 {
+        let mut fresh = self.clone();
+        fresh.set_phases(phases);
+        let scale = fresh.v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let err = self
+            .v
+            .iter()
+            .zip(&fresh.v)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        err / scale
     }
 }
 
 /// `out = A Bᴴ` for K×M row-major `a` and `b` (K×K row-major); `hermitian` when A = B, so
 /// only the upper triangle is computed and mirrored.
 fn gram(a: &[C], b: &[C], k: usize, m: usize, out: &mut [C], hermitian: bool) {
+    // The common antenna counts get their own copy, m a constant there, so that the dot
+    // products unroll.
+    match m {
+        4 => gram_body(a, b, k, 4, out, hermitian),
+        8 => gram_body(a, b, k, 8, out, hermitian),
+        16 => gram_body(a, b, k, 16, out, hermitian),
+        _ => gram_body(a, b, k, m, out, hermitian),
+    }
+}
+
+#[inline(always)]
+fn gram_body(a: &[C], b: &[C], k: usize, m: usize, out: &mut [C], hermitian: bool) {
     for i in 0..k {
         let ai = &a[i * m..(i + 1) * m];
         let start = if hermitian { i } else { 0 };
         for j in start..k {
             let bj = &b[j * m..(j + 1) * m];
-            let mut s = C::default();
+            // Σ x conj(y) as four independent real sums: the chains overlap, and the loop
+            // vectorizes.
+            let (mut rr, mut ii, mut ri, mut ir) = (0.0, 0.0, 0.0, 0.0);
             for (x, y) in ai.iter().zip(bj) {
-                s += x * y.conj();
+                rr += x.re * y.re;
+                ii += x.im * y.im;
+                ri += x.re * y.im;
+                ir += x.im * y.re;
             }
+            let s = C::new(rr + ii, ir - ri);
             out[i * k + j] = s;
             if hermitian {
                 out[j * k + i] = s.conj();
@@ -273,17 +292,8 @@ mod tests {
                 // search does.
                 for step in 0..3 * nq {
                     if step > 0 && step % nq == 0 {
-                        let (updated, fresh) = terms.grams();
-                        let scale = fresh.iter().map(|z| z.norm()).fold(0.0, f64::max);
-                        let err = updated
-                            .iter()
-                            .zip(&fresh)
-                            .map(|(a, b)| (a - b).norm())
-                            .fold(0.0, f64::max);
-                        assert!(
-                            err <= 1e-12 * scale,
-                            "N = {n}: updated Gram off by {err:e} of {scale:e}"
-                        );
+                        let drift = terms.v_drift(&phases);
+                        assert!(drift <= 1e-13, "N = {n}: the updated V is off by {drift:e}");
                         terms.set_phases(&phases);
                     }
                     let q = rng.random_range(0..nq);

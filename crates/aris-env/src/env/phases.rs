@@ -64,6 +64,9 @@ pub enum SearchOrder {
     /// after their grid sweeps, get the refinement (most of a start's evaluations): the other
     /// starts only screen the landscape.
     RefineBest(usize),
+    /// Every start gets one sweep of the grid; the given number of best starts then get the
+    /// remaining `sweeps − 1` sweeps and the refinement.
+    ScreenBest(usize),
 }
 
 /// How a phase search evaluates its candidate phases. Both give every candidate the sum-rate
@@ -129,21 +132,21 @@ impl PhaseSearch {
 
 impl PhaseSearch {
     /// The structured search (`mdp.phase_search = "structured"`, the default): ten starts
-    /// (the given phases, the previous slot's and eight random ones), each given two sweeps
-    /// of the 6-level grid; the two best after the grid get issue 21's 5 rounds of ± δ
-    /// refinement ([`SearchOrder::RefineBest`]); every candidate evaluated by the rank-2 Gram
-    /// update ([`PhaseEvaluation::Structured`]). It reaches ≥ 0.99× the fine yardstick at
-    /// (90, 80), (60, 60) and (20, 20), N = 40 and 200, on tuning and held-out draws, where
-    /// issue 21's reached 0.974× at (20, 20) with N = 200 (docs/model.md section 8).
+    /// (the given phases, the previous slot's and eight random ones) each given one sweep of
+    /// the 6-level grid; the three best then get two more sweeps and issue 21's 5 rounds of
+    /// ± δ refinement ([`SearchOrder::ScreenBest`]); every candidate evaluated by the rank-2
+    /// Gram update ([`PhaseEvaluation::Structured`]). It reaches ≥ 0.99× the fine yardstick
+    /// at (90, 80), (60, 60) and (20, 20), N = 40 and 200, on tuning and held-out draws,
+    /// where issue 21's reached 0.974× at (20, 20) with N = 200 (docs/model.md section 8).
     pub const fn structured() -> Self {
         Self {
             levels: 6,
-            sweeps: 2,
+            sweeps: 3,
             refine: 5,
             starts: 8,
             warm: true,
             evaluation: PhaseEvaluation::Structured,
-            order: SearchOrder::RefineBest(2),
+            order: SearchOrder::ScreenBest(3),
         }
     }
 }
@@ -497,18 +500,29 @@ fn starts<E: Candidates>(
         best_phases,
         pool,
     } = bufs;
-    let refine_best = match search.order {
-        SearchOrder::RefineBest(m) => Some(m.max(1)),
-        _ => None,
-    };
-    // Under RefineBest every start first gets the grid alone.
-    let first_stage = match refine_best {
-        Some(_) => PhaseSearch {
-            refine: 0,
-            order: SearchOrder::GridThenRefine,
-            ..search
-        },
-        None => search,
+    // Under RefineBest every start first gets the grid alone, under ScreenBest one sweep;
+    // the best `m` then get the rest (`second_sweeps` sweeps and the refinement).
+    let (refine_best, first_stage, second_sweeps) = match search.order {
+        SearchOrder::RefineBest(m) => (
+            Some(m.max(1)),
+            PhaseSearch {
+                refine: 0,
+                order: SearchOrder::GridThenRefine,
+                ..search
+            },
+            0,
+        ),
+        SearchOrder::ScreenBest(m) => (
+            Some(m.max(1)),
+            PhaseSearch {
+                sweeps: search.sweeps.min(1),
+                refine: 0,
+                order: SearchOrder::GridThenRefine,
+                ..search
+            },
+            search.sweeps.saturating_sub(1),
+        ),
+        _ => (None, search, 0),
     };
     let n = phases.len();
     pool.clear();
@@ -545,7 +559,7 @@ fn starts<E: Candidates>(
             start.copy_from_slice(&pool[chosen * (n + 1)..chosen * (n + 1) + n]);
             let rate = std::mem::replace(&mut pool[chosen * (n + 1) + n], f64::NEG_INFINITY);
             eval.refresh(start);
-            let r = refine_from(eval, start, rate, evaluations, search)?;
+            let r = finish_from(eval, start, rate, evaluations, search, second_sweeps)?;
             if r > best_refined {
                 best_refined = r;
                 best_phases.copy_from_slice(start);
@@ -556,14 +570,16 @@ fn starts<E: Candidates>(
     Ok(())
 }
 
-/// The refinement of [`SearchOrder::GridThenRefine`] alone, from `phases` at rate `rate` (the
-/// evaluator refreshed at them); returns the rate of the phases it leaves.
-fn refine_from<E: Candidates>(
+/// The second stage of [`SearchOrder::RefineBest`] and [`SearchOrder::ScreenBest`]: `sweeps`
+/// more grid sweeps and the refinement, from `phases` at rate `rate` (the evaluator refreshed
+/// at them); returns the rate of the phases it leaves.
+fn finish_from<E: Candidates>(
     eval: &mut E,
     phases: &mut [f64],
     rate: f64,
     evaluations: &mut u64,
     search: PhaseSearch,
+    sweeps: usize,
 ) -> Result<f64, EnvError> {
     let mut d = Descent {
         eval,
@@ -572,6 +588,7 @@ fn refine_from<E: Candidates>(
         best: rate,
         levels: search.levels.max(1),
     };
+    d.sweeps(sweeps)?;
     d.refine(search.refine)?;
     Ok(d.best)
 }
@@ -597,23 +614,12 @@ fn descend<E: Candidates>(
     let n = d.phases.len();
     match search.order {
         SearchOrder::GridThenRefine => {
-            for sweep in 0..search.sweeps {
-                if sweep > 0 {
-                    d.eval.refresh(d.phases);
-                }
-                let mut improved = false;
-                for idx in 0..n {
-                    d.eval.open(d.phases, idx);
-                    improved |= d.grid(idx)?;
-                    d.eval.close(d.phases, idx);
-                }
-                if !improved {
-                    break;
-                }
-            }
+            d.sweeps(search.sweeps)?;
             d.refine(search.refine)?;
         }
-        SearchOrder::RefineBest(_) => unreachable!("`starts` splits RefineBest into its stages"),
+        SearchOrder::RefineBest(_) | SearchOrder::ScreenBest(_) => {
+            unreachable!("`starts` splits these into their stages")
+        }
         SearchOrder::PerCoordinate => {
             for sweep in 0..search.sweeps {
                 if sweep > 0 {
@@ -668,6 +674,25 @@ impl<E: Candidates> Descent<'_, E> {
             moved |= self.try_phase(idx, TAU * g as f64 / self.levels as f64)?;
         }
         Ok(moved)
+    }
+
+    /// `count` sweeps of the grid over every coordinate, ending at one that changes nothing.
+    fn sweeps(&mut self, count: usize) -> Result<(), EnvError> {
+        for sweep in 0..count {
+            if sweep > 0 {
+                self.eval.refresh(self.phases);
+            }
+            let mut improved = false;
+            for idx in 0..self.phases.len() {
+                self.eval.open(self.phases, idx);
+                improved |= self.grid(idx)?;
+                self.eval.close(self.phases, idx);
+            }
+            if !improved {
+                break;
+            }
+        }
+        Ok(())
     }
 
     /// `rounds` passes of ± δ over every coordinate, δ from half the grid spacing, halving.
