@@ -151,6 +151,128 @@ fn inverse_diag_body(a: &[C], n: usize, l: &mut [C], x: &mut [C], rinv: &mut [f6
     true
 }
 
+/// Two lanes of f64, one per matrix of [`cholesky_inverse_diag2`].
+pub(crate) type Lanes = [f64; 2];
+
+/// [`cholesky_inverse_diag`] of two matrices at once, in lockstep: the real and imaginary
+/// parts of both factors kept apart, lane by lane (`lr`, `li` for L, `xr`, `xi` for L⁻¹, n×n
+/// each), so that every operation works on both matrices (one SIMD instruction for two) and
+/// their dependent chains overlap. Whether each lane's factorization succeeded, under the
+/// same pivot test; a failed lane's `diag` is garbage.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn cholesky_inverse_diag2(
+    a: [&[C]; 2],
+    n: usize,
+    lr: &mut [Lanes],
+    li: &mut [Lanes],
+    xr: &mut [Lanes],
+    xi: &mut [Lanes],
+    rinv: &mut [Lanes],
+    diag: &mut [Lanes],
+) -> [bool; 2] {
+    match n {
+        1 => inverse_diag2_body(a, 1, lr, li, xr, xi, rinv, diag),
+        2 => inverse_diag2_body(a, 2, lr, li, xr, xi, rinv, diag),
+        3 => inverse_diag2_body(a, 3, lr, li, xr, xi, rinv, diag),
+        4 => inverse_diag2_body(a, 4, lr, li, xr, xi, rinv, diag),
+        5 => inverse_diag2_body(a, 5, lr, li, xr, xi, rinv, diag),
+        6 => inverse_diag2_body(a, 6, lr, li, xr, xi, rinv, diag),
+        7 => inverse_diag2_body(a, 7, lr, li, xr, xi, rinv, diag),
+        8 => inverse_diag2_body(a, 8, lr, li, xr, xi, rinv, diag),
+        _ => inverse_diag2_body(a, n, lr, li, xr, xi, rinv, diag),
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn inverse_diag2_body(
+    a: [&[C]; 2],
+    n: usize,
+    lr: &mut [Lanes],
+    li: &mut [Lanes],
+    xr: &mut [Lanes],
+    xi: &mut [Lanes],
+    rinv: &mut [Lanes],
+    diag: &mut [Lanes],
+) -> [bool; 2] {
+    let (a0, a1) = (&a[0][..n * n], &a[1][..n * n]);
+    let (lr, li, xr, xi) = (&mut lr[..n * n], &mut li[..n * n], &mut xr[..n * n], &mut xi[..n * n]);
+    let (rinv, diag) = (&mut rinv[..n], &mut diag[..n]);
+    let mut ok = [true; 2];
+    let mut tiny = [0.0; 2];
+    for (l, a) in [a0, a1].into_iter().enumerate() {
+        let max_diag = (0..n).map(|i| a[i * n + i].re).fold(0.0f64, f64::max);
+        tiny[l] = max_diag * 1e-15; // as in `cholesky`
+        ok[l] = max_diag > 0.0; // false for NaN too
+    }
+    if ok == [false, false] {
+        return ok;
+    }
+    diag.fill([0.0; 2]);
+    for i in 0..n {
+        for j in 0..i {
+            let (mut sr, mut si) = (
+                [a0[i * n + j].re, a1[i * n + j].re],
+                [a0[i * n + j].im, a1[i * n + j].im],
+            );
+            for k in 0..j {
+                let (pr, pi, qr, qi) = (lr[i * n + k], li[i * n + k], lr[j * n + k], li[j * n + k]);
+                for l in 0..2 {
+                    // s −= p conj(q)
+                    sr[l] -= pr[l] * qr[l] + pi[l] * qi[l];
+                    si[l] -= pi[l] * qr[l] - pr[l] * qi[l];
+                }
+            }
+            for l in 0..2 {
+                lr[i * n + j][l] = sr[l] * rinv[j][l];
+                li[i * n + j][l] = si[l] * rinv[j][l];
+            }
+        }
+        let mut d = [a0[i * n + i].re, a1[i * n + i].re];
+        for k in 0..i {
+            let (pr, pi) = (lr[i * n + k], li[i * n + k]);
+            for l in 0..2 {
+                d[l] -= pr[l] * pr[l] + pi[l] * pi[l];
+            }
+        }
+        for l in 0..2 {
+            if d[l].is_nan() || d[l] <= tiny[l] {
+                ok[l] = false; // carry on with a harmless pivot; the lane's result is dropped
+                d[l] = 1.0;
+            }
+            let lii = d[l].sqrt();
+            lr[i * n + i][l] = lii;
+            li[i * n + i][l] = 0.0;
+            rinv[i][l] = 1.0 / lii;
+        }
+        if ok == [false, false] {
+            return ok;
+        }
+        // Row i of X = L⁻¹: X_i = (e_i − Σ_{k<i} L_ik X_k) / L_ii.
+        xr[i * n..i * n + i + 1].fill([0.0; 2]);
+        xi[i * n..i * n + i + 1].fill([0.0; 2]);
+        for k in 0..i {
+            let (pr, pi) = (lr[i * n + k], li[i * n + k]);
+            for c in 0..=k {
+                let (yr, yi) = (xr[k * n + c], xi[k * n + c]);
+                for l in 0..2 {
+                    xr[i * n + c][l] -= pr[l] * yr[l] - pi[l] * yi[l];
+                    xi[i * n + c][l] -= pr[l] * yi[l] + pi[l] * yr[l];
+                }
+            }
+        }
+        xr[i * n + i] = [1.0; 2];
+        for c in 0..=i {
+            for l in 0..2 {
+                xr[i * n + c][l] *= rinv[i][l];
+                xi[i * n + c][l] *= rinv[i][l];
+                diag[c][l] += xr[i * n + c][l] * xr[i * n + c][l] + xi[i * n + c][l] * xi[i * n + c][l];
+            }
+        }
+    }
+    ok
+}
+
 /// The matrix 1-norm (largest column sum of moduli) of an n×n row-major matrix.
 pub(crate) fn norm1(a: &[C], n: usize) -> f64 {
     // |z| as sqrt(re² + im²): `Complex::norm` calls `hypot`, several times slower, and the

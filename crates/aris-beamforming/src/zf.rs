@@ -1,7 +1,7 @@
 //! Zero forcing over the covered users with water-filling power (32)-(34).
 
 use crate::error::{BeamformingError, check_matrix, check_noise, check_power};
-use crate::linalg::{cholesky, cholesky_inverse, cholesky_inverse_diag, norm1};
+use crate::linalg::{Lanes, cholesky, cholesky_inverse, cholesky_inverse_diag, cholesky_inverse_diag2, norm1};
 use crate::water::{bisect_into, water_fill_into};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
@@ -99,10 +99,29 @@ pub struct ZfWorkspace {
     /// pivots (`gram_sum_rate`).
     nu: Vec<f64>,
     pivots: Vec<f64>,
+    /// The lockstep factorizations of `gram_sum_rates2`.
+    lane_lr: Vec<Lanes>,
+    lane_li: Vec<Lanes>,
+    lane_xr: Vec<Lanes>,
+    lane_xi: Vec<Lanes>,
+    lane_rinv: Vec<Lanes>,
+    lane_nu: Vec<Lanes>,
     floors: Vec<f64>,
     alloc: Vec<f64>,
     order: Vec<usize>,
     solution: ZfSolution,
+}
+
+/// `max_j √d_j · Σ_i √d_i` over a positive definite matrix's diagonal `d`: a bound on its
+/// 1-norm, as `|a_ij| ≤ √(a_ii a_jj)`.
+fn condition_bound(diag: impl Iterator<Item = f64>) -> f64 {
+    let (mut max, mut sum) = (0.0f64, 0.0);
+    for d in diag {
+        let r = d.max(0.0).sqrt();
+        max = max.max(r);
+        sum += r;
+    }
+    max * sum
 }
 
 /// Every entry of a Gram matrix finite, or the first that is not, named.
@@ -135,6 +154,12 @@ impl ZfWorkspace {
             inv: Vec::new(),
             nu: Vec::new(),
             pivots: Vec::new(),
+            lane_lr: Vec::new(),
+            lane_li: Vec::new(),
+            lane_xr: Vec::new(),
+            lane_xi: Vec::new(),
+            lane_rinv: Vec::new(),
+            lane_nu: Vec::new(),
             floors: Vec::new(),
             alloc: Vec::new(),
             order: Vec::new(),
@@ -268,6 +293,68 @@ impl ZfWorkspace {
         Ok(0.0)
     }
 
+    /// [`gram_sum_rate`](Self::gram_sum_rate) of two Gram matrices of the same users, the
+    /// two factorizations in lockstep (about half the instructions a matrix where every user
+    /// is covered, K ≤ 8); the same results as two calls, to rounding. A matrix whose
+    /// factorization fails or whose condition bound is not enough takes the one-matrix path.
+    pub fn gram_sum_rates2(
+        &mut self,
+        grams: [&[C]; 2],
+        covered: &[bool],
+        noise: f64,
+        power: f64,
+    ) -> Result<[f64; 2], BeamformingError> {
+        let k = covered.len();
+        let all = k > 0 && k <= 8 && covered.iter().all(|&c| c);
+        if !all || grams.iter().any(|g| g.len() != k * k) {
+            return Ok([
+                self.gram_sum_rate(grams[0], covered, noise, power)?,
+                self.gram_sum_rate(grams[1], covered, noise, power)?,
+            ]);
+        }
+        check_noise(noise)?;
+        check_power(power)?;
+        for buf in [
+            &mut self.lane_lr,
+            &mut self.lane_li,
+            &mut self.lane_xr,
+            &mut self.lane_xi,
+        ] {
+            buf.resize(k * k, [0.0; 2]);
+        }
+        self.lane_rinv.resize(k, [0.0; 2]);
+        self.lane_nu.resize(k, [0.0; 2]);
+        let ok = cholesky_inverse_diag2(
+            grams,
+            k,
+            &mut self.lane_lr,
+            &mut self.lane_li,
+            &mut self.lane_xr,
+            &mut self.lane_xi,
+            &mut self.lane_rinv,
+            &mut self.lane_nu,
+        );
+        let mut out = [0.0; 2];
+        for lane in 0..2 {
+            let nu_ok = ok[lane] && {
+                self.nu.clear();
+                self.nu.extend(self.lane_nu.iter().map(|d| d[lane]));
+                let a_bound = condition_bound((0..k).map(|i| grams[lane][i * k + i].re));
+                let inv_bound = condition_bound(self.nu.iter().copied());
+                let cond = a_bound * inv_bound;
+                cond.is_finite() && cond <= self.options.max_condition
+            };
+            out[lane] = if nu_ok {
+                self.active.clear();
+                self.active.extend(0..k);
+                self.gram_rate(noise, power)
+            } else {
+                self.gram_sum_rate(grams[lane], covered, noise, power)?
+            };
+        }
+        Ok(out)
+    }
+
     /// [`factor`](Self::factor) from a given Gram matrix: factors the active users' block and
     /// leaves the diagonal of its inverse in `nu`; `false` if singular or ill-conditioned.
     fn factor_gram(&mut self, gram: &[C], k: usize) -> bool {
@@ -298,17 +385,8 @@ impl ZfWorkspace {
         ) {
             return false;
         }
-        let bound = |diag: &mut dyn Iterator<Item = f64>| {
-            let (mut max, mut sum) = (0.0f64, 0.0);
-            for d in diag {
-                let r = d.max(0.0).sqrt();
-                max = max.max(r);
-                sum += r;
-            }
-            max * sum
-        };
-        let a_bound = bound(&mut (0..n).map(|i| block[i * n + i].re));
-        let inv_bound = bound(&mut self.nu.iter().copied());
+        let a_bound = condition_bound((0..n).map(|i| block[i * n + i].re));
+        let inv_bound = condition_bound(self.nu.iter().copied());
         let cond = a_bound * inv_bound;
         if cond.is_finite() && cond <= self.options.max_condition {
             return true;
@@ -532,6 +610,27 @@ mod tests {
             // Relative, with an absolute floor of 1e-12 bit/s/Hz: under it `solve`'s
             // log2(1 + p/σ²) rounds 1 + p/σ² to 1 where the Gram path's ln_1p does not.
             prop_assert!((full - from_gram).abs() <= 1e-9 * full + 1e-12, "{full} vs {from_gram}");
+        }
+
+        #[test]
+        fn gram_sum_rates2_equals_two_calls(a in channel(), b_scale in 0.5f64..2.0, rank_loss in proptest::bool::weighted(0.3)) {
+            let k = a.nrows();
+            let mut b = a.map(|z| z * b_scale) + DMatrix::from_fn(k, a.ncols(), |r, c| C::new((r + 2 * c) as f64, 1.0) * 1e-3 * a.norm());
+            if rank_loss && k >= 2 {
+                let row = b.row(0).clone_owned();
+                b.set_row(1, &row);
+            }
+            let (ga, gb) = (gram_of(&a), gram_of(&b));
+            let covered = vec![true; k];
+            let mut ws = ZfWorkspace::new(ZfOptions::default());
+            let pair = ws.gram_sum_rates2([&ga, &gb], &covered, 1e-9, 3.0).unwrap();
+            let singles = [
+                ws.gram_sum_rate(&ga, &covered, 1e-9, 3.0).unwrap(),
+                ws.gram_sum_rate(&gb, &covered, 1e-9, 3.0).unwrap(),
+            ];
+            for (p, s) in pair.iter().zip(singles) {
+                prop_assert!((p - s).abs() <= 1e-9 * s + 1e-12, "{pair:?} vs {singles:?}");
+            }
         }
 
         #[test]

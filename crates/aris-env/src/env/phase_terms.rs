@@ -40,6 +40,7 @@ pub(super) struct SlotTerms {
     g0: Vec<C>,
     c: Vec<C>,
     trial: Vec<C>,
+    trial2: Vec<C>,
     /// C + Cᴴ and i(C − Cᴴ) of the open coordinate.
     cos_part: Vec<C>,
     sin_part: Vec<C>,
@@ -77,6 +78,7 @@ impl SlotTerms {
             &mut self.g0,
             &mut self.c,
             &mut self.trial,
+            &mut self.trial2,
             &mut self.cos_part,
             &mut self.sin_part,
         ] {
@@ -139,6 +141,31 @@ impl SlotTerms {
             }
         }
         (self.open, self.theta_open) = (q, theta);
+    }
+
+    /// [`rate_at`](Self::rate_at) of two phases, their factorizations in lockstep
+    /// ([`ZfWorkspace::gram_sum_rates2`]).
+    pub(super) fn rate_at2(
+        &mut self,
+        zf: &mut ZfWorkspace,
+        phases: [f64; 2],
+        noise: f64,
+        power: f64,
+    ) -> Result<[f64; 2], EnvError> {
+        let ([s0, s1], [c0, c1]) = (phases.map(f64::sin), phases.map(f64::cos));
+        for ((((t0, t1), g0), c), s) in self
+            .trial
+            .iter_mut()
+            .zip(self.trial2.iter_mut())
+            .zip(&self.g0)
+            .zip(&self.cos_part)
+            .zip(&self.sin_part)
+        {
+            *t0 = g0 + c * c0 + s * s0;
+            *t1 = g0 + c * c1 + s * s1;
+        }
+        zf.gram_sum_rates2([&self.trial, &self.trial2], &self.covered, noise, power)
+            .map_err(|e| EnvError::Physics(e.to_string()))
     }
 
     /// The sum-rate with the open coordinate at `phase` and the others as they were opened.

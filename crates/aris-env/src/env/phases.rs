@@ -363,6 +363,14 @@ trait Candidates {
     fn open(&mut self, phases: &[f64], idx: usize);
     /// The rate of `phases` with entry `idx` (the open one) replaced by `phase`.
     fn rate_with(&mut self, phases: &[f64], idx: usize, phase: f64) -> Result<f64, EnvError>;
+    /// [`rate_with`](Candidates::rate_with) of two phases (both candidates of the open
+    /// coordinate, independent of each other).
+    fn rate_with2(&mut self, phases: &[f64], idx: usize, two: [f64; 2]) -> Result<[f64; 2], EnvError> {
+        Ok([
+            self.rate_with(phases, idx, two[0])?,
+            self.rate_with(phases, idx, two[1])?,
+        ])
+    }
     /// Coordinate `idx` settled at `phases[idx]`.
     fn close(&mut self, phases: &[f64], idx: usize);
     /// A pass over the coordinates begins at `phases` (where an evaluator that updates its
@@ -410,6 +418,10 @@ impl Candidates for StructuredCandidates<'_> {
     fn rate_with(&mut self, _phases: &[f64], idx: usize, phase: f64) -> Result<f64, EnvError> {
         debug_assert_eq!(idx, self.terms.open_coordinate());
         self.terms.rate_at(self.zf, phase, self.noise_w, self.p_max)
+    }
+    fn rate_with2(&mut self, _phases: &[f64], idx: usize, two: [f64; 2]) -> Result<[f64; 2], EnvError> {
+        debug_assert_eq!(idx, self.terms.open_coordinate());
+        self.terms.rate_at2(self.zf, two, self.noise_w, self.p_max)
     }
     fn close(&mut self, phases: &[f64], idx: usize) {
         self.terms.close(phases[idx]);
@@ -669,9 +681,26 @@ impl<E: Candidates> Descent<'_, E> {
 
     /// The grid of `levels` phases at coordinate `idx`; whether it moved.
     fn grid(&mut self, idx: usize) -> Result<bool, EnvError> {
+        let level = |g: usize| TAU * g as f64 / self.levels as f64;
         let mut moved = false;
-        for g in 0..self.levels {
-            moved |= self.try_phase(idx, TAU * g as f64 / self.levels as f64)?;
+        // The levels do not depend on each other's outcome: evaluated two at a time, then
+        // taken in order, as one at a time would.
+        let mut g = 0;
+        while g + 1 < self.levels {
+            let two = [level(g), level(g + 1)];
+            *self.evaluations += 2;
+            let rates = self.eval.rate_with2(self.phases, idx, two)?;
+            for (candidate, r) in two.into_iter().zip(rates) {
+                if r > self.best {
+                    self.best = r;
+                    self.phases[idx] = candidate;
+                    moved = true;
+                }
+            }
+            g += 2;
+        }
+        if g < self.levels {
+            moved |= self.try_phase(idx, level(g))?;
         }
         Ok(moved)
     }
