@@ -49,7 +49,7 @@ pub struct ScenarioConfig {
     pub height_m: f64,
     /// q_B, BS position (x, y, z), metres.
     pub bs_position_m: [f64; 3],
-    /// q[0] of each ARIS (x, y), metres; at least one entry per ARIS (ARIS i starts at entry i).
+    /// q\[0\] of each ARIS (x, y), metres; at least one entry per ARIS (ARIS i starts at entry i).
     pub start_positions_m: Vec<[f64; 2]>,
     /// q_l, lower-left corner of the region, metres.
     pub region_min_m: [f64; 2],

@@ -7,7 +7,7 @@ use aris_dynamics::{EulerAngles, Vec2, Vec3};
 /// `mdp.shaping_slots` is set, and [`RewardTerms::paper_reward`] leaves it out.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RewardTerms {
-    /// R̄[l], the slot's sum-rate, bits/s/Hz.
+    /// R̄\[l\], the slot's sum-rate, bits/s/Hz.
     pub sum_rate: f64,
     /// P_1 × ARIS that left the region.
     pub region: f64,

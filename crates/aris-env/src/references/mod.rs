@@ -1,7 +1,7 @@
 //! Non-learning references and the episode runner: what a learned policy must beat.
 //!
 //! - [`Hover`]: stays level at the start point.
-//! - `phase-optimized`: a post-processor, not a policy: [`PhaseMode::Optimized`] on the
+//! - `phase-optimized`: a post-processor, not a policy: [`PhaseMode::Optimized`](crate::PhaseMode::Optimized) on the
 //!   environment replaces any policy's phases by a per-slot coordinate descent.
 //! - [`GoToBest`]: grid-searches the region for the hover point with the best expected
 //!   phase-optimized sum-rate, flies there with a simple attitude controller that respects
