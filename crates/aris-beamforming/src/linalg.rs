@@ -8,7 +8,6 @@ use num_complex::Complex64 as C;
 /// triangle filled, upper zeroed). Returns `false` when a pivot is not safely positive, that
 /// is when `a` is singular or indefinite to working precision.
 pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
-    let (a, l) = (&a[..n * n], &mut l[..n * n]);
     let max_diag = (0..n).map(|i| a[i * n + i].re).fold(0.0f64, f64::max);
     // A pivot this small relative to the largest diagonal entry means rank loss.
     let tiny = max_diag * 1e-15;
@@ -16,27 +15,23 @@ pub(crate) fn cholesky(a: &[C], n: usize, l: &mut [C]) -> bool {
     if max_diag.is_nan() || max_diag <= 0.0 {
         return false;
     }
-    l.fill(C::new(0.0, 0.0));
-    // Row by row over contiguous row prefixes (the sums run over k < j in increasing order).
+    l[..n * n].fill(C::new(0.0, 0.0));
     for j in 0..n {
-        let (row_j, below_rows) = l[j * n..].split_at_mut(n);
         let mut d = a[j * n + j].re;
-        for z in &row_j[..j] {
-            d -= z.norm_sqr();
+        for k in 0..j {
+            d -= l[j * n + k].norm_sqr();
         }
         if d.is_nan() || d <= tiny {
             return false;
         }
         let ljj = d.sqrt();
-        row_j[j] = C::new(ljj, 0.0);
-        let row_j = &*row_j;
-        for (i, below) in below_rows.chunks_exact_mut(n).enumerate() {
-            let i = i + j + 1;
+        l[j * n + j] = C::new(ljj, 0.0);
+        for i in j + 1..n {
             let mut s = a[i * n + j];
-            for (x, y) in below[..j].iter().zip(&row_j[..j]) {
-                s -= x * y.conj();
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k].conj();
             }
-            below[j] = s / ljj;
+            l[i * n + j] = s / ljj;
         }
     }
     true

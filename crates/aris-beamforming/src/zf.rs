@@ -339,10 +339,7 @@ impl ZfWorkspace {
             let nu_ok = ok[lane] && {
                 self.nu.clear();
                 self.nu.extend(self.lane_nu.iter().map(|d| d[lane]));
-                let a_bound = condition_bound((0..k).map(|i| grams[lane][i * k + i].re));
-                let inv_bound = condition_bound(self.nu.iter().copied());
-                let cond = a_bound * inv_bound;
-                cond.is_finite() && cond <= self.options.max_condition
+                self.bound_accepts(grams[lane], k)
             };
             out[lane] = if nu_ok {
                 self.active.clear();
@@ -385,15 +382,21 @@ impl ZfWorkspace {
         ) {
             return false;
         }
-        let a_bound = condition_bound((0..n).map(|i| block[i * n + i].re));
-        let inv_bound = condition_bound(self.nu.iter().copied());
-        let cond = a_bound * inv_bound;
-        if cond.is_finite() && cond <= self.options.max_condition {
+        if self.bound_accepts(block, n) {
             return true;
         }
         // The bound is not enough: the exact test of `factor`.
         cholesky_inverse(&self.chol, n, &mut self.scratch, &mut self.inv);
         let cond = norm1(block, n) * norm1(&self.inv, n);
+        cond.is_finite() && cond <= self.options.max_condition
+    }
+
+    /// Whether the bound `max √a_jj Σ √a_ii` on ‖A‖₁ and ‖A⁻¹‖₁ (A the n×n `block`, A⁻¹'s
+    /// diagonal in `nu`) keeps the condition number under [`ZfOptions::max_condition`]; where
+    /// it does not, the exact test decides.
+    fn bound_accepts(&self, block: &[C], n: usize) -> bool {
+        let a_bound = condition_bound((0..n).map(|i| block[i * n + i].re));
+        let cond = a_bound * condition_bound(self.nu.iter().copied());
         cond.is_finite() && cond <= self.options.max_condition
     }
 
@@ -409,7 +412,9 @@ impl ZfWorkspace {
             // Every user above water, the common case: the level μ = (P + Σ f_k) / n clears
             // the highest floor, q_k = μ − f_k, and Σ log2(1 + q_k / f_k) = log2 Π (μ / f_k);
             // no sort (the floors shifted by the lowest, as `water_fill_into` does). Under a
-            // bit the general path below keeps the precision.
+            // bit the general path below keeps the precision. Not in `water_fill_into`
+            // itself: `solve` keeps that function's exact operations, and with them the
+            // committed bits of every step.
             let (lo, hi) = self
                 .floors
                 .iter()

@@ -8,7 +8,12 @@
 //! reference (the CEM planner at a small effort) on two fading seeds. It was written on an
 //! x86-64-v3 machine (AMD EPYC), and the fixtures written on x86-64-v4 machines agree with it
 //! (the Python package's episode fixture, and the reference rows of the committed figures, see
-//! docs/training.md). Rewrite it (after a model change that bumps `MODEL_VERSION`) with
+//! docs/training.md). The lines of searched phases (`recipe-like`, `hover-phase-optimized`,
+//! `go-to-best`, `planned`) were rewritten on the same v3 machine when `mdp.phase_search`'s
+//! default became the structured search (issue 33); its lockstep pairs are baseline SSE2 code,
+//! the same instructions on v3 and v4. `recipe-like-issue-21` keeps the bits from before, and
+//! the test asserts them apart from the file. Rewrite it (after a model change that bumps
+//! `MODEL_VERSION`, or a new default search) with
 //! `ARIS_WRITE_FIXTURES=1 cargo test -p aris-env --test physics_bits`.
 
 use aris_env::references::{CemOptions, Reference};

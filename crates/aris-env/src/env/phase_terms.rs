@@ -19,7 +19,7 @@ use aris_beamforming::ZfWorkspace;
 use aris_channel::Complex64 as C;
 use aris_channel::{ChannelModel, ChannelWorkspace};
 
-/// One slot's V as a function of its phases, its Gram matrix, and the coordinate being varied.
+/// One slot's V as a function of its phases, and the coordinate being varied.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(super) struct SlotTerms {
     k: usize,
@@ -34,9 +34,8 @@ pub(super) struct SlotTerms {
     /// V at the phases set, K×M row-major, and without the open coordinate's term.
     v: Vec<C>,
     v0: Vec<C>,
-    /// V Vᴴ at the phases set (`set_phases`).
-    g: Vec<C>,
-    /// The open coordinate's G0 and C, and a candidate's Gram matrix, K×K row-major.
+    /// The open coordinate's G0 and C, and the candidates' Gram matrices (also V Vᴴ of
+    /// `rate_at_phases`), K×K row-major.
     g0: Vec<C>,
     c: Vec<C>,
     trial: Vec<C>,
@@ -74,7 +73,6 @@ impl SlotTerms {
         self.v.resize(k * m, C::default());
         self.v0.resize(k * m, C::default());
         for buf in [
-            &mut self.g,
             &mut self.g0,
             &mut self.c,
             &mut self.trial,
@@ -87,8 +85,7 @@ impl SlotTerms {
         Ok(())
     }
 
-    /// Sets V and its Gram matrix at `phases` (one per sub-surface), from scratch, and returns
-    /// the sum-rate.
+    /// Sets V at `phases` (one per sub-surface), from scratch, and returns the sum-rate.
     pub(super) fn rate_at_phases(
         &mut self,
         zf: &mut ZfWorkspace,
@@ -97,12 +94,13 @@ impl SlotTerms {
         power: f64,
     ) -> Result<f64, EnvError> {
         self.set_phases(phases);
-        zf.gram_sum_rate(&self.g, &self.covered, noise, power)
+        gram(&self.v, &self.v, self.k, self.m, &mut self.trial, true);
+        zf.gram_sum_rate(&self.trial, &self.covered, noise, power)
             .map_err(|e| EnvError::Physics(e.to_string()))
     }
 
-    /// Sets V and its Gram matrix at `phases` from scratch, dropping the rounding that the
-    /// updates of [`close`](Self::close) accumulate (the search refreshes once a pass).
+    /// Sets V at `phases` from scratch, dropping the rounding that the updates of
+    /// [`close`](Self::close) accumulate (the search refreshes once a pass).
     pub(super) fn set_phases(&mut self, phases: &[f64]) {
         let (k, m) = (self.k, self.m);
         self.v.copy_from_slice(&self.direct);
@@ -112,11 +110,10 @@ impl SlotTerms {
                 *v += theta * u;
             }
         }
-        gram(&self.v, &self.v, k, m, &mut self.g, true);
     }
 
-    /// Opens coordinate `q`, now at phase `phase`: C = U_q V0ᴴ = U_q Vᴴ − conj(θ_q) U_q U_qᴴ
-    /// and G0 = V Vᴴ − θ_q C − conj(θ_q) Cᴴ.
+    /// Opens coordinate `q`, now at phase `phase`: V0 = V − θ_q U_q, G0 = V0 V0ᴴ + U_q U_qᴴ and
+    /// C = U_q V0ᴴ.
     pub(super) fn open(&mut self, q: usize, phase: f64) {
         let (k, m) = (self.k, self.m);
         let theta = C::from_polar(1.0, phase);
@@ -152,18 +149,8 @@ impl SlotTerms {
         noise: f64,
         power: f64,
     ) -> Result<[f64; 2], EnvError> {
-        let ([s0, s1], [c0, c1]) = (phases.map(f64::sin), phases.map(f64::cos));
-        for ((((t0, t1), g0), c), s) in self
-            .trial
-            .iter_mut()
-            .zip(self.trial2.iter_mut())
-            .zip(&self.g0)
-            .zip(&self.cos_part)
-            .zip(&self.sin_part)
-        {
-            *t0 = g0 + c * c0 + s * s0;
-            *t1 = g0 + c * c1 + s * s1;
-        }
+        self.candidate_gram(phases[0], false);
+        self.candidate_gram(phases[1], true);
         zf.gram_sum_rates2([&self.trial, &self.trial2], &self.covered, noise, power)
             .map_err(|e| EnvError::Physics(e.to_string()))
     }
@@ -176,18 +163,19 @@ impl SlotTerms {
         noise: f64,
         power: f64,
     ) -> Result<f64, EnvError> {
-        let (sin, cos) = phase.sin_cos();
-        for (((t, g0), c), s) in self
-            .trial
-            .iter_mut()
-            .zip(&self.g0)
-            .zip(&self.cos_part)
-            .zip(&self.sin_part)
-        {
-            *t = g0 + c * cos + s * sin;
-        }
+        self.candidate_gram(phase, false);
         zf.gram_sum_rate(&self.trial, &self.covered, noise, power)
             .map_err(|e| EnvError::Physics(e.to_string()))
+    }
+
+    /// The open coordinate's Gram matrix at `phase`, G0 + cos φ (C + Cᴴ) + sin φ · i(C − Cᴴ),
+    /// into `trial` (`trial2` when `second`).
+    fn candidate_gram(&mut self, phase: f64, second: bool) {
+        let (sin, cos) = phase.sin_cos();
+        let out = if second { &mut self.trial2 } else { &mut self.trial };
+        for (((t, g0), c), s) in out.iter_mut().zip(&self.g0).zip(&self.cos_part).zip(&self.sin_part) {
+            *t = g0 + c * cos + s * sin;
+        }
     }
 
     /// The coordinate opened last.

@@ -671,17 +671,24 @@ impl<E: Candidates> Descent<'_, E> {
     fn try_phase(&mut self, idx: usize, candidate: f64) -> Result<bool, EnvError> {
         *self.evaluations += 1;
         let r = self.eval.rate_with(self.phases, idx, candidate)?;
-        if r > self.best {
+        Ok(self.take(idx, candidate, r))
+    }
+
+    /// Keeps `candidate` at coordinate `idx` if its rate `r` improves on the best; whether it
+    /// did.
+    fn take(&mut self, idx: usize, candidate: f64, r: f64) -> bool {
+        let better = r > self.best;
+        if better {
             self.best = r;
             self.phases[idx] = candidate;
-            return Ok(true);
         }
-        Ok(false)
+        better
     }
 
     /// The grid of `levels` phases at coordinate `idx`; whether it moved.
     fn grid(&mut self, idx: usize) -> Result<bool, EnvError> {
-        let level = |g: usize| TAU * g as f64 / self.levels as f64;
+        let levels = self.levels;
+        let level = |g: usize| TAU * g as f64 / levels as f64;
         let mut moved = false;
         // The levels do not depend on each other's outcome: evaluated two at a time, then
         // taken in order, as one at a time would.
@@ -691,11 +698,7 @@ impl<E: Candidates> Descent<'_, E> {
             *self.evaluations += 2;
             let rates = self.eval.rate_with2(self.phases, idx, two)?;
             for (candidate, r) in two.into_iter().zip(rates) {
-                if r > self.best {
-                    self.best = r;
-                    self.phases[idx] = candidate;
-                    moved = true;
-                }
+                moved |= self.take(idx, candidate, r);
             }
             g += 2;
         }
