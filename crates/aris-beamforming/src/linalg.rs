@@ -149,50 +149,53 @@ fn inverse_diag_body(a: &[C], n: usize, l: &mut [C], x: &mut [C], rinv: &mut [f6
 /// Two lanes of f64, one per matrix of [`cholesky_inverse_diag2`].
 pub(crate) type Lanes = [f64; 2];
 
-/// [`cholesky_inverse_diag`] of two matrices at once, in lockstep: the real and imaginary
-/// parts of both factors kept apart, lane by lane (`lr`, `li` for L, `xr`, `xi` for L⁻¹, n×n
-/// each), so that every operation works on both matrices (one SIMD instruction for two) and
-/// their dependent chains overlap. Whether each lane's factorization succeeded, under the
-/// same pivot test; a failed lane's `diag` is garbage.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn cholesky_inverse_diag2(
-    a: [&[C]; 2],
-    n: usize,
-    lr: &mut [Lanes],
-    li: &mut [Lanes],
-    xr: &mut [Lanes],
-    xi: &mut [Lanes],
-    rinv: &mut [Lanes],
-    diag: &mut [Lanes],
-) -> [bool; 2] {
+/// The buffers of [`cholesky_inverse_diag2`], lane by lane: the real and imaginary parts of
+/// L (`lr`, `li`) and of L⁻¹ (`xr`, `xi`), n×n each; the pivots' reciprocals; and the
+/// inverse's diagonal, the result.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LaneScratch {
+    lr: Vec<Lanes>,
+    li: Vec<Lanes>,
+    xr: Vec<Lanes>,
+    xi: Vec<Lanes>,
+    rinv: Vec<Lanes>,
+    pub(crate) diag: Vec<Lanes>,
+}
+
+/// [`cholesky_inverse_diag`] of two n×n matrices at once, in lockstep: the real and
+/// imaginary parts of both factors kept apart, lane by lane, so that every operation works on
+/// both matrices (one SIMD instruction for two) and their dependent chains overlap. Leaves
+/// the inverses' diagonals in `w.diag`; whether each lane's factorization succeeded, under
+/// the same pivot test (a failed lane's diagonal is garbage). Allocates only when n grows.
+pub(crate) fn cholesky_inverse_diag2(a: [&[C]; 2], n: usize, w: &mut LaneScratch) -> [bool; 2] {
+    for buf in [&mut w.lr, &mut w.li, &mut w.xr, &mut w.xi] {
+        buf.resize(n * n, [0.0; 2]);
+    }
+    w.rinv.resize(n, [0.0; 2]);
+    w.diag.resize(n, [0.0; 2]);
     match n {
-        1 => inverse_diag2_body(a, 1, lr, li, xr, xi, rinv, diag),
-        2 => inverse_diag2_body(a, 2, lr, li, xr, xi, rinv, diag),
-        3 => inverse_diag2_body(a, 3, lr, li, xr, xi, rinv, diag),
-        4 => inverse_diag2_body(a, 4, lr, li, xr, xi, rinv, diag),
-        5 => inverse_diag2_body(a, 5, lr, li, xr, xi, rinv, diag),
-        6 => inverse_diag2_body(a, 6, lr, li, xr, xi, rinv, diag),
-        7 => inverse_diag2_body(a, 7, lr, li, xr, xi, rinv, diag),
-        8 => inverse_diag2_body(a, 8, lr, li, xr, xi, rinv, diag),
-        _ => inverse_diag2_body(a, n, lr, li, xr, xi, rinv, diag),
+        1 => inverse_diag2_body(a, 1, w),
+        2 => inverse_diag2_body(a, 2, w),
+        3 => inverse_diag2_body(a, 3, w),
+        4 => inverse_diag2_body(a, 4, w),
+        5 => inverse_diag2_body(a, 5, w),
+        6 => inverse_diag2_body(a, 6, w),
+        7 => inverse_diag2_body(a, 7, w),
+        8 => inverse_diag2_body(a, 8, w),
+        _ => inverse_diag2_body(a, n, w),
     }
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn inverse_diag2_body(
-    a: [&[C]; 2],
-    n: usize,
-    lr: &mut [Lanes],
-    li: &mut [Lanes],
-    xr: &mut [Lanes],
-    xi: &mut [Lanes],
-    rinv: &mut [Lanes],
-    diag: &mut [Lanes],
-) -> [bool; 2] {
+fn inverse_diag2_body(a: [&[C]; 2], n: usize, w: &mut LaneScratch) -> [bool; 2] {
     let (a0, a1) = (&a[0][..n * n], &a[1][..n * n]);
-    let (lr, li, xr, xi) = (&mut lr[..n * n], &mut li[..n * n], &mut xr[..n * n], &mut xi[..n * n]);
-    let (rinv, diag) = (&mut rinv[..n], &mut diag[..n]);
+    let (lr, li, xr, xi) = (
+        &mut w.lr[..n * n],
+        &mut w.li[..n * n],
+        &mut w.xr[..n * n],
+        &mut w.xi[..n * n],
+    );
+    let (rinv, diag) = (&mut w.rinv[..n], &mut w.diag[..n]);
     let mut ok = [true; 2];
     let mut tiny = [0.0; 2];
     for (l, a) in [a0, a1].into_iter().enumerate() {

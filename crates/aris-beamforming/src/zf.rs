@@ -1,7 +1,7 @@
 //! Zero forcing over the covered users with water-filling power (32)-(34).
 
 use crate::error::{BeamformingError, check_matrix, check_noise, check_power};
-use crate::linalg::{Lanes, cholesky, cholesky_inverse, cholesky_inverse_diag, cholesky_inverse_diag2, norm1};
+use crate::linalg::{LaneScratch, cholesky, cholesky_inverse, cholesky_inverse_diag, cholesky_inverse_diag2, norm1};
 use crate::water::{bisect_into, water_fill_into};
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
@@ -100,12 +100,7 @@ pub struct ZfWorkspace {
     nu: Vec<f64>,
     pivots: Vec<f64>,
     /// The lockstep factorizations of `gram_sum_rates2`.
-    lane_lr: Vec<Lanes>,
-    lane_li: Vec<Lanes>,
-    lane_xr: Vec<Lanes>,
-    lane_xi: Vec<Lanes>,
-    lane_rinv: Vec<Lanes>,
-    lane_nu: Vec<Lanes>,
+    lanes: LaneScratch,
     floors: Vec<f64>,
     alloc: Vec<f64>,
     order: Vec<usize>,
@@ -154,12 +149,7 @@ impl ZfWorkspace {
             inv: Vec::new(),
             nu: Vec::new(),
             pivots: Vec::new(),
-            lane_lr: Vec::new(),
-            lane_li: Vec::new(),
-            lane_xr: Vec::new(),
-            lane_xi: Vec::new(),
-            lane_rinv: Vec::new(),
-            lane_nu: Vec::new(),
+            lanes: LaneScratch::default(),
             floors: Vec::new(),
             alloc: Vec::new(),
             order: Vec::new(),
@@ -314,31 +304,12 @@ impl ZfWorkspace {
         }
         check_noise(noise)?;
         check_power(power)?;
-        for buf in [
-            &mut self.lane_lr,
-            &mut self.lane_li,
-            &mut self.lane_xr,
-            &mut self.lane_xi,
-        ] {
-            buf.resize(k * k, [0.0; 2]);
-        }
-        self.lane_rinv.resize(k, [0.0; 2]);
-        self.lane_nu.resize(k, [0.0; 2]);
-        let ok = cholesky_inverse_diag2(
-            grams,
-            k,
-            &mut self.lane_lr,
-            &mut self.lane_li,
-            &mut self.lane_xr,
-            &mut self.lane_xi,
-            &mut self.lane_rinv,
-            &mut self.lane_nu,
-        );
+        let ok = cholesky_inverse_diag2(grams, k, &mut self.lanes);
         let mut out = [0.0; 2];
         for lane in 0..2 {
             let nu_ok = ok[lane] && {
                 self.nu.clear();
-                self.nu.extend(self.lane_nu.iter().map(|d| d[lane]));
+                self.nu.extend(self.lanes.diag.iter().map(|d| d[lane]));
                 self.bound_accepts(grams[lane], k)
             };
             out[lane] = if nu_ok {
