@@ -277,18 +277,25 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     // samples, one batched update), at the quick budget's networks and the paper's: seed-steps
     // per second are S / median.
     let recipe = aris_experiment::RunConfig::recipe(aris_experiment::Budget::Quick);
-    for (name, hidden, batch, members) in [
-        ("rl/population_step/64x64_b64/S1", 64, 64, 1),
-        ("rl/population_step/64x64_b64/S5", 64, 64, 5),
-        ("rl/population_step/64x64_b64/S16", 64, 64, 16),
-        ("rl/population_step/256x256_b256/S1", 256, 256, 1),
-        ("rl/population_step/256x256_b256/S5", 256, 256, 5),
+    // The rows without a suffix train on the default update path (fused); `/autodiff` is burn's
+    // backward pass, the path of every run before it, measured in the same run.
+    use aris_rl::UpdatePath::{Autodiff, Fused};
+    for (name, hidden, batch, members, update) in [
+        ("rl/population_step/64x64_b64/S1", 64, 64, 1, Fused),
+        ("rl/population_step/64x64_b64/S5", 64, 64, 5, Fused),
+        ("rl/population_step/64x64_b64/S16", 64, 64, 16, Fused),
+        ("rl/population_step/64x64_b64/S1/autodiff", 64, 64, 1, Autodiff),
+        ("rl/population_step/64x64_b64/S16/autodiff", 64, 64, 16, Autodiff),
+        ("rl/population_step/256x256_b256/S1", 256, 256, 1, Fused),
+        ("rl/population_step/256x256_b256/S5", 256, 256, 5, Fused),
+        ("rl/population_step/256x256_b256/S1/autodiff", 256, 256, 1, Autodiff),
     ] {
         let cfg = SacConfig {
             hidden: vec![hidden, hidden],
             batch_size: batch,
             learning_starts: 0,
             buffer_size: 50_000,
+            update,
             ..recipe.sac_config()
         };
         let probe_env = ArisTask::new(ArisEnv::new(recipe.env.clone()).expect("recipe config"));

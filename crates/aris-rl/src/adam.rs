@@ -35,6 +35,10 @@ pub(crate) type MemberState = Option<(i32, Vec<f32>, Vec<f32>)>;
 #[derive(Clone, Debug, Default)]
 pub struct Adam {
     state: Vec<Option<Moments>>,
+    /// The gradients of the last step, per parameter (the tests compare the two update paths
+    /// by them).
+    #[cfg(test)]
+    pub(crate) last_grads: Vec<Vec<f32>>,
 }
 
 impl Adam {
@@ -50,8 +54,30 @@ impl Adam {
             grads,
             state: &mut self.state,
             index: 0,
+            #[cfg(test)]
+            seen: Vec::new(),
         };
-        module.map(&mut mapper)
+        let module = module.map(&mut mapper);
+        #[cfg(test)]
+        {
+            self.last_grads = mapper.seen;
+        }
+        module
+    }
+
+    /// One step of every parameter of a module held on the host (`params` in the module's
+    /// visiting order, `grads` alike): the same arithmetic as [`step`](Self::step).
+    pub(crate) fn step_host(&mut self, lr: f64, params: &mut [Vec<f32>], grads: &[Vec<f32>]) {
+        if self.state.len() < params.len() {
+            self.state.resize(params.len(), None);
+        }
+        for ((state, theta), grad) in self.state.iter_mut().zip(params.iter_mut()).zip(grads) {
+            step_values(state, lr, theta, grad);
+        }
+        #[cfg(test)]
+        {
+            self.last_grads = grads.to_vec();
+        }
     }
 
     /// Writes the share of member `member` of `members` (each parameter's first dimension is
@@ -126,7 +152,11 @@ impl Adam {
                 }
             }));
         }
-        Ok(Self { state })
+        Ok(Self {
+            state,
+            #[cfg(test)]
+            last_grads: Vec::new(),
+        })
     }
 
     /// The state of burn's `ModuleOptimizer` as the first checkpoint formats stored it (its
@@ -166,11 +196,43 @@ fn host_values(d: TensorData) -> Vec<f32> {
     d.convert::<f32>().try_into_vec::<f32>().expect("f32 values")
 }
 
+/// One Adam step of one parameter's values `theta` with gradient `grad` and state `state`
+/// (initialized on the first step): burn's arithmetic, operation for operation.
+fn step_values(state: &mut Option<Moments>, lr: f64, theta: &mut [f32], grad: &[f32]) {
+    let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
+    let moments = match state.take() {
+        Some(Moments { mut m1, mut m2, time }) => {
+            for ((a, b), &g) in m1.iter_mut().zip(m2.iter_mut()).zip(grad) {
+                *a = *a * BETA_1 + g * f1;
+                *b = *b * BETA_2 + (g * g) * f2;
+            }
+            Moments { m1, m2, time: time + 1 }
+        }
+        None => Moments {
+            m1: grad.iter().map(|&g| g * f1).collect(),
+            m2: grad.iter().map(|&g| (g * g) * f2).collect(),
+            time: 1,
+        },
+    };
+    let bias_correction2_sqrt = (1.0 - BETA_2.powi(moments.time)).sqrt();
+    let combined_factor = bias_correction2_sqrt / (1.0 - BETA_1.powi(moments.time));
+    let eps = EPSILON * bias_correction2_sqrt;
+    let lr = lr as f32;
+    for ((p, &a), &b) in theta.iter_mut().zip(&moments.m1).zip(&moments.m2) {
+        // burn's order: (m1·c) / (√m2 + ε'), times lr, subtracted; no fused multiply-add.
+        let update = (a * combined_factor) / (b.sqrt() + eps);
+        *p -= update * lr;
+    }
+    *state = Some(moments);
+}
+
 struct Stepper<'a> {
     lr: f64,
     grads: GradientsParams,
     state: &'a mut Vec<Option<Moments>>,
     index: usize,
+    #[cfg(test)]
+    seen: Vec<Vec<f32>>,
 }
 
 impl ModuleMapper for Stepper<'_> {
@@ -188,31 +250,9 @@ impl ModuleMapper for Stepper<'_> {
         let (dims, device) = (tensor.dims(), tensor.device());
         let mut theta = host_values(tensor.inner().into_data());
         let grad = host_values(grad.into_data());
-        let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
-        let moments = match self.state[j].take() {
-            Some(Moments { mut m1, mut m2, time }) => {
-                for ((a, b), &g) in m1.iter_mut().zip(m2.iter_mut()).zip(&grad) {
-                    *a = *a * BETA_1 + g * f1;
-                    *b = *b * BETA_2 + (g * g) * f2;
-                }
-                Moments { m1, m2, time: time + 1 }
-            }
-            None => Moments {
-                m1: grad.iter().map(|&g| g * f1).collect(),
-                m2: grad.iter().map(|&g| (g * g) * f2).collect(),
-                time: 1,
-            },
-        };
-        let bias_correction2_sqrt = (1.0 - BETA_2.powi(moments.time)).sqrt();
-        let combined_factor = bias_correction2_sqrt / (1.0 - BETA_1.powi(moments.time));
-        let eps = EPSILON * bias_correction2_sqrt;
-        let lr = self.lr as f32;
-        for ((p, &a), &b) in theta.iter_mut().zip(&moments.m1).zip(&moments.m2) {
-            // burn's order: (m1·c) / (√m2 + ε'), times lr, subtracted; no fused multiply-add.
-            let update = (a * combined_factor) / (b.sqrt() + eps);
-            *p -= update * lr;
-        }
-        self.state[j] = Some(moments);
+        step_values(&mut self.state[j], self.lr, &mut theta, &grad);
+        #[cfg(test)]
+        self.seen.push(grad.clone());
         let mut t = Tensor::<D>::from_data(TensorData::new(theta, dims), &device);
         if require_grad {
             t = t.require_grad();

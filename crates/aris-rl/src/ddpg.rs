@@ -331,6 +331,16 @@ impl Ddpg {
             .collect())
     }
 
+    /// The stacked actor.
+    fn actor_module(&self) -> StackedMlp {
+        self.actor.clone()
+    }
+
+    /// Replaces the stacked actor (a policy file's, or one member's).
+    fn set_actor(&mut self, actor: StackedMlp) {
+        self.actor = actor;
+    }
+
     /// Writes everything member `member` needs to resume exactly (networks, targets, optimizer
     /// states, replay, generator, counters, configuration with its seed) as a single agent's
     /// checkpoint, atomically. The configuration comes first, by name (the critic count decides

@@ -9,6 +9,8 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::fused::HostMlp;
+
 /// The generator that initializes an agent's networks: its seed on a stream of its own, so
 /// that initialization does not shift the agent's exploration and sampling stream.
 pub fn init_rng(seed: u64) -> ChaCha8Rng {
@@ -161,6 +163,60 @@ impl StackedMlp {
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
         relu_chain(&self.layers, x, |l, x| x.matmul(l.weight.val()) + l.bias.val())
     }
+
+    /// The host copy of the stack's values (what the fused update trains).
+    pub(crate) fn to_host(&self) -> HostMlp {
+        let mut sizes = Vec::with_capacity(self.layers.len() + 1);
+        let mut nets = 0;
+        for (l, layer) in self.layers.iter().enumerate() {
+            let [n, fan_in, fan_out] = layer.weight.val().dims();
+            if l == 0 {
+                sizes.push(fan_in);
+            }
+            sizes.push(fan_out);
+            nets = n;
+        }
+        HostMlp {
+            sizes,
+            nets,
+            params: module_values(self),
+        }
+    }
+
+    /// This stack with the values of `host` (its parameters' ids kept).
+    pub(crate) fn with_host(self, host: &HostMlp) -> Self {
+        with_values(self, &host.params)
+    }
+}
+
+/// Every float parameter's values of a module on the host, in visiting order.
+pub(crate) fn module_values<M: Module>(m: &M) -> Vec<Vec<f32>> {
+    let mut collect = CollectParams { out: Vec::new() };
+    m.visit(&mut collect);
+    collect.out
+}
+
+/// `m` with its float parameters' values replaced by `values` (visiting order, each of the
+/// parameter's length), on the parameters' devices, their ids kept.
+pub(crate) fn with_values<M: Module>(m: M, values: &[Vec<f32>]) -> M {
+    m.map(&mut SetValues { values: values.iter() })
+}
+
+/// The mapper of [`with_values`].
+struct SetValues<'a> {
+    values: std::slice::Iter<'a, Vec<f32>>,
+}
+
+impl burn::module::ModuleMapper for SetValues<'_> {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let v = self.values.next().expect("a value for every parameter");
+        param.map(|t| {
+            let (dims, device, grad) = (t.dims(), t.device(), t.is_require_grad());
+            assert_eq!(v.len(), dims.iter().product::<usize>(), "a parameter's length");
+            let t = Tensor::<D>::from_data(TensorData::new(v.clone(), dims), &device);
+            if grad { t.require_grad() } else { t }
+        })
+    }
 }
 
 /// `layer` applied to `x` for each of `layers` in order, with a ReLU after every one but the
@@ -230,6 +286,24 @@ impl SquashedGaussian {
     pub fn mode(&self, obs: Tensor<3>) -> Tensor<3> {
         self.distribution(obs).0.tanh()
     }
+
+    /// The trunk's values on the host.
+    pub(crate) fn to_host(&self) -> HostMlp {
+        self.net.to_host()
+    }
+
+    /// This actor with the trunk's values of `host`.
+    pub(crate) fn with_host(self, host: &HostMlp) -> Self {
+        Self {
+            net: self.net.with_host(host),
+            ..self
+        }
+    }
+
+    /// The clamp of the log-std head, (min, max).
+    pub(crate) fn log_std_range(&self) -> (f64, f64) {
+        self.log_std
+    }
 }
 
 /// The Q networks of a population: `n` per member (SB3's `n_critics`: 1 for DDPG, 2 for SAC's
@@ -266,6 +340,19 @@ impl Critics {
     /// Critics per member.
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// The networks' values on the host (`members · n` networks).
+    pub(crate) fn to_host(&self) -> HostMlp {
+        self.net.to_host()
+    }
+
+    /// These critics with the values of `host`.
+    pub(crate) fn with_host(self, host: &HostMlp) -> Self {
+        Self {
+            net: self.net.with_host(host),
+            ..self
+        }
     }
 
     /// `Q_k(s, a)` for k = 1..n, each `[members, batch, 1]`.
@@ -315,10 +402,8 @@ impl Scalars {
 /// the same architecture. `source` may live on the autodiff device; `target` holds plain
 /// tensors.
 pub fn soft_update<M: Module>(target: M, source: &M, tau: f64) -> M {
-    let mut collect = CollectParams { out: Vec::new() };
-    source.visit(&mut collect);
     target.map(&mut Polyak {
-        sources: collect.out.into_iter(),
+        sources: module_values(source).into_iter(),
         tau,
     })
 }
@@ -353,11 +438,16 @@ impl burn::module::ModuleMapper for Polyak {
                 .convert::<f32>()
                 .try_into_vec::<f32>()
                 .expect("f32 parameters");
-            for (x, &y) in v.iter_mut().zip(&s) {
-                *x = *x * keep + y * take;
-            }
+            polyak(&mut v, &s, keep, take);
             Tensor::<D>::from_data(TensorData::new(v, dims), &device)
         })
+    }
+}
+
+/// `t ← t·keep + s·take` elementwise (no fused multiply-add): the Polyak step of every path.
+pub(crate) fn polyak(target: &mut [f32], source: &[f32], keep: f32, take: f32) {
+    for (x, &y) in target.iter_mut().zip(source) {
+        *x = *x * keep + y * take;
     }
 }
 

@@ -132,12 +132,9 @@ impl Core {
     /// Every member samples its minibatch with its own generator, then `draw(member)` draws
     /// whatever noise the algorithm needs from the same generator (in this order, as a single
     /// agent draws them). Returns the stacked tensors.
-    pub fn sample(&mut self, mut draw: impl FnMut(usize, &mut ChaCha8Rng)) -> StackedBatch {
+    pub fn sample(&mut self, draw: impl FnMut(usize, &mut ChaCha8Rng)) -> StackedBatch {
+        self.sample_host(draw);
         let b = self.batch_size;
-        for (i, m) in self.members.iter_mut().enumerate() {
-            m.replay.sample(b, &mut m.rng, &mut m.batch);
-            draw(i, &mut m.rng);
-        }
         let s = self.members.len();
         let (o, a) = (self.obs_dim, self.act_dim);
         let mut stack = |f: fn(&Batch) -> &[f32], cols: usize, device: &Device| {
@@ -155,6 +152,16 @@ impl Core {
             next_obs: stack(|x| &x.next_obs, o, &inner),
             rewards: stack(|x| &x.rewards, 1, &inner),
             not_done: stack(|x| &x.dones, 1, &inner).neg().add_scalar(1.0),
+        }
+    }
+
+    /// [`sample`](Self::sample) without the tensors: each member's minibatch stays in its
+    /// [`Member::batch`].
+    pub fn sample_host(&mut self, mut draw: impl FnMut(usize, &mut ChaCha8Rng)) {
+        let b = self.batch_size;
+        for (i, m) in self.members.iter_mut().enumerate() {
+            m.replay.sample(b, &mut m.rng, &mut m.batch);
+            draw(i, &mut m.rng);
         }
     }
 
@@ -334,14 +341,14 @@ pub(crate) trait PolicyFiles: OffPolicy + Sized {
     ) -> Result<Self, RlError>;
     /// The configuration (its seed is member 0's).
     fn learner_config(&self) -> &Self::Config;
-    /// The stacked actor.
-    fn actor_mut(&mut self) -> &mut Self::Actor;
+    /// Replaces the stacked actor.
+    fn set_actor(&mut self, actor: Self::Actor);
     /// What the header carries beyond the core's counters (DDPG's last actor loss).
     fn header_extra(&self, _member: usize) -> Option<f64> {
         None
     }
-    /// The stacked actor.
-    fn actor(&self) -> &Self::Actor;
+    /// The stacked actor with its current values.
+    fn actor(&self) -> Self::Actor;
 
     /// Member `member`'s header: the configuration with its seed, and its counters.
     fn header(&self, member: usize) -> Header<Self::Config> {
@@ -374,7 +381,7 @@ pub(crate) trait PolicyFiles: OffPolicy + Sized {
         w.bytes(tag);
         w.json(&self.header(member));
         w.rng(&self.core().members[member].rng);
-        w.member_module(self.actor(), member, self.core().len());
+        w.member_module(&self.actor(), member, self.core().len());
         w
     }
 
@@ -383,7 +390,7 @@ pub(crate) trait PolicyFiles: OffPolicy + Sized {
         let mut w = crate::checkpoint::Writer::new();
         w.bytes(Self::POLICY_TAG);
         w.json(&self.header(member));
-        w.member_module(self.actor(), member, self.core().len());
+        w.member_module(&self.actor(), member, self.core().len());
         w.save(path)
     }
 
@@ -392,8 +399,8 @@ pub(crate) trait PolicyFiles: OffPolicy + Sized {
         let (mut r, h) = open_policy::<Header<Self::Config>>(path, Self::POLICY_TAG, Self::NAME)?;
         let mut one = Self::policy_shell(&h, backend)?;
         let device = one.core().device.clone();
-        let actor = r.module(one.actor().clone(), &device)?;
-        *one.actor_mut() = actor;
+        let actor = r.module(one.actor(), &device)?;
+        one.set_actor(actor);
         Ok(one)
     }
 
@@ -401,7 +408,8 @@ pub(crate) trait PolicyFiles: OffPolicy + Sized {
     fn policy_of(&self, member: usize) -> Result<Self, RlError> {
         let mut one = Self::policy_shell(&self.header(member), self.core().backend)?;
         let device = one.core().device.clone();
-        *one.actor_mut() = self.core().slice(self.actor(), member, &device);
+        let actor = self.core().slice(&self.actor(), member, &device);
+        one.set_actor(actor);
         Ok(one)
     }
 }
@@ -432,11 +440,11 @@ macro_rules! policy_files_via_fields {
             fn learner_config(&self) -> &$config {
                 &self.config
             }
-            fn actor(&self) -> &$actor {
-                &self.actor
+            fn actor(&self) -> $actor {
+                self.actor_module()
             }
-            fn actor_mut(&mut self) -> &mut $actor {
-                &mut self.actor
+            fn set_actor(&mut self, actor: $actor) {
+                $learner::set_actor(self, actor)
             }
             $(fn header_extra(&self, member: usize) -> Option<f64> {
                 ($extra)(self, member)

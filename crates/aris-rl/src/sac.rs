@@ -11,7 +11,11 @@
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, read_stacked};
 use crate::error::{RlError, check_loss};
-use crate::nets::{Critics, Scalars, SquashedGaussian, host3, init_rng, soft_update, tensor3};
+use crate::fused::UpdatePath;
+use crate::fused::sac::{FusedSac, Optimizers, Rates};
+use crate::nets::{
+    Critics, Scalars, SquashedGaussian, host3, init_rng, module_values, soft_update, tensor3, with_values,
+};
 use crate::noise::Ar1Noise;
 use crate::offpolicy::{
     Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
@@ -67,6 +71,12 @@ pub struct SacConfig {
     /// SAC). With ρ > 0 the warm-up actions are tanh of the same process (coherent random
     /// flights) instead of uniform.
     pub noise_correlation: f64,
+    /// How the gradient step is computed: `fused` (by hand on the host, the default) or
+    /// `autodiff` (burn's backward pass, which every run before the fused path used, and what a
+    /// checkpoint or configuration without the setting reads as). The two paths compute the same
+    /// update to rounding, so a seed gives another trajectory on each.
+    #[serde(default = "UpdatePath::legacy")]
+    pub update: UpdatePath,
     /// Replay kind.
     #[serde(skip)]
     pub replay: ReplayKind,
@@ -102,6 +112,7 @@ impl Header<SacConfig> {
             init_alpha: f[5],
             log_std_range: (f[6], f[7]),
             noise_correlation: 0.0,
+            update: UpdatePath::legacy(),
             target_entropy: if f[8].is_nan() { None } else { Some(f[8]) },
             batch_size: u[0] as usize,
             buffer_size: u[1] as usize,
@@ -139,6 +150,7 @@ impl Default for SacConfig {
             target_entropy: None,
             log_std_range: (-20.0, 2.0),
             noise_correlation: 0.0,
+            update: UpdatePath::default(),
             replay: ReplayKind::Prioritized(PerConfig::default()),
             seed: 0,
         }
@@ -196,6 +208,12 @@ pub struct Sac {
     opt_alpha: Adam,
     noise: Vec<Ar1Noise>,
     eps: Vec<f32>,
+    /// The reparameterization noise of an update's target and actor actions.
+    eps_next: Vec<f32>,
+    eps_now: Vec<f32>,
+    /// On the fused path, the trained values (the modules above then hold the values they
+    /// were built or loaded with, and [`modules`](Sac::modules) gives the current ones).
+    fused: Option<Box<FusedSac>>,
 }
 
 impl Sac {
@@ -256,10 +274,13 @@ impl Sac {
             seed: seeds[0],
             ..config
         };
-        Ok(Self {
+        let mut sac = Self {
             target_entropy: config.target_entropy.unwrap_or(-(act_dim as f64)),
             noise,
             eps: vec![0.0; seeds.len() * act_dim],
+            eps_next: Vec::new(),
+            eps_now: Vec::new(),
+            fused: None,
             opt_actor: Adam::new(),
             opt_critic: Adam::new(),
             opt_alpha: Adam::new(),
@@ -269,7 +290,57 @@ impl Sac {
             critic,
             target,
             log_alpha,
-        })
+        };
+        sac.refresh_fused();
+        Ok(sac)
+    }
+
+    /// On the fused path, the host state from the modules' values (after building or loading
+    /// them); the Adam states are shared by both paths.
+    fn refresh_fused(&mut self) {
+        self.fused = (self.config.update == UpdatePath::Fused).then(|| {
+            Box::new(FusedSac::new(
+                self.actor.to_host(),
+                self.critic.to_host(),
+                self.target.to_host(),
+                module_values(&self.log_alpha).remove(0),
+                self.actor.log_std_range(),
+            ))
+        });
+    }
+
+    /// The networks with their current values: actor, critics, targets, log-temperatures.
+    fn modules(&self) -> (SquashedGaussian, Critics, Critics, Scalars) {
+        match &self.fused {
+            None => (
+                self.actor.clone(),
+                self.critic.clone(),
+                self.target.clone(),
+                self.log_alpha.clone(),
+            ),
+            Some(f) => (
+                self.actor.clone().with_host(&f.actor),
+                self.critic.clone().with_host(&f.critic),
+                self.target.clone().with_host(&f.target),
+                with_values(self.log_alpha.clone(), std::slice::from_ref(&f.log_alpha)),
+            ),
+        }
+    }
+
+    /// The stacked actor with its current values.
+    fn actor_module(&self) -> SquashedGaussian {
+        match &self.fused {
+            None => self.actor.clone(),
+            Some(f) => self.actor.clone().with_host(&f.actor),
+        }
+    }
+
+    /// Replaces the stacked actor (a policy file's, or one member's).
+    fn set_actor(&mut self, actor: SquashedGaussian) {
+        if let Some(f) = &mut self.fused {
+            f.actor = actor.to_host();
+        }
+        self.actor = actor;
     }
 
     /// The configuration (its `seed` is member 0's).
@@ -299,15 +370,19 @@ impl Sac {
 
     /// Every member's temperature α.
     pub fn alphas(&self) -> Vec<f64> {
-        host_values(self.log_alpha.value.val().inner())
-            .into_iter()
-            .map(f64::exp)
-            .collect()
+        let log_alphas = match &self.fused {
+            Some(f) => f.log_alpha.iter().map(|&x| x as f64).collect(),
+            None => host_values(self.log_alpha.value.val().inner()),
+        };
+        log_alphas.into_iter().map(f64::exp).collect()
     }
 
     /// One gradient step of every member on critics, actor and temperature, each from its own
     /// sampled minibatch; member i's metrics at index i.
     pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        if self.fused.is_some() {
+            return self.train_step_fused();
+        }
         let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
         let (device, inner) = (self.core.device.clone(), self.core.inner.clone());
         let mut eps_next = vec![0.0f32; s * b * a];
@@ -395,16 +470,49 @@ impl Sac {
             .collect())
     }
 
+    /// [`train_step`](Self::train_step) on the fused path: the same losses and draws, their
+    /// gradients by hand (`fused::sac`).
+    fn train_step_fused(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
+        let n = b * a;
+        let (eps_next, eps_now) = (&mut self.eps_next, &mut self.eps_now);
+        eps_next.resize(s * n, 0.0);
+        eps_now.resize(s * n, 0.0);
+        self.core.sample_host(|i, rng| {
+            normals(rng, &mut eps_next[i * n..(i + 1) * n]);
+            normals(rng, &mut eps_now[i * n..(i + 1) * n]);
+        });
+        let c = &self.config;
+        let rates = Rates {
+            lr_actor: c.lr_actor,
+            lr_critic: c.lr_critic,
+            lr_alpha: c.lr_alpha,
+            gamma: c.gamma,
+            tau: c.tau,
+            target_entropy: self.target_entropy,
+        };
+        let opt = Optimizers {
+            actor: &mut self.opt_actor,
+            critic: &mut self.opt_critic,
+            alpha: &mut self.opt_alpha,
+        };
+        let fused = self.fused.as_mut().expect("the fused path");
+        let metrics = fused.update(&mut self.core, opt, rates, &self.eps_next, &self.eps_now)?;
+        self.core.updates += 1;
+        Ok(metrics)
+    }
+
     /// Writes everything member `member` needs to resume exactly, as a single agent's
     /// checkpoint: its networks, targets, temperature, optimizer states, replay (with
     /// priorities and the sum tree), generator state, noise, counters and the configuration
     /// (with its seed). Atomic (temporary file, then rename).
     pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
         let (s, m) = (self.members(), &self.core.members[member]);
+        let (_, critic, target, log_alpha) = self.modules();
         let mut w = self.checkpoint_writer(SAC_V3, member);
-        w.member_module(&self.critic, member, s);
-        w.member_module(&self.target, member, s);
-        w.member_module(&self.log_alpha, member, s);
+        w.member_module(&critic, member, s);
+        w.member_module(&target, member, s);
+        w.member_module(&log_alpha, member, s);
         for opt in [&self.opt_actor, &self.opt_critic, &self.opt_alpha] {
             opt.write_member(&mut w, member, s);
         }
@@ -477,6 +585,7 @@ impl Sac {
         }
         agent.core.updates = first.updates;
         agent.config = config;
+        agent.refresh_fused();
         Ok(agent)
     }
 
@@ -494,10 +603,11 @@ impl Sac {
     /// [`parameters`](Self::parameters) of member `member`.
     pub fn member_parameters(&self, member: usize) -> Vec<f32> {
         let s = self.members();
-        let mut out = crate::checkpoint::member_values(&self.actor, member, s);
-        out.extend(crate::checkpoint::member_values(&self.critic, member, s));
-        out.extend(crate::checkpoint::member_values(&self.target, member, s));
-        out.extend(crate::checkpoint::member_values(&self.log_alpha, member, s));
+        let (actor, critic, target, log_alpha) = self.modules();
+        let mut out = crate::checkpoint::member_values(&actor, member, s);
+        out.extend(crate::checkpoint::member_values(&critic, member, s));
+        out.extend(crate::checkpoint::member_values(&target, member, s));
+        out.extend(crate::checkpoint::member_values(&log_alpha, member, s));
         out
     }
 }
@@ -536,6 +646,16 @@ impl OffPolicy for Sac {
 
     fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
+        if let Some(fused) = &mut self.fused {
+            if !deterministic {
+                let members = self.core.members.iter_mut().zip(&mut self.noise);
+                for ((m, noise), eps) in members.zip(self.eps.chunks_exact_mut(a)) {
+                    noise.next(&mut m.rng, eps);
+                }
+            }
+            fused.act(obs, (!deterministic).then_some(&self.eps[..]), out);
+            return;
+        }
         let actor = self.actor.valid();
         let obs = tensor3(obs, s, 1, o, &self.core.inner);
         let act = if deterministic {
@@ -562,3 +682,120 @@ impl OffPolicy for Sac {
 }
 
 population_via_core!(Sac);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Population, Transition};
+    use rand::{Rng, SeedableRng};
+
+    /// A population of two on `update`, its buffers filled with the same random transitions.
+    fn filled(update: UpdatePath, replay: ReplayKind) -> Sac {
+        let (o, a) = (5, 2);
+        let config = SacConfig {
+            hidden: vec![16, 12],
+            batch_size: 32,
+            buffer_size: 256,
+            learning_starts: 0,
+            init_alpha: 0.3,
+            update,
+            replay,
+            ..SacConfig::default()
+        };
+        let mut sac = Sac::population(o, a, config, &[3, 9], Backend::default_cpu()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        for step in 0..200 {
+            for m in 0..2 {
+                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.5f32..1.5)).collect() };
+                let (obs, act, next) = (draw(o), draw(a), draw(o));
+                let t = Transition {
+                    obs: &obs,
+                    action: &act,
+                    reward: rng.random_range(-2.0..2.0),
+                    next_obs: &next,
+                    terminated: step % 37 == 36,
+                    truncated: false,
+                };
+                sac.observe_member(m, t).unwrap();
+            }
+        }
+        sac
+    }
+
+    /// Every element of `got` within 1e-5 of `want`, relative to the largest magnitude of the
+    /// parameter (a sum's rounding is relative to its terms, not to a cancelled result).
+    fn assert_close(got: &[f32], want: &[f32], what: &str) {
+        assert_eq!(got.len(), want.len(), "{what}");
+        let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!((g - w).abs() <= 1e-5 * scale, "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})");
+        }
+    }
+
+    /// The fused update's gradients of every parameter (critics, actor, temperature) and its
+    /// losses equal the autodiff update's on the same minibatch and noise, within 1e-5
+    /// relative, over several updates (each from the autodiff agent's state), with uniform and
+    /// prioritized replay; the TD errors (PER's priorities) too, and the actions.
+    #[test]
+    fn the_fused_update_equals_burns_autodiff() {
+        for replay in [ReplayKind::Uniform, ReplayKind::Prioritized(PerConfig::default())] {
+            let mut auto = filled(UpdatePath::Autodiff, replay);
+            let mut fused = filled(UpdatePath::Fused, replay);
+            for round in 0..4 {
+                // The fused agent starts from the autodiff agent's state.
+                fused.actor = auto.actor.clone();
+                fused.critic = auto.critic.clone();
+                fused.target = auto.target.clone();
+                fused.log_alpha = auto.log_alpha.clone();
+                (fused.opt_actor, fused.opt_critic, fused.opt_alpha) =
+                    (auto.opt_actor.clone(), auto.opt_critic.clone(), auto.opt_alpha.clone());
+                fused.core = auto.core.clone();
+                fused.refresh_fused();
+                let want = auto.train_step().unwrap();
+                let got = fused.train_step().unwrap();
+                for (g, w) in got.iter().zip(&want) {
+                    for (x, y, what) in [
+                        (g.critic_loss, w.critic_loss, "critic loss"),
+                        (g.actor_loss, w.actor_loss, "actor loss"),
+                        (g.ent_coef, w.ent_coef, "alpha"),
+                        (g.ent_coef_loss, w.ent_coef_loss, "alpha loss"),
+                    ] {
+                        assert!((x - y).abs() <= 1e-5 * y.abs().max(1e-3), "round {round} {what}: {x} vs {y}");
+                    }
+                }
+                for (opt_f, opt_a, name) in [
+                    (&fused.opt_critic, &auto.opt_critic, "critic"),
+                    (&fused.opt_actor, &auto.opt_actor, "actor"),
+                    (&fused.opt_alpha, &auto.opt_alpha, "log alpha"),
+                ] {
+                    assert_eq!(opt_f.last_grads.len(), opt_a.last_grads.len(), "{name}");
+                    for (j, (g, w)) in opt_f.last_grads.iter().zip(&opt_a.last_grads).enumerate() {
+                        assert_close(g, w, &format!("{replay:?} round {round}: {name} parameter {j}"));
+                    }
+                }
+                for m in 0..2 {
+                    let (pf, pa) = (&fused.core.members[m].replay, &auto.core.members[m].replay);
+                    if let (Replay::Prioritized(f), Replay::Prioritized(a)) = (pf, pa) {
+                        let idx = &auto.core.members[m].batch.indices;
+                        for &i in idx {
+                            let (x, y) = (f.tree.get(i), a.tree.get(i));
+                            assert!((x - y).abs() <= 1e-5 * y.abs(), "priority {i}: {x} vs {y}");
+                        }
+                    }
+                }
+            }
+            // Acting, stochastic and deterministic, from the same state.
+            fused.actor = auto.actor.clone();
+            fused.refresh_fused();
+            let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
+            for deterministic in [true, false] {
+                let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
+                let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
+                fused.act_members(&obs, deterministic, &mut x);
+                auto.act_members(&obs, deterministic, &mut y);
+                assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
+                (fused.core.members, auto.core.members) = (mf, ma);
+            }
+        }
+    }
+}

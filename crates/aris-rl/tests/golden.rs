@@ -26,7 +26,8 @@ fn recipe_env() -> ArisTask {
     ArisTask::new(aris_env::ArisEnv::new(common::recipe_flight_env()).unwrap())
 }
 
-/// `(name, steps, fingerprint)` of every pinned run.
+/// `(name, fingerprint)` of every pinned run of the autodiff path (SAC's `update`, DDPG's
+/// only path).
 fn runs() -> Vec<(String, u64)> {
     let b = Backend::default_cpu();
     let per = ReplayKind::Prioritized(PerConfig::default());
@@ -46,7 +47,7 @@ fn runs() -> Vec<(String, u64)> {
         ("sac-per-ar1", per, 0.9),
     ] {
         for seed in [1, 2] {
-            let mut a = Sac::new(2, 2, sac(replay, rho, seed), b).unwrap();
+            let mut a = Sac::new(2, 2, autodiff(sac(replay, rho, seed)), b).unwrap();
             point(&mut a, seed);
             out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
         }
@@ -60,13 +61,54 @@ fn runs() -> Vec<(String, u64)> {
     }
     let env = recipe_env();
     let (o, ad) = (env.observation_dim(), env.action_dim());
-    let mut a = Sac::new(o, ad, sac(per, 0.0, 3), b).unwrap();
+    let mut a = Sac::new(o, ad, autodiff(sac(per, 0.0, 3)), b).unwrap();
     aris(&mut a, 3);
     out.push(("aris/sac-per/3".into(), fingerprint(&a.parameters())));
     let mut a = Ddpg::new(o, ad, ddpg(false, 3), b).unwrap();
     aris(&mut a, 3);
     out.push(("aris/ddpg/3".into(), fingerprint(&a.parameters())));
     out
+}
+
+/// A configuration on the autodiff path.
+fn autodiff(config: SacConfig) -> SacConfig {
+    SacConfig {
+        update: UpdatePath::Autodiff,
+        ..config
+    }
+}
+
+/// `(name, fingerprint)` of the pinned runs of SAC's fused path. Its sums do not depend on the
+/// kernel path (aris-mlp), so one fixture serves every machine: `golden.fused.txt`.
+fn fused_runs() -> Vec<(String, u64)> {
+    let b = Backend::default_cpu();
+    let per = ReplayKind::Prioritized(PerConfig::default());
+    let mut out = Vec::new();
+    for (name, replay, rho) in [
+        ("sac-per", per, 0.0),
+        ("sac", ReplayKind::Uniform, 0.0),
+        ("sac-per-ar1", per, 0.9),
+    ] {
+        let seed = 1;
+        let mut a = Sac::new(2, 2, sac(replay, rho, seed), b).unwrap();
+        assert_eq!(a.config().update, UpdatePath::Fused);
+        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| ControlFlow::Continue(())).unwrap();
+        out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
+    }
+    let env = recipe_env();
+    let (o, ad) = (env.observation_dim(), env.action_dim());
+    let mut a = Sac::new(o, ad, sac(per, 0.0, 3), b).unwrap();
+    learn(&mut a, &mut recipe_env(), 400, 3, &mut |_| ControlFlow::Continue(())).unwrap();
+    out.push(("aris/sac-per/3".into(), fingerprint(&a.parameters())));
+    out
+}
+
+/// The fused path's runs end with the bits of `tests/fixtures/golden.fused.txt` on every
+/// machine.
+#[test]
+fn the_fused_path_reproduces_its_pinned_trajectories_on_every_kernel_path() {
+    let found = golden_or_twice("golden", "fused", || lines(&fused_runs()));
+    assert_ne!(found, Golden::NoFixture, "tests/fixtures/golden.fused.txt is missing");
 }
 
 fn lines(runs: &[(String, u64)]) -> String {

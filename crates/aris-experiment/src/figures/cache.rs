@@ -378,6 +378,30 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    #[test]
+    fn the_update_path_keys_the_sac_runs() {
+        let a = RunConfig::recipe(Budget::Smoke);
+        assert_eq!(a.sac.update, aris_rl::UpdatePath::Fused, "the default path");
+        let mut b = a.clone();
+        b.sac.update = aris_rl::UpdatePath::Autodiff;
+        assert_ne!(run_key(&a), run_key(&b));
+        // A run written before the key existed was trained by autodiff.
+        let dir = std::env::temp_dir().join(format!("aris-update-key-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = config_file_text(&a);
+        let older: String = text
+            .lines()
+            .filter(|l| !l.starts_with("update = "))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(text.lines().count(), older.lines().count() + 1, "the test drops one line");
+        std::fs::write(dir.join("config.toml"), older).unwrap();
+        let (_, read) = read_run_file(&dir).unwrap();
+        assert_eq!(read.sac.update, aris_rl::UpdatePath::Autodiff);
+        assert_eq!(run_key(&read), run_key(&b));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     /// A run filed under the key an older version gave it (its config.toml lacks a setting
     /// added since) moves to its key now; a second pass moves nothing; a directory without a
     /// readable configuration stays.

@@ -1,0 +1,391 @@
+//! SAC's update on the host: the same losses as [`Sac::train_step`](crate::Sac::train_step)'s
+//! autodiff path, with their gradients written out.
+//!
+//! The squashed Gaussian head, for one action dimension of one row (ℓ the clamped log-std,
+//! σ = e^ℓ, ε the noise, sp the softplus):
+//!
+//! - u = μ + σ ε, a = tanh u;
+//! - log π = Σ_j (−½ ε_j² − ℓ_j) − (d/2) ln 2π − Σ_j 2 (ln 2 − u_j − sp(−2 u_j));
+//! - ∂ log π/∂u = 2 − 4 sp′(−2u) (= 2 tanh u), ∂ log π/∂ℓ = −1 directly, ∂u/∂μ = 1,
+//!   ∂u/∂ℓ = σ ε, ∂a/∂u = 1 − a²; the clamp passes the gradient where lo ≤ ℓ ≤ hi.
+
+use super::{HostMlp, Input, Scratch, Tape};
+use crate::UpdateMetrics;
+use crate::adam::Adam;
+use crate::error::{RlError, check_loss};
+use crate::nets::polyak;
+use crate::offpolicy::Core;
+
+/// burn's softplus (threshold 20: the identity above it) and its derivative.
+fn softplus(x: f32) -> (f32, f32) {
+    if x > 20.0 {
+        (x, 1.0)
+    } else {
+        let e = x.exp();
+        (e.ln_1p(), e / (1.0 + e))
+    }
+}
+
+/// The squashed Gaussian head over `rows` rows of the trunk's output (`[rows, 2·act]`: the
+/// means, then the raw log-stds) and the noise `[rows, act]`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Head {
+    /// u = μ + σ ε.
+    pub u: Vec<f32>,
+    /// σ ε (∂u/∂ℓ).
+    pub std_eps: Vec<f32>,
+    /// Whether the clamp passed ℓ's gradient.
+    pub pass: Vec<bool>,
+    /// tanh u.
+    pub action: Vec<f32>,
+    /// log π per row.
+    pub logp: Vec<f32>,
+    /// ∂ log π/∂u.
+    pub dlogp_du: Vec<f32>,
+}
+
+impl Head {
+    /// Evaluates the head (burn's operations in burn's order, in f32).
+    pub fn eval(&mut self, out: &[f32], eps: &[f32], act: usize, log_std: (f64, f64), rows: usize) {
+        let n = rows * act;
+        for v in [&mut self.u, &mut self.std_eps, &mut self.action, &mut self.dlogp_du] {
+            v.resize(n, 0.0);
+        }
+        self.pass.resize(n, false);
+        self.logp.resize(rows, 0.0);
+        let (lo, hi) = (log_std.0 as f32, log_std.1 as f32);
+        let constant = (-0.5 * (2.0 * std::f64::consts::PI).ln() * act as f64) as f32;
+        let ln2 = std::f64::consts::LN_2 as f32;
+        for r in 0..rows {
+            let (mut gauss, mut squash) = (0.0f32, 0.0f32);
+            for j in 0..act {
+                let (k, raw) = (r * act + j, out[r * 2 * act + act + j]);
+                let ls = raw.max(lo).min(hi);
+                let se = ls.exp() * eps[k];
+                let u = out[r * 2 * act + j] + se;
+                let (sp, dsp) = softplus(u * -2.0);
+                gauss += eps[k] * eps[k] * -0.5 - ls;
+                squash += ((-u - sp) + ln2) * 2.0;
+                self.u[k] = u;
+                self.std_eps[k] = se;
+                self.pass[k] = (lo..=hi).contains(&raw);
+                self.action[k] = u.tanh();
+                self.dlogp_du[k] = 2.0 - 4.0 * dsp;
+            }
+            self.logp[r] = (gauss + constant) - squash;
+        }
+    }
+
+    /// The gradient at the trunk's output (`[rows, 2·act]`) of a loss whose gradients with
+    /// respect to the action (`d_action`, `[rows, act]`) and to log π (`d_logp`, one per
+    /// row) are given.
+    pub fn backward(&self, d_action: &[f32], d_logp: impl Fn(usize) -> f32, act: usize, d_out: &mut [f32]) {
+        let rows = self.logp.len();
+        for r in 0..rows {
+            let dl = d_logp(r);
+            for j in 0..act {
+                let k = r * act + j;
+                let a = self.action[k];
+                let du = d_action[k] * (1.0 - a * a) + dl * self.dlogp_du[k];
+                d_out[r * 2 * act + j] = du;
+                d_out[r * 2 * act + act + j] = if self.pass[k] { du * self.std_eps[k] - dl } else { 0.0 };
+            }
+        }
+    }
+}
+
+/// The hyperparameters one update reads.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rates {
+    pub lr_actor: f64,
+    pub lr_critic: f64,
+    pub lr_alpha: f64,
+    pub gamma: f64,
+    pub tau: f64,
+    pub target_entropy: f64,
+}
+
+/// The optimizers of actor, critics and temperature.
+pub(crate) struct Optimizers<'a> {
+    pub actor: &'a mut Adam,
+    pub critic: &'a mut Adam,
+    pub alpha: &'a mut Adam,
+}
+
+/// A SAC population's trained values on the host, and the buffers of its update.
+#[derive(Clone, Debug)]
+pub(crate) struct FusedSac {
+    /// The actors (`S` networks, `obs → hidden… → 2·act`).
+    pub actor: HostMlp,
+    /// The critics (`S · n` networks, member s's critic k at `s·n + k`).
+    pub critic: HostMlp,
+    /// The target critics.
+    pub target: HostMlp,
+    /// Each member's log-temperature.
+    pub log_alpha: Vec<f32>,
+    pub log_std: (f64, f64),
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    buf: Buffers,
+}
+
+/// Everything an update writes before it reads it (sized on first use).
+#[derive(Clone, Debug, Default)]
+struct Buffers {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    next_obs: Vec<f32>,
+    x: Vec<f32>,
+    rewards: Vec<f32>,
+    not_done: Vec<f32>,
+    weights: Vec<f32>,
+    y: Vec<f32>,
+    td: Vec<f32>,
+    dq: Vec<f32>,
+    dx: Vec<f32>,
+    d_action: Vec<f32>,
+    d_out: Vec<f32>,
+    actor_tape: Tape,
+    critic_tape: Tape,
+    head: Head,
+    actor_grads: Vec<Vec<f32>>,
+    critic_grads: Vec<Vec<f32>>,
+    scratch: Scratch,
+}
+
+impl FusedSac {
+    /// The state of a population whose actor trunk, critics and targets hold these values.
+    pub fn new(actor: HostMlp, critic: HostMlp, target: HostMlp, log_alpha: Vec<f32>, log_std: (f64, f64)) -> Self {
+        let obs_dim = actor.sizes[0];
+        let act_dim = actor.sizes[actor.sizes.len() - 1] / 2;
+        let buf = Buffers {
+            actor_grads: vec![Vec::new(); actor.params.len()],
+            critic_grads: vec![Vec::new(); critic.params.len()],
+            ..Buffers::default()
+        };
+        Self {
+            actor,
+            critic,
+            target,
+            log_alpha,
+            log_std,
+            obs_dim,
+            act_dim,
+            buf,
+        }
+    }
+
+    /// Members.
+    pub fn members(&self) -> usize {
+        self.actor.nets
+    }
+
+    /// Critics per member.
+    fn critics(&self) -> usize {
+        self.critic.nets / self.members()
+    }
+
+    /// Every member's action for its observation (`[S, obs]`): `tanh(μ + σ ε)` with the noise
+    /// `eps` (`[S, act]`), or `tanh(μ)` when `eps` is `None`; written into `out`, clamped to
+    /// [−1, 1].
+    pub fn act(&mut self, obs: &[f32], eps: Option<&[f32]>, out: &mut [f32]) {
+        let (s, a) = (self.members(), self.act_dim);
+        let tape = &mut self.buf.actor_tape;
+        self.actor.forward(Input { data: obs, share: 1 }, 1, tape);
+        let trunk = tape.output();
+        match eps {
+            Some(eps) => {
+                self.buf.head.eval(trunk, eps, a, self.log_std, s);
+                for (d, &x) in out.iter_mut().zip(&self.buf.head.action) {
+                    *d = x.clamp(-1.0, 1.0);
+                }
+            }
+            None => {
+                for (m, row) in out.chunks_exact_mut(a).zip(trunk.chunks_exact(2 * a)) {
+                    for (d, &mu) in m.iter_mut().zip(&row[..a]) {
+                        *d = mu.tanh().clamp(-1.0, 1.0);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every member's minibatch (sampled into `core`'s members) stacked `[S, batch, ·]`.
+    fn stack(&mut self, core: &Core) {
+        let buf = &mut self.buf;
+        for v in [&mut buf.obs, &mut buf.actions, &mut buf.next_obs, &mut buf.rewards, &mut buf.not_done, &mut buf.weights] {
+            v.clear();
+        }
+        for m in &core.members {
+            buf.obs.extend_from_slice(&m.batch.obs);
+            buf.actions.extend_from_slice(&m.batch.actions);
+            buf.next_obs.extend_from_slice(&m.batch.next_obs);
+            buf.rewards.extend_from_slice(&m.batch.rewards);
+            buf.not_done.extend(m.batch.dones.iter().map(|&d| -d + 1.0));
+            buf.weights.extend_from_slice(&m.batch.weights);
+        }
+    }
+
+    /// `[S, batch, obs + act]`: each row's observation, then its action (`actions` per member
+    /// and row, `[S, batch, act]`).
+    fn critic_input(x: &mut Vec<f32>, obs: &[f32], actions: &[f32], o: usize, a: usize) {
+        let rows = obs.len() / o;
+        x.resize(rows * (o + a), 0.0);
+        for r in 0..rows {
+            x[r * (o + a)..r * (o + a) + o].copy_from_slice(&obs[r * o..(r + 1) * o]);
+            x[r * (o + a) + o..(r + 1) * (o + a)].copy_from_slice(&actions[r * a..(r + 1) * a]);
+        }
+    }
+
+    /// One gradient step of every member (minibatches already sampled into `core`): critics,
+    /// actor, temperature, then the targets, as the autodiff path orders them. `eps_next` and
+    /// `eps_now` are the reparameterization noise of the target's and the actor's actions,
+    /// `[S, batch, act]`.
+    pub fn update(
+        &mut self,
+        core: &mut Core,
+        opt: Optimizers<'_>,
+        rates: Rates,
+        eps_next: &[f32],
+        eps_now: &[f32],
+    ) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, o, a, n) = (self.members(), core.batch_size, self.obs_dim, self.act_dim, self.critics());
+        let alphas64: Vec<f64> = self.log_alpha.iter().map(|&la| (la as f64).exp()).collect();
+        let alphas: Vec<f32> = alphas64.iter().map(|&x| x as f32).collect();
+        self.stack(core);
+        let buf = &mut self.buf;
+        let gamma = rates.gamma as f32;
+
+        // Target: y = r + γ (1 − d) (min_k Q'_k(s', a') − α log π(a'|s')).
+        self.actor.forward(Input { data: &buf.next_obs, share: 1 }, b, &mut buf.actor_tape);
+        buf.head.eval(buf.actor_tape.output(), eps_next, a, self.log_std, s * b);
+        Self::critic_input(&mut buf.x, &buf.next_obs, &buf.head.action, o, a);
+        self.target.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        let tq = buf.critic_tape.output();
+        buf.y.resize(s * b, 0.0);
+        for m in 0..s {
+            for r in 0..b {
+                let q = min_critic(tq, m, r, n, b).1;
+                let row = m * b + r;
+                buf.y[row] = buf.rewards[row] + buf.not_done[row] * ((q - buf.head.logp[row] * alphas[m]) * gamma);
+            }
+        }
+
+        // Critics: ½ Σ_k mean_rows(w (Q_k − y)²), w the importance weights.
+        Self::critic_input(&mut buf.x, &buf.obs, &buf.actions, o, a);
+        self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        let q = buf.critic_tape.output();
+        buf.dq.resize(s * n * b, 0.0);
+        buf.td.resize(s * b, 0.0);
+        let mut critic_values = vec![0.0f64; s];
+        for m in 0..s {
+            let mut sum = 0.0f32;
+            for r in 0..b {
+                let row = m * b + r;
+                let (w, y) = (buf.weights[row], buf.y[row]);
+                let (mut sq, mut abs) = (0.0f32, 0.0f32);
+                for k in 0..n {
+                    let d = q[(m * n + k) * b + r] - y;
+                    sq += d * d;
+                    abs += d.abs();
+                    buf.dq[(m * n + k) * b + r] = w * d / b as f32;
+                }
+                sum += sq * w;
+                buf.td[row] = abs * 0.5;
+            }
+            critic_values[m] = ((sum / b as f32) * 0.5) as f64;
+        }
+        for &v in &critic_values {
+            check_loss("train/critic_loss", v, core.steps())?;
+        }
+        let x = Input { data: &buf.x, share: n };
+        self.critic
+            .backward(x, &buf.critic_tape, &buf.dq, Some(&mut buf.critic_grads), None, &mut buf.scratch);
+        opt.critic.step_host(rates.lr_critic, &mut self.critic.params, &buf.critic_grads);
+        core.update_priorities(&buf.td);
+
+        // Actor: mean_rows(α log π(a|s) − min_k Q_k(s, a)), through the updated critics.
+        self.actor.forward(Input { data: &buf.obs, share: 1 }, b, &mut buf.actor_tape);
+        buf.head.eval(buf.actor_tape.output(), eps_now, a, self.log_std, s * b);
+        Self::critic_input(&mut buf.x, &buf.obs, &buf.head.action, o, a);
+        self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        let q = buf.critic_tape.output();
+        let mut actor_values = vec![0.0f64; s];
+        buf.dq.fill(0.0);
+        for m in 0..s {
+            let mut sum = 0.0f32;
+            for r in 0..b {
+                let (k, p) = min_critic(q, m, r, n, b);
+                sum += buf.head.logp[m * b + r] * alphas[m] - p;
+                buf.dq[(m * n + k) * b + r] = -1.0 / b as f32;
+            }
+            actor_values[m] = (sum / b as f32) as f64;
+        }
+        for &v in &actor_values {
+            check_loss("train/actor_loss", v, core.steps())?;
+        }
+        buf.dx.resize(s * n * b * (o + a), 0.0);
+        let x = Input { data: &buf.x, share: n };
+        self.critic
+            .backward(x, &buf.critic_tape, &buf.dq, None, Some(&mut buf.dx), &mut buf.scratch);
+        buf.d_action.resize(s * b * a, 0.0);
+        for m in 0..s {
+            for r in 0..b {
+                for j in 0..a {
+                    let mut d = 0.0f32;
+                    for k in 0..n {
+                        d += buf.dx[((m * n + k) * b + r) * (o + a) + o + j];
+                    }
+                    buf.d_action[(m * b + r) * a + j] = d;
+                }
+            }
+        }
+        buf.d_out.resize(s * b * 2 * a, 0.0);
+        buf.head
+            .backward(&buf.d_action, |row| alphas[row / b] / b as f32, a, &mut buf.d_out);
+        let obs = Input { data: &buf.obs, share: 1 };
+        self.actor
+            .backward(obs, &buf.actor_tape, &buf.d_out, Some(&mut buf.actor_grads), None, &mut buf.scratch);
+        opt.actor.step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
+
+        // Temperature: −log α (mean log π + H_target), log π detached, per member.
+        let mut neg_gaps = vec![0.0f32; s];
+        let mut alpha_values = vec![0.0f64; s];
+        for m in 0..s {
+            let mean = buf.head.logp[m * b..(m + 1) * b].iter().sum::<f32>() / b as f32;
+            neg_gaps[m] = (-(mean as f64 + rates.target_entropy)) as f32;
+            alpha_values[m] = (self.log_alpha[m] * neg_gaps[m]) as f64;
+        }
+        for &v in &alpha_values {
+            check_loss("train/ent_coef_loss", v, core.steps())?;
+        }
+        opt.alpha
+            .step_host(rates.lr_alpha, std::slice::from_mut(&mut self.log_alpha), &[neg_gaps]);
+
+        let (keep, take) = ((1.0 - rates.tau) as f32, rates.tau as f32);
+        for (t, c) in self.target.params.iter_mut().zip(&self.critic.params) {
+            polyak(t, c, keep, take);
+        }
+        Ok((0..s)
+            .map(|m| UpdateMetrics {
+                critic_loss: critic_values[m],
+                actor_loss: actor_values[m],
+                ent_coef: alphas64[m],
+                ent_coef_loss: alpha_values[m],
+            })
+            .collect())
+    }
+}
+
+/// The smallest of member m's n critics at row r of `q` (`[S·n, batch, 1]`), with its index:
+/// the first unless a later one is strictly smaller (burn's `min_pair`).
+fn min_critic(q: &[f32], m: usize, r: usize, n: usize, b: usize) -> (usize, f32) {
+    let mut best = (0, q[m * n * b + r]);
+    for k in 1..n {
+        let v = q[(m * n + k) * b + r];
+        if v < best.1 {
+            best = (k, v);
+        }
+    }
+    best
+}
