@@ -127,7 +127,8 @@ mod avx2 {
     use super::{Epilogue, Strided};
     use std::arch::x86_64::*;
 
-    /// Blocks of 4 rows × 16 columns (eight accumulators), then narrower blocks at the edges;
+    /// Blocks of 6 rows × 16 columns (twelve accumulators), then 4 and 1 rows and narrower
+    /// blocks at the edges;
     /// a last block of fewer than 8 columns is masked.
     #[target_feature(enable = "avx2,fma")]
     #[allow(clippy::too_many_arguments)]
@@ -143,6 +144,10 @@ mod avx2 {
         epilogue: Epilogue<'_>,
     ) {
         let mut i = 0;
+        while i + 6 <= m {
+            unsafe { rows::<6>(i, n, k, a, b, ldb, c, ldc, epilogue) };
+            i += 6;
+        }
         while i + 4 <= m {
             unsafe { rows::<4>(i, n, k, a, b, ldb, c, ldc, epilogue) };
             i += 4;

@@ -159,11 +159,7 @@ impl HostMlp {
                 // dx = dz Wᵀ, batch × in (Wᵀ laid out out × in).
                 let w = self.weight(l, j);
                 let wt = &mut scratch.wt[..fan_in * fan_out];
-                for p in 0..fan_in {
-                    for q in 0..fan_out {
-                        wt[q * fan_in + p] = w[p * fan_out + q];
-                    }
-                }
+                transpose(w, fan_in, fan_out, wt);
                 let dx = &mut scratch.dx[..batch * fan_in];
                 matmul(batch, fan_in, fan_out, Strided::rows(dz, fan_out), wt, fan_in, dx, fan_in, Epilogue::Store);
                 if l == 0 {
@@ -172,11 +168,60 @@ impl HostMlp {
                 } else {
                     // Through the ReLU: the output was positive where the pre-activation was.
                     for (d, &h) in dx.iter_mut().zip(x) {
-                        if h <= 0.0 {
-                            *d = 0.0;
-                        }
+                        *d = if h > 0.0 { *d } else { 0.0 };
                     }
                     std::mem::swap(&mut scratch.dz, &mut scratch.dx);
+                }
+            }
+        }
+    }
+}
+
+/// `dst` (`cols × rows`) = the transpose of `src` (`rows × cols`, row-major), in 8×8 tiles
+/// (each read and written a row of eight at a time).
+fn transpose(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
+    const T: usize = 8;
+    let (full_r, full_c) = (rows / T * T, cols / T * T);
+    for r0 in (0..full_r).step_by(T) {
+        for c0 in (0..full_c).step_by(T) {
+            let mut tile = [[0.0f32; T]; T];
+            for (i, row) in tile.iter_mut().enumerate() {
+                row.copy_from_slice(&src[(r0 + i) * cols + c0..(r0 + i) * cols + c0 + T]);
+            }
+            for j in 0..T {
+                let out = &mut dst[(c0 + j) * rows + r0..(c0 + j) * rows + r0 + T];
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = tile[i][j];
+                }
+            }
+        }
+    }
+    // The edges: the last rows (all columns) and the last columns (the tiled rows).
+    for r in full_r..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
+        }
+    }
+    for r in 0..full_r {
+        for c in full_c..cols {
+            dst[c * rows + r] = src[r * cols + c];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transpose_is_the_transpose() {
+        for (rows, cols) in [(1, 1), (3, 5), (8, 8), (14, 64), (64, 6), (17, 23), (64, 1)] {
+            let src: Vec<f32> = (0..rows * cols).map(|i| i as f32).collect();
+            let mut dst = vec![f32::NAN; rows * cols];
+            transpose(&src, rows, cols, &mut dst);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(dst[c * rows + r], src[r * cols + c], "({rows}, {cols}) at ({r}, {c})");
                 }
             }
         }
