@@ -22,6 +22,10 @@
 //! against them, the committed point's every seed and the retrained seeds it lacks (each with
 //! its mean, 95% interval and kernel paths), the differences of means with their 95% intervals
 //! (none from a single seed), and how many seeds gave the same bits.
+//! `update-compare ID [budget=B]`: per point trained on SAC's fused update path
+//! (`results/[B/]update-paths/{id}/{id}_seeds.csv`), the seeds retrained on the autodiff path
+//! (`kernel-paths`, above) against them, each with its mean and 95% interval, and the
+//! difference of the means with its interval.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -44,9 +48,12 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
-    if !matches!(*generator, "figure-table" | "figure-seeds" | "kernel-compare") {
+    if !matches!(
+        *generator,
+        "figure-table" | "figure-seeds" | "kernel-compare" | "update-compare"
+    ) {
         return Err(invalid(
-            "unknown generator (known: figure-table, figure-seeds, kernel-compare)",
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare)",
         ));
     }
     let id: FigureId = id.parse()?;
@@ -77,6 +84,12 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
             ));
         }
         return kernel_compare(id, &dir);
+    }
+    if *generator == "update-compare" {
+        if x.is_some() {
+            return Err(invalid("update-compare takes no `x=VALUE`: it compares every point"));
+        }
+        return update_compare(id, &dir);
     }
     if *generator == "figure-table" {
         let rows = read_figure_csv(&figure_csv(&dir, id))?;
@@ -229,6 +242,72 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
             );
             s += &format!("| all retrained − committed | | | {} |\n", diff(&new, &old));
         }
+    }
+    Ok(s)
+}
+
+/// Where seeds of a figure point trained on SAC's fused update path are committed:
+/// `results/update-paths/{id}/{id}_seeds.csv`, rows of the figure's own seed table.
+pub fn fused_seeds_csv(results: &Path, id: FigureId) -> PathBuf {
+    seeds_csv(&results.join("update-paths"), id)
+}
+
+/// The `update-compare` table: per series and point trained on the fused update path, the
+/// seeds retrained on the autodiff path on this kind of machine (`kernel-paths`) against them,
+/// each with its mean and 95% interval, and the difference of the means.
+fn update_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
+    use crate::stats::{difference_interval, mean_interval};
+    let autodiff: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
+    let fused: Vec<SeedRow> = read_rows(&fused_seeds_csv(results, id))?;
+    let mut s = String::new();
+    let mut points: Vec<(&str, f64)> = Vec::new();
+    for r in &fused {
+        if !points.contains(&(r.series.as_str(), r.x)) {
+            points.push((&r.series, r.x));
+        }
+    }
+    for (series, x) in points {
+        let pick = |rows: &[SeedRow]| -> Vec<(u64, f64, String)> {
+            let mut v: Vec<(u64, f64, String)> = rows
+                .iter()
+                .filter(|r| r.series == series && r.x == x)
+                .map(|r| (r.seed, r.mean_sum_rate, r.kernel_path.clone()))
+                .collect();
+            v.sort_by_key(|r| r.0);
+            v
+        };
+        let (a, f) = (pick(&autodiff), pick(&fused));
+        if a.len() < 2 || f.len() < 2 {
+            return Err(ExpError::Mismatch(format!(
+                "{id}: {series} at x = {x}: fewer than two seeds on a path ({} autodiff, {} fused)",
+                a.len(),
+                f.len()
+            )));
+        }
+        let rates = |v: &[(u64, f64, String)]| v.iter().map(|r| r.1).collect::<Vec<f64>>();
+        s += &format!(
+            "| {id} {series} at x = {x} | seeds | kernel path | sum-rate, mean [95% interval] |\n|---|---|---|---|\n"
+        );
+        for (what, v) in [("autodiff update", &a), ("fused update", &f)] {
+            let i = mean_interval(&rates(v), 0);
+            let seeds: Vec<String> = v.iter().map(|r| r.0.to_string()).collect();
+            let mut paths: Vec<&str> = Vec::new();
+            for r in v.iter() {
+                if !paths.contains(&r.2.as_str()) {
+                    paths.push(&r.2);
+                }
+            }
+            s += &format!(
+                "| {what} | {} | {} | {:.1} [{:.1}, {:.1}] |\n",
+                seeds.join(", "),
+                paths.join(", "),
+                i.estimate,
+                i.low,
+                i.high
+            );
+        }
+        let d = difference_interval(&rates(&f), &rates(&a), 0);
+        s += &format!("| fused − autodiff | | | {:+.1} [{:+.1}, {:+.1}] |\n", d.estimate, d.low, d.high);
     }
     Ok(s)
 }
