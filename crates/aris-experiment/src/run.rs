@@ -35,7 +35,8 @@ pub(crate) fn config_file_text(config: &RunConfig) -> String {
 /// line; runs written before the line existed are version 1) and the configuration, resolved
 /// over the defaults so that settings added since the run keep their defaults, except
 /// `mdp.phase_search`, which a file without it reads as `issue-21` (the search of its time), and
-/// `sac.update`, which it reads as `autodiff` (the only update path of its time).
+/// `sac.update` and `ddpg.update`, which it reads as `autodiff` (the only update path of its
+/// time).
 pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError> {
     let path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
@@ -56,9 +57,12 @@ pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError
         // Written before `mdp.phase_search` existed: issue 21's search trained it.
         config.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
     }
+    // Written before `sac.update` or `ddpg.update` existed: burn's autodiff trained it.
     if table.as_ref().and_then(|t| t.get("sac")?.get("update")).is_none() {
-        // Written before `sac.update` existed: burn's autodiff trained it.
         config.sac.update = aris_rl::UpdatePath::legacy();
+    }
+    if table.as_ref().and_then(|t| t.get("ddpg")?.get("update")).is_none() {
+        config.ddpg.update = aris_rl::UpdatePath::legacy();
     }
     Ok((version, config))
 }
@@ -81,7 +85,7 @@ fn check_model_version(run_dir: &Path, version: u32) -> Result<(), ExpError> {
 
 /// The configuration a run (or policy) directory's `config.toml` holds, resolved over the
 /// defaults; a file older than `mdp.phase_search` reads it as `issue-21`, the search that
-/// trained it, and one older than `sac.update` reads it as `autodiff`.
+/// trained it, and one older than `sac.update` or `ddpg.update` reads it as `autodiff`.
 pub fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
     read_run_file(run_dir).map(|(_, config)| config)
 }

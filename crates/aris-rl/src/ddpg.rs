@@ -14,6 +14,8 @@
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, read_stacked};
 use crate::error::{RlError, check_loss};
+use crate::fused::UpdatePath;
+use crate::fused::ddpg::FusedDdpg;
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
 use crate::offpolicy::{
     Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
@@ -63,6 +65,11 @@ pub struct DdpgConfig {
     /// loss: it keeps the tanh out of saturation, where its gradient vanishes and a
     /// deterministic actor stays at a bound (bang-bang flight). 0 is DDPG.
     pub preactivation_penalty: f64,
+    /// How the gradient step is computed: `fused` (by hand on the host, the default) or
+    /// `autodiff` (burn's backward pass, which every run before the fused path used, and what
+    /// a checkpoint or configuration without the setting reads as); see [`UpdatePath`].
+    #[serde(default = "UpdatePath::legacy")]
+    pub update: UpdatePath,
     /// Seed.
     #[serde(skip)]
     pub seed: u64,
@@ -96,6 +103,7 @@ impl Header<DdpgConfig> {
             learning_starts: u[2],
             seed: u[3],
             hidden,
+            update: UpdatePath::legacy(),
             ..DdpgConfig::default()
         };
         let (config, u, updates, last_actor_loss) = if td3 {
@@ -148,6 +156,7 @@ impl Default for DdpgConfig {
             target_noise_clip: 0.5,
             policy_delay: 1,
             preactivation_penalty: 0.0,
+            update: UpdatePath::default(),
             seed: 0,
         }
     }
@@ -165,6 +174,13 @@ pub struct Ddpg {
     opt_critic: Adam,
     /// Each member's last actor loss, reported on the updates that skip the actor.
     last_actor_loss: Vec<f64>,
+    /// The target-policy noise of an update.
+    noise: Vec<f32>,
+    /// The fused path's actions before the exploration noise.
+    act: Vec<f32>,
+    /// On the fused path, the trained values (the modules above then hold the values they were
+    /// built or loaded with, and [`modules`](Ddpg::modules) gives the current ones).
+    fused: Option<Box<FusedDdpg>>,
 }
 
 debug_via_core!(Ddpg);
@@ -236,12 +252,15 @@ impl Ddpg {
         let actor = StackedMlp::from_draws(&actor_sizes, &nets, &core.device);
         let n = if config.twin_critics { 2 } else { 1 };
         let critic = Critics::new(obs_dim, act_dim, &config.hidden, n, &core.device, &mut init);
-        Ok(Self {
+        let mut ddpg = Self {
             target_actor: actor.valid(),
             target_critic: critic.valid(),
             opt_actor: Adam::new(),
             opt_critic: Adam::new(),
             last_actor_loss: vec![0.0; seeds.len()],
+            noise: Vec::new(),
+            act: Vec::new(),
+            fused: None,
             actor,
             critic,
             config: DdpgConfig {
@@ -249,7 +268,40 @@ impl Ddpg {
                 ..config
             },
             core,
-        })
+        };
+        ddpg.refresh_fused();
+        Ok(ddpg)
+    }
+
+    /// On the fused path, the host state from the modules' values (after building or loading
+    /// them); the Adam states are shared by both paths.
+    fn refresh_fused(&mut self) {
+        self.fused = (self.config.update == UpdatePath::Fused).then(|| {
+            Box::new(FusedDdpg::new(
+                self.actor.to_host(),
+                self.critic.to_host(),
+                self.target_actor.to_host(),
+                self.target_critic.to_host(),
+            ))
+        });
+    }
+
+    /// The networks with their current values: actor, critics, target actor, target critics.
+    fn modules(&self) -> (StackedMlp, Critics, StackedMlp, Critics) {
+        match &self.fused {
+            None => (
+                self.actor.clone(),
+                self.critic.clone(),
+                self.target_actor.clone(),
+                self.target_critic.clone(),
+            ),
+            Some(f) => (
+                self.actor.clone().with_host(&f.actor),
+                self.critic.clone().with_host(&f.critic),
+                self.target_actor.clone().with_host(&f.target_actor),
+                self.target_critic.clone().with_host(&f.target_critic),
+            ),
+        }
     }
 
     /// Members of the population.
@@ -260,6 +312,9 @@ impl Ddpg {
     /// One gradient step of the critics of every member, and of the actors and the targets
     /// every `policy_delay` calls; member i's metrics at index i.
     pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        if self.fused.is_some() {
+            return self.train_step_fused();
+        }
         let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
         let inner = self.core.inner.clone();
         let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
@@ -331,13 +386,55 @@ impl Ddpg {
             .collect())
     }
 
-    /// The stacked actor.
+    /// [`train_step`](Self::train_step) on the fused path: the same losses and draws, their
+    /// gradients by hand (`fused::ddpg`).
+    fn train_step_fused(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
+        let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
+        let n = b * a;
+        let noise = &mut self.noise;
+        noise.resize(if std > 0.0 { s * n } else { 0 }, 0.0);
+        self.core.sample_host(|i, rng| {
+            if std > 0.0 {
+                for x in &mut noise[i * n..(i + 1) * n] {
+                    *x = (std * aris_normal::sample_standard_normal(rng)).clamp(-clip, clip) as f32;
+                }
+            }
+        });
+        self.core.updates += 1;
+        let c = &self.config;
+        let rates = crate::fused::ddpg::Rates {
+            lr_actor: c.lr_actor,
+            lr_critic: c.lr_critic,
+            gamma: c.gamma,
+            tau: c.tau,
+            policy_delay: c.policy_delay,
+            preactivation_penalty: c.preactivation_penalty,
+        };
+        let fused = self.fused.as_mut().expect("the fused path");
+        fused.update(
+            &mut self.core,
+            &mut self.opt_actor,
+            &mut self.opt_critic,
+            rates,
+            &self.noise,
+            &mut self.last_actor_loss,
+        )
+    }
+
+    /// The stacked actor with its current values.
     fn actor_module(&self) -> StackedMlp {
-        self.actor.clone()
+        match &self.fused {
+            None => self.actor.clone(),
+            Some(f) => self.actor.clone().with_host(&f.actor),
+        }
     }
 
     /// Replaces the stacked actor (a policy file's, or one member's).
     fn set_actor(&mut self, actor: StackedMlp) {
+        if let Some(f) = &mut self.fused {
+            f.actor = actor.to_host();
+        }
         self.actor = actor;
     }
 
@@ -347,10 +444,11 @@ impl Ddpg {
     /// what follows); [`Ddpg::load`] also reads the earlier formats `ddpg.json`, `ddpg2`, `ddpg`.
     pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
         let (s, m) = (self.members(), &self.core.members[member]);
+        let (_, critic, target_actor, target_critic) = self.modules();
         let mut w = self.checkpoint_writer(DDPG_V3, member);
-        w.member_module(&self.critic, member, s);
-        w.member_module(&self.target_actor, member, s);
-        w.member_module(&self.target_critic, member, s);
+        w.member_module(&critic, member, s);
+        w.member_module(&target_actor, member, s);
+        w.member_module(&target_critic, member, s);
         self.opt_actor.write_member(&mut w, member, s);
         self.opt_critic.write_member(&mut w, member, s);
         m.replay.write(&mut w);
@@ -402,6 +500,7 @@ impl Ddpg {
             agent.last_actor_loss[i] = h.last_actor_loss.unwrap_or(0.0);
         }
         agent.core.updates = first.updates;
+        agent.refresh_fused();
         Ok(agent)
     }
 
@@ -418,10 +517,11 @@ impl Ddpg {
     /// [`parameters`](Self::parameters) of member `member`.
     pub fn member_parameters(&self, member: usize) -> Vec<f32> {
         let s = self.members();
-        let mut v = crate::checkpoint::member_values(&self.actor, member, s);
-        v.extend(crate::checkpoint::member_values(&self.critic, member, s));
-        v.extend(crate::checkpoint::member_values(&self.target_actor, member, s));
-        v.extend(crate::checkpoint::member_values(&self.target_critic, member, s));
+        let (actor, critic, target_actor, target_critic) = self.modules();
+        let mut v = crate::checkpoint::member_values(&actor, member, s);
+        v.extend(crate::checkpoint::member_values(&critic, member, s));
+        v.extend(crate::checkpoint::member_values(&target_actor, member, s));
+        v.extend(crate::checkpoint::member_values(&target_critic, member, s));
         v
     }
 }
@@ -446,12 +546,21 @@ impl OffPolicy for Ddpg {
 
     fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
         let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
-        let act = host3(
-            self.actor
-                .valid()
-                .forward(tensor3(obs, s, 1, o, &self.core.inner))
-                .tanh(),
-        );
+        let mut act = std::mem::take(&mut self.act);
+        match &mut self.fused {
+            Some(f) => {
+                act.resize(s * a, 0.0);
+                f.act(obs, &mut act);
+            }
+            None => {
+                act = host3(
+                    self.actor
+                        .valid()
+                        .forward(tensor3(obs, s, 1, o, &self.core.inner))
+                        .tanh(),
+                )
+            }
+        }
         let noise_std = self.config.noise_std as f32;
         let members = self.core.members.iter_mut().zip(out.chunks_exact_mut(a));
         for ((m, out), act) in members.zip(act.chunks_exact(a)) {
@@ -464,6 +573,7 @@ impl OffPolicy for Ddpg {
                 *d = (x + noise).clamp(-1.0, 1.0);
             }
         }
+        self.act = act;
     }
 
     fn train(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
@@ -472,3 +582,114 @@ impl OffPolicy for Ddpg {
 }
 
 population_via_core!(Ddpg);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Population, Transition};
+    use rand::{Rng, SeedableRng};
+
+    /// A population of two on `update`, its buffers filled with the same random transitions.
+    fn filled(update: UpdatePath, td3: bool) -> Ddpg {
+        let (o, a) = (5, 2);
+        let config = DdpgConfig {
+            hidden: vec![16, 12],
+            batch_size: 32,
+            buffer_size: 256,
+            learning_starts: 0,
+            twin_critics: td3,
+            target_noise_std: if td3 { 0.2 } else { 0.0 },
+            policy_delay: if td3 { 2 } else { 1 },
+            preactivation_penalty: if td3 { 0.0 } else { 3.0 },
+            update,
+            ..DdpgConfig::default()
+        };
+        let mut ddpg = Ddpg::population(o, a, config, &[3, 9], Backend::default_cpu()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        for step in 0..200 {
+            for m in 0..2 {
+                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.5f32..1.5)).collect() };
+                let (obs, act, next) = (draw(o), draw(a), draw(o));
+                let t = Transition {
+                    obs: &obs,
+                    action: &act,
+                    reward: rng.random_range(-2.0..2.0),
+                    next_obs: &next,
+                    terminated: step % 37 == 36,
+                    truncated: false,
+                };
+                ddpg.observe_member(m, t).unwrap();
+            }
+        }
+        ddpg
+    }
+
+    /// Every element of `got` within 1e-5 of `want`, relative to the parameter's largest
+    /// magnitude.
+    fn assert_close(got: &[f32], want: &[f32], what: &str) {
+        assert_eq!(got.len(), want.len(), "{what}");
+        let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!((g - w).abs() <= 1e-5 * scale, "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})");
+        }
+    }
+
+    /// DDPG's (with the pre-activation penalty) and TD3's fused update: every parameter's
+    /// gradient and every loss within 1e-5 relative of the autodiff update's, on the same
+    /// minibatches and target noise, over several updates (the policy delay skipping the actor
+    /// on some); the actions too.
+    #[test]
+    fn the_fused_update_equals_burns_autodiff() {
+        for td3 in [false, true] {
+            let mut auto = filled(UpdatePath::Autodiff, td3);
+            let mut fused = filled(UpdatePath::Fused, td3);
+            for round in 0..4 {
+                fused.actor = auto.actor.clone();
+                fused.critic = auto.critic.clone();
+                fused.target_actor = auto.target_actor.clone();
+                fused.target_critic = auto.target_critic.clone();
+                (fused.opt_actor, fused.opt_critic) = (auto.opt_actor.clone(), auto.opt_critic.clone());
+                fused.core = auto.core.clone();
+                fused.last_actor_loss = auto.last_actor_loss.clone();
+                fused.refresh_fused();
+                let want = auto.train_step().unwrap();
+                let got = fused.train_step().unwrap();
+                for (g, w) in got.iter().zip(&want) {
+                    for (x, y, what) in [(g.critic_loss, w.critic_loss, "critic loss"), (g.actor_loss, w.actor_loss, "actor loss")] {
+                        assert!((x - y).abs() <= 1e-5 * y.abs().max(1e-3), "td3 {td3} round {round} {what}: {x} vs {y}");
+                    }
+                }
+                for (opt_f, opt_a, name) in [
+                    (&fused.opt_critic, &auto.opt_critic, "critic"),
+                    (&fused.opt_actor, &auto.opt_actor, "actor"),
+                ] {
+                    assert_eq!(opt_f.last_grads.len(), opt_a.last_grads.len(), "{name}");
+                    for (j, (g, w)) in opt_f.last_grads.iter().zip(&opt_a.last_grads).enumerate() {
+                        assert_close(g, w, &format!("td3 {td3} round {round}: {name} parameter {j}"));
+                    }
+                }
+                // The targets moved alike.
+                let (_, _, ta, tc) = fused.modules();
+                for (f, a, what) in [
+                    (crate::nets::module_values(&ta), crate::nets::module_values(&auto.target_actor), "target actor"),
+                    (crate::nets::module_values(&tc), crate::nets::module_values(&auto.target_critic), "target critic"),
+                ] {
+                    for (x, y) in f.iter().zip(&a) {
+                        assert_close(x, y, what);
+                    }
+                }
+            }
+            fused.actor = auto.actor.clone();
+            fused.refresh_fused();
+            let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
+            for deterministic in [true, false] {
+                let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
+                let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
+                fused.act_members(&obs, deterministic, &mut x);
+                auto.act_members(&obs, deterministic, &mut y);
+                assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
+                (fused.core.members, auto.core.members) = (mf, ma);
+            }
+        }
+    }
+}

@@ -26,8 +26,7 @@ fn recipe_env() -> ArisTask {
     ArisTask::new(aris_env::ArisEnv::new(common::recipe_flight_env()).unwrap())
 }
 
-/// `(name, fingerprint)` of every pinned run of the autodiff path (SAC's `update`, DDPG's
-/// only path).
+/// `(name, fingerprint)` of every pinned run of the autodiff path (`update = autodiff`).
 fn runs() -> Vec<(String, u64)> {
     let b = Backend::default_cpu();
     let per = ReplayKind::Prioritized(PerConfig::default());
@@ -54,7 +53,11 @@ fn runs() -> Vec<(String, u64)> {
     }
     for (name, td3) in [("ddpg", false), ("td3", true)] {
         for seed in [1, 2] {
-            let mut a = Ddpg::new(2, 2, ddpg(td3, seed), b).unwrap();
+            let config = DdpgConfig {
+                update: UpdatePath::Autodiff,
+                ..ddpg(td3, seed)
+            };
+            let mut a = Ddpg::new(2, 2, config, b).unwrap();
             point(&mut a, seed);
             out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
         }
@@ -64,7 +67,11 @@ fn runs() -> Vec<(String, u64)> {
     let mut a = Sac::new(o, ad, autodiff(sac(per, 0.0, 3)), b).unwrap();
     aris(&mut a, 3);
     out.push(("aris/sac-per/3".into(), fingerprint(&a.parameters())));
-    let mut a = Ddpg::new(o, ad, ddpg(false, 3), b).unwrap();
+    let config = DdpgConfig {
+        update: UpdatePath::Autodiff,
+        ..ddpg(false, 3)
+    };
+    let mut a = Ddpg::new(o, ad, config, b).unwrap();
     aris(&mut a, 3);
     out.push(("aris/ddpg/3".into(), fingerprint(&a.parameters())));
     out
@@ -78,7 +85,7 @@ fn autodiff(config: SacConfig) -> SacConfig {
     }
 }
 
-/// `(name, fingerprint)` of the pinned runs of SAC's fused path. Its sums do not depend on the
+/// `(name, fingerprint)` of the pinned runs of the fused path (SAC and DDPG). Its sums do not depend on the
 /// kernel path (aris-mlp), so one fixture serves every machine: `golden.fused.txt`.
 fn fused_runs() -> Vec<(String, u64)> {
     let b = Backend::default_cpu();
@@ -95,11 +102,21 @@ fn fused_runs() -> Vec<(String, u64)> {
         learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| ControlFlow::Continue(())).unwrap();
         out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
     }
+    for (name, td3) in [("ddpg", false), ("td3", true)] {
+        let seed = 1;
+        let mut a = Ddpg::new(2, 2, ddpg(td3, seed), b).unwrap();
+        assert_eq!(a.config().update, UpdatePath::Fused);
+        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| ControlFlow::Continue(())).unwrap();
+        out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
+    }
     let env = recipe_env();
     let (o, ad) = (env.observation_dim(), env.action_dim());
     let mut a = Sac::new(o, ad, sac(per, 0.0, 3), b).unwrap();
     learn(&mut a, &mut recipe_env(), 400, 3, &mut |_| ControlFlow::Continue(())).unwrap();
     out.push(("aris/sac-per/3".into(), fingerprint(&a.parameters())));
+    let mut a = Ddpg::new(o, ad, ddpg(false, 3), b).unwrap();
+    learn(&mut a, &mut recipe_env(), 400, 3, &mut |_| ControlFlow::Continue(())).unwrap();
+    out.push(("aris/ddpg/3".into(), fingerprint(&a.parameters())));
     out
 }
 

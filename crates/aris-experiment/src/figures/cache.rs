@@ -379,7 +379,15 @@ mod tests {
     }
 
     #[test]
-    fn the_update_path_keys_the_sac_runs() {
+    fn the_update_path_keys_the_sac_and_ddpg_runs() {
+        let mut d = RunConfig::recipe(Budget::Smoke);
+        d.run.algo = Algo::Ddpg;
+        let mut e = d.clone();
+        e.ddpg.update = aris_rl::UpdatePath::Autodiff;
+        assert_ne!(run_key(&d), run_key(&e));
+        e.sac.update = aris_rl::UpdatePath::Autodiff;
+        e.ddpg.update = d.ddpg.update;
+        assert_eq!(run_key(&d), run_key(&e), "SAC's path does not key a DDPG run");
         let a = RunConfig::recipe(Budget::Smoke);
         assert_eq!(a.sac.update, aris_rl::UpdatePath::Fused, "the default path");
         let mut b = a.clone();
@@ -394,10 +402,11 @@ mod tests {
             .filter(|l| !l.starts_with("update = "))
             .map(|l| format!("{l}\n"))
             .collect();
-        assert_eq!(text.lines().count(), older.lines().count() + 1, "the test drops one line");
+        assert_eq!(text.lines().count(), older.lines().count() + 2, "the test drops sac's and ddpg's line");
         std::fs::write(dir.join("config.toml"), older).unwrap();
         let (_, read) = read_run_file(&dir).unwrap();
         assert_eq!(read.sac.update, aris_rl::UpdatePath::Autodiff);
+        assert_eq!(read.ddpg.update, aris_rl::UpdatePath::Autodiff);
         assert_eq!(run_key(&read), run_key(&b));
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -225,7 +225,7 @@ pub fn seed_row(id: FigureId, series: &Series, x: f64, config: &RunConfig, s: Su
 /// The seed rows of finished run directories `dirs` of one learned point of `fig` (the series
 /// named `series` at `x`), without training or evaluating anything: runs a user trained of a
 /// figure's point, on another machine or with other seeds, to set beside its committed seed
-/// table. A directory that holds a run of another configuration (its seed and SAC's update
+/// table. A directory that holds a run of another configuration (its seed and the update
 /// path aside), or an unfinished one, is refused.
 pub fn seed_rows_of_runs(fig: &Figure, series: &str, x: f64, dirs: &[PathBuf]) -> Result<Vec<SeedRow>, ExpError> {
     let point = fig
@@ -248,9 +248,10 @@ pub fn seed_rows_of_runs(fig: &Figure, series: &str, x: f64, dirs: &[PathBuf]) -
     for dir in dirs {
         let config = crate::run::read_run_config(dir)?;
         let mut want = configs[0].clone();
-        // What a rerun varies: the seed, and SAC's update path (the paths compared).
+        // What a rerun varies: the seed, and the learners' update path (the paths compared).
         want.run.seed = config.run.seed;
         want.sac.update = config.sac.update;
+        want.ddpg.update = config.ddpg.update;
         if config.keyed() != want.keyed() {
             return Err(ExpError::io(
                 dir,

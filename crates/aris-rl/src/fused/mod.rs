@@ -1,4 +1,4 @@
-//! The fused update: SAC's gradient step written by hand over the networks' values on the
+//! The fused update: SAC's and DDPG's gradient steps written by hand over the networks' values on the
 //! host, a few passes per layer (one product with its bias and ReLU forward, two products
 //! backward) over the population's `[members, batch, ·]` data, no allocation once its buffers
 //! have their sizes.
@@ -13,9 +13,12 @@
 //! the fused path is another trajectory than the same seed on the autodiff path: the path is
 //! part of the learner's configuration, and so of every run's key.
 
+pub(crate) mod ddpg;
 pub(crate) mod sac;
 
 pub(crate) use aris_mlp::{HostMlp, Input, Scratch, Tape};
+
+use crate::offpolicy::Core;
 
 /// How a learner computes its gradient step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -35,5 +38,83 @@ impl UpdatePath {
     /// existed, so trained by autodiff.
     pub fn legacy() -> Self {
         UpdatePath::Autodiff
+    }
+}
+
+/// Every member's minibatch, stacked `[S, batch, ·]` on the host.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Minibatch {
+    pub obs: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub next_obs: Vec<f32>,
+    pub rewards: Vec<f32>,
+    /// 1 − done.
+    pub not_done: Vec<f32>,
+    /// The importance weights (1 for uniform replay).
+    pub weights: Vec<f32>,
+}
+
+impl Minibatch {
+    /// The minibatches sampled into `core`'s members, stacked in member order.
+    pub fn stack(&mut self, core: &Core) {
+        for v in [
+            &mut self.obs,
+            &mut self.actions,
+            &mut self.next_obs,
+            &mut self.rewards,
+            &mut self.not_done,
+            &mut self.weights,
+        ] {
+            v.clear();
+        }
+        for m in &core.members {
+            self.obs.extend_from_slice(&m.batch.obs);
+            self.actions.extend_from_slice(&m.batch.actions);
+            self.next_obs.extend_from_slice(&m.batch.next_obs);
+            self.rewards.extend_from_slice(&m.batch.rewards);
+            self.not_done.extend(m.batch.dones.iter().map(|&d| -d + 1.0));
+            self.weights.extend_from_slice(&m.batch.weights);
+        }
+    }
+}
+
+/// `x = [S, batch, obs + act]`: each row's observation, then its action (`actions`,
+/// `[S, batch, act]`): the critics' input.
+pub(crate) fn critic_input(x: &mut Vec<f32>, obs: &[f32], actions: &[f32], o: usize, a: usize) {
+    let rows = obs.len() / o;
+    x.resize(rows * (o + a), 0.0);
+    for r in 0..rows {
+        x[r * (o + a)..r * (o + a) + o].copy_from_slice(&obs[r * o..(r + 1) * o]);
+        x[r * (o + a) + o..(r + 1) * (o + a)].copy_from_slice(&actions[r * a..(r + 1) * a]);
+    }
+}
+
+/// The smallest of member m's n critics at row r of `q` (`[S·n, batch, 1]`), with its index:
+/// the first unless a later one is strictly smaller (burn's `min_pair`).
+pub(crate) fn min_critic(q: &[f32], m: usize, r: usize, n: usize, b: usize) -> (usize, f32) {
+    let mut best = (0, q[m * n * b + r]);
+    for k in 1..n {
+        let v = q[(m * n + k) * b + r];
+        if v < best.1 {
+            best = (k, v);
+        }
+    }
+    best
+}
+
+/// The sum over a member's n critics of their input gradients' action columns: `dx` is
+/// `[S·n, batch, obs + act]`, `out` `[S, batch, act]`.
+pub(crate) fn action_gradient(dx: &[f32], s: usize, n: usize, b: usize, o: usize, a: usize, out: &mut Vec<f32>) {
+    out.resize(s * b * a, 0.0);
+    for m in 0..s {
+        for r in 0..b {
+            for j in 0..a {
+                let mut d = 0.0f32;
+                for k in 0..n {
+                    d += dx[((m * n + k) * b + r) * (o + a) + o + j];
+                }
+                out[(m * b + r) * a + j] = d;
+            }
+        }
     }
 }

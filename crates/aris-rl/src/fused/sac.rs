@@ -9,7 +9,7 @@
 //! - ∂ log π/∂u = 2 − 4 sp′(−2u) (= 2 tanh u), ∂ log π/∂ℓ = −1 directly, ∂u/∂μ = 1,
 //!   ∂u/∂ℓ = σ ε, ∂a/∂u = 1 − a²; the clamp passes the gradient where lo ≤ ℓ ≤ hi.
 
-use super::{HostMlp, Input, Scratch, Tape};
+use super::{HostMlp, Input, Minibatch, Scratch, Tape, action_gradient, critic_input, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::error::{RlError, check_loss};
@@ -132,13 +132,8 @@ pub(crate) struct FusedSac {
 /// Everything an update writes before it reads it (sized on first use).
 #[derive(Clone, Debug, Default)]
 struct Buffers {
-    obs: Vec<f32>,
-    actions: Vec<f32>,
-    next_obs: Vec<f32>,
+    batch: Minibatch,
     x: Vec<f32>,
-    rewards: Vec<f32>,
-    not_done: Vec<f32>,
-    weights: Vec<f32>,
     y: Vec<f32>,
     td: Vec<f32>,
     dq: Vec<f32>,
@@ -210,32 +205,6 @@ impl FusedSac {
         }
     }
 
-    /// Every member's minibatch (sampled into `core`'s members) stacked `[S, batch, ·]`.
-    fn stack(&mut self, core: &Core) {
-        let buf = &mut self.buf;
-        for v in [&mut buf.obs, &mut buf.actions, &mut buf.next_obs, &mut buf.rewards, &mut buf.not_done, &mut buf.weights] {
-            v.clear();
-        }
-        for m in &core.members {
-            buf.obs.extend_from_slice(&m.batch.obs);
-            buf.actions.extend_from_slice(&m.batch.actions);
-            buf.next_obs.extend_from_slice(&m.batch.next_obs);
-            buf.rewards.extend_from_slice(&m.batch.rewards);
-            buf.not_done.extend(m.batch.dones.iter().map(|&d| -d + 1.0));
-            buf.weights.extend_from_slice(&m.batch.weights);
-        }
-    }
-
-    /// `[S, batch, obs + act]`: each row's observation, then its action (`actions` per member
-    /// and row, `[S, batch, act]`).
-    fn critic_input(x: &mut Vec<f32>, obs: &[f32], actions: &[f32], o: usize, a: usize) {
-        let rows = obs.len() / o;
-        x.resize(rows * (o + a), 0.0);
-        for r in 0..rows {
-            x[r * (o + a)..r * (o + a) + o].copy_from_slice(&obs[r * o..(r + 1) * o]);
-            x[r * (o + a) + o..(r + 1) * (o + a)].copy_from_slice(&actions[r * a..(r + 1) * a]);
-        }
-    }
 
     /// One gradient step of every member (minibatches already sampled into `core`): critics,
     /// actor, temperature, then the targets, as the autodiff path orders them. `eps_next` and
@@ -252,14 +221,15 @@ impl FusedSac {
         let (s, b, o, a, n) = (self.members(), core.batch_size, self.obs_dim, self.act_dim, self.critics());
         let alphas64: Vec<f64> = self.log_alpha.iter().map(|&la| (la as f64).exp()).collect();
         let alphas: Vec<f32> = alphas64.iter().map(|&x| x as f32).collect();
-        self.stack(core);
         let buf = &mut self.buf;
+        buf.batch.stack(core);
+        let mb = &buf.batch;
         let gamma = rates.gamma as f32;
 
         // Target: y = r + γ (1 − d) (min_k Q'_k(s', a') − α log π(a'|s')).
-        self.actor.forward(Input { data: &buf.next_obs, share: 1 }, b, &mut buf.actor_tape);
+        self.actor.forward(Input { data: &mb.next_obs, share: 1 }, b, &mut buf.actor_tape);
         buf.head.eval(buf.actor_tape.output(), eps_next, a, self.log_std, s * b);
-        Self::critic_input(&mut buf.x, &buf.next_obs, &buf.head.action, o, a);
+        critic_input(&mut buf.x, &mb.next_obs, &buf.head.action, o, a);
         self.target.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let tq = buf.critic_tape.output();
         buf.y.resize(s * b, 0.0);
@@ -267,12 +237,12 @@ impl FusedSac {
             for r in 0..b {
                 let q = min_critic(tq, m, r, n, b).1;
                 let row = m * b + r;
-                buf.y[row] = buf.rewards[row] + buf.not_done[row] * ((q - buf.head.logp[row] * alphas[m]) * gamma);
+                buf.y[row] = mb.rewards[row] + mb.not_done[row] * ((q - buf.head.logp[row] * alphas[m]) * gamma);
             }
         }
 
         // Critics: ½ Σ_k mean_rows(w (Q_k − y)²), w the importance weights.
-        Self::critic_input(&mut buf.x, &buf.obs, &buf.actions, o, a);
+        critic_input(&mut buf.x, &mb.obs, &mb.actions, o, a);
         self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let q = buf.critic_tape.output();
         buf.dq.resize(s * n * b, 0.0);
@@ -282,7 +252,7 @@ impl FusedSac {
             let mut sum = 0.0f32;
             for r in 0..b {
                 let row = m * b + r;
-                let (w, y) = (buf.weights[row], buf.y[row]);
+                let (w, y) = (mb.weights[row], buf.y[row]);
                 let (mut sq, mut abs) = (0.0f32, 0.0f32);
                 for k in 0..n {
                     let d = q[(m * n + k) * b + r] - y;
@@ -305,9 +275,9 @@ impl FusedSac {
         core.update_priorities(&buf.td);
 
         // Actor: mean_rows(α log π(a|s) − min_k Q_k(s, a)), through the updated critics.
-        self.actor.forward(Input { data: &buf.obs, share: 1 }, b, &mut buf.actor_tape);
+        self.actor.forward(Input { data: &mb.obs, share: 1 }, b, &mut buf.actor_tape);
         buf.head.eval(buf.actor_tape.output(), eps_now, a, self.log_std, s * b);
-        Self::critic_input(&mut buf.x, &buf.obs, &buf.head.action, o, a);
+        critic_input(&mut buf.x, &mb.obs, &buf.head.action, o, a);
         self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let q = buf.critic_tape.output();
         let mut actor_values = vec![0.0f64; s];
@@ -328,22 +298,11 @@ impl FusedSac {
         let x = Input { data: &buf.x, share: n };
         self.critic
             .backward(x, &buf.critic_tape, &buf.dq, None, Some(&mut buf.dx), &mut buf.scratch);
-        buf.d_action.resize(s * b * a, 0.0);
-        for m in 0..s {
-            for r in 0..b {
-                for j in 0..a {
-                    let mut d = 0.0f32;
-                    for k in 0..n {
-                        d += buf.dx[((m * n + k) * b + r) * (o + a) + o + j];
-                    }
-                    buf.d_action[(m * b + r) * a + j] = d;
-                }
-            }
-        }
+        action_gradient(&buf.dx, s, n, b, o, a, &mut buf.d_action);
         buf.d_out.resize(s * b * 2 * a, 0.0);
         buf.head
             .backward(&buf.d_action, |row| alphas[row / b] / b as f32, a, &mut buf.d_out);
-        let obs = Input { data: &buf.obs, share: 1 };
+        let obs = Input { data: &mb.obs, share: 1 };
         self.actor
             .backward(obs, &buf.actor_tape, &buf.d_out, Some(&mut buf.actor_grads), None, &mut buf.scratch);
         opt.actor.step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
@@ -375,17 +334,4 @@ impl FusedSac {
             })
             .collect())
     }
-}
-
-/// The smallest of member m's n critics at row r of `q` (`[S·n, batch, 1]`), with its index:
-/// the first unless a later one is strictly smaller (burn's `min_pair`).
-fn min_critic(q: &[f32], m: usize, r: usize, n: usize, b: usize) -> (usize, f32) {
-    let mut best = (0, q[m * n * b + r]);
-    for k in 1..n {
-        let v = q[(m * n + k) * b + r];
-        if v < best.1 {
-            best = (k, v);
-        }
-    }
-    best
 }
