@@ -9,7 +9,7 @@ use crate::{Failure, TaskResult};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_env::{ArisEnv, EnvConfig};
 use aris_rl::{
-    Agent, ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Population, Replay, Sac, SacConfig, Transition,
+    ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Population, Replay, Sac, SacConfig, Transition,
     UpdateMetrics,
 };
 use nalgebra::DMatrix;

@@ -4,7 +4,7 @@
 use aris_experiment::{
     AnyAgent, RunConfig, SELECTION_SEED_BASE, evaluate_on_seeds, read_csv, read_evals, read_metrics, read_summary,
 };
-use aris_rl::Agent;
+use aris_rl::Population;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 

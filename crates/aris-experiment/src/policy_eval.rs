@@ -6,11 +6,11 @@ use crate::error::ExpError;
 use aris_env::Trajectory;
 use aris_env::references::{Evaluation, Policy, evaluate, run_episode};
 use aris_env::{ArisEnv, EnvConfig, EnvRole};
-use aris_rl::Agent;
+use aris_rl::Population;
 
 /// A learned agent as an `aris-env` policy: the mode of its action distribution.
 struct LearnedPolicy<'a> {
-    agent: &'a mut dyn Agent,
+    agent: &'a mut dyn Population,
     obs: Vec<f32>,
     action: Vec<f32>,
 }
@@ -46,7 +46,7 @@ pub(crate) fn seeds_from(base: u64, n: usize) -> Vec<u64> {
 /// Runs `episodes` deterministic episodes of `agent` on the fading seeds
 /// `EVAL_SEED_BASE + i` (the environment in its evaluation phase), and records the first.
 pub fn evaluate_policy(
-    agent: &mut dyn Agent,
+    agent: &mut dyn Population,
     env_config: &EnvConfig,
     episodes: usize,
 ) -> Result<(Evaluation, Trajectory), ExpError> {
@@ -56,13 +56,13 @@ pub fn evaluate_policy(
 
 /// Deterministic episodes of `agent` on the given fading seeds (the environment in its
 /// evaluation phase), as the periodic evaluations that choose `best.ckpt` run them.
-pub fn evaluate_on_seeds(agent: &mut dyn Agent, env_config: &EnvConfig, seeds: &[u64]) -> Result<Evaluation, ExpError> {
+pub fn evaluate_on_seeds(agent: &mut dyn Population, env_config: &EnvConfig, seeds: &[u64]) -> Result<Evaluation, ExpError> {
     Ok(run_policy(agent, env_config, seeds, false)?.0)
 }
 
 /// The evaluation on `seeds` and, with `record`, the first seed's episode recorded again.
 fn run_policy(
-    agent: &mut dyn Agent,
+    agent: &mut dyn Population,
     env_config: &EnvConfig,
     seeds: &[u64],
     record: bool,

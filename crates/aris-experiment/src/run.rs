@@ -9,7 +9,7 @@ use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, csv_line, read_rows, wri
 use crate::tables::write_atomic;
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::AnyAgent;
-use aris_rl::{Agent, ArisTask, Population, learn_population};
+use aris_rl::{ArisTask, Population, learn_population};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::io::Write;
@@ -751,7 +751,7 @@ fn check_start(start: &Start) -> Result<(), ExpError> {
 fn finish(
     config: &RunConfig,
     run_dir: &Path,
-    agent: &mut dyn Agent,
+    agent: &mut dyn Population,
     rows: &[MetricsRow],
     evals: &[EvalPoint],
     target: u64,

@@ -6,7 +6,7 @@ use crate::ddpg::Ddpg;
 use crate::error::RlError;
 use crate::ppo::Ppo;
 use crate::sac::Sac;
-use crate::train::{Agent, Population, Transition, UpdateMetrics};
+use crate::train::{Population, Transition, UpdateMetrics};
 use std::path::Path;
 
 /// The learning algorithms.
@@ -150,14 +150,14 @@ impl AnyAgent {
 #[allow(missing_debug_implementations)]
 pub enum MemberPolicy<'a> {
     /// A population's member cut out.
-    Owned(Box<dyn Agent + 'a>),
+    Owned(Box<dyn Population + 'a>),
     /// The agent itself (a population of one, or one PPO member).
-    Borrowed(&'a mut dyn Agent),
+    Borrowed(&'a mut dyn Population),
 }
 
 impl MemberPolicy<'_> {
     /// The single agent.
-    pub fn agent(&mut self) -> &mut dyn Agent {
+    pub fn agent(&mut self) -> &mut dyn Population {
         match self {
             MemberPolicy::Owned(a) => a.as_mut(),
             MemberPolicy::Borrowed(a) => *a,
@@ -238,8 +238,6 @@ impl Population for Vec<Ppo> {
         self[member].end_episode()
     }
 }
-
-crate::train::agent_via_population!(AnyAgent);
 
 #[cfg(test)]
 mod tests {

@@ -6,8 +6,8 @@
 //! return for tests. The prioritized buffer sits on this crate's own [`SumTree`].
 //!
 //! Main design decision: one [`Population`] trait (S members stepped in lockstep) and one
-//! [`learn_population`] loop serve every algorithm; a single [`Agent`] is a population of one
-//! ([`learn`]). [`Sac`] and [`Ddpg`] are populations with a leading member dimension in every
+//! [`learn_population`] loop serve every algorithm; a single agent is a population of one
+//! ([`learn`], and the trait's single-agent calls `act`, `observe`, `update`). [`Sac`] and [`Ddpg`] are populations with a leading member dimension in every
 //! network and optimizer state, on one shared off-policy core (replay, warm-up, update gate,
 //! counters); SAC and SAC-PER are the same [`Sac`] with a different [`Replay`]. All randomness the agent uses (exploration, minibatches, reparameterization
 //! noise) comes from its own ChaCha8 generator, not burn's global one, so a run is reproducible
@@ -53,6 +53,6 @@ pub use sac::{ReplayKind, Sac, SacConfig};
 pub use sumtree::SumTree;
 pub use task::{ArisTask, ContinuousEnv, PointTarget, StepOutcome};
 pub use train::{
-    Agent, EpisodeMetrics, EvalEpisodes, OnMemberEpisode, Population, Transition, UpdateMetrics, evaluate, learn,
+    EpisodeMetrics, EvalEpisodes, OnMemberEpisode, Population, Transition, UpdateMetrics, evaluate, learn,
     learn_population,
 };

@@ -565,7 +565,6 @@ macro_rules! population_via_core {
                 self.episode_ended(member);
             }
         }
-        $crate::train::agent_via_population!($t);
     };
 }
 pub(crate) use population_via_core;

@@ -4,7 +4,8 @@
 use crate::checkpoint::{Reader, Writer, read_adam, write_optimizer};
 use crate::error::RlError;
 use crate::nets::{GaussianActor, Mlp, host, init_rng, scalar, tensor2};
-use crate::{Agent, Backend, Transition, UpdateMetrics};
+use crate::train::{check_length, check_transition};
+use crate::{Backend, Population, Transition, UpdateMetrics};
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::Device;
@@ -432,16 +433,23 @@ impl Ppo {
     }
 }
 
-impl Agent for Ppo {
-    fn obs_dim(&self) -> usize {
+/// A single PPO agent, a population of one.
+impl Population for Ppo {
+    fn members(&self) -> usize {
+        1
+    }
+
+    fn member_obs_dim(&self) -> usize {
         self.obs_dim
     }
 
-    fn act_dim(&self) -> usize {
+    fn member_act_dim(&self) -> usize {
         self.act_dim
     }
 
-    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+    fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
+        check_length("observation", obs.len(), self.obs_dim)?;
+        check_length("action buffer", out.len(), self.act_dim)?;
         let nets = self.nets.valid();
         let o = tensor2(obs, 1, self.obs_dim, &self.inner);
         let (mu, log_std) = nets.actor.distribution(o);
@@ -449,7 +457,7 @@ impl Agent for Ppo {
             for (d, m) in out.iter_mut().zip(host(mu)) {
                 *d = m.clamp(-1.0, 1.0);
             }
-            return;
+            return Ok(());
         }
         let (mu, log_std) = (host(mu), host(log_std));
         let mut logp = 0.0f64;
@@ -462,9 +470,11 @@ impl Agent for Ppo {
         }
         self.pending_logp = logp as f32;
         self.pending_value = self.value_of(obs);
+        Ok(())
     }
 
-    fn store_transition(&mut self, t: Transition<'_>) {
+    fn observe_member(&mut self, _member: usize, t: Transition<'_>) -> Result<(), RlError> {
+        check_transition(&t, self.obs_dim, self.act_dim)?;
         let Transition {
             obs,
             action: _,
@@ -488,24 +498,26 @@ impl Agent for Ppo {
         self.steps += 1;
         self.pending_raw.fill(0.0);
         (self.pending_logp, self.pending_value) = (0.0, 0.0);
+        Ok(())
     }
 
-    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
+    fn update_all(&mut self, out: &mut [UpdateMetrics]) -> Result<bool, RlError> {
         if self.rewards.len() < self.config.n_steps {
-            return Ok(None);
+            return Ok(false);
         }
-        self.train_rollout().map(Some)
+        out[0] = self.train_rollout()?;
+        Ok(true)
     }
 
-    fn steps(&self) -> u64 {
+    fn population_steps(&self) -> u64 {
         self.steps
     }
-    fn episodes(&self) -> u64 {
+
+    fn member_episodes(&self, _member: usize) -> u64 {
         self.episodes
     }
-    fn end_episode(&mut self) {
+
+    fn end_member_episode(&mut self, _member: usize) {
         self.episodes += 1;
     }
 }
-
-crate::train::population_via_agent!(Ppo, s => s, s);

@@ -18,48 +18,6 @@ pub struct UpdateMetrics {
     pub ent_coef_loss: f64,
 }
 
-/// What an agent must do for [`learn`].
-///
-/// Callers use [`act`](Agent::act) and [`observe`](Agent::observe), which check the slices'
-/// lengths against [`obs_dim`](Agent::obs_dim) and [`act_dim`](Agent::act_dim) and return
-/// [`RlError::Length`] on a mismatch; an agent implements [`write_action`](Agent::write_action)
-/// and [`store_transition`](Agent::store_transition), which may assume the lengths.
-pub trait Agent {
-    /// The observation length the agent was built for.
-    fn obs_dim(&self) -> usize;
-    /// The action length.
-    fn act_dim(&self) -> usize;
-    /// Writes an action for `obs` into `out`: sampled (exploring) or the policy's mode
-    /// (`deterministic`). An error names the slice whose length is not the agent's.
-    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
-        check_length("observation", obs.len(), self.obs_dim())?;
-        check_length("action buffer", out.len(), self.act_dim())?;
-        self.write_action(obs, deterministic, out);
-        Ok(())
-    }
-    /// Records a transition. An error names the slice whose length is not the agent's.
-    fn observe(&mut self, t: Transition<'_>) -> Result<(), RlError> {
-        check_length("observation", t.obs.len(), self.obs_dim())?;
-        check_length("action", t.action.len(), self.act_dim())?;
-        check_length("next observation", t.next_obs.len(), self.obs_dim())?;
-        self.store_transition(t);
-        Ok(())
-    }
-    /// [`act`](Agent::act) once the lengths are checked (`obs.len() == obs_dim`,
-    /// `out.len() == act_dim`).
-    fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
-    /// [`observe`](Agent::observe) once the lengths are checked.
-    fn store_transition(&mut self, t: Transition<'_>);
-    /// Learns after a step if it is time to; the metrics of the last update, if any.
-    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError>;
-    /// Environment steps observed so far.
-    fn steps(&self) -> u64;
-    /// Episodes finished so far (the loop seeds episode e with `seed + e`).
-    fn episodes(&self) -> u64;
-    /// Called by the loop when an episode ends.
-    fn end_episode(&mut self);
-}
-
 /// One environment step as an agent records it.
 #[derive(Debug, Clone, Copy)]
 pub struct Transition<'a> {
@@ -112,60 +70,9 @@ pub(crate) fn not_one(members: usize) -> RlError {
     RlError::Config {
         field: "members",
         value: members.to_string(),
-        rule: "must be 1 to use a population as a single Agent (use the Population methods)",
+        rule: "must be 1 for a single agent's calls (act, observe, update); a population uses act_all, observe_member and update_all",
     }
 }
-
-/// `Agent` for a [`Population`] type: a population of one is a single agent. Every call on a
-/// population of several members is an error naming `members`.
-macro_rules! agent_via_population {
-    ($t:ty) => {
-        impl $crate::Agent for $t {
-            fn obs_dim(&self) -> usize {
-                $crate::Population::member_obs_dim(self)
-            }
-            fn act_dim(&self) -> usize {
-                $crate::Population::member_act_dim(self)
-            }
-            fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
-                match $crate::Population::members(self) {
-                    1 => $crate::Population::act_all(self, obs, deterministic, out),
-                    n => Err($crate::train::not_one(n)),
-                }
-            }
-            fn observe(&mut self, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
-                match $crate::Population::members(self) {
-                    1 => $crate::Population::observe_member(self, 0, t),
-                    n => Err($crate::train::not_one(n)),
-                }
-            }
-            fn write_action(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-                $crate::Population::act_all(self, obs, deterministic, out).expect("lengths checked by act")
-            }
-            fn store_transition(&mut self, t: $crate::Transition<'_>) {
-                $crate::Population::observe_member(self, 0, t).expect("lengths checked by observe")
-            }
-            fn update(&mut self) -> Result<Option<$crate::UpdateMetrics>, $crate::RlError> {
-                let n = $crate::Population::members(self);
-                if n != 1 {
-                    return Err($crate::train::not_one(n));
-                }
-                let mut out = [$crate::UpdateMetrics::default()];
-                Ok($crate::Population::update_all(self, &mut out)?.then_some(out[0]))
-            }
-            fn steps(&self) -> u64 {
-                $crate::Population::population_steps(self)
-            }
-            fn episodes(&self) -> u64 {
-                $crate::Population::member_episodes(self, 0)
-            }
-            fn end_episode(&mut self) {
-                $crate::Population::end_member_episode(self, 0)
-            }
-        }
-    };
-}
-pub(crate) use agent_via_population;
 
 /// The warm-up action of the off-policy agents: every entry uniform in [-1, 1].
 pub(crate) fn uniform_action(rng: &mut rand_chacha::ChaCha8Rng, out: &mut [f32]) {
@@ -205,7 +112,9 @@ pub type OnMemberEpisode<'a, I> = dyn FnMut(usize, &EpisodeMetrics<I>) -> Contro
 /// S agents of one algorithm stepped in lockstep: every member acts on its own observation,
 /// observes its own transition, and learns from its own replay; one call serves them all, so a
 /// batched learner ([`Sac`](crate::Sac), [`Ddpg`](crate::Ddpg)) runs one network pass for the
-/// whole population. A single [`Agent`] is a population of one (`learn` trains it so).
+/// whole population. A single agent is a population of one: [`learn`] trains it, and the
+/// provided calls [`act`](Population::act), [`observe`](Population::observe) and
+/// [`update`](Population::update) serve it (an error naming `members` on several).
 pub trait Population {
     /// Members.
     fn members(&self) -> usize;
@@ -227,63 +136,55 @@ pub trait Population {
     fn member_episodes(&self, member: usize) -> u64;
     /// Called when member `member`'s episode ends.
     fn end_member_episode(&mut self, member: usize);
+
+    // A population of one is a single agent: the calls below serve it, and are an error
+    // naming `members` on a population of several.
+
+    /// The observation length of one member (a single agent's).
+    fn obs_dim(&self) -> usize {
+        self.member_obs_dim()
+    }
+    /// The action length of one member.
+    fn act_dim(&self) -> usize {
+        self.member_act_dim()
+    }
+    /// A single agent's action for `obs`, into `out`: sampled (exploring) or the policy's mode
+    /// (`deterministic`). An error names the slice whose length is not the agent's.
+    fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
+        one(self.members())?;
+        self.act_all(obs, deterministic, out)
+    }
+    /// Records a single agent's transition. An error names the slice whose length is not the
+    /// agent's.
+    fn observe(&mut self, t: Transition<'_>) -> Result<(), RlError> {
+        one(self.members())?;
+        self.observe_member(0, t)
+    }
+    /// Learns after a single agent's step if it is time to; the metrics of the update, if one
+    /// ran.
+    fn update(&mut self) -> Result<Option<UpdateMetrics>, RlError> {
+        one(self.members())?;
+        let mut out = [UpdateMetrics::default()];
+        Ok(self.update_all(&mut out)?.then_some(out[0]))
+    }
+    /// Environment steps observed so far.
+    fn steps(&self) -> u64 {
+        self.population_steps()
+    }
+    /// Episodes a single agent has finished (the loop seeds episode e with `seed + e`).
+    fn episodes(&self) -> u64 {
+        self.member_episodes(0)
+    }
+    /// Called by the loop when a single agent's episode ends.
+    fn end_episode(&mut self) {
+        self.end_member_episode(0)
+    }
 }
 
-/// `Population` for a single agent (`$get` reads it from `self`, `$get_mut` borrows it
-/// mutably): a population of one.
-macro_rules! population_via_agent {
-    ($t:ty, $s:ident => $get:expr, $get_mut:expr) => {
-        impl $crate::Population for $t {
-            fn members(&self) -> usize {
-                1
-            }
-            fn member_obs_dim(&self) -> usize {
-                let $s = self;
-                $crate::Agent::obs_dim(&*$get)
-            }
-            fn member_act_dim(&self) -> usize {
-                let $s = self;
-                $crate::Agent::act_dim(&*$get)
-            }
-            fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
-                let $s = self;
-                $crate::Agent::act($get_mut, obs, deterministic, out)
-            }
-            fn observe_member(&mut self, _: usize, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
-                let $s = self;
-                $crate::Agent::observe($get_mut, t)
-            }
-            fn update_all(&mut self, out: &mut [$crate::UpdateMetrics]) -> Result<bool, $crate::RlError> {
-                let $s = self;
-                Ok(match $crate::Agent::update($get_mut)? {
-                    Some(u) => {
-                        out[0] = u;
-                        true
-                    }
-                    None => false,
-                })
-            }
-            fn population_steps(&self) -> u64 {
-                let $s = self;
-                $crate::Agent::steps(&*$get)
-            }
-            fn member_episodes(&self, _: usize) -> u64 {
-                let $s = self;
-                $crate::Agent::episodes(&*$get)
-            }
-            fn end_member_episode(&mut self, _: usize) {
-                let $s = self;
-                $crate::Agent::end_episode($get_mut)
-            }
-        }
-    };
+/// Ok for a population of one, else the error of a single-agent call on several members.
+fn one(members: usize) -> Result<(), RlError> {
+    if members == 1 { Ok(()) } else { Err(not_one(members)) }
 }
-pub(crate) use population_via_agent;
-
-/// A single [`Agent`] as a population of one.
-struct One<'a>(&'a mut dyn Agent);
-
-population_via_agent!(One<'_>, s => s.0, &mut *s.0);
 
 /// Trains `agent` on `env` for `total_steps` environment steps. `on_episode` sees the metrics
 /// after each episode and may stop training early with `ControlFlow::Break`.
@@ -292,15 +193,14 @@ population_via_agent!(One<'_>, s => s.0, &mut *s.0);
 /// `env.reset(Some(seed + e))`: a run saved at an episode end and resumes continues exactly as
 /// if it had never stopped. This is [`learn_population`] with a population of one.
 pub fn learn<E: ContinuousEnv + ?Sized>(
-    agent: &mut dyn Agent,
+    agent: &mut dyn Population,
     env: &mut E,
     total_steps: u64,
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeMetrics<E::Info>) -> ControlFlow<()>,
 ) -> Result<(), RlError> {
-    learn_population(&mut One(agent), &mut [env], total_steps, &[seed], &mut |_, m| {
-        on_episode(m)
-    })
+    one(agent.members())?;
+    learn_population(agent, &mut [env], total_steps, &[seed], &mut |_, m| on_episode(m))
 }
 
 /// Trains a population for `total_steps` steps of every member: member i acts in `envs[i]`,
@@ -410,7 +310,7 @@ impl<I> EvalEpisodes<I> {
 
 /// Runs `n_episodes` deterministic episodes from seeds `seed, seed+1, ...`.
 pub fn evaluate<E: ContinuousEnv + ?Sized>(
-    agent: &mut dyn Agent,
+    agent: &mut dyn Population,
     env: &mut E,
     n_episodes: usize,
     seed: u64,

@@ -77,7 +77,7 @@ fn ppo_learns_to_steer_a_point() {
     assert_steers("PPO", &mut agent, 3, 20_000, 13);
 }
 
-fn resume_matches<A: Agent>(
+fn resume_matches<A: Population>(
     make: &dyn Fn() -> A,
     save: &dyn Fn(&A, &std::path::Path),
     load: &dyn Fn(&std::path::Path) -> A,

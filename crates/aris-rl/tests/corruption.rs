@@ -20,7 +20,7 @@ fn checkpoints() -> &'static [(Algo, Vec<u8>)] {
     FILES.get_or_init(|| {
         let backend = Backend::default_cpu();
         let mut out = Vec::new();
-        let go = |agent: &mut dyn Agent| {
+        let go = |agent: &mut dyn Population| {
             let mut env = PointTarget::new(5);
             learn(agent, &mut env, 160, 3, &mut |_| ControlFlow::Continue(())).unwrap();
         };

@@ -31,13 +31,13 @@ fn runs() -> Vec<(String, u64)> {
     let b = Backend::default_cpu();
     let per = ReplayKind::Prioritized(PerConfig::default());
     let mut out = Vec::new();
-    let point = |agent: &mut dyn Agent, seed: u64| {
+    let point = |agent: &mut dyn Population, seed: u64| {
         learn(agent, &mut PointTarget::new(seed), 500, seed, &mut |_| {
             ControlFlow::Continue(())
         })
         .unwrap();
     };
-    let aris = |agent: &mut dyn Agent, seed: u64| {
+    let aris = |agent: &mut dyn Population, seed: u64| {
         learn(agent, &mut recipe_env(), 400, seed, &mut |_| ControlFlow::Continue(())).unwrap();
     };
     for (name, replay, rho) in [

@@ -133,7 +133,7 @@ fn a_population_resumes_exactly_from_its_members_checkpoints() {
         // A member's checkpoint is an ordinary single agent's.
         let single = AnyAgent::load(algo, &paths[1], b).unwrap();
         assert_eq!(single.members(), 1);
-        assert_eq!(Agent::steps(&single), 300);
+        assert_eq!(Population::steps(&single), 300);
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -143,7 +143,7 @@ fn a_population_is_not_a_single_agent_and_seeds_are_checked() {
     let b = Backend::default_cpu();
     let mut pop = Sac::population(2, 2, SacConfig::default(), &[1, 2], b).unwrap();
     let mut out = [0.0f32; 2];
-    let e = Agent::act(&mut pop, &[0.0, 0.0], true, &mut out)
+    let e = Population::act(&mut pop, &[0.0, 0.0], true, &mut out)
         .unwrap_err()
         .to_string();
     assert!(e.contains("`members` (2)"), "{e}");

@@ -19,7 +19,7 @@ fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
 }
 
-fn go(agent: &mut dyn Agent, steps: u64) {
+fn go(agent: &mut dyn Population, steps: u64) {
     learn(agent, &mut PointTarget::new(5), steps, 5, &mut |_| {
         ControlFlow::Continue(())
     })

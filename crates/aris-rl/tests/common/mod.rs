@@ -5,7 +5,7 @@ use aris_rl::*;
 #[allow(dead_code)]
 /// The normalized score (R - R_random) / (R_best - R_random) of a deterministic policy on 20
 /// evaluation episodes of the point task.
-pub fn point_score(agent: &mut dyn Agent) -> f64 {
+pub fn point_score(agent: &mut dyn Population) -> f64 {
     let mut env = PointTarget::new(0);
     let (mut best, mut random, mut got) = (0.0, 0.0, 0.0);
     let mut obs = [0.0f32; 2];
@@ -133,7 +133,7 @@ pub fn small_ddpg(td3: bool, seed: u64) -> DdpgConfig {
 /// Trains `agent` for `steps` on the point task of `task_seed` (learner seed `learn_seed`) and
 /// asserts that its normalized score ([`point_score`]) reaches 0.8.
 #[allow(dead_code)]
-pub fn assert_steers(name: &str, agent: &mut dyn Agent, task_seed: u64, steps: u64, learn_seed: u64) {
+pub fn assert_steers(name: &str, agent: &mut dyn Population, task_seed: u64, steps: u64, learn_seed: u64) {
     learn(agent, &mut PointTarget::new(task_seed), steps, learn_seed, &mut |_| {
         std::ops::ControlFlow::Continue(())
     })
