@@ -158,37 +158,6 @@ impl Adam {
             last_grads: Vec::new(),
         })
     }
-
-    /// The state of burn's `ModuleOptimizer` as the first checkpoint formats stored it (its
-    /// `OptimizerRecord` bytes), for the parameters `ids` in visiting order: per member lists
-    /// as [`stack`](Self::stack) takes them.
-    pub(crate) fn parts_from_burn_record(bytes: Vec<u8>, ids: &[u64], r: &Reader) -> Result<Vec<MemberState>, RlError> {
-        let fail = |m: String| r.fail(&format!("optimizer state: {m}"));
-        let reader = burn_pack::Reader::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes))
-            .map_err(|e| fail(format!("{e:?}")))?;
-        let scalars = reader.scalars().clone();
-        let mut tensors = std::collections::BTreeMap::new();
-        for t in reader.into_tensors().map_err(|e| fail(format!("{e:?}")))? {
-            let (name, dtype, shape, _, bytes) = t.into_parts().map_err(|e| fail(format!("{e:?}")))?;
-            let data = TensorData::from_bytes(bytes, shape, dtype).convert::<f32>();
-            tensors.insert(name, data.try_to_vec::<f32>().map_err(|e| fail(format!("{e:?}")))?);
-        }
-        ids.iter()
-            .map(|id| {
-                let m1 = tensors.remove(&format!("{id}.momentum.moment_1"));
-                let m2 = tensors.remove(&format!("{id}.momentum.moment_2"));
-                let time = scalars.get(&format!("{id}.momentum.time"));
-                match (m1, m2, time) {
-                    (Some(m1), Some(m2), Some(t)) => {
-                        let time = u64::try_from(*t).map_err(|e| fail(format!("{e}")))? as i32;
-                        Ok(Some((time, m1, m2)))
-                    }
-                    (None, None, None) => Ok(None),
-                    _ => Err(fail(format!("incomplete state of parameter {id}"))),
-                }
-            })
-            .collect()
-    }
 }
 
 /// A tensor's values as f32 on the host.

@@ -5,25 +5,23 @@
 //! 2018), whose remedies address DDPG's overestimated values: `twin_critics` (the target takes
 //! the smaller of two critics), `target_noise_std` (clipped noise on the target action) and
 //! `policy_delay` (critic updates per actor and target update).
-
 //!
 //! Like [`Sac`](crate::Sac), a [`Ddpg`] is a population of S members trained in lockstep on the
 //! shared off-policy core; its critic is `n` Q networks per member (SB3's `n_critics`: 1 for
-//! DDPG, 2 for TD3).
+//! DDPG, 2 for TD3). Read top to bottom: the configuration, the learner's state, one update
+//! (the fused path by default, `fused::ddpg`; burn's autodiff below), acting, and the
+//! learner's part of a checkpoint (the earlier formats' readers are in `legacy.rs`).
 
 use crate::adam::Adam;
-use crate::checkpoint::{Reader, read_stacked};
+use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::fused::UpdatePath;
 use crate::fused::ddpg::FusedDdpg;
+use crate::legacy;
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
-use crate::offpolicy::{
-    Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
-    policy_files_via_fields, population_via_core, read_headers, read_optimizers,
-};
+use crate::offpolicy::{Core, Header, Learner, LearnerConfig, OffPolicy, host_values};
 use crate::replay::Replay;
-
-use crate::{Backend, UpdateMetrics};
+use crate::UpdateMetrics;
 use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
@@ -75,69 +73,10 @@ pub struct DdpgConfig {
     pub seed: u64,
 }
 
-/// The tag of a DDPG checkpoint whose configuration is a named-field header ([`DdpgHeader`]) and
-/// whose optimizer states are [`Adam`]'s; `ddpg.json` had the same header and burn's optimizer
-/// records, `ddpg` and `ddpg2` their fields by position.
+/// The tag of a DDPG checkpoint whose configuration is a named-field header and whose
+/// optimizer states are [`Adam`]'s; the earlier formats (`legacy.rs`): `ddpg.json` (the same
+/// header, burn's optimizer records), `ddpg` and `ddpg2` (the fields by position).
 const DDPG_V3: &[u8] = b"ddpg.v3";
-/// The tag of a policy file (the actor alone).
-const DDPG_POLICY: &[u8] = b"ddpg.policy.v1";
-const DDPG_JSON: &[u8] = b"ddpg.json";
-
-/// What a DDPG checkpoint stores before the networks (the off-policy learners' header, with
-/// the last actor loss).
-type DdpgHeader = Header<DdpgConfig>;
-
-impl Header<DdpgConfig> {
-    /// The header of a positional format: `ddpg` (`td3` false) or `ddpg2`. Both begin with
-    /// lr_actor, lr_critic, gamma, tau, noise_std and batch_size, buffer_size,
-    /// learning_starts, seed, obs_dim, act_dim; the second appends its fields.
-    fn read_positional(r: &mut Reader, td3: bool) -> Result<Self, RlError> {
-        let common = |f: &[f64], u: &[u64], hidden: Vec<usize>| DdpgConfig {
-            lr_actor: f[0],
-            lr_critic: f[1],
-            gamma: f[2],
-            tau: f[3],
-            noise_std: f[4],
-            batch_size: u[0] as usize,
-            buffer_size: u[1] as usize,
-            learning_starts: u[2],
-            seed: u[3],
-            hidden,
-            update: UpdatePath::legacy(),
-            ..DdpgConfig::default()
-        };
-        let (config, u, updates, last_actor_loss) = if td3 {
-            let f = r.f64_array::<9>()?;
-            let u = r.u64_array::<9>()?;
-            if u[7] > 1 {
-                return Err(r.fail("twin_critics flag is neither 0 nor 1"));
-            }
-            let config = DdpgConfig {
-                target_noise_std: f[5],
-                target_noise_clip: f[6],
-                preactivation_penalty: f[7],
-                policy_delay: u[6],
-                twin_critics: u[7] == 1,
-                ..common(&f, &u, r.usizes()?)
-            };
-            (config, u.to_vec(), u[8], f[8])
-        } else {
-            let f = r.f64_array::<5>()?;
-            let u = r.u64_array::<6>()?;
-            (common(&f, &u, r.usizes()?), u.to_vec(), 0, 0.0)
-        };
-        Ok(DdpgHeader {
-            seed: config.seed,
-            config,
-            obs_dim: u[4] as usize,
-            act_dim: u[5] as usize,
-            steps: r.u64()?,
-            episodes: r.u64()?,
-            updates,
-            last_actor_loss: Some(last_actor_loss),
-        })
-    }
-}
 
 impl Default for DdpgConfig {
     fn default() -> Self {
@@ -161,29 +100,6 @@ impl Default for DdpgConfig {
         }
     }
 }
-
-/// The DDPG agent: a population of [`members`](Ddpg::members) members (one for a single run).
-pub struct Ddpg {
-    config: DdpgConfig,
-    core: Core,
-    actor: StackedMlp,
-    critic: Critics,
-    target_actor: StackedMlp,
-    target_critic: Critics,
-    opt_actor: Adam,
-    opt_critic: Adam,
-    /// Each member's last actor loss, reported on the updates that skip the actor.
-    last_actor_loss: Vec<f64>,
-    /// The target-policy noise of an update.
-    noise: Vec<f32>,
-    /// The fused path's actions before the exploration noise.
-    act: Vec<f32>,
-    /// On the fused path, the trained values (the modules above then hold the values they were
-    /// built or loaded with, and [`modules`](Ddpg::modules) gives the current ones).
-    fused: Option<Box<FusedDdpg>>,
-}
-
-debug_via_core!(Ddpg);
 
 impl DdpgConfig {
     /// Checks every field.
@@ -220,59 +136,68 @@ impl DdpgConfig {
     }
 }
 
-impl Ddpg {
-    /// A fresh agent (a population of one, seeded by `config.seed`).
-    pub fn new(obs_dim: usize, act_dim: usize, config: DdpgConfig, backend: Backend) -> Result<Self, RlError> {
-        let seed = config.seed;
-        Self::population(obs_dim, act_dim, config, &[seed], backend)
+impl LearnerConfig for DdpgConfig {
+    fn seed(&self) -> u64 {
+        self.seed
     }
-
-    /// A population of `seeds.len()` fresh agents with the same hyperparameters; member i is
-    /// what `Ddpg::new` with `config.seed = seeds[i]` builds.
-    pub fn population(
-        obs_dim: usize,
-        act_dim: usize,
-        config: DdpgConfig,
-        seeds: &[u64],
-        backend: Backend,
-    ) -> Result<Self, RlError> {
-        config.validate()?;
-        let core = Core::new(
-            obs_dim,
-            act_dim,
-            seeds,
-            config.batch_size,
-            config.learning_starts,
-            || Replay::uniform(config.buffer_size, obs_dim, act_dim),
-            backend,
-        )?;
-        let mut init: Vec<ChaCha8Rng> = seeds.iter().map(|&s| init_rng(s)).collect();
-        let actor_sizes = sizes(obs_dim, &config.hidden, act_dim);
-        let nets: Vec<_> = init.iter_mut().map(|r| draw_mlp(&actor_sizes, r)).collect();
-        let actor = StackedMlp::from_draws(&actor_sizes, &nets, &core.device);
-        let n = if config.twin_critics { 2 } else { 1 };
-        let critic = Critics::new(obs_dim, act_dim, &config.hidden, n, &core.device, &mut init);
-        let mut ddpg = Self {
-            target_actor: actor.valid(),
-            target_critic: critic.valid(),
-            opt_actor: Adam::new(),
-            opt_critic: Adam::new(),
-            last_actor_loss: vec![0.0; seeds.len()],
-            noise: Vec::new(),
-            act: Vec::new(),
-            fused: None,
-            actor,
-            critic,
-            config: DdpgConfig {
-                seed: seeds[0],
-                ..config
-            },
-            core,
-        };
-        ddpg.refresh_fused();
-        Ok(ddpg)
+    fn with_seed(&self, seed: u64) -> Self {
+        DdpgConfig { seed, ..self.clone() }
     }
+    fn for_policy(&self) -> Self {
+        DdpgConfig {
+            buffer_size: self.batch_size,
+            ..self.clone()
+        }
+    }
+    fn batch_size(&self) -> usize {
+        self.batch_size
+    }
+    fn learning_starts(&self) -> u64 {
+        self.learning_starts
+    }
+    fn validate(&self) -> Result<(), RlError> {
+        DdpgConfig::validate(self)
+    }
+    fn replay(&self, obs_dim: usize, act_dim: usize) -> Replay {
+        Replay::uniform(self.buffer_size, obs_dim, act_dim)
+    }
+}
 
+/// The DDPG agent: a population of [`members`](OffPolicy::members) members (one for a single
+/// run) on the off-policy core.
+pub type Ddpg = OffPolicy<DdpgLearner>;
+
+/// DDPG's networks, targets and optimizers for every member of a population (the learner of
+/// [`Ddpg`]).
+pub struct DdpgLearner {
+    config: DdpgConfig,
+    actor: StackedMlp,
+    critic: Critics,
+    target_actor: StackedMlp,
+    target_critic: Critics,
+    opt_actor: Adam,
+    opt_critic: Adam,
+    /// Each member's last actor loss, reported on the updates that skip the actor.
+    last_actor_loss: Vec<f64>,
+    /// The target-policy noise of an update.
+    noise: Vec<f32>,
+    /// The fused path's actions before the exploration noise.
+    act: Vec<f32>,
+    /// On the fused path, the trained values (the modules above then hold the values they were
+    /// built or loaded with, and [`modules`](DdpgLearner::modules) gives the current ones).
+    fused: Option<Box<FusedDdpg>>,
+}
+
+impl std::fmt::Debug for DdpgLearner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DdpgLearner")
+            .field("config", &self.config)
+            .field("fused", &self.fused.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl DdpgLearner {
     /// On the fused path, the host state from the modules' values (after building or loading
     /// them); the Adam states are shared by both paths.
     fn refresh_fused(&mut self) {
@@ -304,23 +229,57 @@ impl Ddpg {
         }
     }
 
-    /// Members of the population.
-    pub fn members(&self) -> usize {
-        self.core.len()
+    /// The target-policy noise of every member's minibatch rows, drawn after the minibatch
+    /// from the member's generator (none when `target_noise_std` is 0).
+    fn draw_noise(&mut self, core: &mut Core) {
+        let (s, b, a) = (core.len(), core.batch_size, core.act_dim);
+        let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
+        let n = b * a;
+        let noise = &mut self.noise;
+        noise.resize(if std > 0.0 { s * n } else { 0 }, 0.0);
+        core.sample_host(|i, rng| {
+            if std > 0.0 {
+                for x in &mut noise[i * n..(i + 1) * n] {
+                    *x = (std * aris_normal::sample_standard_normal(rng)).clamp(-clip, clip) as f32;
+                }
+            }
+        });
     }
 
-    /// One gradient step of the critics of every member, and of the actors and the targets
-    /// every `policy_delay` calls; member i's metrics at index i.
-    pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        if self.fused.is_some() {
-            return self.train_step_fused();
-        }
-        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
-        let inner = self.core.inner.clone();
+    /// One gradient step on the fused path: the draws of the autodiff path below, the losses'
+    /// gradients by hand (`fused::ddpg`).
+    fn update_fused(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        self.draw_noise(core);
+        core.updates += 1;
+        let c = &self.config;
+        let rates = crate::fused::ddpg::Rates {
+            lr_actor: c.lr_actor,
+            lr_critic: c.lr_critic,
+            gamma: c.gamma,
+            tau: c.tau,
+            policy_delay: c.policy_delay,
+            preactivation_penalty: c.preactivation_penalty,
+        };
+        let fused = self.fused.as_mut().expect("the fused path");
+        fused.update(
+            core,
+            &mut self.opt_actor,
+            &mut self.opt_critic,
+            rates,
+            &self.noise,
+            &mut self.last_actor_loss,
+        )
+    }
+
+    /// One gradient step by burn's autodiff: the critics, and every `policy_delay` calls the
+    /// actor and both targets.
+    fn update_autodiff(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (core.len(), core.batch_size, core.act_dim);
+        let inner = core.inner.clone();
         let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
         let mut eps = vec![0.0f32; if std > 0.0 { s * b * a } else { 0 }];
         let n = b * a;
-        let batch = self.core.sample(|i, rng| {
+        let batch = core.sample(|i, rng| {
             if std > 0.0 {
                 for x in &mut eps[i * n..(i + 1) * n] {
                     *x = (std * aris_normal::sample_standard_normal(rng)).clamp(-clip, clip) as f32;
@@ -345,13 +304,13 @@ impl Ddpg {
         }
         let critic_values = host_values(critic_loss.clone().inner());
         for &v in &critic_values {
-            check_loss("train/critic_loss", v, self.core.steps())?;
+            check_loss("train/critic_loss", v, core.steps())?;
         }
         let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
-        self.core.updates += 1;
+        core.updates += 1;
 
-        if self.core.updates.is_multiple_of(self.config.policy_delay) {
+        if core.updates.is_multiple_of(self.config.policy_delay) {
             let u = self.actor.forward(batch.obs.clone());
             let q1 = self
                 .critic
@@ -366,7 +325,7 @@ impl Ddpg {
             }
             let actor_values = host_values(actor_loss.clone().inner());
             for &v in &actor_values {
-                check_loss("train/actor_loss", v, self.core.steps())?;
+                check_loss("train/actor_loss", v, core.steps())?;
             }
             let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
             self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
@@ -386,166 +345,52 @@ impl Ddpg {
             .collect())
     }
 
-    /// [`train_step`](Self::train_step) on the fused path: the same losses and draws, their
-    /// gradients by hand (`fused::ddpg`).
-    fn train_step_fused(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
-        let (std, clip) = (self.config.target_noise_std, self.config.target_noise_clip);
-        let n = b * a;
-        let noise = &mut self.noise;
-        noise.resize(if std > 0.0 { s * n } else { 0 }, 0.0);
-        self.core.sample_host(|i, rng| {
-            if std > 0.0 {
-                for x in &mut noise[i * n..(i + 1) * n] {
-                    *x = (std * aris_normal::sample_standard_normal(rng)).clamp(-clip, clip) as f32;
-                }
-            }
-        });
-        self.core.updates += 1;
-        let c = &self.config;
-        let rates = crate::fused::ddpg::Rates {
-            lr_actor: c.lr_actor,
-            lr_critic: c.lr_critic,
-            gamma: c.gamma,
-            tau: c.tau,
-            policy_delay: c.policy_delay,
-            preactivation_penalty: c.preactivation_penalty,
+}
+
+impl Learner for DdpgLearner {
+    type Config = DdpgConfig;
+    type Actor = StackedMlp;
+    const NAME: &'static str = "DDPG";
+    const TAG: &'static [u8] = DDPG_V3;
+    const TAGS: &'static [&'static [u8]] = &[
+        DDPG_V3,
+        legacy::DDPG_JSON,
+        legacy::DDPG_POSITIONAL,
+        legacy::DDPG2_POSITIONAL,
+    ];
+    const POLICY_TAG: &'static [u8] = b"ddpg.policy.v1";
+
+    fn build(core: &mut Core, config: DdpgConfig) -> Self {
+        let (obs_dim, act_dim) = (core.obs_dim, core.act_dim);
+        let mut init: Vec<ChaCha8Rng> = core.members.iter().map(|m| init_rng(m.seed)).collect();
+        let actor_sizes = sizes(obs_dim, &config.hidden, act_dim);
+        let nets: Vec<_> = init.iter_mut().map(|r| draw_mlp(&actor_sizes, r)).collect();
+        let actor = StackedMlp::from_draws(&actor_sizes, &nets, &core.device);
+        let n = if config.twin_critics { 2 } else { 1 };
+        let critic = Critics::new(obs_dim, act_dim, &config.hidden, n, &core.device, &mut init);
+        let mut ddpg = Self {
+            target_actor: actor.valid(),
+            target_critic: critic.valid(),
+            opt_actor: Adam::new(),
+            opt_critic: Adam::new(),
+            last_actor_loss: vec![0.0; core.len()],
+            noise: Vec::new(),
+            act: Vec::new(),
+            fused: None,
+            actor,
+            critic,
+            config,
         };
-        let fused = self.fused.as_mut().expect("the fused path");
-        fused.update(
-            &mut self.core,
-            &mut self.opt_actor,
-            &mut self.opt_critic,
-            rates,
-            &self.noise,
-            &mut self.last_actor_loss,
-        )
+        ddpg.refresh_fused();
+        ddpg
     }
 
-    /// The stacked actor with its current values.
-    fn actor_module(&self) -> StackedMlp {
-        match &self.fused {
-            None => self.actor.clone(),
-            Some(f) => self.actor.clone().with_host(&f.actor),
-        }
-    }
-
-    /// Replaces the stacked actor (a policy file's, or one member's).
-    fn set_actor(&mut self, actor: StackedMlp) {
-        if let Some(f) = &mut self.fused {
-            f.actor = actor.to_host();
-        }
-        self.actor = actor;
-    }
-
-    /// Writes everything member `member` needs to resume exactly (networks, targets, optimizer
-    /// states, replay, generator, counters, configuration with its seed) as a single agent's
-    /// checkpoint, atomically. The configuration comes first, by name (the critic count decides
-    /// what follows); [`Ddpg::load`] also reads the earlier formats `ddpg.json`, `ddpg2`, `ddpg`.
-    pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let (s, m) = (self.members(), &self.core.members[member]);
-        let (_, critic, target_actor, target_critic) = self.modules();
-        let mut w = self.checkpoint_writer(DDPG_V3, member);
-        w.member_module(&critic, member, s);
-        w.member_module(&target_actor, member, s);
-        w.member_module(&target_critic, member, s);
-        self.opt_actor.write_member(&mut w, member, s);
-        self.opt_critic.write_member(&mut w, member, s);
-        m.replay.write(&mut w);
-        w.save(path)
-    }
-
-    /// Restores a population from one checkpoint per member, in member order; the members must
-    /// share every hyperparameter but the seed, and their step and update counts. Reads this
-    /// version's format and the earlier ones: `ddpg.json`, `ddpg2`, and the first, `ddpg` (a
-    /// single critic, no TD3 fields and no updates counter, which only a policy delay above 1
-    /// reads).
-    pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
-        let (mut readers, tag) = open_members(paths, &[DDPG_V3, DDPG_JSON, b"ddpg", b"ddpg2"])?;
-        let (headers, rngs) = read_headers(&mut readers, |r| match tag.as_slice() {
-            b"ddpg" => DdpgHeader::read_positional(r, false),
-            b"ddpg2" => DdpgHeader::read_positional(r, true),
-            _ => r.json::<DdpgHeader>(),
-        })?;
-        check_members(&headers, &readers, |h| {
-            let c = DdpgConfig {
-                seed: 0,
-                ..h.config.clone()
-            };
-            (c, h.obs_dim, h.act_dim, h.steps, h.updates)
-        })?;
-        let first = &headers[0];
-        let seeds: Vec<u64> = headers.iter().map(|h| h.seed).collect();
-        let config = DdpgConfig {
-            seed: first.seed,
-            ..first.config.clone()
-        };
-        let mut agent = Ddpg::population(first.obs_dim, first.act_dim, config, &seeds, backend)?;
-        let (device, inner) = (agent.core.device.clone(), agent.core.inner.clone());
-        let (actor, actor_ids) = read_stacked(&mut readers, agent.actor, &device)?;
-        let (critic, critic_ids) = read_stacked(&mut readers, agent.critic, &device)?;
-        let (target_actor, _) = read_stacked(&mut readers, agent.target_actor, &inner)?;
-        let (target_critic, _) = read_stacked(&mut readers, agent.target_critic, &inner)?;
-        (agent.actor, agent.critic, agent.target_actor, agent.target_critic) =
-            (actor, critic, target_actor, target_critic);
-        [agent.opt_actor, agent.opt_critic] =
-            read_optimizers(&mut readers, tag == DDPG_V3, &[&actor_ids, &critic_ids])?
-                .try_into()
-                .expect("two optimizers");
-        for (i, r) in readers.iter_mut().enumerate() {
-            let h = &headers[i];
-            agent
-                .core
-                .restore(i, Replay::read(r)?, rngs[i].clone(), h.steps, h.episodes);
-            agent.last_actor_loss[i] = h.last_actor_loss.unwrap_or(0.0);
-        }
-        agent.core.updates = first.updates;
-        agent.refresh_fused();
-        Ok(agent)
-    }
-
-    /// The configuration (its `seed` is member 0's).
-    pub fn config(&self) -> &DdpgConfig {
+    fn config(&self) -> &DdpgConfig {
         &self.config
     }
 
-    /// All parameter values (actor, critic, targets) of member 0, flattened.
-    pub fn parameters(&self) -> Vec<f32> {
-        self.member_parameters(0)
-    }
-
-    /// [`parameters`](Self::parameters) of member `member`.
-    pub fn member_parameters(&self, member: usize) -> Vec<f32> {
-        let s = self.members();
-        let (actor, critic, target_actor, target_critic) = self.modules();
-        let mut v = crate::checkpoint::member_values(&actor, member, s);
-        v.extend(crate::checkpoint::member_values(&critic, member, s));
-        v.extend(crate::checkpoint::member_values(&target_actor, member, s));
-        v.extend(crate::checkpoint::member_values(&target_critic, member, s));
-        v
-    }
-}
-
-policy_files_via_fields!(
-    Ddpg,
-    DdpgConfig,
-    StackedMlp,
-    DDPG_POLICY,
-    "DDPG",
-    extra = |d: &Ddpg, m: usize| Some(d.last_actor_loss[m])
-);
-
-impl OffPolicy for Ddpg {
-    fn core(&self) -> &Core {
-        &self.core
-    }
-
-    fn core_mut(&mut self) -> &mut Core {
-        &mut self.core
-    }
-
-    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-        let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
+    fn act(&mut self, core: &mut Core, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let (s, o, a) = (core.len(), core.obs_dim, core.act_dim);
         let mut act = std::mem::take(&mut self.act);
         match &mut self.fused {
             Some(f) => {
@@ -553,16 +398,11 @@ impl OffPolicy for Ddpg {
                 f.act(obs, &mut act);
             }
             None => {
-                act = host3(
-                    self.actor
-                        .valid()
-                        .forward(tensor3(obs, s, 1, o, &self.core.inner))
-                        .tanh(),
-                )
+                act = host3(self.actor.valid().forward(tensor3(obs, s, 1, o, &core.inner)).tanh());
             }
         }
         let noise_std = self.config.noise_std as f32;
-        let members = self.core.members.iter_mut().zip(out.chunks_exact_mut(a));
+        let members = core.members.iter_mut().zip(out.chunks_exact_mut(a));
         for ((m, out), act) in members.zip(act.chunks_exact(a)) {
             for (d, &x) in out.iter_mut().zip(act) {
                 let noise = if deterministic {
@@ -576,16 +416,87 @@ impl OffPolicy for Ddpg {
         self.act = act;
     }
 
-    fn train(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        self.train_step()
+    fn update(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        if self.fused.is_some() {
+            self.update_fused(core)
+        } else {
+            self.update_autodiff(core)
+        }
+    }
+
+    fn actor(&self) -> StackedMlp {
+        match &self.fused {
+            None => self.actor.clone(),
+            Some(f) => self.actor.clone().with_host(&f.actor),
+        }
+    }
+
+    fn set_actor(&mut self, actor: StackedMlp) {
+        if let Some(f) = &mut self.fused {
+            f.actor = actor.to_host();
+        }
+        self.actor = actor;
+    }
+
+    fn header_extra(&self, member: usize) -> Option<f64> {
+        Some(self.last_actor_loss[member])
+    }
+
+    /// The critics, both targets and the two optimizer states.
+    fn write_networks(&self, w: &mut Writer, member: usize, members: usize) {
+        let (_, critic, target_actor, target_critic) = self.modules();
+        w.member_module(&critic, member, members);
+        w.member_module(&target_actor, member, members);
+        w.member_module(&target_critic, member, members);
+        self.opt_actor.write_member(w, member, members);
+        self.opt_critic.write_member(w, member, members);
+    }
+
+    fn read_header(r: &mut Reader, tag: &[u8]) -> Result<Header<DdpgConfig>, RlError> {
+        match tag {
+            legacy::DDPG_POSITIONAL => legacy::ddpg_header(r, false),
+            legacy::DDPG2_POSITIONAL => legacy::ddpg_header(r, true),
+            _ => r.json(),
+        }
+    }
+
+    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError> {
+        let (device, inner) = (&core.device, &core.inner);
+        let (critic, critic_ids) = read_stacked(readers, self.critic.clone(), device)?;
+        let (target_actor, _) = read_stacked(readers, self.target_actor.clone(), inner)?;
+        let (target_critic, _) = read_stacked(readers, self.target_critic.clone(), inner)?;
+        (self.critic, self.target_actor, self.target_critic) = (critic, target_actor, target_critic);
+        [self.opt_actor, self.opt_critic] = legacy::read_optimizers(readers, tag == DDPG_V3, &[&actor_ids, &critic_ids])?
+            .try_into()
+            .expect("two optimizers");
+        Ok(())
+    }
+
+    /// The header's last actor loss (none in the first format: 0).
+    fn read_tail(&mut self, _: &mut Reader, _: &Core, member: usize, _: &[u8], header: &Header<DdpgConfig>) -> Result<(), RlError> {
+        self.last_actor_loss[member] = header.last_actor_loss.unwrap_or(0.0);
+        Ok(())
+    }
+
+    fn loaded(&mut self) {
+        self.refresh_fused();
+    }
+
+    /// Actor, critics, target actor, target critics.
+    fn member_parameters(&self, member: usize, members: usize) -> Vec<f32> {
+        let (actor, critic, target_actor, target_critic) = self.modules();
+        let mut v = crate::checkpoint::member_values(&actor, member, members);
+        v.extend(crate::checkpoint::member_values(&critic, member, members));
+        v.extend(crate::checkpoint::member_values(&target_actor, member, members));
+        v.extend(crate::checkpoint::member_values(&target_critic, member, members));
+        v
     }
 }
-
-population_via_core!(Ddpg);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Backend;
     use crate::{Population, Transition};
     use rand::{Rng, SeedableRng};
 
@@ -644,14 +555,14 @@ mod tests {
             let mut auto = filled(UpdatePath::Autodiff, td3);
             let mut fused = filled(UpdatePath::Fused, td3);
             for round in 0..4 {
-                fused.actor = auto.actor.clone();
-                fused.critic = auto.critic.clone();
-                fused.target_actor = auto.target_actor.clone();
-                fused.target_critic = auto.target_critic.clone();
-                (fused.opt_actor, fused.opt_critic) = (auto.opt_actor.clone(), auto.opt_critic.clone());
+                fused.learner.actor = auto.learner.actor.clone();
+                fused.learner.critic = auto.learner.critic.clone();
+                fused.learner.target_actor = auto.learner.target_actor.clone();
+                fused.learner.target_critic = auto.learner.target_critic.clone();
+                (fused.learner.opt_actor, fused.learner.opt_critic) = (auto.learner.opt_actor.clone(), auto.learner.opt_critic.clone());
                 fused.core = auto.core.clone();
-                fused.last_actor_loss = auto.last_actor_loss.clone();
-                fused.refresh_fused();
+                fused.learner.last_actor_loss = auto.learner.last_actor_loss.clone();
+                fused.learner.refresh_fused();
                 let want = auto.train_step().unwrap();
                 let got = fused.train_step().unwrap();
                 for (g, w) in got.iter().zip(&want) {
@@ -660,8 +571,8 @@ mod tests {
                     }
                 }
                 for (opt_f, opt_a, name) in [
-                    (&fused.opt_critic, &auto.opt_critic, "critic"),
-                    (&fused.opt_actor, &auto.opt_actor, "actor"),
+                    (&fused.learner.opt_critic, &auto.learner.opt_critic, "critic"),
+                    (&fused.learner.opt_actor, &auto.learner.opt_actor, "actor"),
                 ] {
                     assert_eq!(opt_f.last_grads.len(), opt_a.last_grads.len(), "{name}");
                     for (j, (g, w)) in opt_f.last_grads.iter().zip(&opt_a.last_grads).enumerate() {
@@ -669,24 +580,24 @@ mod tests {
                     }
                 }
                 // The targets moved alike.
-                let (_, _, ta, tc) = fused.modules();
+                let (_, _, ta, tc) = fused.learner.modules();
                 for (f, a, what) in [
-                    (crate::nets::module_values(&ta), crate::nets::module_values(&auto.target_actor), "target actor"),
-                    (crate::nets::module_values(&tc), crate::nets::module_values(&auto.target_critic), "target critic"),
+                    (crate::nets::module_values(&ta), crate::nets::module_values(&auto.learner.target_actor), "target actor"),
+                    (crate::nets::module_values(&tc), crate::nets::module_values(&auto.learner.target_critic), "target critic"),
                 ] {
                     for (x, y) in f.iter().zip(&a) {
                         assert_close(x, y, what);
                     }
                 }
             }
-            fused.actor = auto.actor.clone();
-            fused.refresh_fused();
+            fused.learner.actor = auto.learner.actor.clone();
+            fused.learner.refresh_fused();
             let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
             for deterministic in [true, false] {
                 let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
                 let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
-                fused.act_members(&obs, deterministic, &mut x);
-                auto.act_members(&obs, deterministic, &mut y);
+                fused.learner.act(&mut fused.core, &obs, deterministic, &mut x);
+                auto.learner.act(&mut auto.core, &obs, deterministic, &mut y);
                 assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
                 (fused.core.members, auto.core.members) = (mf, ma);
             }

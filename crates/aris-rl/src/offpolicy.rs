@@ -7,19 +7,20 @@
 //! Nothing couples two members: each samples its own buffer with its own generator, and the
 //! stacked tensors only carry the members side by side.
 
-use crate::adam::Adam;
 use crate::backend::Backend;
 use crate::checkpoint::Reader;
 use crate::error::RlError;
 use crate::nets::tensor3;
 use crate::replay::{Batch, Replay};
+use crate::UpdateMetrics;
+use crate::checkpoint::Writer;
 use crate::train::Transition;
 use burn::tensor::{Device, Tensor};
 use rand_chacha::ChaCha8Rng;
 
 /// One member's own state.
 #[derive(Debug, Clone)]
-pub(crate) struct Member {
+pub struct Member {
     /// Its seed (networks, exploration, sampling; its training episodes' fading).
     pub seed: u64,
     /// Its replay buffer.
@@ -48,7 +49,7 @@ pub(crate) struct StackedBatch {
 
 /// The shared core of an off-policy population.
 #[derive(Debug, Clone)]
-pub(crate) struct Core {
+pub struct Core {
     pub members: Vec<Member>,
     pub obs_dim: usize,
     pub act_dim: usize,
@@ -66,7 +67,7 @@ pub(crate) struct Core {
 impl Core {
     /// Members with the given seeds, each with an empty buffer built by `replay` and the
     /// generator `ChaCha8Rng::seed_from_u64(seed)`.
-    pub fn new(
+    pub(crate) fn new(
         obs_dim: usize,
         act_dim: usize,
         seeds: &[u64],
@@ -102,27 +103,27 @@ impl Core {
     }
 
     /// Members.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.members.len()
     }
 
     /// Environment steps (every member observes one per step).
-    pub fn steps(&self) -> u64 {
+    pub(crate) fn steps(&self) -> u64 {
         self.members[0].steps
     }
 
     /// Whether actions are still the warm-up's random ones (exploring).
-    pub fn warming_up(&self) -> bool {
+    pub(crate) fn warming_up(&self) -> bool {
         self.steps() < self.learning_starts
     }
 
     /// Whether the next update may run: warm-up over and every buffer holds a minibatch.
-    pub fn ready(&self) -> bool {
+    pub(crate) fn ready(&self) -> bool {
         !self.warming_up() && self.members.iter().all(|m| m.replay.len() >= self.batch_size)
     }
 
     /// Stores member `i`'s transition.
-    pub fn store(&mut self, i: usize, t: Transition<'_>) {
+    pub(crate) fn store(&mut self, i: usize, t: Transition<'_>) {
         let m = &mut self.members[i];
         m.replay
             .push(t.obs, t.action, t.reward as f32, t.next_obs, t.terminated);
@@ -132,7 +133,7 @@ impl Core {
     /// Every member samples its minibatch with its own generator, then `draw(member)` draws
     /// whatever noise the algorithm needs from the same generator (in this order, as a single
     /// agent draws them). Returns the stacked tensors.
-    pub fn sample(&mut self, draw: impl FnMut(usize, &mut ChaCha8Rng)) -> StackedBatch {
+    pub(crate) fn sample(&mut self, draw: impl FnMut(usize, &mut ChaCha8Rng)) -> StackedBatch {
         self.sample_host(draw);
         let b = self.batch_size;
         let s = self.members.len();
@@ -157,7 +158,7 @@ impl Core {
 
     /// [`sample`](Self::sample) without the tensors: each member's minibatch stays in its
     /// [`Member::batch`].
-    pub fn sample_host(&mut self, mut draw: impl FnMut(usize, &mut ChaCha8Rng)) {
+    pub(crate) fn sample_host(&mut self, mut draw: impl FnMut(usize, &mut ChaCha8Rng)) {
         let b = self.batch_size;
         for (i, m) in self.members.iter_mut().enumerate() {
             m.replay.sample(b, &mut m.rng, &mut m.batch);
@@ -167,7 +168,7 @@ impl Core {
 
     /// Sets each member's sampled rows' priorities from its TD errors (`td` is
     /// `members × batch`, member-major); uniform buffers ignore it.
-    pub fn update_priorities(&mut self, td: &[f32]) {
+    pub(crate) fn update_priorities(&mut self, td: &[f32]) {
         let b = self.batch_size;
         for (m, td) in self.members.iter_mut().zip(td.chunks_exact(b)) {
             m.replay.update_priorities(&m.batch.indices, td);
@@ -175,7 +176,7 @@ impl Core {
     }
 
     /// A tensor `[members, 1, 1]` of one value per member.
-    pub fn per_member(&self, values: &[f32], device: &Device) -> Tensor<3> {
+    pub(crate) fn per_member(&self, values: &[f32], device: &Device) -> Tensor<3> {
         tensor3(values, values.len(), 1, 1, device)
     }
 }
@@ -257,39 +258,16 @@ pub(crate) fn check_members<H, K: PartialEq>(
     }
 }
 
-/// Reads one optimizer state per entry of `ids` from every member's checkpoint and stacks
-/// them: [`Adam`]'s own format (`own`), or burn's optimizer records of the earlier formats,
-/// whose states are keyed by the parameter ids each member's modules were stored with.
-pub(crate) fn read_optimizers(readers: &mut [Reader], own: bool, ids: &[&Vec<Vec<u64>>]) -> Result<Vec<Adam>, RlError> {
-    let mut out = Vec::with_capacity(ids.len());
-    for ids in ids {
-        out.push(if own {
-            Adam::read_members(readers)?
-        } else {
-            let parts = readers
-                .iter_mut()
-                .zip(ids.iter())
-                .map(|(r, ids)| {
-                    let bytes = r.bytes()?;
-                    Adam::parts_from_burn_record(bytes, ids, r)
-                })
-                .collect::<Result<Vec<_>, RlError>>()?;
-            Adam::stack(parts, readers[0].path().to_string())?
-        });
-    }
-    Ok(out)
-}
-
 impl Core {
     /// Restores member `i`'s replay, generator and counters read from its checkpoint.
-    pub fn restore(&mut self, i: usize, replay: Replay, rng: ChaCha8Rng, steps: u64, episodes: u64) {
+    pub(crate) fn restore(&mut self, i: usize, replay: Replay, rng: ChaCha8Rng, steps: u64, episodes: u64) {
         let m = &mut self.members[i];
         (m.replay, m.rng, m.steps, m.episodes) = (replay, rng, steps, episodes);
     }
 
     /// Member `member`'s share of a stacked module, as a stack of one on this core's autodiff
     /// device (for a member's policy alone).
-    pub fn slice<M: burn::module::Module>(&self, m: &M, member: usize, device: &Device) -> M {
+    pub(crate) fn slice<M: burn::module::Module>(&self, m: &M, member: usize, device: &Device) -> M {
         m.clone().map(&mut crate::checkpoint::SliceMember {
             member,
             members: self.len(),
@@ -303,7 +281,7 @@ impl Core {
 /// its last actor loss (what a delayed actor update reports in between); SAC's files have none.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct Header<C> {
+pub struct Header<C> {
     pub config: C,
     pub seed: u64,
     pub obs_dim: usize,
@@ -315,259 +293,349 @@ pub(crate) struct Header<C> {
     pub last_actor_loss: Option<f64>,
 }
 
-/// What the shared checkpoint code needs of a learner's configuration.
-pub(crate) trait LearnerConfig: Clone + serde::Serialize + serde::de::DeserializeOwned {
+/// What [`OffPolicy`] needs of a learner's configuration.
+pub trait LearnerConfig: Clone + PartialEq + std::fmt::Debug + serde::Serialize + serde::de::DeserializeOwned {
+    /// The seed (member 0's in a population's configuration).
+    fn seed(&self) -> u64;
     /// This configuration with `seed`.
     fn with_seed(&self, seed: u64) -> Self;
     /// This configuration for a policy alone: a replay of one minibatch (it is never trained).
     fn for_policy(&self) -> Self;
+    /// This configuration as a checkpoint's population is first built with, before its state
+    /// is read (SAC: a uniform replay, which the checkpoint's then replaces).
+    fn for_loading(&self) -> Self {
+        self.clone()
+    }
+    /// Minibatch size.
+    fn batch_size(&self) -> usize;
+    /// Steps of warm-up before learning starts.
+    fn learning_starts(&self) -> u64;
+    /// Checks every field.
+    fn validate(&self) -> Result<(), RlError>;
+    /// One member's empty replay buffer.
+    fn replay(&self, obs_dim: usize, act_dim: usize) -> Replay;
 }
 
-/// An off-policy learner whose members' policies go to and come from policy files (the
-/// header and the actor alone), shared by SAC and DDPG.
-pub(crate) trait PolicyFiles: OffPolicy + Sized {
+/// One off-policy algorithm on an [`OffPolicy`] core: its networks, optimizers and losses, and
+/// its part of a member's checkpoint. The core owns the members' replay, generators, warm-up,
+/// update gate and counters.
+pub trait Learner: Sized {
+    /// The hyperparameters.
     type Config: LearnerConfig;
+    /// The stacked actor (what a policy file holds).
     type Actor: burn::module::Module;
-    /// The policy file's tag, and the learner's name in its errors.
-    const POLICY_TAG: &'static [u8];
+    /// The algorithm's name in errors.
     const NAME: &'static str;
-    /// A population with these seeds (the learner's constructor).
-    fn build(
-        obs_dim: usize,
-        act_dim: usize,
-        config: Self::Config,
-        seeds: &[u64],
-        backend: Backend,
-    ) -> Result<Self, RlError>;
+    /// The tag of this version's checkpoints.
+    const TAG: &'static [u8];
+    /// Every checkpoint tag the reader accepts (this version's and the earlier formats').
+    const TAGS: &'static [&'static [u8]];
+    /// The tag of a policy file.
+    const POLICY_TAG: &'static [u8];
+
+    /// The networks of `core`'s members, each drawn from its member's seed.
+    fn build(core: &mut Core, config: Self::Config) -> Self;
     /// The configuration (its seed is member 0's).
-    fn learner_config(&self) -> &Self::Config;
+    fn config(&self) -> &Self::Config;
+    /// Member `member`'s warm-up action (uniform in [−1, 1] unless the learner says otherwise).
+    fn warm_up(&mut self, core: &mut Core, member: usize, out: &mut [f32]) {
+        crate::train::uniform_action(&mut core.members[member].rng, out);
+    }
+    /// Every member's action from its policy once warm-up is over (or deterministic): `obs`
+    /// is `members × obs_dim`, `out` `members × act_dim`, lengths checked.
+    fn act(&mut self, core: &mut Core, obs: &[f32], deterministic: bool, out: &mut [f32]);
+    /// One gradient update of every member; member i's metrics at index i.
+    fn update(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError>;
+    /// Called after member `member`'s episode counter advanced.
+    fn episode_ended(&mut self, _core: &mut Core, _member: usize) {}
+    /// The stacked actor with its current values.
+    fn actor(&self) -> Self::Actor;
     /// Replaces the stacked actor.
     fn set_actor(&mut self, actor: Self::Actor);
-    /// What the header carries beyond the core's counters (DDPG's last actor loss).
+    /// What a member's header carries beyond the core's counters (DDPG's last actor loss).
     fn header_extra(&self, _member: usize) -> Option<f64> {
         None
     }
-    /// The stacked actor with its current values.
-    fn actor(&self) -> Self::Actor;
+    /// Writes member `member`'s networks but the actor, and its optimizer states: what a
+    /// checkpoint holds between the actor and the replay.
+    fn write_networks(&self, w: &mut Writer, member: usize, members: usize);
+    /// Writes what a checkpoint holds after the replay.
+    fn write_tail(&self, _w: &mut Writer, _member: usize) {}
+    /// The header of a checkpoint of tag `tag` (the earlier formats' are read by
+    /// [`crate::legacy`]).
+    fn read_header(r: &mut Reader, tag: &[u8]) -> Result<Header<Self::Config>, RlError>;
+    /// Reads every member's [`write_networks`](Self::write_networks) (or an earlier format's,
+    /// by `tag`), stacked; `actor_ids` are each member's actor parameter ids as stored (the
+    /// earlier formats key their optimizer states by them).
+    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError>;
+    /// Reads member `member`'s [`write_tail`](Self::write_tail) (its replay already restored
+    /// into `core`), and whatever its header says of the learner.
+    fn read_tail(&mut self, r: &mut Reader, core: &Core, member: usize, tag: &[u8], header: &Header<Self::Config>) -> Result<(), RlError>;
+    /// Called once a checkpoint's state is all read.
+    fn loaded(&mut self) {}
+    /// Every float parameter of member `member`, flattened (for tests comparing runs).
+    fn member_parameters(&self, member: usize, members: usize) -> Vec<f32>;
+}
+
+/// An off-policy learner L (SAC, DDPG) as a population of S members on one shared [`Core`],
+/// as Stable-Baselines3's `OffPolicyAlgorithm` serves its learners. [`Sac`](crate::Sac) and
+/// [`Ddpg`](crate::Ddpg) are this type.
+pub struct OffPolicy<L: Learner> {
+    pub(crate) core: Core,
+    pub(crate) learner: L,
+}
+
+impl<L: Learner> std::fmt::Debug for OffPolicy<L> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OffPolicy")
+            .field("algorithm", &L::NAME)
+            .field("config", self.learner.config())
+            .field("members", &self.core.len())
+            .field("steps", &self.core.steps())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<L: Learner> OffPolicy<L> {
+    /// A fresh agent for the given dimensions on a CPU backend (a population of one, seeded by
+    /// `config`'s seed).
+    pub fn new(obs_dim: usize, act_dim: usize, config: L::Config, backend: Backend) -> Result<Self, RlError> {
+        let seed = config.seed();
+        Self::population(obs_dim, act_dim, config, &[seed], backend)
+    }
+
+    /// A population of `seeds.len()` fresh agents with the same hyperparameters; member i is
+    /// seeded by `seeds[i]` (its networks, exploration and sampling), exactly as `new` with
+    /// the configuration's seed `seeds[i]` seeds a single agent.
+    pub fn population(
+        obs_dim: usize,
+        act_dim: usize,
+        config: L::Config,
+        seeds: &[u64],
+        backend: Backend,
+    ) -> Result<Self, RlError> {
+        config.validate()?;
+        let mut core = Core::new(
+            obs_dim,
+            act_dim,
+            seeds,
+            config.batch_size(),
+            config.learning_starts(),
+            || config.replay(obs_dim, act_dim),
+            backend,
+        )?;
+        let learner = L::build(&mut core, config.with_seed(seeds[0]));
+        Ok(Self { core, learner })
+    }
+
+    /// The configuration (its seed is member 0's).
+    pub fn config(&self) -> &L::Config {
+        self.learner.config()
+    }
+
+    /// Members of the population.
+    pub fn members(&self) -> usize {
+        self.core.len()
+    }
+
+    /// Each member's seed.
+    pub fn seeds(&self) -> Vec<u64> {
+        self.core.members.iter().map(|m| m.seed).collect()
+    }
+
+    /// Member 0's replay buffer.
+    pub fn replay(&self) -> &Replay {
+        &self.core.members[0].replay
+    }
+
+    /// Gradient updates done.
+    pub fn updates(&self) -> u64 {
+        self.core.updates
+    }
+
+    /// One gradient step of every member, each from its own sampled minibatch; member i's
+    /// metrics at index i.
+    pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
+        self.learner.update(&mut self.core)
+    }
+
+    /// All float parameters of member 0 (for tests comparing two runs bit for bit).
+    pub fn parameters(&self) -> Vec<f32> {
+        self.member_parameters(0)
+    }
+
+    /// [`parameters`](Self::parameters) of member `member`.
+    pub fn member_parameters(&self, member: usize) -> Vec<f32> {
+        self.learner.member_parameters(member, self.core.len())
+    }
 
     /// Member `member`'s header: the configuration with its seed, and its counters.
-    fn header(&self, member: usize) -> Header<Self::Config> {
-        let (core, m) = (self.core(), &self.core().members[member]);
+    fn header(&self, member: usize) -> Header<L::Config> {
+        let (core, m) = (&self.core, &self.core.members[member]);
         Header {
-            config: self.learner_config().with_seed(m.seed),
+            config: self.learner.config().with_seed(m.seed),
             seed: m.seed,
             obs_dim: core.obs_dim,
             act_dim: core.act_dim,
             steps: m.steps,
             episodes: m.episodes,
             updates: core.updates,
-            last_actor_loss: self.header_extra(member),
+            last_actor_loss: self.learner.header_extra(member),
         }
+    }
+
+    /// Writes everything member `member` needs to resume exactly, as a single agent's
+    /// checkpoint: the tag, its header (configuration with its seed, counters), its generator,
+    /// its actor, the learner's other networks and optimizer states, its replay (with the
+    /// priorities and the sum tree), and what the learner keeps after it. Atomic (temporary
+    /// file, then rename).
+    pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
+        let s = self.core.len();
+        let mut w = crate::checkpoint::Writer::new();
+        w.bytes(L::TAG);
+        w.json(&self.header(member));
+        w.rng(&self.core.members[member].rng);
+        w.member_module(&self.learner.actor(), member, s);
+        self.learner.write_networks(&mut w, member, s);
+        self.core.members[member].replay.write(&mut w);
+        self.learner.write_tail(&mut w, member);
+        w.save(path)
+    }
+
+    /// Writes everything member 0 needs to resume exactly (see
+    /// [`save_member`](Self::save_member)).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
+        self.save_member(0, path)
+    }
+
+    /// Restores a population from one checkpoint per member (written by
+    /// [`save_member`](Self::save_member), or by a single agent of an earlier format), in
+    /// member order. The members must share every hyperparameter but the seed, and their step
+    /// and update counts.
+    pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
+        let (mut readers, tag) = open_members(paths, L::TAGS)?;
+        let (headers, rngs) = read_headers(&mut readers, |r| L::read_header(r, &tag))?;
+        check_members(&headers, &readers, |h| {
+            (h.config.with_seed(0), h.obs_dim, h.act_dim, h.steps, h.updates)
+        })?;
+        let first = &headers[0];
+        let seeds: Vec<u64> = headers.iter().map(|h| h.seed).collect();
+        let config = first.config.with_seed(first.seed).for_loading();
+        let mut agent = Self::population(first.obs_dim, first.act_dim, config, &seeds, backend)?;
+        let device = agent.core.device.clone();
+        let (actor, actor_ids) = crate::checkpoint::read_stacked(&mut readers, agent.learner.actor(), &device)?;
+        agent.learner.set_actor(actor);
+        agent.learner.read_networks(&mut readers, &tag, actor_ids, &agent.core)?;
+        for (i, r) in readers.iter_mut().enumerate() {
+            let replay = Replay::read(r)?;
+            let h = &headers[i];
+            agent.core.restore(i, replay, rngs[i].clone(), h.steps, h.episodes);
+            agent.learner.read_tail(r, &agent.core, i, &tag, h)?;
+        }
+        agent.core.updates = first.updates;
+        agent.learner.loaded();
+        Ok(agent)
+    }
+
+    /// Restores an agent saved by [`save`](Self::save), a population of one (see
+    /// [`load_population`](Self::load_population) for the formats it reads).
+    pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        Self::load_population(&[path], backend)
     }
 
     /// A population of one for a member's policy alone: the member's configuration and
     /// counters, a replay of one minibatch; the caller sets the actor.
-    fn policy_shell(h: &Header<Self::Config>, backend: Backend) -> Result<Self, RlError> {
-        let mut one = Self::build(h.obs_dim, h.act_dim, h.config.for_policy(), &[h.seed], backend)?;
-        let m = &mut one.core_mut().members[0];
+    fn policy_shell(h: &Header<L::Config>, backend: Backend) -> Result<Self, RlError> {
+        let mut one = Self::population(h.obs_dim, h.act_dim, h.config.for_policy(), &[h.seed], backend)?;
+        let m = &mut one.core.members[0];
         (m.steps, m.episodes) = (h.steps, h.episodes);
         Ok(one)
     }
 
-    /// A checkpoint of member `member` begun: `tag`, its header, its generator and its actor;
-    /// the learner writes the rest.
-    fn checkpoint_writer(&self, tag: &[u8], member: usize) -> crate::checkpoint::Writer {
+    /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
+    /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
+    /// Atomic.
+    pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
         let mut w = crate::checkpoint::Writer::new();
-        w.bytes(tag);
+        w.bytes(L::POLICY_TAG);
         w.json(&self.header(member));
-        w.rng(&self.core().members[member].rng);
-        w.member_module(&self.actor(), member, self.core().len());
-        w
-    }
-
-    /// Writes member `member`'s policy file, atomically.
-    fn write_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let mut w = crate::checkpoint::Writer::new();
-        w.bytes(Self::POLICY_TAG);
-        w.json(&self.header(member));
-        w.member_module(&self.actor(), member, self.core().len());
+        w.member_module(&self.learner.actor(), member, self.core.len());
         w.save(path)
     }
 
-    /// Reads a policy file of [`write_policy`](Self::write_policy).
-    fn read_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-        let (mut r, h) = open_policy::<Header<Self::Config>>(path, Self::POLICY_TAG, Self::NAME)?;
+    /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and so
+    /// every deterministic action) is the saved member's; it cannot resume training.
+    pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
+        let (mut r, h) = open_policy::<Header<L::Config>>(path, L::POLICY_TAG, L::NAME)?;
         let mut one = Self::policy_shell(&h, backend)?;
-        let device = one.core().device.clone();
-        let actor = r.module(one.actor(), &device)?;
-        one.set_actor(actor);
+        let device = one.core.device.clone();
+        let actor = r.module(one.learner.actor(), &device)?;
+        one.learner.set_actor(actor);
         Ok(one)
     }
 
-    /// Member `member` alone, for acting: its actor and counters, no optimizer state.
-    fn policy_of(&self, member: usize) -> Result<Self, RlError> {
-        let mut one = Self::policy_shell(&self.header(member), self.core().backend)?;
-        let device = one.core().device.clone();
-        let actor = self.core().slice(&self.actor(), member, &device);
-        one.set_actor(actor);
+    /// Member `member` alone, for acting (deterministic evaluation): its actor and its
+    /// counters, an empty replay of one minibatch, no optimizer state. Not a checkpoint to
+    /// resume from.
+    pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
+        let mut one = Self::policy_shell(&self.header(member), self.core.backend)?;
+        let device = one.core.device.clone();
+        let actor = self.core.slice(&self.learner.actor(), member, &device);
+        one.learner.set_actor(actor);
         Ok(one)
     }
 }
 
-/// [`LearnerConfig`] for a configuration with `seed`, `batch_size` and `buffer_size` fields,
-/// [`PolicyFiles`] for its learner, whose `config` and `actor` fields and `population`
-/// constructor it uses (`extra` gives the header's last actor loss where the learner has one),
-/// and the learner's public `save`, `load`, `save_policy`, `load_policy` and `member_policy`.
-macro_rules! policy_files_via_fields {
-    ($learner:ident, $config:ident, $actor:ty, $tag:expr, $name:literal $(, extra = $extra:expr)?) => {
-        impl $crate::offpolicy::LearnerConfig for $config {
-            fn with_seed(&self, seed: u64) -> Self {
-                $config { seed, ..self.clone() }
-            }
-            fn for_policy(&self) -> Self {
-                $config { buffer_size: self.batch_size, ..self.clone() }
-            }
-        }
-
-        impl $crate::offpolicy::PolicyFiles for $learner {
-            type Config = $config;
-            type Actor = $actor;
-            const POLICY_TAG: &'static [u8] = $tag;
-            const NAME: &'static str = $name;
-            fn build(o: usize, a: usize, c: $config, seeds: &[u64], backend: Backend) -> Result<Self, RlError> {
-                $learner::population(o, a, c, seeds, backend)
-            }
-            fn learner_config(&self) -> &$config {
-                &self.config
-            }
-            fn actor(&self) -> $actor {
-                self.actor_module()
-            }
-            fn set_actor(&mut self, actor: $actor) {
-                $learner::set_actor(self, actor)
-            }
-            $(fn header_extra(&self, member: usize) -> Option<f64> {
-                ($extra)(self, member)
-            })?
-        }
-
-        impl $learner {
-            /// Writes everything member 0 needs to resume exactly (see
-            /// [`save_member`](Self::save_member)).
-            pub fn save(&self, path: &std::path::Path) -> Result<(), RlError> {
-                self.save_member(0, path)
-            }
-
-            /// Restores an agent saved by [`save`](Self::save), a population of one (see
-            /// [`load_population`](Self::load_population) for the formats it reads).
-            pub fn load(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-                Self::load_population(&[path], backend)
-            }
-
-            /// Writes member `member`'s policy alone (a policy file: the header and the actor, no
-            /// critics, optimizers or replay): what deterministic evaluation needs, a few hundred KB.
-            pub fn save_policy(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-                $crate::offpolicy::PolicyFiles::write_policy(self, member, path)
-            }
-
-            /// Reads a policy file of [`save_policy`](Self::save_policy): an agent whose actor (and
-            /// so every deterministic action) is the saved member's; it cannot resume training.
-            pub fn load_policy(path: &std::path::Path, backend: Backend) -> Result<Self, RlError> {
-                <Self as $crate::offpolicy::PolicyFiles>::read_policy(path, backend)
-            }
-
-            /// Member `member` alone, for acting (deterministic evaluation): its actor and its
-            /// counters, an empty replay of one minibatch, no optimizer state. Not a checkpoint to
-            /// resume from.
-            pub fn member_policy(&self, member: usize) -> Result<Self, RlError> {
-                $crate::offpolicy::PolicyFiles::policy_of(self, member)
-            }
-        }
-    };
-}
-pub(crate) use policy_files_via_fields;
-
-/// An off-policy population on a [`Core`]: what [`population_via_core!`] needs to implement
-/// [`Population`](crate::Population) for it (the length checks, the warm-up, the update gate and
-/// the counters are the core's).
-pub(crate) trait OffPolicy {
-    /// The shared core.
-    fn core(&self) -> &Core;
-    /// The shared core, mutably.
-    fn core_mut(&mut self) -> &mut Core;
-    /// Member `member`'s warm-up action (uniform in [-1, 1] unless the learner says otherwise).
-    fn warm_up(&mut self, member: usize, out: &mut [f32]) {
-        crate::train::uniform_action(&mut self.core_mut().members[member].rng, out);
+impl<L: Learner> crate::Population for OffPolicy<L> {
+    fn members(&self) -> usize {
+        self.core.len()
     }
-    /// Every member's action from its policy once warm-up is over (or deterministic):
-    /// `obs` is `members × obs_dim`, `out` `members × act_dim`, lengths checked.
-    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]);
-    /// One gradient update of every member; member i's metrics at index i.
-    fn train(&mut self) -> Result<Vec<crate::UpdateMetrics>, RlError>;
-    /// Called after member `member`'s episode counter advanced.
-    fn episode_ended(&mut self, _member: usize) {}
-}
-
-/// `Population` for an [`OffPolicy`] learner.
-macro_rules! population_via_core {
-    ($t:ty) => {
-        impl $crate::Population for $t {
-            fn members(&self) -> usize {
-                $crate::offpolicy::OffPolicy::core(self).len()
+    fn member_obs_dim(&self) -> usize {
+        self.core.obs_dim
+    }
+    fn member_act_dim(&self) -> usize {
+        self.core.act_dim
+    }
+    fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), RlError> {
+        let core = &self.core;
+        let (s, o, a) = (core.len(), core.obs_dim, core.act_dim);
+        let what = if s == 1 { "observation" } else { "observations" };
+        crate::train::check_length(what, obs.len(), s * o)?;
+        crate::train::check_length("action buffer", out.len(), s * a)?;
+        if !deterministic && core.warming_up() {
+            for (i, out) in out.chunks_exact_mut(a).enumerate() {
+                self.learner.warm_up(&mut self.core, i, out);
             }
-            fn member_obs_dim(&self) -> usize {
-                $crate::offpolicy::OffPolicy::core(self).obs_dim
-            }
-            fn member_act_dim(&self) -> usize {
-                $crate::offpolicy::OffPolicy::core(self).act_dim
-            }
-            fn act_all(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) -> Result<(), $crate::RlError> {
-                use $crate::offpolicy::OffPolicy;
-                let core = self.core();
-                let (s, o, a) = (core.len(), core.obs_dim, core.act_dim);
-                let what = if s == 1 { "observation" } else { "observations" };
-                $crate::train::check_length(what, obs.len(), s * o)?;
-                $crate::train::check_length("action buffer", out.len(), s * a)?;
-                if !deterministic && core.warming_up() {
-                    for (i, out) in out.chunks_exact_mut(a).enumerate() {
-                        self.warm_up(i, out);
-                    }
-                } else {
-                    self.act_members(obs, deterministic, out);
-                }
-                Ok(())
-            }
-            fn observe_member(&mut self, member: usize, t: $crate::Transition<'_>) -> Result<(), $crate::RlError> {
-                let core = $crate::offpolicy::OffPolicy::core_mut(self);
-                $crate::train::check_transition(&t, core.obs_dim, core.act_dim)?;
-                core.store(member, t);
-                Ok(())
-            }
-            fn update_all(&mut self, out: &mut [$crate::UpdateMetrics]) -> Result<bool, $crate::RlError> {
-                use $crate::offpolicy::OffPolicy;
-                if !self.core().ready() {
-                    return Ok(false);
-                }
-                for (o, m) in out.iter_mut().zip(self.train()?) {
-                    *o = m;
-                }
-                Ok(true)
-            }
-            fn population_steps(&self) -> u64 {
-                $crate::offpolicy::OffPolicy::core(self).steps()
-            }
-            fn member_episodes(&self, member: usize) -> u64 {
-                $crate::offpolicy::OffPolicy::core(self).members[member].episodes
-            }
-            fn end_member_episode(&mut self, member: usize) {
-                use $crate::offpolicy::OffPolicy;
-                self.core_mut().members[member].episodes += 1;
-                self.episode_ended(member);
-            }
+        } else {
+            self.learner.act(&mut self.core, obs, deterministic, out);
         }
-    };
+        Ok(())
+    }
+    fn observe_member(&mut self, member: usize, t: crate::Transition<'_>) -> Result<(), RlError> {
+        crate::train::check_transition(&t, self.core.obs_dim, self.core.act_dim)?;
+        self.core.store(member, t);
+        Ok(())
+    }
+    fn update_all(&mut self, out: &mut [UpdateMetrics]) -> Result<bool, RlError> {
+        if !self.core.ready() {
+            return Ok(false);
+        }
+        for (o, m) in out.iter_mut().zip(self.train_step()?) {
+            *o = m;
+        }
+        Ok(true)
+    }
+    fn population_steps(&self) -> u64 {
+        self.core.steps()
+    }
+    fn member_episodes(&self, member: usize) -> u64 {
+        self.core.members[member].episodes
+    }
+    fn end_member_episode(&mut self, member: usize) {
+        self.core.members[member].episodes += 1;
+        self.learner.episode_ended(&mut self.core, member);
+    }
 }
-pub(crate) use population_via_core;
 
 /// Reads every member's checkpoint header with `header` and the generator stored after it.
 pub(crate) fn read_headers<H>(
@@ -582,20 +650,3 @@ pub(crate) fn read_headers<H>(
     Ok((headers, rngs))
 }
 
-/// `Debug` for an [`OffPolicy`] learner with a `config` field: the configuration, the members
-/// and the steps.
-macro_rules! debug_via_core {
-    ($t:ty) => {
-        impl std::fmt::Debug for $t {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                use $crate::offpolicy::OffPolicy;
-                f.debug_struct(stringify!($t))
-                    .field("config", &self.config)
-                    .field("members", &self.core().len())
-                    .field("steps", &self.core().steps())
-                    .finish_non_exhaustive()
-            }
-        }
-    };
-}
-pub(crate) use debug_via_core;

@@ -1,15 +1,18 @@
 //! Soft actor-critic (Haarnoja et al. 2018) with automatic temperature, over a uniform or a
-//! prioritized replay buffer: SAC and the paper's SAC-PER are this one agent with a different
+//! prioritized replay buffer: SAC and the paper's SAC-PER are this one learner with a different
 //! [`Replay`].
 //!
-//! A [`Sac`] is a population of S members trained in lockstep (a single run is S = 1): every
-//! network, target, optimizer state and temperature has a leading member dimension, so each
-//! layer of all members is one batched matmul, while each member keeps its own replay buffer,
-//! generator and noise. Member i computes bit for bit what a single agent of seed i computes
-//! (`tests/population.rs`).
+//! A [`Sac`] is a population of S members trained in lockstep on the off-policy core (a single
+//! run is S = 1): every network, target, optimizer state and temperature has a leading member
+//! dimension, while each member keeps its own replay buffer, generator and noise. Member i
+//! computes bit for bit what a single agent of seed i computes (`tests/population.rs`).
+//!
+//! Read top to bottom: the configuration, the learner's state, one update (the fused path by
+//! default, `fused::sac`; burn's autodiff below), acting, and the learner's part of a
+//! checkpoint (the earlier formats' readers are in `legacy.rs`).
 
 use crate::adam::Adam;
-use crate::checkpoint::{Reader, read_stacked};
+use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
 use crate::fused::UpdatePath;
 use crate::fused::sac::{FusedSac, Optimizers, Rates};
@@ -17,13 +20,10 @@ use crate::nets::{
     Critics, Scalars, SquashedGaussian, host3, init_rng, module_values, soft_update, tensor3, with_values,
 };
 use crate::noise::Ar1Noise;
-use crate::offpolicy::{
-    Core, Header, OffPolicy, PolicyFiles, check_members, debug_via_core, host_values, open_members,
-    policy_files_via_fields, population_via_core, read_headers, read_optimizers,
-};
+use crate::offpolicy::{Core, Header, Learner, LearnerConfig, OffPolicy, host_values};
 use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
-use crate::{Backend, UpdateMetrics};
+use crate::UpdateMetrics;
 use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
@@ -85,54 +85,10 @@ pub struct SacConfig {
     pub seed: u64,
 }
 
-/// The tag of a SAC checkpoint whose configuration is a named-field header ([`SacHeader`]) and
-/// whose optimizer states are [`Adam`]'s. The earlier tags: `sac.json` (the same header, burn's
+/// The tag of a SAC checkpoint whose configuration is a named-field header and whose optimizer
+/// states are [`Adam`]'s. The earlier tags (`legacy.rs`): `sac.json` (the same header, burn's
 /// optimizer records) and `sac` (the fields by position).
 const SAC_V3: &[u8] = b"sac.v3";
-/// The tag of a policy file (the actor alone).
-const SAC_POLICY: &[u8] = b"sac.policy.v1";
-const SAC_JSON: &[u8] = b"sac.json";
-
-/// What a SAC checkpoint stores before the networks (the off-policy learners' header).
-type SacHeader = Header<SacConfig>;
-
-impl Header<SacConfig> {
-    /// The header of the first format (`sac`): nine floats, six integers, the widths and the
-    /// counters, by position.
-    fn read_positional(r: &mut Reader) -> Result<Self, RlError> {
-        let f = r.f64_array::<9>()?;
-        let u = r.u64_array::<6>()?;
-        let hidden = r.usizes()?;
-        let config = SacConfig {
-            lr_actor: f[0],
-            lr_critic: f[1],
-            lr_alpha: f[2],
-            gamma: f[3],
-            tau: f[4],
-            init_alpha: f[5],
-            log_std_range: (f[6], f[7]),
-            noise_correlation: 0.0,
-            update: UpdatePath::legacy(),
-            target_entropy: if f[8].is_nan() { None } else { Some(f[8]) },
-            batch_size: u[0] as usize,
-            buffer_size: u[1] as usize,
-            learning_starts: u[2],
-            seed: u[3],
-            hidden,
-            replay: ReplayKind::Uniform,
-        };
-        Ok(SacHeader {
-            config,
-            seed: u[3],
-            obs_dim: u[4] as usize,
-            act_dim: u[5] as usize,
-            steps: r.u64()?,
-            episodes: r.u64()?,
-            updates: r.u64()?,
-            last_actor_loss: None,
-        })
-    }
-}
 
 impl Default for SacConfig {
     fn default() -> Self {
@@ -194,10 +150,51 @@ impl SacConfig {
     }
 }
 
-/// The SAC agent: a population of [`members`](Sac::members) members (one for a single run).
-pub struct Sac {
+impl LearnerConfig for SacConfig {
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    fn with_seed(&self, seed: u64) -> Self {
+        SacConfig { seed, ..self.clone() }
+    }
+    fn for_policy(&self) -> Self {
+        SacConfig {
+            buffer_size: self.batch_size,
+            ..self.clone()
+        }
+    }
+    /// A uniform replay: the checkpoint's own buffer replaces it, and its kind sets `replay`.
+    fn for_loading(&self) -> Self {
+        SacConfig {
+            replay: ReplayKind::Uniform,
+            ..self.clone()
+        }
+    }
+    fn batch_size(&self) -> usize {
+        self.batch_size
+    }
+    fn learning_starts(&self) -> u64 {
+        self.learning_starts
+    }
+    fn validate(&self) -> Result<(), RlError> {
+        SacConfig::validate(self)
+    }
+    fn replay(&self, obs_dim: usize, act_dim: usize) -> Replay {
+        match self.replay {
+            ReplayKind::Uniform => Replay::uniform(self.buffer_size, obs_dim, act_dim),
+            ReplayKind::Prioritized(per) => Replay::prioritized(self.buffer_size, obs_dim, act_dim, per),
+        }
+    }
+}
+
+/// The SAC agent: a population of [`members`](OffPolicy::members) members (one for a single
+/// run) on the off-policy core.
+pub type Sac = OffPolicy<SacLearner>;
+
+/// SAC's networks, temperature, optimizers and noise for every member of a population (the
+/// learner of [`Sac`]).
+pub struct SacLearner {
     config: SacConfig,
-    core: Core,
     target_entropy: f64,
     actor: SquashedGaussian,
     critic: Critics,
@@ -212,87 +209,39 @@ pub struct Sac {
     eps_next: Vec<f32>,
     eps_now: Vec<f32>,
     /// On the fused path, the trained values (the modules above then hold the values they
-    /// were built or loaded with, and [`modules`](Sac::modules) gives the current ones).
+    /// were built or loaded with, and [`modules`](SacLearner::modules) gives the current ones).
     fused: Option<Box<FusedSac>>,
 }
 
-impl Sac {
-    /// A fresh agent for the given dimensions on a CPU backend (a population of one, seeded by
-    /// `config.seed`).
-    pub fn new(obs_dim: usize, act_dim: usize, config: SacConfig, backend: Backend) -> Result<Self, RlError> {
-        let seed = config.seed;
-        Self::population(obs_dim, act_dim, config, &[seed], backend)
+impl OffPolicy<SacLearner> {
+    /// Member 0's temperature α.
+    pub fn alpha(&self) -> f64 {
+        self.alphas()[0]
     }
 
-    /// A population of `seeds.len()` fresh agents with the same hyperparameters; member i is
-    /// seeded by `seeds[i]` (its networks, exploration and sampling), exactly as
-    /// `Sac::new` with `config.seed = seeds[i]` seeds a single agent.
-    pub fn population(
-        obs_dim: usize,
-        act_dim: usize,
-        config: SacConfig,
-        seeds: &[u64],
-        backend: Backend,
-    ) -> Result<Self, RlError> {
-        config.validate()?;
-        let replay = || match config.replay {
-            ReplayKind::Uniform => Replay::uniform(config.buffer_size, obs_dim, act_dim),
-            ReplayKind::Prioritized(per) => Replay::prioritized(config.buffer_size, obs_dim, act_dim, per),
+    /// Every member's temperature α.
+    pub fn alphas(&self) -> Vec<f64> {
+        self.learner.alphas()
+    }
+}
+
+impl std::fmt::Debug for SacLearner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SacLearner")
+            .field("config", &self.config)
+            .field("fused", &self.fused.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl SacLearner {
+    /// Every member's temperature α.
+    fn alphas(&self) -> Vec<f64> {
+        let log_alphas = match &self.fused {
+            Some(f) => f.log_alpha.iter().map(|&x| x as f64).collect(),
+            None => host_values(self.log_alpha.value.val().inner()),
         };
-        let mut core = Core::new(
-            obs_dim,
-            act_dim,
-            seeds,
-            config.batch_size,
-            config.learning_starts,
-            replay,
-            backend,
-        )?;
-        let device = core.device.clone();
-        let mut init: Vec<ChaCha8Rng> = seeds.iter().map(|&s| init_rng(s)).collect();
-        let actor = SquashedGaussian::new(
-            obs_dim,
-            act_dim,
-            &config.hidden,
-            config.log_std_range,
-            &device,
-            &mut init,
-        );
-        let critic = Critics::new(obs_dim, act_dim, &config.hidden, 2, &device, &mut init);
-        let target = critic.valid();
-        let log_alpha = Scalars::new(config.init_alpha.ln() as f32, seeds.len(), &device);
-        let noise = core
-            .members
-            .iter_mut()
-            .map(|m| {
-                let mut n = Ar1Noise::new(act_dim, config.noise_correlation);
-                n.reset(&mut m.rng);
-                n
-            })
-            .collect();
-        let config = SacConfig {
-            seed: seeds[0],
-            ..config
-        };
-        let mut sac = Self {
-            target_entropy: config.target_entropy.unwrap_or(-(act_dim as f64)),
-            noise,
-            eps: vec![0.0; seeds.len() * act_dim],
-            eps_next: Vec::new(),
-            eps_now: Vec::new(),
-            fused: None,
-            opt_actor: Adam::new(),
-            opt_critic: Adam::new(),
-            opt_alpha: Adam::new(),
-            config,
-            core,
-            actor,
-            critic,
-            target,
-            log_alpha,
-        };
-        sac.refresh_fused();
-        Ok(sac)
+        log_alphas.into_iter().map(f64::exp).collect()
     }
 
     /// On the fused path, the host state from the modules' values (after building or loading
@@ -327,158 +276,15 @@ impl Sac {
         }
     }
 
-    /// The stacked actor with its current values.
-    fn actor_module(&self) -> SquashedGaussian {
-        match &self.fused {
-            None => self.actor.clone(),
-            Some(f) => self.actor.clone().with_host(&f.actor),
-        }
-    }
-
-    /// Replaces the stacked actor (a policy file's, or one member's).
-    fn set_actor(&mut self, actor: SquashedGaussian) {
-        if let Some(f) = &mut self.fused {
-            f.actor = actor.to_host();
-        }
-        self.actor = actor;
-    }
-
-    /// The configuration (its `seed` is member 0's).
-    pub fn config(&self) -> &SacConfig {
-        &self.config
-    }
-
-    /// Members of the population.
-    pub fn members(&self) -> usize {
-        self.core.len()
-    }
-
-    /// Each member's seed.
-    pub fn seeds(&self) -> Vec<u64> {
-        self.core.members.iter().map(|m| m.seed).collect()
-    }
-
-    /// Member 0's replay buffer.
-    pub fn replay(&self) -> &Replay {
-        &self.core.members[0].replay
-    }
-
-    /// Member 0's temperature α.
-    pub fn alpha(&self) -> f64 {
-        self.alphas()[0]
-    }
-
-    /// Every member's temperature α.
-    pub fn alphas(&self) -> Vec<f64> {
-        let log_alphas = match &self.fused {
-            Some(f) => f.log_alpha.iter().map(|&x| x as f64).collect(),
-            None => host_values(self.log_alpha.value.val().inner()),
-        };
-        log_alphas.into_iter().map(f64::exp).collect()
-    }
-
-    /// One gradient step of every member on critics, actor and temperature, each from its own
-    /// sampled minibatch; member i's metrics at index i.
-    pub fn train_step(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        if self.fused.is_some() {
-            return self.train_step_fused();
-        }
-        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
-        let (device, inner) = (self.core.device.clone(), self.core.inner.clone());
-        let mut eps_next = vec![0.0f32; s * b * a];
-        let mut eps_now = vec![0.0f32; s * b * a];
-        let n = b * a;
-        let batch = self.core.sample(|i, rng| {
-            normals(rng, &mut eps_next[i * n..(i + 1) * n]);
-            normals(rng, &mut eps_now[i * n..(i + 1) * n]);
-        });
-        let alphas = self.alphas();
-        let alpha_f32: Vec<f32> = alphas.iter().map(|&x| x as f32).collect();
-
-        // Target: y = r + γ (1 - d) (min Q'(s', a') - α log π(a'|s')), without gradients.
-        let (next_a, next_logp) = self
-            .actor
-            .valid()
-            .sample(batch.next_obs.clone(), tensor3(&eps_next, s, b, a, &inner));
-        let tq = self.target.min(batch.next_obs, next_a);
-        let alpha_inner = self.core.per_member(&alpha_f32, &inner);
-        let y = batch.rewards + batch.not_done * (tq - next_logp * alpha_inner).mul_scalar(self.config.gamma);
-        let y = Tensor::from_inner(y);
-
-        // Critics: 0.5 Σ_i mean(w (Q_i - y)²), w the importance weights (1 for uniform replay).
-        let q = self.critic.forward(batch.obs.clone(), batch.actions);
-        let (d1, d2) = (q[0].clone() - y.clone(), q[1].clone() - y);
-        let td = (d1.clone().abs() + d2.clone().abs()).mul_scalar(0.5); // |δ| of (52)
-        let critic_loss = ((d1.square() + d2.square()) * batch.weights)
-            .mean_dim(1)
-            .mul_scalar(0.5);
-        let critic_values = host_values(critic_loss.clone().inner());
-        for &v in &critic_values {
-            check_loss("train/critic_loss", v, self.core.steps())?;
-        }
-        let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
-        self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
-        self.core.update_priorities(&host3(td.inner()));
-
-        // Actor: mean(α log π(a|s) - min Q(s, a)), critics frozen.
-        let (new_a, logp) = self
-            .actor
-            .sample(batch.obs.clone(), tensor3(&eps_now, s, b, a, &device));
-        let p = self.critic.clone().no_grad().min(batch.obs, new_a);
-        let alpha_device = self.core.per_member(&alpha_f32, &device);
-        let actor_loss = (logp.clone() * alpha_device - p).mean_dim(1);
-        let actor_values = host_values(actor_loss.clone().inner());
-        for &v in &actor_values {
-            check_loss("train/actor_loss", v, self.core.steps())?;
-        }
-        let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
-        self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
-
-        // Temperature: -mean(log α (log π + H_target)), log π detached. Each member's mean is
-        // taken over its own rows alone, as a single agent takes it.
-        let logp = logp.detach().inner();
-        let means: Vec<Tensor<1>> = (0..s).map(|i| logp.clone().narrow(0, i, 1).mean()).collect();
-        let means = crate::nets::host(Tensor::cat(means, 0).reshape([s, 1]));
-        let gaps: Vec<f64> = means.iter().map(|&m| m as f64 + self.target_entropy).collect();
-        let neg_gaps: Vec<f32> = gaps.iter().map(|&g| (-g) as f32).collect();
-        let log_alphas = host_values(self.log_alpha.value.val().inner());
-        let alpha_values: Vec<f64> = log_alphas
-            .iter()
-            .zip(&neg_gaps)
-            .map(|(&la, &g)| (la as f32 * g) as f64)
-            .collect();
-        for &v in &alpha_values {
-            check_loss("train/ent_coef_loss", v, self.core.steps())?;
-        }
-        let alpha_loss = (self.log_alpha.value.val() * self.core.per_member(&neg_gaps, &device)).sum();
-        let grads = GradientsParams::from_grads(alpha_loss.backward(), &self.log_alpha);
-        self.log_alpha = self.opt_alpha.step(self.config.lr_alpha, self.log_alpha.clone(), grads);
-
-        self.target = soft_update(
-            std::mem::replace(&mut self.target, self.critic.valid()),
-            &self.critic,
-            self.config.tau,
-        );
-        self.core.updates += 1;
-        Ok((0..s)
-            .map(|i| UpdateMetrics {
-                critic_loss: critic_values[i],
-                actor_loss: actor_values[i],
-                ent_coef: alphas[i],
-                ent_coef_loss: alpha_values[i],
-            })
-            .collect())
-    }
-
-    /// [`train_step`](Self::train_step) on the fused path: the same losses and draws, their
+    /// One gradient step on the fused path: the draws of the autodiff path below, the losses'
     /// gradients by hand (`fused::sac`).
-    fn train_step_fused(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        let (s, b, a) = (self.members(), self.core.batch_size, self.core.act_dim);
+    fn update_fused(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (core.len(), core.batch_size, core.act_dim);
         let n = b * a;
         let (eps_next, eps_now) = (&mut self.eps_next, &mut self.eps_now);
         eps_next.resize(s * n, 0.0);
         eps_now.resize(s * n, 0.0);
-        self.core.sample_host(|i, rng| {
+        core.sample_host(|i, rng| {
             normals(rng, &mut eps_next[i * n..(i + 1) * n]);
             normals(rng, &mut eps_now[i * n..(i + 1) * n]);
         });
@@ -497,119 +303,100 @@ impl Sac {
             alpha: &mut self.opt_alpha,
         };
         let fused = self.fused.as_mut().expect("the fused path");
-        let metrics = fused.update(&mut self.core, opt, rates, &self.eps_next, &self.eps_now)?;
-        self.core.updates += 1;
+        let metrics = fused.update(core, opt, rates, &self.eps_next, &self.eps_now)?;
+        core.updates += 1;
         Ok(metrics)
     }
 
-    /// Writes everything member `member` needs to resume exactly, as a single agent's
-    /// checkpoint: its networks, targets, temperature, optimizer states, replay (with
-    /// priorities and the sum tree), generator state, noise, counters and the configuration
-    /// (with its seed). Atomic (temporary file, then rename).
-    pub fn save_member(&self, member: usize, path: &std::path::Path) -> Result<(), RlError> {
-        let (s, m) = (self.members(), &self.core.members[member]);
-        let (_, critic, target, log_alpha) = self.modules();
-        let mut w = self.checkpoint_writer(SAC_V3, member);
-        w.member_module(&critic, member, s);
-        w.member_module(&target, member, s);
-        w.member_module(&log_alpha, member, s);
-        for opt in [&self.opt_actor, &self.opt_critic, &self.opt_alpha] {
-            opt.write_member(&mut w, member, s);
+    /// One gradient step by burn's autodiff: critics, actor, temperature, then the targets.
+    fn update_autodiff(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        let (s, b, a) = (core.len(), core.batch_size, core.act_dim);
+        let (device, inner) = (core.device.clone(), core.inner.clone());
+        let mut eps_next = vec![0.0f32; s * b * a];
+        let mut eps_now = vec![0.0f32; s * b * a];
+        let n = b * a;
+        let batch = core.sample(|i, rng| {
+            normals(rng, &mut eps_next[i * n..(i + 1) * n]);
+            normals(rng, &mut eps_now[i * n..(i + 1) * n]);
+        });
+        let alphas = self.alphas();
+        let alpha_f32: Vec<f32> = alphas.iter().map(|&x| x as f32).collect();
+
+        // Target: y = r + γ (1 - d) (min Q'(s', a') - α log π(a'|s')), without gradients.
+        let (next_a, next_logp) = self
+            .actor
+            .valid()
+            .sample(batch.next_obs.clone(), tensor3(&eps_next, s, b, a, &inner));
+        let tq = self.target.min(batch.next_obs, next_a);
+        let alpha_inner = core.per_member(&alpha_f32, &inner);
+        let y = batch.rewards + batch.not_done * (tq - next_logp * alpha_inner).mul_scalar(self.config.gamma);
+        let y = Tensor::from_inner(y);
+
+        // Critics: 0.5 Σ_i mean(w (Q_i - y)²), w the importance weights (1 for uniform replay).
+        let q = self.critic.forward(batch.obs.clone(), batch.actions);
+        let (d1, d2) = (q[0].clone() - y.clone(), q[1].clone() - y);
+        let td = (d1.clone().abs() + d2.clone().abs()).mul_scalar(0.5); // |δ| of (52)
+        let critic_loss = ((d1.square() + d2.square()) * batch.weights)
+            .mean_dim(1)
+            .mul_scalar(0.5);
+        let critic_values = host_values(critic_loss.clone().inner());
+        for &v in &critic_values {
+            check_loss("train/critic_loss", v, core.steps())?;
         }
-        m.replay.write(&mut w);
-        w.f64s(self.noise[member].state());
-        w.save(path)
-    }
+        let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
+        self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
+        core.update_priorities(&host3(td.inner()));
 
-    /// Restores a population from one checkpoint per member (written by
-    /// [`save_member`](Self::save_member), or by a single agent of any earlier format), in
-    /// member order. The members must share every hyperparameter but the seed, and their step
-    /// and update counts.
-    pub fn load_population(paths: &[&std::path::Path], backend: Backend) -> Result<Self, RlError> {
-        let (mut readers, tag) = open_members(paths, &[SAC_V3, SAC_JSON, b"sac"])?;
-        let (headers, rngs) = read_headers(&mut readers, |r| match tag.as_slice() {
-            b"sac" => SacHeader::read_positional(r),
-            _ => r.json::<SacHeader>(),
-        })?;
-        check_members(&headers, &readers, |h| {
-            let c = SacConfig {
-                seed: 0,
-                ..h.config.clone()
-            };
-            (c, h.obs_dim, h.act_dim, h.steps, h.updates)
-        })?;
-        let first = &headers[0];
-        let seeds: Vec<u64> = headers.iter().map(|h| h.seed).collect();
-        let (obs_dim, act_dim) = (first.obs_dim, first.act_dim);
-        let mut config = SacConfig {
-            seed: first.seed,
-            replay: ReplayKind::Uniform,
-            ..first.config.clone()
-        };
-        let mut agent = Sac::population(obs_dim, act_dim, config.clone(), &seeds, backend)?;
-        let (device, inner) = (agent.core.device.clone(), agent.core.inner.clone());
-        let (actor, actor_ids) = read_stacked(&mut readers, agent.actor, &device)?;
-        let (critic, critic_ids) = read_stacked(&mut readers, agent.critic, &device)?;
-        let (target, _) = read_stacked(&mut readers, agent.target, &inner)?;
-        let (log_alpha, alpha_ids) = read_stacked(&mut readers, agent.log_alpha, &device)?;
-        (agent.actor, agent.critic, agent.target, agent.log_alpha) = (actor, critic, target, log_alpha);
-        let ids = [&actor_ids, &critic_ids, &alpha_ids];
-        [agent.opt_actor, agent.opt_critic, agent.opt_alpha] = read_optimizers(&mut readers, tag == SAC_V3, &ids)?
-            .try_into()
-            .expect("three optimizers");
-        for (i, r) in readers.iter_mut().enumerate() {
-            let replay = Replay::read(r)?;
-            if let Replay::Prioritized(p) = &replay {
-                config.replay = ReplayKind::Prioritized(p.config);
-            }
-            let h = &headers[i];
-            agent.core.restore(i, replay, rngs[i].clone(), h.steps, h.episodes);
-            // The noise state: always in the named-field formats, appended to the positional
-            // one only by its later writers (an older file loads as white noise).
-            let has_noise = if tag != b"sac" {
-                true
-            } else if !r.at_end() {
-                config.noise_correlation = r.f64()?;
-                true
-            } else {
-                false
-            };
-            agent.noise[i] = Ar1Noise::new(act_dim, config.noise_correlation);
-            if has_noise {
-                let state = r.f64s()?;
-                if state.len() != act_dim {
-                    return Err(r.fail("noise state of the wrong length"));
-                }
-                agent.noise[i].set_state(&state);
-            }
+        // Actor: mean(α log π(a|s) - min Q(s, a)), critics frozen.
+        let (new_a, logp) = self
+            .actor
+            .sample(batch.obs.clone(), tensor3(&eps_now, s, b, a, &device));
+        let p = self.critic.clone().no_grad().min(batch.obs, new_a);
+        let alpha_device = core.per_member(&alpha_f32, &device);
+        let actor_loss = (logp.clone() * alpha_device - p).mean_dim(1);
+        let actor_values = host_values(actor_loss.clone().inner());
+        for &v in &actor_values {
+            check_loss("train/actor_loss", v, core.steps())?;
         }
-        agent.core.updates = first.updates;
-        agent.config = config;
-        agent.refresh_fused();
-        Ok(agent)
+        let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
+        self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
+
+        // Temperature: -mean(log α (log π + H_target)), log π detached. Each member's mean is
+        // taken over its own rows alone, as a single agent takes it.
+        let logp = logp.detach().inner();
+        let means: Vec<Tensor<1>> = (0..s).map(|i| logp.clone().narrow(0, i, 1).mean()).collect();
+        let means = crate::nets::host(Tensor::cat(means, 0).reshape([s, 1]));
+        let gaps: Vec<f64> = means.iter().map(|&m| m as f64 + self.target_entropy).collect();
+        let neg_gaps: Vec<f32> = gaps.iter().map(|&g| (-g) as f32).collect();
+        let log_alphas = host_values(self.log_alpha.value.val().inner());
+        let alpha_values: Vec<f64> = log_alphas
+            .iter()
+            .zip(&neg_gaps)
+            .map(|(&la, &g)| (la as f32 * g) as f64)
+            .collect();
+        for &v in &alpha_values {
+            check_loss("train/ent_coef_loss", v, core.steps())?;
+        }
+        let alpha_loss = (self.log_alpha.value.val() * core.per_member(&neg_gaps, &device)).sum();
+        let grads = GradientsParams::from_grads(alpha_loss.backward(), &self.log_alpha);
+        self.log_alpha = self.opt_alpha.step(self.config.lr_alpha, self.log_alpha.clone(), grads);
+
+        self.target = soft_update(
+            std::mem::replace(&mut self.target, self.critic.valid()),
+            &self.critic,
+            self.config.tau,
+        );
+        core.updates += 1;
+        Ok((0..s)
+            .map(|i| UpdateMetrics {
+                critic_loss: critic_values[i],
+                actor_loss: actor_values[i],
+                ent_coef: alphas[i],
+                ent_coef_loss: alpha_values[i],
+            })
+            .collect())
     }
 
-    /// Gradient updates done.
-    pub fn updates(&self) -> u64 {
-        self.core.updates
-    }
-
-    /// All float parameters of actor, critics, targets and temperature, flattened (for tests
-    /// comparing two runs bit for bit), of member 0.
-    pub fn parameters(&self) -> Vec<f32> {
-        self.member_parameters(0)
-    }
-
-    /// [`parameters`](Self::parameters) of member `member`.
-    pub fn member_parameters(&self, member: usize) -> Vec<f32> {
-        let s = self.members();
-        let (actor, critic, target, log_alpha) = self.modules();
-        let mut out = crate::checkpoint::member_values(&actor, member, s);
-        out.extend(crate::checkpoint::member_values(&critic, member, s));
-        out.extend(crate::checkpoint::member_values(&target, member, s));
-        out.extend(crate::checkpoint::member_values(&log_alpha, member, s));
-        out
-    }
 }
 
 /// Fills `out` with standard normals from `rng`.
@@ -619,23 +406,66 @@ fn normals(rng: &mut ChaCha8Rng, out: &mut [f32]) {
     }
 }
 
-debug_via_core!(Sac);
+impl Learner for SacLearner {
+    type Config = SacConfig;
+    type Actor = SquashedGaussian;
+    const NAME: &'static str = "SAC";
+    const TAG: &'static [u8] = SAC_V3;
+    const TAGS: &'static [&'static [u8]] = &[SAC_V3, crate::legacy::SAC_JSON, crate::legacy::SAC_POSITIONAL];
+    const POLICY_TAG: &'static [u8] = b"sac.policy.v1";
 
-policy_files_via_fields!(Sac, SacConfig, SquashedGaussian, SAC_POLICY, "SAC");
-
-impl OffPolicy for Sac {
-    fn core(&self) -> &Core {
-        &self.core
+    fn build(core: &mut Core, config: SacConfig) -> Self {
+        let (obs_dim, act_dim) = (core.obs_dim, core.act_dim);
+        let device = core.device.clone();
+        let mut init: Vec<ChaCha8Rng> = core.members.iter().map(|m| init_rng(m.seed)).collect();
+        let actor = SquashedGaussian::new(
+            obs_dim,
+            act_dim,
+            &config.hidden,
+            config.log_std_range,
+            &device,
+            &mut init,
+        );
+        let critic = Critics::new(obs_dim, act_dim, &config.hidden, 2, &device, &mut init);
+        let target = critic.valid();
+        let log_alpha = Scalars::new(config.init_alpha.ln() as f32, core.len(), &device);
+        let noise = core
+            .members
+            .iter_mut()
+            .map(|m| {
+                let mut n = Ar1Noise::new(act_dim, config.noise_correlation);
+                n.reset(&mut m.rng);
+                n
+            })
+            .collect();
+        let mut sac = Self {
+            target_entropy: config.target_entropy.unwrap_or(-(act_dim as f64)),
+            noise,
+            eps: vec![0.0; core.len() * act_dim],
+            eps_next: Vec::new(),
+            eps_now: Vec::new(),
+            fused: None,
+            opt_actor: Adam::new(),
+            opt_critic: Adam::new(),
+            opt_alpha: Adam::new(),
+            config,
+            actor,
+            critic,
+            target,
+            log_alpha,
+        };
+        sac.refresh_fused();
+        sac
     }
 
-    fn core_mut(&mut self) -> &mut Core {
-        &mut self.core
+    fn config(&self) -> &SacConfig {
+        &self.config
     }
 
     /// With correlated noise, the warm-up actions are tanh of the same AR(1) process (coherent
     /// random flights).
-    fn warm_up(&mut self, member: usize, out: &mut [f32]) {
-        let (m, noise) = (&mut self.core.members[member], &mut self.noise[member]);
+    fn warm_up(&mut self, core: &mut Core, member: usize, out: &mut [f32]) {
+        let (m, noise) = (&mut core.members[member], &mut self.noise[member]);
         if noise.correlation() > 0.0 {
             noise.next(&mut m.rng, out);
             out.iter_mut().for_each(|x| *x = x.tanh());
@@ -644,48 +474,136 @@ impl OffPolicy for Sac {
         }
     }
 
-    fn act_members(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
-        let (s, o, a) = (self.members(), self.core.obs_dim, self.core.act_dim);
-        if let Some(fused) = &mut self.fused {
-            if !deterministic {
-                let members = self.core.members.iter_mut().zip(&mut self.noise);
-                for ((m, noise), eps) in members.zip(self.eps.chunks_exact_mut(a)) {
-                    noise.next(&mut m.rng, eps);
-                }
+    fn act(&mut self, core: &mut Core, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let (s, o, a) = (core.len(), core.obs_dim, core.act_dim);
+        if !deterministic {
+            let members = core.members.iter_mut().zip(&mut self.noise);
+            for ((m, noise), eps) in members.zip(self.eps.chunks_exact_mut(a)) {
+                noise.next(&mut m.rng, eps);
             }
+        }
+        if let Some(fused) = &mut self.fused {
             fused.act(obs, (!deterministic).then_some(&self.eps[..]), out);
             return;
         }
         let actor = self.actor.valid();
-        let obs = tensor3(obs, s, 1, o, &self.core.inner);
+        let obs = tensor3(obs, s, 1, o, &core.inner);
         let act = if deterministic {
             actor.mode(obs)
         } else {
-            let members = self.core.members.iter_mut().zip(&mut self.noise);
-            for ((m, noise), eps) in members.zip(self.eps.chunks_exact_mut(a)) {
-                noise.next(&mut m.rng, eps);
-            }
-            actor.sample(obs, tensor3(&self.eps, s, 1, a, &self.core.inner)).0
+            actor.sample(obs, tensor3(&self.eps, s, 1, a, &core.inner)).0
         };
         for (d, x) in out.iter_mut().zip(host3(act)) {
             *d = x.clamp(-1.0, 1.0);
         }
     }
 
-    fn train(&mut self) -> Result<Vec<UpdateMetrics>, RlError> {
-        self.train_step()
+    fn update(&mut self, core: &mut Core) -> Result<Vec<UpdateMetrics>, RlError> {
+        if self.fused.is_some() {
+            self.update_fused(core)
+        } else {
+            self.update_autodiff(core)
+        }
     }
 
-    fn episode_ended(&mut self, member: usize) {
-        self.noise[member].reset(&mut self.core.members[member].rng);
+    fn episode_ended(&mut self, core: &mut Core, member: usize) {
+        self.noise[member].reset(&mut core.members[member].rng);
+    }
+
+    fn actor(&self) -> SquashedGaussian {
+        match &self.fused {
+            None => self.actor.clone(),
+            Some(f) => self.actor.clone().with_host(&f.actor),
+        }
+    }
+
+    fn set_actor(&mut self, actor: SquashedGaussian) {
+        if let Some(f) = &mut self.fused {
+            f.actor = actor.to_host();
+        }
+        self.actor = actor;
+    }
+
+    /// The critics, the targets, the temperature, and the three optimizer states.
+    fn write_networks(&self, w: &mut Writer, member: usize, members: usize) {
+        let (_, critic, target, log_alpha) = self.modules();
+        w.member_module(&critic, member, members);
+        w.member_module(&target, member, members);
+        w.member_module(&log_alpha, member, members);
+        for opt in [&self.opt_actor, &self.opt_critic, &self.opt_alpha] {
+            opt.write_member(w, member, members);
+        }
+    }
+
+    /// The exploration noise's state.
+    fn write_tail(&self, w: &mut Writer, member: usize) {
+        w.f64s(self.noise[member].state());
+    }
+
+    fn read_header(r: &mut Reader, tag: &[u8]) -> Result<Header<SacConfig>, RlError> {
+        match tag {
+            crate::legacy::SAC_POSITIONAL => crate::legacy::sac_header(r),
+            _ => r.json(),
+        }
+    }
+
+    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError> {
+        let (device, inner) = (&core.device, &core.inner);
+        let (critic, critic_ids) = read_stacked(readers, self.critic.clone(), device)?;
+        let (target, _) = read_stacked(readers, self.target.clone(), inner)?;
+        let (log_alpha, alpha_ids) = read_stacked(readers, self.log_alpha.clone(), device)?;
+        (self.critic, self.target, self.log_alpha) = (critic, target, log_alpha);
+        let ids = [&actor_ids, &critic_ids, &alpha_ids];
+        [self.opt_actor, self.opt_critic, self.opt_alpha] =
+            crate::legacy::read_optimizers(readers, tag == SAC_V3, &ids)?
+                .try_into()
+                .expect("three optimizers");
+        Ok(())
+    }
+
+    /// The replay's kind (the configuration does not store it), and the noise state: always in
+    /// the named-field formats, in the positional one only from its later writers (an older
+    /// file loads as white noise).
+    fn read_tail(&mut self, r: &mut Reader, core: &Core, member: usize, tag: &[u8], _: &Header<SacConfig>) -> Result<(), RlError> {
+        if let Replay::Prioritized(p) = &core.members[member].replay {
+            self.config.replay = ReplayKind::Prioritized(p.config);
+        }
+        let has_noise = if tag == crate::legacy::SAC_POSITIONAL {
+            crate::legacy::sac_noise_correlation(r)?.map(|rho| self.config.noise_correlation = rho).is_some()
+        } else {
+            true
+        };
+        let act_dim = core.act_dim;
+        self.noise[member] = Ar1Noise::new(act_dim, self.config.noise_correlation);
+        if has_noise {
+            let state = r.f64s()?;
+            if state.len() != act_dim {
+                return Err(r.fail("noise state of the wrong length"));
+            }
+            self.noise[member].set_state(&state);
+        }
+        Ok(())
+    }
+
+    fn loaded(&mut self) {
+        self.refresh_fused();
+    }
+
+    /// Actor, critics, targets and temperature.
+    fn member_parameters(&self, member: usize, members: usize) -> Vec<f32> {
+        let (actor, critic, target, log_alpha) = self.modules();
+        let mut out = crate::checkpoint::member_values(&actor, member, members);
+        out.extend(crate::checkpoint::member_values(&critic, member, members));
+        out.extend(crate::checkpoint::member_values(&target, member, members));
+        out.extend(crate::checkpoint::member_values(&log_alpha, member, members));
+        out
     }
 }
-
-population_via_core!(Sac);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Backend;
     use crate::{Population, Transition};
     use rand::{Rng, SeedableRng};
 
@@ -743,14 +661,14 @@ mod tests {
             let mut fused = filled(UpdatePath::Fused, replay);
             for round in 0..4 {
                 // The fused agent starts from the autodiff agent's state.
-                fused.actor = auto.actor.clone();
-                fused.critic = auto.critic.clone();
-                fused.target = auto.target.clone();
-                fused.log_alpha = auto.log_alpha.clone();
-                (fused.opt_actor, fused.opt_critic, fused.opt_alpha) =
-                    (auto.opt_actor.clone(), auto.opt_critic.clone(), auto.opt_alpha.clone());
+                fused.learner.actor = auto.learner.actor.clone();
+                fused.learner.critic = auto.learner.critic.clone();
+                fused.learner.target = auto.learner.target.clone();
+                fused.learner.log_alpha = auto.learner.log_alpha.clone();
+                (fused.learner.opt_actor, fused.learner.opt_critic, fused.learner.opt_alpha) =
+                    (auto.learner.opt_actor.clone(), auto.learner.opt_critic.clone(), auto.learner.opt_alpha.clone());
                 fused.core = auto.core.clone();
-                fused.refresh_fused();
+                fused.learner.refresh_fused();
                 let want = auto.train_step().unwrap();
                 let got = fused.train_step().unwrap();
                 for (g, w) in got.iter().zip(&want) {
@@ -764,9 +682,9 @@ mod tests {
                     }
                 }
                 for (opt_f, opt_a, name) in [
-                    (&fused.opt_critic, &auto.opt_critic, "critic"),
-                    (&fused.opt_actor, &auto.opt_actor, "actor"),
-                    (&fused.opt_alpha, &auto.opt_alpha, "log alpha"),
+                    (&fused.learner.opt_critic, &auto.learner.opt_critic, "critic"),
+                    (&fused.learner.opt_actor, &auto.learner.opt_actor, "actor"),
+                    (&fused.learner.opt_alpha, &auto.learner.opt_alpha, "log alpha"),
                 ] {
                     assert_eq!(opt_f.last_grads.len(), opt_a.last_grads.len(), "{name}");
                     for (j, (g, w)) in opt_f.last_grads.iter().zip(&opt_a.last_grads).enumerate() {
@@ -785,14 +703,14 @@ mod tests {
                 }
             }
             // Acting, stochastic and deterministic, from the same state.
-            fused.actor = auto.actor.clone();
-            fused.refresh_fused();
+            fused.learner.actor = auto.learner.actor.clone();
+            fused.learner.refresh_fused();
             let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
             for deterministic in [true, false] {
                 let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
                 let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
-                fused.act_members(&obs, deterministic, &mut x);
-                auto.act_members(&obs, deterministic, &mut y);
+                fused.learner.act(&mut fused.core, &obs, deterministic, &mut x);
+                auto.learner.act(&mut auto.core, &obs, deterministic, &mut y);
                 assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
                 (fused.core.members, auto.core.members) = (mf, ma);
             }
