@@ -153,13 +153,19 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         c.scenario.n_elements = 200;
         c
     };
+    // fig7a's largest point: M = 16 antennas (K = 8 users).
+    let at_m16 = |mut c: EnvConfig| {
+        c.scenario.m_antennas = 16;
+        c
+    };
     let issue_21 = |mut c: EnvConfig| {
         c.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
         c
     };
-    let variants: [(&'static str, EnvConfig); 10] = [
+    let variants: [(&'static str, EnvConfig); 12] = [
         ("env/step/paper", paper.clone()),
-        ("env/step/paper/N200", at_n200(paper)),
+        ("env/step/paper/N200", at_n200(paper.clone())),
+        ("env/step/paper/N200/M16", at_m16(at_n200(paper))),
         (
             "env/step/safe-layer",
             with(&|m| m.action_layer = aris_env::ActionLayer::Safe),
@@ -171,6 +177,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         ("env/step/shaping", with(&|m| m.shaping_slots = 10.0)),
         ("env/step/hybrid-phase-search", hybrid.clone()),
         ("env/step/hybrid-phase-search/N200", at_n200(hybrid.clone())),
+        ("env/step/hybrid-phase-search/N200/M16", at_m16(at_n200(hybrid.clone()))),
         // Issue 21's search, every candidate from scratch (`mdp.phase_search = "issue-21"`).
         ("env/step/hybrid-phase-search/issue-21", issue_21(hybrid.clone())),
         (
@@ -358,6 +365,7 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     for (hybrid, plain) in [
         ("env/step/hybrid-phase-search", "env/step/paper"),
         ("env/step/hybrid-phase-search/N200", "env/step/paper/N200"),
+        ("env/step/hybrid-phase-search/N200/M16", "env/step/paper/N200/M16"),
         ("env/step/hybrid-phase-search/issue-21", "env/step/paper"),
         ("env/step/hybrid-phase-search/issue-21/N200", "env/step/paper/N200"),
         ("env/step/hybrid-phase-search/grid16x2", "env/step/paper"),

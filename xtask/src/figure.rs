@@ -93,12 +93,13 @@ fn plan(o: &Options) -> TaskResult {
     });
     println!("| all | {runs} | {tables} | {hours:.2} |");
     println!(
-        "\nA point the committed seed tables ({}/ID/ID_seeds.csv) record at the same steps costs what its runs \
-         took then (a population's wall time shared by its members; measured beside other work, so an upper \
-         bound); any other from {SPEED_SOURCE} (one core per job; a member of a population of five at the quick \
-         networks, one run at the paper's; the phase search scaled with the sub-surfaces; evaluations during \
-         training not counted), which can be several times low for phase-search points at large N or M. The \
-         references are not counted. With J cores the wall time is about core-hours / J.",
+        "\nA run the committed seed tables ({}/ID/ID_seeds.csv) record under the same key (the same \
+         configuration, so the same update path and phase search) costs what it took then (a population's wall \
+         time shared by its members; measured beside other work, so an upper bound); any other from \
+         {SPEED_SOURCE} (one core per job; a member of a population of five at the quick networks, one run at \
+         the paper's; the phase search scaled with the sub-surfaces and, linearly between M = 8 and 16, with the \
+         antennas; evaluations during training not counted). The references are not counted. With J cores the \
+         wall time is about core-hours / J.",
         o.results.display()
     );
     let b = o.budget.name();

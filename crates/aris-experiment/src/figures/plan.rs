@@ -13,7 +13,7 @@ use std::path::Path;
 
 /// The benchmark file the speeds come from (one `cargo xtask bench --json` run on the 2-core
 /// machine, one core per job).
-pub const SPEED_SOURCE: &str = "results/bench/bench-2026-12-17-phase-search.json";
+pub const SPEED_SOURCE: &str = "results/bench/bench-2026-12-18-fused-3.json";
 
 /// Measured costs, seconds: a seed-step of SAC-PER training on the recipe's environment at
 /// each network size (environment step, prioritized sample and update), and an environment
@@ -25,8 +25,13 @@ pub struct Speeds {
     /// `rl/population_step/256x256_b256/S1`: paper-size runs train one per population.
     pub paper_seed_step_s: f64,
     /// `env/step/hybrid-phase-search` − `env/step/paper`: what the search adds to a step (at
-    /// N̄ = 4; scaled linearly with the sub-surfaces).
+    /// N̄ = 4 and M = 8; scaled linearly with the sub-surfaces, and with the antennas by
+    /// [`antenna_factor`](Self::antenna_factor)).
     pub search_extra_s: f64,
+    /// What the search adds to a step at N̄ = 20 and M = 16
+    /// (`env/step/hybrid-phase-search/N200/M16` − `env/step/paper/N200/M16`) over what it adds
+    /// at N̄ = 20 and M = 8: the antennas' factor at M = 16.
+    pub search_m16_factor: f64,
 }
 
 impl Speeds {
@@ -39,11 +44,20 @@ impl Speeds {
                 .as_f64()
                 .ok_or_else(|| ExpError::io(path, format!("has no median `{k}`")))
         };
+        let n200 = get("env/step/hybrid-phase-search/N200")? - get("env/step/paper/N200")?;
+        let m16 = get("env/step/hybrid-phase-search/N200/M16")? - get("env/step/paper/N200/M16")?;
         Ok(Self {
             quick_seed_step_s: get("rl/population_step/64x64_b64/S5")? / 5.0,
             paper_seed_step_s: get("rl/population_step/256x256_b256/S1")?,
             search_extra_s: get("env/step/hybrid-phase-search")? - get("env/step/paper")?,
+            search_m16_factor: m16 / n200,
         })
+    }
+
+    /// The search's cost at `m` antennas relative to M = 8: linear in M between the measured
+    /// M = 8 (1) and M = 16 ([`search_m16_factor`](Self::search_m16_factor)).
+    pub fn antenna_factor(&self, m: usize) -> f64 {
+        1.0 + (self.search_m16_factor - 1.0) * (m as f64 - 8.0) / 8.0
     }
 
     /// The estimated training seconds of one run of `c` on one core (PPO is costed as SAC-PER
@@ -60,7 +74,8 @@ impl Speeds {
             self.quick_seed_step_s
         };
         if c.env.mdp.phases == PhaseDesign::Optimized {
-            step += self.search_extra_s * (c.env.n_subsurfaces() * c.env.scheme.n_aris) as f64 / 4.0;
+            let subsurfaces = (c.env.n_subsurfaces() * c.env.scheme.n_aris) as f64;
+            step += self.search_extra_s * subsurfaces / 4.0 * self.antenna_factor(c.env.scenario.m_antennas);
         }
         c.run.steps as f64 * step
     }
@@ -74,8 +89,6 @@ impl Speeds {
 pub struct PastCosts {
     /// Per run directory (relative to the results folder): core-seconds.
     per_run: BTreeMap<String, f64>,
-    /// Per (figure, series, x bits, steps): the runs' core-seconds, summed, and their count.
-    per_point: BTreeMap<(String, String, u64, u64), (f64, usize)>,
 }
 
 impl PastCosts {
@@ -97,14 +110,6 @@ impl PastCosts {
         for (src, &w) in &walls {
             costs.per_run.insert(src.to_string(), share(w));
         }
-        for r in &rows {
-            let e = costs
-                .per_point
-                .entry((r.figure.clone(), r.series.clone(), r.x.to_bits(), r.steps))
-                .or_default();
-            e.0 += share(r.wall_time_s);
-            e.1 += 1;
-        }
         costs
     }
 
@@ -118,11 +123,11 @@ impl PastCosts {
         self.per_run.values().sum()
     }
 
-    /// The mean core-seconds of one run of a point, when the tables have it at `steps`.
-    pub fn run_seconds(&self, figure: FigureId, series: &str, x: f64, steps: u64) -> Option<f64> {
-        self.per_point
-            .get(&(figure.to_string(), series.to_string(), x.to_bits(), steps))
-            .map(|&(sum, n)| sum / n as f64)
+    /// The core-seconds of the run filed as `source` (`runs/{key}`: its key hashes its whole
+    /// configuration, so a run of this code's configuration, the same update path and phase
+    /// search included), when the tables record it.
+    pub fn of_run(&self, source: &str) -> Option<f64> {
+        self.per_run.get(source).copied()
     }
 }
 
@@ -140,9 +145,12 @@ pub struct PlanRow {
 }
 
 /// Per figure, the runs still missing under `results` (each counted once, by the first figure
-/// that needs it) and their estimated core-hours: a point the committed seed tables record at
-/// the same steps costs what its runs took then (the phase search's cost depends on the flight
-/// and the channel, which no benchmark row captures), any other from `speeds`.
+/// that needs it) and their estimated core-hours: a run the committed seed tables record under
+/// the same key (the same configuration, so the same code paths: update path, phase search)
+/// costs what it took then (the phase search's cost depends on the flight and the channel,
+/// which no benchmark row captures), any other from `speeds`. A table row of another key (a
+/// run of an earlier configuration, such as the autodiff update or issue 21's search) does not
+/// cost a run of this one.
 pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds, past: &PastCosts) -> Vec<PlanRow> {
     let mut seen = BTreeSet::new();
     figs.iter()
@@ -153,12 +161,16 @@ pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds, past: &PastCosts) 
                 core_hours: 0.0,
                 from_tables: 0,
             };
-            for (dir, c, p) in missing_points(f, results) {
+            for (dir, c, _) in missing_points(f, results) {
+                let source = dir
+                    .strip_prefix(results)
+                    .map(|d| d.to_string_lossy().into_owned())
+                    .unwrap_or_default();
                 if !seen.insert(dir) {
                     continue;
                 }
                 row.runs += 1;
-                let recorded = past.run_seconds(f.id, &p.series.to_string(), p.x, c.run.steps);
+                let recorded = past.of_run(&source);
                 row.from_tables += usize::from(recorded.is_some());
                 row.core_hours += recorded.unwrap_or_else(|| speeds.run_seconds(c)) / 3600.0;
             }
@@ -179,6 +191,7 @@ mod tests {
             quick_seed_step_s: 1e-3,
             paper_seed_step_s: 1e-2,
             search_extra_s: 1e-3,
+            search_m16_factor: 1.5,
         };
         let mut c = RunConfig::recipe(Budget::Quick);
         assert!((speeds.run_seconds(&c) - 30.0).abs() < 1e-9, "30 000 steps at 1 ms");
@@ -187,6 +200,13 @@ mod tests {
             (speeds.run_seconds(&c) - 60.0).abs() < 1e-9,
             "the search doubles it at N = 40"
         );
+        c.env.scenario.m_antennas = 16;
+        c.env.scenario.k_users = 8;
+        assert!(
+            (speeds.run_seconds(&c) - 75.0).abs() < 1e-9,
+            "M = 16 costs the search 1.5 times M = 8's"
+        );
+        assert!((speeds.antenna_factor(12) - 1.25).abs() < 1e-12);
         let paper = RunConfig::recipe(Budget::Paper);
         assert!(
             (speeds.run_seconds(&paper) - 1500.0).abs() < 1e-6,
@@ -205,50 +225,47 @@ mod tests {
     }
 
     #[test]
-    fn past_costs_count_a_population_once_and_cost_its_points_by_share() {
+    fn past_costs_count_a_population_once_and_cost_only_runs_of_the_same_key() {
         let dir = std::env::temp_dir().join(format!("aris-past-costs-{}", std::process::id()));
-        let row = |figure: &str, series: &str, x: f64, seed: u64, wall: f64, src: &str| SeedRow {
-            figure: figure.into(),
+        let fig = figure(FigureId::Fig4a, Budget::Smoke).unwrap();
+        let empty = dir.join("empty");
+        let missing = crate::figures::cache::missing_points(&fig, &empty);
+        let source = |d: &std::path::Path| d.strip_prefix(&empty).unwrap().to_string_lossy().into_owned();
+        let row = |series: &str, seed: u64, wall: f64, src: String| SeedRow {
+            figure: "fig4a".into(),
             series: series.into(),
-            x,
+            x: 0.0,
             seed,
             steps: 600,
             wall_time_s: wall,
-            source: src.into(),
+            source: src,
             ..SeedRow::default()
         };
-        // A population of three (90 s) that fig4a and fig4c share, and a run alone (50 s).
-        let pop = |figure: &str| {
-            (1..=3)
-                .map(|s| row(figure, "SAC-PER", 0.0, s, 90.0, &format!("runs/p{s}")))
-                .collect::<Vec<_>>()
-        };
-        let mut fig4a = pop("fig4a");
-        fig4a.push(row("fig4a", "DDPG", 0.0, 1, 50.0, "runs/d1"));
-        for (id, rows) in [(FigureId::Fig4a, fig4a), (FigureId::Fig4c, pop("fig4c"))] {
-            std::fs::create_dir_all(seeds_csv(&dir, id).parent().unwrap()).unwrap();
-            crate::rows::write_rows(&seeds_csv(&dir, id), &rows).unwrap();
-        }
+        // Three of fig4a's own runs trained as a population (90 s), and a run of another key
+        // (an earlier configuration of the same point) alone (50 s).
+        let mut rows: Vec<SeedRow> = missing[..3]
+            .iter()
+            .enumerate()
+            .map(|(i, (d, ..))| row("SAC-PER", i as u64 + 1, 90.0, source(d)))
+            .collect();
+        rows.push(row("SAC-PER", 9, 50.0, "runs/00000000000000ff".into()));
+        std::fs::create_dir_all(seeds_csv(&dir, FigureId::Fig4a).parent().unwrap()).unwrap();
+        crate::rows::write_rows(&seeds_csv(&dir, FigureId::Fig4a), &rows).unwrap();
         let past = PastCosts::read(&dir);
         assert_eq!(past.runs(), 4);
         assert!((past.core_seconds() - 140.0).abs() < 1e-9, "{}", past.core_seconds());
-        assert_eq!(past.run_seconds(FigureId::Fig4a, "SAC-PER", 0.0, 600), Some(30.0));
-        assert_eq!(past.run_seconds(FigureId::Fig4a, "DDPG", 0.0, 600), Some(50.0));
-        assert_eq!(
-            past.run_seconds(FigureId::Fig4a, "DDPG", 0.0, 30_000),
-            None,
-            "other steps"
-        );
-        assert_eq!(past.run_seconds(FigureId::Fig4b, "DDPG", 0.0, 600), None);
-        // The plan costs fig4a's missing SAC-PER and DDPG runs from the tables.
+        assert_eq!(past.of_run(&source(&missing[0].0)), Some(30.0));
+        assert_eq!(past.of_run("runs/00000000000000ff"), Some(50.0));
+        // The plan costs the three recorded runs from the tables, the rest from the speeds.
         let speeds = Speeds {
             quick_seed_step_s: 1.0,
             paper_seed_step_s: 1.0,
             search_extra_s: 1.0,
+            search_m16_factor: 1.0,
         };
-        let figs = [figure(FigureId::Fig4a, Budget::Smoke).unwrap()];
-        let row = &plan(&figs, &dir.join("empty"), &speeds, &past)[0];
-        assert!(row.from_tables > 0 && row.from_tables < row.runs, "{row:?}");
+        let row = &plan(std::slice::from_ref(&fig), &empty, &speeds, &past)[0];
+        assert_eq!(row.from_tables, 3, "{row:?}");
+        assert!(row.runs > 3);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
