@@ -268,4 +268,38 @@ mod tests {
         assert!(row.runs > 3);
         std::fs::remove_dir_all(&dir).unwrap();
     }
+
+    /// `--plan` against a measured rebuild of fig7a, the costliest figure of the quick
+    /// reproduction: its 100 runs trained from scratch on 2026-12-18 by the plan's own job lines
+    /// (`figure fig7a --emit-jobs`, two at a time on the 2-core machine that measured
+    /// `SPEED_SOURCE`), their summaries' core-seconds in `results/bench/fig7a-rebuild-2026-12-18.csv`.
+    /// The plan from the benchmark alone must lie within 25% of what they took.
+    #[test]
+    fn the_plan_of_fig7a_is_within_a_quarter_of_its_measured_rebuild() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let speeds = Speeds::read(&root.join(SPEED_SOURCE)).unwrap();
+        let fig = figure(FigureId::Fig7a, Budget::Quick).unwrap();
+        let empty = std::env::temp_dir().join(format!("aris-plan-fig7a-{}", std::process::id()));
+        let planned = plan(std::slice::from_ref(&fig), &empty, &speeds, &PastCosts::default())[0].clone();
+        let text = std::fs::read_to_string(root.join("results/bench/fig7a-rebuild-2026-12-18.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+        let (wall, pop, steps) = (col("wall_time_s"), col("population"), col("steps"));
+        let (mut measured, mut runs) = (0.0, 0);
+        for line in lines {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f[steps].parse::<u64>().unwrap(), RunConfig::recipe(Budget::Quick).run.steps, "{line}");
+            measured += f[wall].parse::<f64>().unwrap() / f[pop].parse::<f64>().unwrap();
+            runs += 1;
+        }
+        assert_eq!(runs, planned.runs, "the rebuild trained every run of the figure");
+        let estimate = planned.core_hours * 3600.0;
+        let off = (estimate - measured) / measured;
+        assert!(
+            off.abs() <= 0.25,
+            "the plan says {estimate:.0} core-seconds for fig7a, its rebuild took {measured:.0} ({:+.1}%)",
+            100.0 * off
+        );
+    }
 }
