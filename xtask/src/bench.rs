@@ -9,8 +9,7 @@ use crate::{Failure, TaskResult};
 use aris_beamforming::{ZfOptions, ZfWorkspace};
 use aris_env::{ArisEnv, EnvConfig};
 use aris_rl::{
-    ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Population, Replay, Sac, SacConfig, Transition,
-    UpdateMetrics,
+    ArisTask, Backend, Batch, ContinuousEnv, PerConfig, Population, Replay, Sac, SacConfig, Transition, UpdateMetrics,
 };
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;

@@ -7,8 +7,8 @@ use crate::policy_eval::{evaluate_on_seeds, seeds_from};
 use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG, POLICY, SUMMARY, UNRECORDED, read_run_config, read_summary};
 use aris_env::references::{CemOptions, EvaluationRow, reference_table};
 use aris_env::{ArisEnv, EnvRole};
-use aris_rl::Population;
 use aris_rl::AnyAgent;
+use aris_rl::Population;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

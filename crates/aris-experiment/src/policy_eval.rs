@@ -56,7 +56,11 @@ pub fn evaluate_policy(
 
 /// Deterministic episodes of `agent` on the given fading seeds (the environment in its
 /// evaluation phase), as the periodic evaluations that choose `best.ckpt` run them.
-pub fn evaluate_on_seeds(agent: &mut dyn Population, env_config: &EnvConfig, seeds: &[u64]) -> Result<Evaluation, ExpError> {
+pub fn evaluate_on_seeds(
+    agent: &mut dyn Population,
+    env_config: &EnvConfig,
+    seeds: &[u64],
+) -> Result<Evaluation, ExpError> {
     Ok(run_policy(agent, env_config, seeds, false)?.0)
 }
 

@@ -189,16 +189,18 @@ mod avx2 {
     #[inline(always)]
     unsafe fn mask(lanes: usize) -> __m256i {
         let l = lanes as i32;
-        unsafe { _mm256_setr_epi32(
-            -((l > 0) as i32),
-            -((l > 1) as i32),
-            -((l > 2) as i32),
-            -((l > 3) as i32),
-            -((l > 4) as i32),
-            -((l > 5) as i32),
-            -((l > 6) as i32),
-            -((l > 7) as i32),
-        ) }
+        unsafe {
+            _mm256_setr_epi32(
+                -((l > 0) as i32),
+                -((l > 1) as i32),
+                -((l > 2) as i32),
+                -((l > 3) as i32),
+                -((l > 4) as i32),
+                -((l > 5) as i32),
+                -((l > 6) as i32),
+                -((l > 7) as i32),
+            )
+        }
     }
 
     /// R rows × V vectors of C at (i, j); with `last < 8` (V = 1) only the first `last`
@@ -253,7 +255,9 @@ mod avx2 {
                     let out = match epilogue {
                         Epilogue::Store => s,
                         Epilogue::Bias(bias) => _mm256_add_ps(s, load_bias(bias)),
-                        Epilogue::BiasRelu(bias) => _mm256_max_ps(_mm256_add_ps(s, load_bias(bias)), _mm256_setzero_ps()),
+                        Epilogue::BiasRelu(bias) => {
+                            _mm256_max_ps(_mm256_add_ps(s, load_bias(bias)), _mm256_setzero_ps())
+                        }
                     };
                     let dst = cp.add((i + r) * ldc + at);
                     if full {
@@ -272,7 +276,9 @@ mod tests {
     use super::*;
 
     fn values(n: usize, shift: f32) -> Vec<f32> {
-        (0..n).map(|i| ((i as f32 * 0.618 + shift).sin() * 1.7).round_ties_even() * 0.25 + (i as f32 * 0.37).cos()).collect()
+        (0..n)
+            .map(|i| ((i as f32 * 0.618 + shift).sin() * 1.7).round_ties_even() * 0.25 + (i as f32 * 0.37).cos())
+            .collect()
     }
 
     /// The AVX2 kernel and the portable one compute the same bits, for every edge case of the
@@ -280,10 +286,25 @@ mod tests {
     /// epilogue; and both agree with an f64 reference to rounding.
     #[test]
     fn the_kernels_agree_bit_for_bit() {
-        for (m, n, k) in [(1, 1, 1), (3, 5, 7), (4, 16, 3), (5, 24, 14), (7, 33, 64), (64, 64, 64), (14, 64, 64), (64, 6, 64), (64, 1, 64), (2, 9, 0)] {
+        for (m, n, k) in [
+            (1, 1, 1),
+            (3, 5, 7),
+            (4, 16, 3),
+            (5, 24, 14),
+            (7, 33, 64),
+            (64, 64, 64),
+            (14, 64, 64),
+            (64, 6, 64),
+            (64, 1, 64),
+            (2, 9, 0),
+        ] {
             for transposed in [false, true] {
                 let a_data = values(m * k.max(1), 0.3);
-                let a = if transposed { Strided::transposed(&a_data, m) } else { Strided::rows(&a_data, k.max(1)) };
+                let a = if transposed {
+                    Strided::transposed(&a_data, m)
+                } else {
+                    Strided::rows(&a_data, k.max(1))
+                };
                 let (ldb, ldc) = (n + 3, n + 1);
                 let b = values(k.max(1) * ldb, 1.1);
                 let bias = values(n, 2.0);
@@ -305,7 +326,10 @@ mod tests {
                                 Epilogue::Bias(bb) => s + bb[j] as f64,
                                 Epilogue::BiasRelu(bb) => (s + bb[j] as f64).max(0.0),
                             };
-                            assert!((x as f64 - want).abs() <= 1e-5 * (1.0 + want.abs()) * (k as f64).max(1.0), "{x} vs {want}");
+                            assert!(
+                                (x as f64 - want).abs() <= 1e-5 * (1.0 + want.abs()) * (k as f64).max(1.0),
+                                "{x} vs {want}"
+                            );
                         }
                         // The padding between rows is never written.
                         for j in n..ldc {

@@ -96,7 +96,17 @@ impl HostMlp {
                     Epilogue::Bias(bias)
                 };
                 let y = &mut out[j * batch * fan_out..(j + 1) * batch * fan_out];
-                matmul(batch, fan_out, fan_in, Strided::rows(x, fan_in), self.weight(l, j), fan_out, y, fan_out, epilogue);
+                matmul(
+                    batch,
+                    fan_out,
+                    fan_in,
+                    Strided::rows(x, fan_in),
+                    self.weight(l, j),
+                    fan_out,
+                    y,
+                    fan_out,
+                    epilogue,
+                );
             }
             tape.outs[l] = out;
         }
@@ -143,7 +153,17 @@ impl HostMlp {
                     let (w_grads, rest) = g[2 * l..].split_at_mut(1);
                     // dW = xᵀ dz, in × out.
                     let dw = &mut w_grads[0][j * fan_in * fan_out..(j + 1) * fan_in * fan_out];
-                    matmul(fan_in, fan_out, batch, Strided::transposed(x, fan_in), dz, fan_out, dw, fan_out, Epilogue::Store);
+                    matmul(
+                        fan_in,
+                        fan_out,
+                        batch,
+                        Strided::transposed(x, fan_in),
+                        dz,
+                        fan_out,
+                        dw,
+                        fan_out,
+                        Epilogue::Store,
+                    );
                     // db = Σ_rows dz, in row order.
                     let db = &mut rest[0][j * fan_out..(j + 1) * fan_out];
                     db.fill(0.0);
@@ -161,7 +181,17 @@ impl HostMlp {
                 let wt = &mut scratch.wt[..fan_in * fan_out];
                 transpose(w, fan_in, fan_out, wt);
                 let dx = &mut scratch.dx[..batch * fan_in];
-                matmul(batch, fan_in, fan_out, Strided::rows(dz, fan_out), wt, fan_in, dx, fan_in, Epilogue::Store);
+                matmul(
+                    batch,
+                    fan_in,
+                    fan_out,
+                    Strided::rows(dz, fan_out),
+                    wt,
+                    fan_in,
+                    dx,
+                    fan_in,
+                    Epilogue::Store,
+                );
                 if l == 0 {
                     let d = d_input.as_deref_mut().expect("checked above");
                     d[j * block..(j + 1) * block].copy_from_slice(dx);

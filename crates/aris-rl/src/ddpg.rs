@@ -12,6 +12,7 @@
 //! (the fused path by default, `fused::ddpg`; burn's autodiff below), acting, and the
 //! learner's part of a checkpoint (the earlier formats' readers are in `legacy.rs`).
 
+use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
@@ -21,7 +22,6 @@ use crate::legacy;
 use crate::nets::{Critics, StackedMlp, draw_mlp, host3, init_rng, sizes, soft_update, tensor3};
 use crate::offpolicy::{Core, Header, Learner, LearnerConfig, OffPolicy, host_values};
 use crate::replay::Replay;
-use crate::UpdateMetrics;
 use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
@@ -344,7 +344,6 @@ impl DdpgLearner {
             })
             .collect())
     }
-
 }
 
 impl Learner for DdpgLearner {
@@ -460,20 +459,34 @@ impl Learner for DdpgLearner {
         }
     }
 
-    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError> {
+    fn read_networks(
+        &mut self,
+        readers: &mut [Reader],
+        tag: &[u8],
+        actor_ids: Vec<Vec<u64>>,
+        core: &Core,
+    ) -> Result<(), RlError> {
         let (device, inner) = (&core.device, &core.inner);
         let (critic, critic_ids) = read_stacked(readers, self.critic.clone(), device)?;
         let (target_actor, _) = read_stacked(readers, self.target_actor.clone(), inner)?;
         let (target_critic, _) = read_stacked(readers, self.target_critic.clone(), inner)?;
         (self.critic, self.target_actor, self.target_critic) = (critic, target_actor, target_critic);
-        [self.opt_actor, self.opt_critic] = legacy::read_optimizers(readers, tag == DDPG_V3, &[&actor_ids, &critic_ids])?
-            .try_into()
-            .expect("two optimizers");
+        [self.opt_actor, self.opt_critic] =
+            legacy::read_optimizers(readers, tag == DDPG_V3, &[&actor_ids, &critic_ids])?
+                .try_into()
+                .expect("two optimizers");
         Ok(())
     }
 
     /// The header's last actor loss (none in the first format: 0).
-    fn read_tail(&mut self, _: &mut Reader, _: &Core, member: usize, _: &[u8], header: &Header<DdpgConfig>) -> Result<(), RlError> {
+    fn read_tail(
+        &mut self,
+        _: &mut Reader,
+        _: &Core,
+        member: usize,
+        _: &[u8],
+        header: &Header<DdpgConfig>,
+    ) -> Result<(), RlError> {
         self.last_actor_loss[member] = header.last_actor_loss.unwrap_or(0.0);
         Ok(())
     }
@@ -541,7 +554,10 @@ mod tests {
         assert_eq!(got.len(), want.len(), "{what}");
         let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
         for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            assert!((g - w).abs() <= 1e-5 * scale, "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})");
+            assert!(
+                (g - w).abs() <= 1e-5 * scale,
+                "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})"
+            );
         }
     }
 
@@ -559,15 +575,22 @@ mod tests {
                 fused.learner.critic = auto.learner.critic.clone();
                 fused.learner.target_actor = auto.learner.target_actor.clone();
                 fused.learner.target_critic = auto.learner.target_critic.clone();
-                (fused.learner.opt_actor, fused.learner.opt_critic) = (auto.learner.opt_actor.clone(), auto.learner.opt_critic.clone());
+                (fused.learner.opt_actor, fused.learner.opt_critic) =
+                    (auto.learner.opt_actor.clone(), auto.learner.opt_critic.clone());
                 fused.core = auto.core.clone();
                 fused.learner.last_actor_loss = auto.learner.last_actor_loss.clone();
                 fused.learner.refresh_fused();
                 let want = auto.train_step().unwrap();
                 let got = fused.train_step().unwrap();
                 for (g, w) in got.iter().zip(&want) {
-                    for (x, y, what) in [(g.critic_loss, w.critic_loss, "critic loss"), (g.actor_loss, w.actor_loss, "actor loss")] {
-                        assert!((x - y).abs() <= 1e-5 * y.abs().max(1e-3), "td3 {td3} round {round} {what}: {x} vs {y}");
+                    for (x, y, what) in [
+                        (g.critic_loss, w.critic_loss, "critic loss"),
+                        (g.actor_loss, w.actor_loss, "actor loss"),
+                    ] {
+                        assert!(
+                            (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+                            "td3 {td3} round {round} {what}: {x} vs {y}"
+                        );
                     }
                 }
                 for (opt_f, opt_a, name) in [
@@ -582,8 +605,16 @@ mod tests {
                 // The targets moved alike.
                 let (_, _, ta, tc) = fused.learner.modules();
                 for (f, a, what) in [
-                    (crate::nets::module_values(&ta), crate::nets::module_values(&auto.learner.target_actor), "target actor"),
-                    (crate::nets::module_values(&tc), crate::nets::module_values(&auto.learner.target_critic), "target critic"),
+                    (
+                        crate::nets::module_values(&ta),
+                        crate::nets::module_values(&auto.learner.target_actor),
+                        "target actor",
+                    ),
+                    (
+                        crate::nets::module_values(&tc),
+                        crate::nets::module_values(&auto.learner.target_critic),
+                        "target critic",
+                    ),
                 ] {
                     for (x, y) in f.iter().zip(&a) {
                         assert_close(x, y, what);

@@ -7,13 +7,13 @@
 //! Nothing couples two members: each samples its own buffer with its own generator, and the
 //! stacked tensors only carry the members side by side.
 
+use crate::UpdateMetrics;
 use crate::backend::Backend;
 use crate::checkpoint::Reader;
+use crate::checkpoint::Writer;
 use crate::error::RlError;
 use crate::nets::tensor3;
 use crate::replay::{Batch, Replay};
-use crate::UpdateMetrics;
-use crate::checkpoint::Writer;
 use crate::train::Transition;
 use burn::tensor::{Device, Tensor};
 use rand_chacha::ChaCha8Rng;
@@ -367,10 +367,23 @@ pub trait Learner: Sized {
     /// Reads every member's [`write_networks`](Self::write_networks) (or an earlier format's,
     /// by `tag`), stacked; `actor_ids` are each member's actor parameter ids as stored (the
     /// earlier formats key their optimizer states by them).
-    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError>;
+    fn read_networks(
+        &mut self,
+        readers: &mut [Reader],
+        tag: &[u8],
+        actor_ids: Vec<Vec<u64>>,
+        core: &Core,
+    ) -> Result<(), RlError>;
     /// Reads member `member`'s [`write_tail`](Self::write_tail) (its replay already restored
     /// into `core`), and whatever its header says of the learner.
-    fn read_tail(&mut self, r: &mut Reader, core: &Core, member: usize, tag: &[u8], header: &Header<Self::Config>) -> Result<(), RlError>;
+    fn read_tail(
+        &mut self,
+        r: &mut Reader,
+        core: &Core,
+        member: usize,
+        tag: &[u8],
+        header: &Header<Self::Config>,
+    ) -> Result<(), RlError>;
     /// Called once a checkpoint's state is all read.
     fn loaded(&mut self) {}
     /// Every float parameter of member `member`, flattened (for tests comparing runs).
@@ -525,7 +538,9 @@ impl<L: Learner> OffPolicy<L> {
         let device = agent.core.device.clone();
         let (actor, actor_ids) = crate::checkpoint::read_stacked(&mut readers, agent.learner.actor(), &device)?;
         agent.learner.set_actor(actor);
-        agent.learner.read_networks(&mut readers, &tag, actor_ids, &agent.core)?;
+        agent
+            .learner
+            .read_networks(&mut readers, &tag, actor_ids, &agent.core)?;
         for (i, r) in readers.iter_mut().enumerate() {
             let replay = Replay::read(r)?;
             let h = &headers[i];
@@ -649,4 +664,3 @@ pub(crate) fn read_headers<H>(
     }
     Ok((headers, rngs))
 }
-

@@ -11,6 +11,7 @@
 //! default, `fused::sac`; burn's autodiff below), acting, and the learner's part of a
 //! checkpoint (the earlier formats' readers are in `legacy.rs`).
 
+use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, Writer, read_stacked};
 use crate::error::{RlError, check_loss};
@@ -23,7 +24,6 @@ use crate::noise::Ar1Noise;
 use crate::offpolicy::{Core, Header, Learner, LearnerConfig, OffPolicy, host_values};
 use crate::replay::{PerConfig, Replay};
 use crate::train::uniform_action;
-use crate::UpdateMetrics;
 use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
@@ -396,7 +396,6 @@ impl SacLearner {
             })
             .collect())
     }
-
 }
 
 /// Fills `out` with standard normals from `rng`.
@@ -547,7 +546,13 @@ impl Learner for SacLearner {
         }
     }
 
-    fn read_networks(&mut self, readers: &mut [Reader], tag: &[u8], actor_ids: Vec<Vec<u64>>, core: &Core) -> Result<(), RlError> {
+    fn read_networks(
+        &mut self,
+        readers: &mut [Reader],
+        tag: &[u8],
+        actor_ids: Vec<Vec<u64>>,
+        core: &Core,
+    ) -> Result<(), RlError> {
         let (device, inner) = (&core.device, &core.inner);
         let (critic, critic_ids) = read_stacked(readers, self.critic.clone(), device)?;
         let (target, _) = read_stacked(readers, self.target.clone(), inner)?;
@@ -564,12 +569,21 @@ impl Learner for SacLearner {
     /// The replay's kind (the configuration does not store it), and the noise state: always in
     /// the named-field formats, in the positional one only from its later writers (an older
     /// file loads as white noise).
-    fn read_tail(&mut self, r: &mut Reader, core: &Core, member: usize, tag: &[u8], _: &Header<SacConfig>) -> Result<(), RlError> {
+    fn read_tail(
+        &mut self,
+        r: &mut Reader,
+        core: &Core,
+        member: usize,
+        tag: &[u8],
+        _: &Header<SacConfig>,
+    ) -> Result<(), RlError> {
         if let Replay::Prioritized(p) = &core.members[member].replay {
             self.config.replay = ReplayKind::Prioritized(p.config);
         }
         let has_noise = if tag == crate::legacy::SAC_POSITIONAL {
-            crate::legacy::sac_noise_correlation(r)?.map(|rho| self.config.noise_correlation = rho).is_some()
+            crate::legacy::sac_noise_correlation(r)?
+                .map(|rho| self.config.noise_correlation = rho)
+                .is_some()
         } else {
             true
         };
@@ -646,7 +660,10 @@ mod tests {
         assert_eq!(got.len(), want.len(), "{what}");
         let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
         for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            assert!((g - w).abs() <= 1e-5 * scale, "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})");
+            assert!(
+                (g - w).abs() <= 1e-5 * scale,
+                "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})"
+            );
         }
     }
 
@@ -665,8 +682,15 @@ mod tests {
                 fused.learner.critic = auto.learner.critic.clone();
                 fused.learner.target = auto.learner.target.clone();
                 fused.learner.log_alpha = auto.learner.log_alpha.clone();
-                (fused.learner.opt_actor, fused.learner.opt_critic, fused.learner.opt_alpha) =
-                    (auto.learner.opt_actor.clone(), auto.learner.opt_critic.clone(), auto.learner.opt_alpha.clone());
+                (
+                    fused.learner.opt_actor,
+                    fused.learner.opt_critic,
+                    fused.learner.opt_alpha,
+                ) = (
+                    auto.learner.opt_actor.clone(),
+                    auto.learner.opt_critic.clone(),
+                    auto.learner.opt_alpha.clone(),
+                );
                 fused.core = auto.core.clone();
                 fused.learner.refresh_fused();
                 let want = auto.train_step().unwrap();
@@ -678,7 +702,10 @@ mod tests {
                         (g.ent_coef, w.ent_coef, "alpha"),
                         (g.ent_coef_loss, w.ent_coef_loss, "alpha loss"),
                     ] {
-                        assert!((x - y).abs() <= 1e-5 * y.abs().max(1e-3), "round {round} {what}: {x} vs {y}");
+                        assert!(
+                            (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+                            "round {round} {what}: {x} vs {y}"
+                        );
                     }
                 }
                 for (opt_f, opt_a, name) in [

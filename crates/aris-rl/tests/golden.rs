@@ -99,14 +99,20 @@ fn fused_runs() -> Vec<(String, u64)> {
         let seed = 1;
         let mut a = Sac::new(2, 2, sac(replay, rho, seed), b).unwrap();
         assert_eq!(a.config().update, UpdatePath::Fused);
-        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| ControlFlow::Continue(())).unwrap();
+        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
         out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
     }
     for (name, td3) in [("ddpg", false), ("td3", true)] {
         let seed = 1;
         let mut a = Ddpg::new(2, 2, ddpg(td3, seed), b).unwrap();
         assert_eq!(a.config().update, UpdatePath::Fused);
-        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| ControlFlow::Continue(())).unwrap();
+        learn(&mut a, &mut PointTarget::new(seed), 500, seed, &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
         out.push((format!("point/{name}/{seed}"), fingerprint(&a.parameters())));
     }
     let env = recipe_env();

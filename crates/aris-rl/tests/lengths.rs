@@ -1,7 +1,7 @@
 //! A user feeds an agent slices of the wrong length: every agent answers with
 //! `RlError::Length` naming the slice, before burn sees it, and is unchanged by the refused call.
 
-use aris_rl::{Backend, Ddpg, Population, DdpgConfig, Ppo, PpoConfig, RlError, Sac, SacConfig, Transition};
+use aris_rl::{Backend, Ddpg, DdpgConfig, Population, Ppo, PpoConfig, RlError, Sac, SacConfig, Transition};
 
 fn step<'a>(obs: &'a [f32], action: &'a [f32], next_obs: &'a [f32]) -> Transition<'a> {
     Transition {

@@ -402,7 +402,11 @@ mod tests {
             .filter(|l| !l.starts_with("update = "))
             .map(|l| format!("{l}\n"))
             .collect();
-        assert_eq!(text.lines().count(), older.lines().count() + 2, "the test drops sac's and ddpg's line");
+        assert_eq!(
+            text.lines().count(),
+            older.lines().count() + 2,
+            "the test drops sac's and ddpg's line"
+        );
         std::fs::write(dir.join("config.toml"), older).unwrap();
         let (_, read) = read_run_file(&dir).unwrap();
         assert_eq!(read.sac.update, aris_rl::UpdatePath::Autodiff);

@@ -289,7 +289,11 @@ mod tests {
         let (mut measured, mut runs) = (0.0, 0);
         for line in lines {
             let f: Vec<&str> = line.split(',').collect();
-            assert_eq!(f[steps].parse::<u64>().unwrap(), RunConfig::recipe(Budget::Quick).run.steps, "{line}");
+            assert_eq!(
+                f[steps].parse::<u64>().unwrap(),
+                RunConfig::recipe(Budget::Quick).run.steps,
+                "{line}"
+            );
             measured += f[wall].parse::<f64>().unwrap() / f[pop].parse::<f64>().unwrap();
             runs += 1;
         }

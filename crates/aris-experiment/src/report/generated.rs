@@ -307,7 +307,10 @@ fn update_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
             );
         }
         let d = difference_interval(&rates(&f), &rates(&a), 0);
-        s += &format!("| fused − autodiff | | | {:+.1} [{:+.1}, {:+.1}] |\n", d.estimate, d.low, d.high);
+        s += &format!(
+            "| fused − autodiff | | | {:+.1} [{:+.1}, {:+.1}] |\n",
+            d.estimate, d.low, d.high
+        );
     }
     Ok(s)
 }

@@ -77,7 +77,8 @@ impl FusedDdpg {
     /// Every member's deterministic action tanh(actor(obs)) for its observation (`[S, obs]`),
     /// into `out` (`[S, act]`).
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
-        self.actor.forward(Input { data: obs, share: 1 }, 1, &mut self.buf.actor_tape);
+        self.actor
+            .forward(Input { data: obs, share: 1 }, 1, &mut self.buf.actor_tape);
         for (d, &u) in out.iter_mut().zip(self.buf.actor_tape.output()) {
             *d = u.tanh();
         }
@@ -105,8 +106,14 @@ impl FusedDdpg {
         let gamma = rates.gamma as f32;
 
         // Target: y = r + γ (1 − d) min_k Q'_k(s', clip(tanh(μ'(s')) + noise)).
-        self.target_actor
-            .forward(Input { data: &mb.next_obs, share: 1 }, b, &mut buf.actor_tape);
+        self.target_actor.forward(
+            Input {
+                data: &mb.next_obs,
+                share: 1,
+            },
+            b,
+            &mut buf.actor_tape,
+        );
         buf.next_action.clear();
         buf.next_action
             .extend(buf.actor_tape.output().iter().map(|&u| u.tanh()));
@@ -152,14 +159,27 @@ impl FusedDdpg {
             check_loss("train/critic_loss", v, core.steps())?;
         }
         let x = Input { data: &buf.x, share: n };
-        self.critic
-            .backward(x, &buf.critic_tape, &buf.dq, Some(&mut buf.critic_grads), None, &mut buf.scratch);
+        self.critic.backward(
+            x,
+            &buf.critic_tape,
+            &buf.dq,
+            Some(&mut buf.critic_grads),
+            None,
+            &mut buf.scratch,
+        );
         opt_critic.step_host(rates.lr_critic, &mut self.critic.params, &buf.critic_grads);
 
         if core.updates.is_multiple_of(rates.policy_delay) {
             // Actor: −mean_rows Q_1(s, tanh u) + λ mean(u²), u = μ(s), through the updated
             // first critic.
-            self.actor.forward(Input { data: &mb.obs, share: 1 }, b, &mut buf.actor_tape);
+            self.actor.forward(
+                Input {
+                    data: &mb.obs,
+                    share: 1,
+                },
+                b,
+                &mut buf.actor_tape,
+            );
             let u = buf.actor_tape.output();
             buf.action.clear();
             buf.action.extend(u.iter().map(|&u| u.tanh()));
@@ -203,9 +223,18 @@ impl FusedDdpg {
                     }
                 }
             }
-            let obs = Input { data: &mb.obs, share: 1 };
-            self.actor
-                .backward(obs, &buf.actor_tape, &buf.du, Some(&mut buf.actor_grads), None, &mut buf.scratch);
+            let obs = Input {
+                data: &mb.obs,
+                share: 1,
+            };
+            self.actor.backward(
+                obs,
+                &buf.actor_tape,
+                &buf.du,
+                Some(&mut buf.actor_grads),
+                None,
+                &mut buf.scratch,
+            );
             opt_actor.step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
             let (keep, take) = ((1.0 - rates.tau) as f32, rates.tau as f32);
             for (t, c) in self.target_actor.params.iter_mut().zip(&self.actor.params) {

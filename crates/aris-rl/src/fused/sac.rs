@@ -205,7 +205,6 @@ impl FusedSac {
         }
     }
 
-
     /// One gradient step of every member (minibatches already sampled into `core`): critics,
     /// actor, temperature, then the targets, as the autodiff path orders them. `eps_next` and
     /// `eps_now` are the reparameterization noise of the target's and the actor's actions,
@@ -218,7 +217,13 @@ impl FusedSac {
         eps_next: &[f32],
         eps_now: &[f32],
     ) -> Result<Vec<UpdateMetrics>, RlError> {
-        let (s, b, o, a, n) = (self.members(), core.batch_size, self.obs_dim, self.act_dim, self.critics());
+        let (s, b, o, a, n) = (
+            self.members(),
+            core.batch_size,
+            self.obs_dim,
+            self.act_dim,
+            self.critics(),
+        );
         let alphas64: Vec<f64> = self.log_alpha.iter().map(|&la| (la as f64).exp()).collect();
         let alphas: Vec<f32> = alphas64.iter().map(|&x| x as f32).collect();
         let buf = &mut self.buf;
@@ -227,10 +232,18 @@ impl FusedSac {
         let gamma = rates.gamma as f32;
 
         // Target: y = r + γ (1 − d) (min_k Q'_k(s', a') − α log π(a'|s')).
-        self.actor.forward(Input { data: &mb.next_obs, share: 1 }, b, &mut buf.actor_tape);
+        self.actor.forward(
+            Input {
+                data: &mb.next_obs,
+                share: 1,
+            },
+            b,
+            &mut buf.actor_tape,
+        );
         buf.head.eval(buf.actor_tape.output(), eps_next, a, self.log_std, s * b);
         critic_input(&mut buf.x, &mb.next_obs, &buf.head.action, o, a);
-        self.target.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        self.target
+            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let tq = buf.critic_tape.output();
         buf.y.resize(s * b, 0.0);
         for m in 0..s {
@@ -243,7 +256,8 @@ impl FusedSac {
 
         // Critics: ½ Σ_k mean_rows(w (Q_k − y)²), w the importance weights.
         critic_input(&mut buf.x, &mb.obs, &mb.actions, o, a);
-        self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        self.critic
+            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let q = buf.critic_tape.output();
         buf.dq.resize(s * n * b, 0.0);
         buf.td.resize(s * b, 0.0);
@@ -269,16 +283,31 @@ impl FusedSac {
             check_loss("train/critic_loss", v, core.steps())?;
         }
         let x = Input { data: &buf.x, share: n };
-        self.critic
-            .backward(x, &buf.critic_tape, &buf.dq, Some(&mut buf.critic_grads), None, &mut buf.scratch);
-        opt.critic.step_host(rates.lr_critic, &mut self.critic.params, &buf.critic_grads);
+        self.critic.backward(
+            x,
+            &buf.critic_tape,
+            &buf.dq,
+            Some(&mut buf.critic_grads),
+            None,
+            &mut buf.scratch,
+        );
+        opt.critic
+            .step_host(rates.lr_critic, &mut self.critic.params, &buf.critic_grads);
         core.update_priorities(&buf.td);
 
         // Actor: mean_rows(α log π(a|s) − min_k Q_k(s, a)), through the updated critics.
-        self.actor.forward(Input { data: &mb.obs, share: 1 }, b, &mut buf.actor_tape);
+        self.actor.forward(
+            Input {
+                data: &mb.obs,
+                share: 1,
+            },
+            b,
+            &mut buf.actor_tape,
+        );
         buf.head.eval(buf.actor_tape.output(), eps_now, a, self.log_std, s * b);
         critic_input(&mut buf.x, &mb.obs, &buf.head.action, o, a);
-        self.critic.forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
+        self.critic
+            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let q = buf.critic_tape.output();
         let mut actor_values = vec![0.0f64; s];
         buf.dq.fill(0.0);
@@ -302,10 +331,20 @@ impl FusedSac {
         buf.d_out.resize(s * b * 2 * a, 0.0);
         buf.head
             .backward(&buf.d_action, |row| alphas[row / b] / b as f32, a, &mut buf.d_out);
-        let obs = Input { data: &mb.obs, share: 1 };
-        self.actor
-            .backward(obs, &buf.actor_tape, &buf.d_out, Some(&mut buf.actor_grads), None, &mut buf.scratch);
-        opt.actor.step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
+        let obs = Input {
+            data: &mb.obs,
+            share: 1,
+        };
+        self.actor.backward(
+            obs,
+            &buf.actor_tape,
+            &buf.d_out,
+            Some(&mut buf.actor_grads),
+            None,
+            &mut buf.scratch,
+        );
+        opt.actor
+            .step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
 
         // Temperature: −log α (mean log π + H_target), log π detached, per member.
         let mut neg_gaps = vec![0.0f32; s];
