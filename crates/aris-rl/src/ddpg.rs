@@ -510,8 +510,7 @@ impl Learner for DdpgLearner {
 mod tests {
     use super::*;
     use crate::Backend;
-    use crate::{Population, Transition};
-    use rand::{Rng, SeedableRng};
+    use crate::fused::testing::{assert_close, fill_random};
 
     /// A population of two on `update`, its buffers filled with the same random transitions.
     fn filled(update: UpdatePath, td3: bool) -> Ddpg {
@@ -529,36 +528,8 @@ mod tests {
             ..DdpgConfig::default()
         };
         let mut ddpg = Ddpg::population(o, a, config, &[3, 9], Backend::default_cpu()).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(17);
-        for step in 0..200 {
-            for m in 0..2 {
-                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.5f32..1.5)).collect() };
-                let (obs, act, next) = (draw(o), draw(a), draw(o));
-                let t = Transition {
-                    obs: &obs,
-                    action: &act,
-                    reward: rng.random_range(-2.0..2.0),
-                    next_obs: &next,
-                    terminated: step % 37 == 36,
-                    truncated: false,
-                };
-                ddpg.observe_member(m, t).unwrap();
-            }
-        }
+        fill_random(&mut ddpg, o, a);
         ddpg
-    }
-
-    /// Every element of `got` within 1e-5 of `want`, relative to the parameter's largest
-    /// magnitude.
-    fn assert_close(got: &[f32], want: &[f32], what: &str) {
-        assert_eq!(got.len(), want.len(), "{what}");
-        let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
-        for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            assert!(
-                (g - w).abs() <= 1e-5 * scale,
-                "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})"
-            );
-        }
     }
 
     /// DDPG's (with the pre-activation penalty) and TD3's fused update: every parameter's

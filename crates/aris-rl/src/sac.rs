@@ -618,8 +618,7 @@ impl Learner for SacLearner {
 mod tests {
     use super::*;
     use crate::Backend;
-    use crate::{Population, Transition};
-    use rand::{Rng, SeedableRng};
+    use crate::fused::testing::{assert_close, fill_random};
 
     /// A population of two on `update`, its buffers filled with the same random transitions.
     fn filled(update: UpdatePath, replay: ReplayKind) -> Sac {
@@ -635,36 +634,8 @@ mod tests {
             ..SacConfig::default()
         };
         let mut sac = Sac::population(o, a, config, &[3, 9], Backend::default_cpu()).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(17);
-        for step in 0..200 {
-            for m in 0..2 {
-                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.5f32..1.5)).collect() };
-                let (obs, act, next) = (draw(o), draw(a), draw(o));
-                let t = Transition {
-                    obs: &obs,
-                    action: &act,
-                    reward: rng.random_range(-2.0..2.0),
-                    next_obs: &next,
-                    terminated: step % 37 == 36,
-                    truncated: false,
-                };
-                sac.observe_member(m, t).unwrap();
-            }
-        }
+        fill_random(&mut sac, o, a);
         sac
-    }
-
-    /// Every element of `got` within 1e-5 of `want`, relative to the largest magnitude of the
-    /// parameter (a sum's rounding is relative to its terms, not to a cancelled result).
-    fn assert_close(got: &[f32], want: &[f32], what: &str) {
-        assert_eq!(got.len(), want.len(), "{what}");
-        let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
-        for (i, (g, w)) in got.iter().zip(want).enumerate() {
-            assert!(
-                (g - w).abs() <= 1e-5 * scale,
-                "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})"
-            );
-        }
     }
 
     /// The fused update's gradients of every parameter (critics, actor, temperature) and its

@@ -118,3 +118,44 @@ pub(crate) fn action_gradient(dx: &[f32], s: usize, n: usize, b: usize, o: usize
         }
     }
 }
+
+/// What the tests comparing the two update paths share.
+#[cfg(test)]
+pub(crate) mod testing {
+    use crate::{Population, Transition};
+    use rand::{Rng, SeedableRng};
+
+    /// Fills every member's buffer of `pop` (obs_dim `o`, act_dim `a`) with the same 200
+    /// random transitions per member (a terminal one every 37 steps).
+    pub fn fill_random(pop: &mut dyn Population, o: usize, a: usize) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for step in 0..200 {
+            for m in 0..pop.members() {
+                let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.5f32..1.5)).collect() };
+                let (obs, act, next) = (draw(o), draw(a), draw(o));
+                let t = Transition {
+                    obs: &obs,
+                    action: &act,
+                    reward: rng.random_range(-2.0..2.0),
+                    next_obs: &next,
+                    terminated: step % 37 == 36,
+                    truncated: false,
+                };
+                pop.observe_member(m, t).unwrap();
+            }
+        }
+    }
+
+    /// Every element of `got` within 1e-5 of `want`, relative to the largest magnitude of the
+    /// parameter (a sum's rounding is relative to its terms, not to a cancelled result).
+    pub fn assert_close(got: &[f32], want: &[f32], what: &str) {
+        assert_eq!(got.len(), want.len(), "{what}");
+        let scale = want.iter().fold(0.0f32, |m, x| m.max(x.abs())).max(f32::MIN_POSITIVE);
+        for (i, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!(
+                (g - w).abs() <= 1e-5 * scale,
+                "{what}[{i}]: fused {g} against autodiff {w} (scale {scale})"
+            );
+        }
+    }
+}
