@@ -21,17 +21,16 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     let seeds = [1u64, 2, 3];
     let out = std::env::temp_dir().join(format!("aris-recipe-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut env_config = None;
+    let mut base = RunConfig::recipe(Budget::Quick);
+    base.run.steps = 12_000;
+    base.run.eval_episodes = 5;
+    base.run.eval_every_steps = 0;
+    base.run.checkpoint_every_episodes = 1_000;
     let starts: Vec<Start> = seeds
         .iter()
         .map(|&seed| {
-            let mut config = RunConfig::recipe(Budget::Quick);
-            config.run.steps = 12_000;
+            let mut config = base.clone();
             config.run.seed = seed;
-            config.run.eval_episodes = 5;
-            config.run.eval_every_steps = 0;
-            config.run.checkpoint_every_episodes = 1_000;
-            env_config = Some(config.env.clone());
             Start::Fresh {
                 config: Box::new(config),
                 out_root: out.clone(),
@@ -39,7 +38,7 @@ fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
         })
         .collect();
     let outcomes = train_many(starts, &AtomicBool::new(false), &mut |_, _| {}).unwrap();
-    let mut env = ArisEnv::with_role(env_config.unwrap(), EnvRole::Evaluate).unwrap();
+    let mut env = ArisEnv::with_role(base.env, EnvRole::Evaluate).unwrap();
     let eval_seeds: Vec<u64> = (0..5).map(|i| EVAL_SEED_BASE + i).collect();
     let hover = evaluate(&mut env, &mut Hover, &eval_seeds).unwrap().mean_sum_rate;
     let rates: Vec<f64> = outcomes.iter().map(|o| o.summary.mean_sum_rate).collect();

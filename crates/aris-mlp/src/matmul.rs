@@ -127,6 +127,18 @@ mod avx2 {
     use super::{Epilogue, Strided};
     use std::arch::x86_64::*;
 
+    /// One product's operands and shape, as the blocks read them (C apart, which they write).
+    #[derive(Clone, Copy)]
+    struct Product<'a> {
+        n: usize,
+        k: usize,
+        a: Strided<'a>,
+        b: &'a [f32],
+        ldb: usize,
+        ldc: usize,
+        epilogue: Epilogue<'a>,
+    }
+
     /// Blocks of 6 rows × 16 columns (twelve accumulators), then 4 and 1 rows and narrower
     /// blocks at the edges;
     /// a last block of fewer than 8 columns is masked.
@@ -143,45 +155,44 @@ mod avx2 {
         ldc: usize,
         epilogue: Epilogue<'_>,
     ) {
+        let op = Product {
+            n,
+            k,
+            a,
+            b,
+            ldb,
+            ldc,
+            epilogue,
+        };
         let mut i = 0;
         while i + 6 <= m {
-            unsafe { rows::<6>(i, n, k, a, b, ldb, c, ldc, epilogue) };
+            unsafe { rows::<6>(op, i, c) };
             i += 6;
         }
         while i + 4 <= m {
-            unsafe { rows::<4>(i, n, k, a, b, ldb, c, ldc, epilogue) };
+            unsafe { rows::<4>(op, i, c) };
             i += 4;
         }
         while i < m {
-            unsafe { rows::<1>(i, n, k, a, b, ldb, c, ldc, epilogue) };
+            unsafe { rows::<1>(op, i, c) };
             i += 1;
         }
     }
 
+    /// R rows of C from row i, across every column.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn rows<const R: usize>(
-        i: usize,
-        n: usize,
-        k: usize,
-        a: Strided<'_>,
-        b: &[f32],
-        ldb: usize,
-        c: &mut [f32],
-        ldc: usize,
-        epilogue: Epilogue<'_>,
-    ) {
+    unsafe fn rows<const R: usize>(op: Product<'_>, i: usize, c: &mut [f32]) {
         let mut j = 0;
-        while j + 16 <= n {
-            unsafe { block::<R, 2>(i, j, 8, k, a, b, ldb, c, ldc, epilogue) };
+        while j + 16 <= op.n {
+            unsafe { block::<R, 2>(op, i, j, 8, c) };
             j += 16;
         }
-        while j + 8 <= n {
-            unsafe { block::<R, 1>(i, j, 8, k, a, b, ldb, c, ldc, epilogue) };
+        while j + 8 <= op.n {
+            unsafe { block::<R, 1>(op, i, j, 8, c) };
             j += 8;
         }
-        if j < n {
-            unsafe { block::<R, 1>(i, j, n - j, k, a, b, ldb, c, ldc, epilogue) };
+        if j < op.n {
+            unsafe { block::<R, 1>(op, i, j, op.n - j, c) };
         }
     }
 
@@ -206,19 +217,16 @@ mod avx2 {
     /// R rows × V vectors of C at (i, j); with `last < 8` (V = 1) only the first `last`
     /// columns are read and written.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn block<const R: usize, const V: usize>(
-        i: usize,
-        j: usize,
-        last: usize,
-        k: usize,
-        a: Strided<'_>,
-        b: &[f32],
-        ldb: usize,
-        c: &mut [f32],
-        ldc: usize,
-        epilogue: Epilogue<'_>,
-    ) {
+    unsafe fn block<const R: usize, const V: usize>(op: Product<'_>, i: usize, j: usize, last: usize, c: &mut [f32]) {
+        let Product {
+            k,
+            a,
+            b,
+            ldb,
+            ldc,
+            epilogue,
+            ..
+        } = op;
         unsafe {
             let full = last == 8;
             let lanes = mask(last);

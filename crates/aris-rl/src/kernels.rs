@@ -1,5 +1,7 @@
 //! The path the matrix kernels take on this machine: the one property of the CPU that changes
-//! the bits a training run computes.
+//! the bits a training run on burn's matrix products computes (the autodiff update path, and
+//! PPO). The fused update (`UpdatePath::Fused`, the default for SAC and DDPG) multiplies with
+//! aris-mlp's kernel instead, whose sums are the same on every CPU.
 //!
 //! Every matrix product of the networks goes through `gemm` (burn-flex's matmul), which picks
 //! its microkernels once per process by CPU detection: the AVX-512 kernels where the CPU has

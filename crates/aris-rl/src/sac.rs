@@ -580,13 +580,13 @@ impl Learner for SacLearner {
         if let Replay::Prioritized(p) = &core.members[member].replay {
             self.config.replay = ReplayKind::Prioritized(p.config);
         }
-        let has_noise = if tag == crate::legacy::SAC_POSITIONAL {
-            crate::legacy::sac_noise_correlation(r)?
-                .map(|rho| self.config.noise_correlation = rho)
-                .is_some()
-        } else {
-            true
-        };
+        let mut has_noise = true;
+        if tag == crate::legacy::SAC_POSITIONAL {
+            match crate::legacy::sac_noise_correlation(r)? {
+                Some(rho) => self.config.noise_correlation = rho,
+                None => has_noise = false,
+            }
+        }
         let act_dim = core.act_dim;
         self.noise[member] = Ar1Noise::new(act_dim, self.config.noise_correlation);
         if has_noise {
