@@ -31,12 +31,36 @@ pub(crate) fn config_file_text(config: &RunConfig) -> String {
     format!("{VERSION_LINE}{}\n{}", aris_env::MODEL_VERSION, config.to_toml_string())
 }
 
+/// Settings added after runs were written, whose default is not what trained those runs: a run
+/// file without the key reads as the value of its time.
+const LEGACY_SETTINGS: &[(&str, fn(&mut RunConfig))] = &[
+    // Issue 21's search trained every hybrid run before `mdp.phase_search` existed.
+    ("env.mdp.phase_search", |c| {
+        c.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21
+    }),
+    // burn's autodiff trained every SAC and DDPG run before the fused update existed.
+    ("sac.update", |c| c.sac.update = aris_rl::UpdatePath::legacy()),
+    ("ddpg.update", |c| c.ddpg.update = aris_rl::UpdatePath::legacy()),
+];
+
+/// Whether the TOML table `t` gives the dotted `key`.
+fn has_key(t: &toml::Table, key: &str) -> bool {
+    let (sections, last) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut t = t;
+    for s in sections.split('.').filter(|s| !s.is_empty()) {
+        match t.get(s).and_then(|v| v.as_table()) {
+            Some(inner) => t = inner,
+            None => return false,
+        }
+    }
+    t.contains_key(last)
+}
+
 /// A run directory's `config.toml`, read once: the model version that trained it (the first
 /// line; runs written before the line existed are version 1) and the configuration, resolved
-/// over the defaults so that settings added since the run keep their defaults, except
-/// `mdp.phase_search`, which a file without it reads as `issue-21` (the search of its time), and
-/// `sac.update` and `ddpg.update`, which it reads as `autodiff` (the only update path of its
-/// time).
+/// over the defaults so that settings added since the run keep their defaults, except the
+/// [`LEGACY_SETTINGS`], which a file without them reads as the values of its time
+/// (`mdp.phase_search = "issue-21"`, `sac.update` and `ddpg.update` = `"autodiff"`).
 pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError> {
     let path = run_dir.join(CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
@@ -49,20 +73,10 @@ pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError
     };
     let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
     let table: Option<toml::Table> = text.parse().ok();
-    let has_key = table
-        .as_ref()
-        .and_then(|t| t.get("env")?.get("mdp")?.get("phase_search"))
-        .is_some();
-    if !has_key {
-        // Written before `mdp.phase_search` existed: issue 21's search trained it.
-        config.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
-    }
-    // Written before `sac.update` or `ddpg.update` existed: burn's autodiff trained it.
-    if table.as_ref().and_then(|t| t.get("sac")?.get("update")).is_none() {
-        config.sac.update = aris_rl::UpdatePath::legacy();
-    }
-    if table.as_ref().and_then(|t| t.get("ddpg")?.get("update")).is_none() {
-        config.ddpg.update = aris_rl::UpdatePath::legacy();
+    for (key, legacy) in LEGACY_SETTINGS {
+        if !table.as_ref().is_some_and(|t| has_key(t, key)) {
+            legacy(&mut config);
+        }
     }
     Ok((version, config))
 }
