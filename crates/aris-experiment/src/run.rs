@@ -31,9 +31,12 @@ pub(crate) fn config_file_text(config: &RunConfig) -> String {
     format!("{VERSION_LINE}{}\n{}", aris_env::MODEL_VERSION, config.to_toml_string())
 }
 
+/// Sets one setting to the value of a run file's time.
+type SetLegacy = fn(&mut RunConfig);
+
 /// Settings added after runs were written, whose default is not what trained those runs: a run
 /// file without the key reads as the value of its time.
-const LEGACY_SETTINGS: &[(&str, fn(&mut RunConfig))] = &[
+const LEGACY_SETTINGS: &[(&str, SetLegacy)] = &[
     // Issue 21's search trained every hybrid run before `mdp.phase_search` existed.
     ("env.mdp.phase_search", |c| {
         c.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21
