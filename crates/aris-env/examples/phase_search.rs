@@ -60,6 +60,7 @@ fn main() {
         ("6x3, + warm + 2 random, screen best 2".into(), screen(6, 3, 5, 2, 2)),
         ("6x3, + warm + 4 random, screen best 2".into(), screen(6, 3, 5, 4, 2)),
         ("4x3, + warm + 8 random, screen best 3".into(), screen(4, 3, 5, 8, 3)),
+        ("6x3, + warm + 8 random, screen best 4".into(), screen(6, 3, 5, 8, 4)),
         ("default (structured)".into(), PhaseSearch::default()),
         ("fine: 64x6, + 7 random".into(), PhaseSearch::fine()),
     ];
