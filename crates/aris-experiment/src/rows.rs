@@ -66,6 +66,21 @@ pub struct MetricsRow {
     /// Seconds of training so far, over all sittings.
     #[serde(serialize_with = "float")]
     pub wall_s: f64,
+    /// Last update's mean critic estimate at the replayed state-action pairs (PPO: the value
+    /// function's mean over the rollout); NaN in the rows of runs written before the column.
+    #[serde(default = "nan", serialize_with = "float")]
+    pub q_mean: f64,
+    /// Last update's mean |δ| over the minibatch (PPO: |return − value|).
+    #[serde(default = "nan", serialize_with = "float")]
+    pub td_abs_mean: f64,
+    /// Last update's largest |δ| over the minibatch.
+    #[serde(default = "nan", serialize_with = "float")]
+    pub td_abs_max: f64,
+}
+
+/// The value of a column that a file written before it lacks.
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// One row of `evals.csv`: a periodic deterministic evaluation on the selection seeds.
@@ -438,6 +453,9 @@ mod tests {
             ent_coef_loss: f64::NAN,
             fps: 150.0,
             wall_s: 1.5,
+            q_mean: 420.5,
+            td_abs_mean: 1.25,
+            td_abs_max: 96.0,
         }
     }
 
@@ -451,13 +469,31 @@ mod tests {
         assert_eq!(
             text,
             "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,\
-             ent_coef_loss,fps,wall_s\n3,180,4.5,4.25,812.0,8123.4,2,0.1,-3.0,0.5,NaN,150.0,1.5\n"
+             ent_coef_loss,fps,wall_s,q_mean,td_abs_mean,td_abs_max\n3,180,4.5,4.25,812.0,8123.4,2,0.1,-3.0,0.5,NaN,\
+             150.0,1.5,420.5,1.25,96.0\n"
         );
         let back: Vec<MetricsRow> = read_rows(&p).unwrap();
         assert_eq!(back.len(), 1);
         assert_eq!((back[0].sum_rate, back[0].violations), (812.0, 2));
         assert!(back[0].ent_coef_loss.is_nan());
         assert_eq!(csv_line(&metrics()).unwrap(), text.lines().nth(1).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_metrics_file_before_the_value_columns_reads_them_as_nan() {
+        let dir = std::env::temp_dir().join(format!("aris-rows-old-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("m.csv");
+        std::fs::write(
+            &p,
+            "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,\
+             ent_coef_loss,fps,wall_s\n3,180,4.5,4.25,812.0,8123.4,2,0.1,-3.0,0.5,0.25,150.0,1.5\n",
+        )
+        .unwrap();
+        let back: Vec<MetricsRow> = read_rows(&p).unwrap();
+        assert_eq!((back[0].step, back[0].ent_coef_loss), (180, 0.25));
+        assert!(back[0].q_mean.is_nan() && back[0].td_abs_mean.is_nan() && back[0].td_abs_max.is_nan());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -629,6 +629,9 @@ fn train_group(
                 ent_coef_loss: m.train.ent_coef_loss,
                 fps: steps_per_s,
                 wall_s: prior_wall[i] + elapsed,
+                q_mean: m.train.q_mean,
+                td_abs_mean: m.train.td_abs_mean,
+                td_abs_max: m.train.td_abs_max,
             };
             let (path, file) = &mut metrics[i];
             if let Err(e) = csv_line(&row).and_then(|line| {

@@ -296,6 +296,23 @@ impl DdpgLearner {
         // Mean squared error against y, averaged over the critics.
         let q = self.critic.forward(batch.obs.clone(), batch.actions);
         let k = q.len();
+        // The value diagnostics: the smaller critic's Q and the critics' mean |Q − y| per row.
+        let q_min = host3(
+            q.iter()
+                .skip(1)
+                .fold(q[0].clone(), |m, x| m.min_pair(x.clone()))
+                .detach()
+                .inner(),
+        );
+        let td = host3(
+            q.iter()
+                .map(|x| (x.clone() - y.clone()).abs())
+                .reduce(|acc, x| acc + x)
+                .expect("at least one critic")
+                .mul_scalar(1.0 / k as f64)
+                .detach()
+                .inner(),
+        );
         let mut sq = q.into_iter().map(|q| (q - y.clone()).square());
         let first = sq.next().expect("at least one critic");
         let mut critic_loss = sq.fold(first, |acc, x| acc + x).mean_dim(1);
@@ -336,11 +353,13 @@ impl DdpgLearner {
             self.target_critic = soft_update(self.target_critic.clone(), &self.critic, tau);
         }
         Ok((0..s)
-            .map(|i| UpdateMetrics {
-                critic_loss: critic_values[i],
-                actor_loss: self.last_actor_loss[i],
-                ent_coef: 0.0,
-                ent_coef_loss: 0.0,
+            .map(|i| {
+                UpdateMetrics {
+                    critic_loss: critic_values[i],
+                    actor_loss: self.last_actor_loss[i],
+                    ..UpdateMetrics::default()
+                }
+                .with_values(&q_min[i * b..(i + 1) * b], &td[i * b..(i + 1) * b])
             })
             .collect())
     }
@@ -557,6 +576,9 @@ mod tests {
                     for (x, y, what) in [
                         (g.critic_loss, w.critic_loss, "critic loss"),
                         (g.actor_loss, w.actor_loss, "actor loss"),
+                        (g.q_mean, w.q_mean, "mean Q"),
+                        (g.td_abs_mean, w.td_abs_mean, "mean |δ|"),
+                        (g.td_abs_max, w.td_abs_max, "largest |δ|"),
                     ] {
                         assert!(
                             (x - y).abs() <= 1e-5 * y.abs().max(1e-3),

@@ -255,6 +255,8 @@ impl Ppo {
             next_value = self.values[t];
         }
         let returns: Vec<f32> = adv.iter().zip(&self.values).map(|(a, v)| a + v).collect();
+        // The value diagnostics: |return − value| over the rollout.
+        let td: Vec<f32> = adv.iter().map(|a| a.abs()).collect();
         let mut idx: Vec<usize> = (0..n).collect();
         let bs = self.config.batch_size;
         let mut last = UpdateMetrics::default();
@@ -311,9 +313,9 @@ impl Ppo {
                 last = UpdateMetrics {
                     critic_loss: vl,
                     actor_loss: pl,
-                    ent_coef: 0.0,
-                    ent_coef_loss: 0.0,
-                };
+                    ..UpdateMetrics::default()
+                }
+                .with_values(&self.values, &td);
             }
         }
         for v in [

@@ -334,6 +334,7 @@ impl SacLearner {
 
         // Critics: 0.5 Σ_i mean(w (Q_i - y)²), w the importance weights (1 for uniform replay).
         let q = self.critic.forward(batch.obs.clone(), batch.actions);
+        let q_min = host3(q[0].clone().min_pair(q[1].clone()).detach().inner());
         let (d1, d2) = (q[0].clone() - y.clone(), q[1].clone() - y);
         let td = (d1.clone().abs() + d2.clone().abs()).mul_scalar(0.5); // |δ| of (52)
         let critic_loss = ((d1.square() + d2.square()) * batch.weights)
@@ -345,7 +346,8 @@ impl SacLearner {
         }
         let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
-        core.update_priorities(&host3(td.inner()));
+        let td = host3(td.inner());
+        core.update_priorities(&td);
 
         // Actor: mean(α log π(a|s) - min Q(s, a)), critics frozen.
         let (new_a, logp) = self
@@ -388,11 +390,15 @@ impl SacLearner {
         );
         core.updates += 1;
         Ok((0..s)
-            .map(|i| UpdateMetrics {
-                critic_loss: critic_values[i],
-                actor_loss: actor_values[i],
-                ent_coef: alphas[i],
-                ent_coef_loss: alpha_values[i],
+            .map(|i| {
+                UpdateMetrics {
+                    critic_loss: critic_values[i],
+                    actor_loss: actor_values[i],
+                    ent_coef: alphas[i],
+                    ent_coef_loss: alpha_values[i],
+                    ..UpdateMetrics::default()
+                }
+                .with_values(&q_min[i * b..(i + 1) * b], &td[i * b..(i + 1) * b])
             })
             .collect())
     }
@@ -672,6 +678,9 @@ mod tests {
                         (g.actor_loss, w.actor_loss, "actor loss"),
                         (g.ent_coef, w.ent_coef, "alpha"),
                         (g.ent_coef_loss, w.ent_coef_loss, "alpha loss"),
+                        (g.q_mean, w.q_mean, "mean Q"),
+                        (g.td_abs_mean, w.td_abs_mean, "mean |δ|"),
+                        (g.td_abs_max, w.td_abs_max, "largest |δ|"),
                     ] {
                         assert!(
                             (x - y).abs() <= 1e-5 * y.abs().max(1e-3),

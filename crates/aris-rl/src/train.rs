@@ -16,6 +16,29 @@ pub struct UpdateMetrics {
     pub ent_coef: f64,
     /// `train/ent_coef_loss`: the temperature loss (0 for other agents).
     pub ent_coef_loss: f64,
+    /// `train/q_mean`: the mean over the minibatch of the critics' estimate at the replayed
+    /// state and action (the smaller of twin critics); PPO: of the value function over the
+    /// rollout. Against the returns an episode can reach, it shows an overestimating critic.
+    pub q_mean: f64,
+    /// `train/td_abs_mean`: the mean over the minibatch of |δ|, the critics' mean |Q − y| (what
+    /// prioritized replay's priorities take, (52)); PPO: |return − value| over the rollout.
+    pub td_abs_mean: f64,
+    /// `train/td_abs_max`: the largest of those |δ| (a rare large penalty shows here).
+    pub td_abs_max: f64,
+}
+
+impl UpdateMetrics {
+    /// These metrics with the value diagnostics of one member's rows: the estimates `q` and
+    /// the errors `td` (|δ|), one per row.
+    pub(crate) fn with_values(self, q: &[f32], td: &[f32]) -> Self {
+        let mean = |x: &[f32]| x.iter().map(|&v| v as f64).sum::<f64>() / x.len().max(1) as f64;
+        Self {
+            q_mean: mean(q),
+            td_abs_mean: mean(td),
+            td_abs_max: td.iter().fold(0.0f64, |m, &v| m.max(v as f64)),
+            ..self
+        }
+    }
 }
 
 /// One environment step as an agent records it.

@@ -42,6 +42,9 @@ struct Buffers {
     action: Vec<f32>,
     x: Vec<f32>,
     y: Vec<f32>,
+    /// Per row: the critics' mean |Q − y| and the smaller critic's Q (the value diagnostics).
+    td: Vec<f32>,
+    q_min: Vec<f32>,
     dq: Vec<f32>,
     dx: Vec<f32>,
     du: Vec<f32>,
@@ -140,18 +143,23 @@ impl FusedDdpg {
             .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
         let q = buf.critic_tape.output();
         buf.dq.resize(s * n * b, 0.0);
+        buf.td.resize(s * b, 0.0);
+        buf.q_min.resize(s * b, 0.0);
         let scale = if n > 1 { 1.0 / n as f32 } else { 1.0 };
         let mut critic_values = vec![0.0f64; s];
         for m in 0..s {
             let mut sum = 0.0f32;
             for r in 0..b {
-                let mut sq = 0.0f32;
+                let (mut sq, mut abs) = (0.0f32, 0.0f32);
                 for k in 0..n {
                     let d = q[(m * n + k) * b + r] - buf.y[m * b + r];
                     sq += d * d;
+                    abs += d.abs();
                     buf.dq[(m * n + k) * b + r] = 2.0 * d / b as f32 * scale;
                 }
                 sum += sq;
+                buf.td[m * b + r] = abs / n as f32;
+                buf.q_min[m * b + r] = min_critic(q, m, r, n, b).1;
             }
             critic_values[m] = ((sum / b as f32) * scale) as f64;
         }
@@ -245,11 +253,13 @@ impl FusedDdpg {
             }
         }
         Ok((0..s)
-            .map(|m| UpdateMetrics {
-                critic_loss: critic_values[m],
-                actor_loss: last_actor_loss[m],
-                ent_coef: 0.0,
-                ent_coef_loss: 0.0,
+            .map(|m| {
+                UpdateMetrics {
+                    critic_loss: critic_values[m],
+                    actor_loss: last_actor_loss[m],
+                    ..UpdateMetrics::default()
+                }
+                .with_values(&self.buf.q_min[m * b..(m + 1) * b], &self.buf.td[m * b..(m + 1) * b])
             })
             .collect())
     }

@@ -136,6 +136,8 @@ struct Buffers {
     x: Vec<f32>,
     y: Vec<f32>,
     td: Vec<f32>,
+    /// The smaller critic's estimate per row (`train/q_mean`).
+    q_min: Vec<f32>,
     dq: Vec<f32>,
     dx: Vec<f32>,
     d_action: Vec<f32>,
@@ -261,6 +263,7 @@ impl FusedSac {
         let q = buf.critic_tape.output();
         buf.dq.resize(s * n * b, 0.0);
         buf.td.resize(s * b, 0.0);
+        buf.q_min.resize(s * b, 0.0);
         let mut critic_values = vec![0.0f64; s];
         for m in 0..s {
             let mut sum = 0.0f32;
@@ -276,6 +279,7 @@ impl FusedSac {
                 }
                 sum += sq * w;
                 buf.td[row] = abs * 0.5;
+                buf.q_min[row] = min_critic(q, m, r, n, b).1;
             }
             critic_values[m] = ((sum / b as f32) * 0.5) as f64;
         }
@@ -365,11 +369,15 @@ impl FusedSac {
             polyak(t, c, keep, take);
         }
         Ok((0..s)
-            .map(|m| UpdateMetrics {
-                critic_loss: critic_values[m],
-                actor_loss: actor_values[m],
-                ent_coef: alphas64[m],
-                ent_coef_loss: alpha_values[m],
+            .map(|m| {
+                UpdateMetrics {
+                    critic_loss: critic_values[m],
+                    actor_loss: actor_values[m],
+                    ent_coef: alphas64[m],
+                    ent_coef_loss: alpha_values[m],
+                    ..UpdateMetrics::default()
+                }
+                .with_values(&self.buf.q_min[m * b..(m + 1) * b], &self.buf.td[m * b..(m + 1) * b])
             })
             .collect())
     }
