@@ -46,6 +46,12 @@ enum Task {
     /// realized fading, which the policy does not observe; go-to-best with fixed phases is what
     /// flying alone attains without that knowledge.
     Eval(train::EvalArgs),
+    /// tune a learner alike with the others: N candidates x the same seeds at one budget, chosen on tuning seeds
+    ///
+    /// Trains --candidates configurations of the learner's search space (docs/rl.md, "Tuning
+    /// every learner alike"; candidate 0 the recipe), each on the same seeds at the budget, scores
+    /// each policy on tuning fading seeds of its own and writes results/tuning/ALGO/tuning.csv.
+    Tune(train::TuneArgs),
     /// env-step, beamforming, sum-tree and SAC-update medians in one process; --json F, --quick, --criterion
     ///
     /// The env-step, beamforming, sum-tree and SAC-update benchmarks in one process, as a table
@@ -189,6 +195,7 @@ fn main() -> ExitCode {
         }
         Some(Task::Train(a)) => train::train_task(a),
         Some(Task::Eval(a)) => train::eval_task(a),
+        Some(Task::Tune(a)) => train::tune_task(a),
         Some(Task::Bench(a)) => bench::bench_task(a),
         Some(Task::Figure(a)) => figure::figure_task(a),
         Some(Task::Reproduce(a)) => figure::reproduce_task(a),

@@ -396,3 +396,103 @@ pub fn eval_task(a: EvalArgs) -> TaskResult {
         Err(e) => Err(e.into()),
     }
 }
+
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Candidate 0 is the configuration as given (the recipe, with --config and --set);
+candidates 1.. draw every key of the learner's search space (docs/rl.md, \"Tuning every
+learner alike\") from a fixed stream. Each candidate's seeds train as one population into
+OUT/c{i}/seed{s}/; a finished run there is not trained again, so an interrupted search resumes
+when the command is run again. Each policy (best.ckpt) is scored on the tuning fading seeds
+3 000 000 + i, never the evaluation or selection seeds; OUT/tuning.csv holds every candidate."
+)]
+pub struct TuneArgs {
+    /// sac-per (default) | sac | ppo | ddpg
+    #[arg(long, value_name = "A", value_parser = |s: &str| s.parse::<Algo>().map_err(crate::rule))]
+    algo: Option<Algo>,
+    /// the budget every candidate trains at (default quick)
+    #[arg(long, value_name = "B", value_parser = |s: &str| s.parse::<Budget>().map_err(crate::rule))]
+    budget: Option<Budget>,
+    /// candidates, the incumbent included (default 12)
+    #[arg(long, value_name = "N", default_value_t = 12, value_parser = crate::positive::<usize>)]
+    candidates: usize,
+    /// training seeds of every candidate (default 1-3)
+    #[arg(long, value_name = "LIST", value_parser = seed_list)]
+    seeds: Option<SeedList>,
+    /// tuning episodes per run (default 5)
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = crate::positive::<usize>)]
+    episodes: usize,
+    /// where the candidates' runs and tuning.csv go (default results/tuning/ALGO)
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// run configuration read over the recipe (as for train)
+    #[arg(long, value_name = "FILE.toml")]
+    config: Option<PathBuf>,
+    /// override a configuration field of every candidate (repeatable)
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    sets: Vec<String>,
+}
+
+pub fn tune_task(a: TuneArgs) -> TaskResult {
+    use aris_experiment::tune::{Search, candidates, run_search};
+    let algo = a.algo.unwrap_or(Algo::SacPer);
+    let text = match &a.config {
+        Some(f) => Some(
+            std::fs::read_to_string(f)
+                .map_err(|e| Failure::usage(format_args!("`--config` ({}): {e}", f.display())))?,
+        ),
+        None => None,
+    };
+    let mut named = vec![format!("run.algo=\"{}\"", algo.name())];
+    named.extend(a.sets);
+    let budget = a.budget.unwrap_or(Budget::Quick);
+    let base = RunConfig::resolve(&RunConfig::recipe(budget), text.as_deref(), &named)?;
+    let seeds = a.seeds.map_or(vec![1, 2, 3], |s| s.0);
+    let search = Search {
+        base,
+        candidates: candidates(algo, a.candidates),
+        seeds: seeds.clone(),
+        episodes: a.episodes,
+        out: a
+            .out
+            .unwrap_or_else(|| PathBuf::from("results/tuning").join(algo.name())),
+    };
+    let stop = crate::stop_on_ctrl_c("finishing the episode, then checkpoints; run the command again to go on");
+    let mut display = Display::new(seeds.len());
+    let outcome = run_search(&search, &stop, &mut |i, p| {
+        if i == 0 {
+            display.update(p)
+        }
+    })?;
+    display.finish();
+    println!(
+        "{} on {} seeds at the {} budget, tuning seeds 3 000 000 + i ({} episodes):",
+        algo.label(),
+        seeds.len(),
+        budget.name(),
+        search.episodes
+    );
+    for (i, s) in outcome.scored.iter().enumerate() {
+        let mark = if outcome.chosen == Some(i) { "  <- chosen" } else { "" };
+        println!(
+            "  c{i:<3} return {:8.1}{}  {}{mark}",
+            s.mean_return,
+            if s.feasible { "" } else { " (infeasible)" },
+            if s.sets.is_empty() {
+                "(the incumbent)".to_string()
+            } else {
+                s.sets.join(" ")
+            }
+        );
+    }
+    match outcome.chosen {
+        Some(_) => {
+            println!("table: {}", search.out.join("tuning.csv").display());
+            Ok(())
+        }
+        None => {
+            println!("interrupted: run the same command again to go on");
+            Err(Failure::Interrupted)
+        }
+    }
+}

@@ -25,6 +25,7 @@ mod rows;
 mod run;
 pub mod stats;
 mod tables;
+pub mod tune;
 
 pub use aris_rl::AnyAgent;
 pub use budget::Budget;
