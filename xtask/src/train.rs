@@ -402,7 +402,7 @@ pub fn eval_task(a: EvalArgs) -> TaskResult {
     after_help = "Candidate 0 is the configuration as given (the recipe, with --config and --set);
 candidates 1.. draw every key of the learner's search space (docs/rl.md, \"Tuning every
 learner alike\") from a fixed stream. Each candidate's seeds train as one population into
-OUT/c{i}/seed{s}/; a finished run there is not trained again, so an interrupted search resumes
+OUT/runs/c{i}/seed{s}/ (ignored by git); a finished run there is not trained again, so an interrupted search resumes
 when the command is run again. Each policy (best.ckpt) is scored on the tuning fading seeds
 3 000 000 + i, never the evaluation or selection seeds; OUT/tuning.csv holds every candidate."
 )]

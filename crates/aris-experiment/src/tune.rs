@@ -7,7 +7,7 @@
 //! and the values it may take. Candidate 0 is the configuration as given (the recipe, the
 //! incumbent); candidates 1.. draw every dimension from a fixed stream, so a search is the same
 //! on every machine. Each candidate's seeds train as one population into
-//! `OUT/c{index}/seed{seed}/`, a run directory that is a function of the candidate (a run
+//! `OUT/runs/c{index}/seed{seed}/`, a run directory that is a function of the candidate (a run
 //! already finished there is not trained again, so an interrupted search resumes), and its
 //! policy (best.ckpt, as `cargo xtask eval` takes it) is scored by its mean return over
 //! `episodes` deterministic episodes on the tuning seeds [`TUNING_SEED_BASE`] + i. The chosen
@@ -204,7 +204,7 @@ pub fn run_search(
         let dirs: Vec<PathBuf> = search
             .seeds
             .iter()
-            .map(|s| search.out.join(format!("c{c}")).join(format!("seed{s}")))
+            .map(|s| search.out.join("runs").join(format!("c{c}")).join(format!("seed{s}")))
             .collect();
         let starts = search
             .seeds
