@@ -6,10 +6,10 @@
 //! the seeds that break a limit (more than 0.1 violations per evaluated episode: infeasible,
 //! judged on nothing), the training wall time, the mean's ratio to `--ref` (a yardstick such as
 //! go-to-best with fixed phases), and the difference to the first arm with its interval. The
-//! same as CSV with `--csv FILE`.
+//! same as CSV with `--csv FILE`, and every run's score with `--seeds-csv FILE`.
 //!
 //! ```text
-//! cargo run --release -p aris-experiment --example compare_arms -- [--ref X] [--csv FILE] ARM...
+//! cargo run --release -p aris-experiment --example compare_arms -- [--ref X] [--csv FILE] [--seeds-csv FILE] ARM...
 //! ```
 
 use aris_experiment::stats::{difference_interval, mean_interval};
@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 /// One run's score: its sum-rate, its violations per episode, and its population's wall time.
 struct Score {
+    seed: u64,
     sum_rate: f64,
     violations: f64,
     wall_s: f64,
@@ -42,6 +43,7 @@ fn scores(arm: &Path) -> Result<Vec<Score>, ExpError> {
             None => (s.mean_sum_rate, s.mean_violations),
         };
         out.push(Score {
+            seed: s.seed,
             sum_rate,
             violations,
             wall_s: s.wall_time_s,
@@ -52,7 +54,7 @@ fn scores(arm: &Path) -> Result<Vec<Score>, ExpError> {
 
 fn main() -> Result<(), ExpError> {
     let mut args = std::env::args().skip(1).peekable();
-    let (mut reference, mut csv, mut arms) = (None, None, Vec::new());
+    let (mut reference, mut csv, mut seeds_csv, mut arms) = (None, None, None, Vec::new());
     while let Some(a) = args.next() {
         match a.as_str() {
             "--ref" => {
@@ -64,16 +66,18 @@ fn main() -> Result<(), ExpError> {
                 })?);
             }
             "--csv" => csv = args.next().map(PathBuf::from),
+            "--seeds-csv" => seeds_csv = args.next().map(PathBuf::from),
             _ => arms.push(PathBuf::from(a)),
         }
     }
     if arms.is_empty() {
-        eprintln!("usage: compare_arms [--ref X] [--csv FILE] ARM...");
+        eprintln!("usage: compare_arms [--ref X] [--csv FILE] [--seeds-csv FILE] ARM...");
         std::process::exit(2);
     }
     let mut lines = vec![
         "arm,seeds,mean,low,high,worst,infeasible,ratio_to_ref,diff_to_first,diff_low,diff_high,wall_s".to_string(),
     ];
+    let mut seed_lines = vec!["arm,seed,sum_rate,violations,wall_s".to_string()];
     let mut first: Option<Vec<f64>> = None;
     println!(
         "{:<28} {:>5} {:>26} {:>8} {:>10} {:>7} {:>28} {:>7}",
@@ -87,6 +91,12 @@ fn main() -> Result<(), ExpError> {
         if runs.is_empty() {
             println!("{name:<28} no finished runs");
             continue;
+        }
+        for r in &runs {
+            seed_lines.push(format!(
+                "{name},{},{:.2},{:.2},{:.0}",
+                r.seed, r.sum_rate, r.violations, r.wall_s
+            ));
         }
         let x: Vec<f64> = runs.iter().map(|r| r.sum_rate).collect();
         let m = mean_interval(&x, 7);
@@ -117,6 +127,9 @@ fn main() -> Result<(), ExpError> {
     }
     if let Some(path) = csv {
         aris_experiment::write_atomic(&path, (lines.join("\n") + "\n").as_bytes())?;
+    }
+    if let Some(path) = seeds_csv {
+        aris_experiment::write_atomic(&path, (seed_lines.join("\n") + "\n").as_bytes())?;
     }
     Ok(())
 }

@@ -26,6 +26,10 @@
 //! (`results/[B/]update-paths/{id}/{id}_seeds.csv`), the seeds retrained on the autodiff path
 //! (`kernel-paths`, above) against them, each with its mean and 95% interval, and the
 //! difference of the means with its interval.
+//! `arms-table FILE`: the arms of an ablation as `examples/compare_arms` wrote them
+//! (`results/FILE`, its `--csv`): each arm's seeds, mean sum-rate with its 95% interval, worst
+//! seed, infeasible seeds, ratio to the yardstick, difference to the first arm with its
+//! interval, and wall time.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -45,6 +49,9 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         value: spec.into(),
         rule: rule.into(),
     };
+    if let ["arms-table", file] = words.as_slice() {
+        return arms_table(&results.join(file));
+    }
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
@@ -53,7 +60,7 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         "figure-table" | "figure-seeds" | "kernel-compare" | "update-compare"
     ) {
         return Err(invalid(
-            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare)",
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table)",
         ));
     }
     let id: FigureId = id.parse()?;
@@ -406,10 +413,89 @@ fn report_budget(text: &str) -> Budget {
         .unwrap_or(Budget::Quick)
 }
 
+/// The table of `arms-table FILE`: a compare_arms CSV as markdown.
+fn arms_table(path: &Path) -> Result<String, ExpError> {
+    let (header, rows) = crate::rows::read_csv(path)?;
+    let col = |name: &str| {
+        header.iter().position(|h| h == name).ok_or_else(|| ExpError::Invalid {
+            field: path.display().to_string(),
+            value: name.into(),
+            rule: "is a column an arms table needs".into(),
+        })
+    };
+    let c: Vec<usize> = [
+        "arm",
+        "seeds",
+        "mean",
+        "low",
+        "high",
+        "worst",
+        "infeasible",
+        "ratio_to_ref",
+        "diff_to_first",
+        "diff_low",
+        "diff_high",
+        "wall_s",
+    ]
+    .iter()
+    .map(|n| col(n))
+    .collect::<Result<_, _>>()?;
+    let mut s = String::from(
+        "| arm | seeds | sum-rate (mean [95% interval]) | worst | infeasible | ÷ yardstick | − first arm [95% interval] | wall s |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        let diff = if r[c[8]] == "NaN" {
+            String::new()
+        } else {
+            format!("{} [{}, {}]", r[c[8]], r[c[9]], r[c[10]])
+        };
+        s += &format!(
+            "| {} | {} | {} [{}, {}] | {} | {} | {} | {diff} | {} |\n",
+            r[c[0]], r[c[1]], r[c[2]], r[c[3]], r[c[4]], r[c[5]], r[c[6]], r[c[7]], r[c[11]]
+        );
+    }
+    Ok(s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rows::{FigureRow, write_rows};
+
+    #[test]
+    fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
+        let dir = std::env::temp_dir().join(format!("aris-arms-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("ablation")).unwrap();
+        std::fs::write(
+            dir.join("ablation/a.csv"),
+            "arm,seeds,mean,low,high,worst,infeasible,ratio_to_ref,diff_to_first,diff_low,diff_high,wall_s\n\
+             base,15,1187.4,1134.6,1239.7,1032.7,0,0.9410,NaN,NaN,NaN,117\n\
+             p20,15,1242.7,1201.5,1279.1,1062.9,0,0.9849,55.3,-10.0,119.4,135\n",
+        )
+        .unwrap();
+        let t = refresh(
+            "<!-- generated: arms-table ablation/a.csv -->\n<!-- end generated -->",
+            &dir,
+        )
+        .unwrap();
+        assert!(
+            t.contains("| base | 15 | 1187.4 [1134.6, 1239.7] | 1032.7 | 0 | 0.9410 |  | 117 |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| p20 | 15 | 1242.7 [1201.5, 1279.1] | 1062.9 | 0 | 0.9849 | 55.3 [-10.0, 119.4] | 135 |"),
+            "{t}"
+        );
+        std::fs::write(dir.join("ablation/b.csv"), "arm,seeds\nx,1\n").unwrap();
+        let e = refresh(
+            "<!-- generated: arms-table ablation/b.csv -->\n<!-- end generated -->",
+            &dir,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("b.csv") && e.contains("mean"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
