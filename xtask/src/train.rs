@@ -404,7 +404,7 @@ candidates 1.. draw every key of the learner's search space (docs/rl.md, \"Tunin
 learner alike\") from a fixed stream. Each candidate's seeds train as one population into
 OUT/runs/c{i}/seed{s}/ (ignored by git); a finished run there is not trained again, so an interrupted search resumes
 when the command is run again. Each policy (best.ckpt) is scored on the tuning fading seeds
-3 000 000 + i, never the evaluation or selection seeds; OUT/tuning.csv holds every candidate."
+4 000 000 + i, never the evaluation or selection seeds; OUT/tuning.csv holds every candidate."
 )]
 pub struct TuneArgs {
     /// sac-per (default) | sac | ppo | ddpg
@@ -466,7 +466,7 @@ pub fn tune_task(a: TuneArgs) -> TaskResult {
     })?;
     display.finish();
     println!(
-        "{} on {} seeds at the {} budget, tuning seeds 3 000 000 + i ({} episodes):",
+        "{} on {} seeds at the {} budget, tuning seeds 4 000 000 + i ({} episodes):",
         algo.label(),
         seeds.len(),
         budget.name(),

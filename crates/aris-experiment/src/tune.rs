@@ -26,8 +26,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 /// Fading seeds of the tuning evaluations start here: outside the training seeds (`seed + e`),
-/// the evaluation seeds (`EVAL_SEED_BASE`) and the selection seeds (`SELECTION_SEED_BASE`).
-pub const TUNING_SEED_BASE: u64 = 3_000_000;
+/// the evaluation seeds (`EVAL_SEED_BASE`), the selection seeds (`SELECTION_SEED_BASE`) and the
+/// fresh seeds from 3 000 000 on which the recipe was checked once (docs/rl.md, "Protocol").
+pub const TUNING_SEED_BASE: u64 = 4_000_000;
 
 /// The values a dimension may take.
 #[derive(Debug, Clone, Copy, PartialEq)]
