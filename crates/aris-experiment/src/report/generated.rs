@@ -30,6 +30,9 @@
 //! (`results/FILE`, its `--csv`): each arm's seeds, mean sum-rate with its 95% interval, worst
 //! seed, infeasible seeds, ratio to the yardstick, difference to the first arm with its
 //! interval, and wall time.
+//! `tuning-table FILE`: a search of `cargo xtask tune` (`results/FILE`, its `tuning.csv`): each
+//! candidate's overrides, mean return on the tuning seeds, feasibility, wall time, the chosen
+//! one in bold.
 
 use crate::budget::Budget;
 use crate::error::ExpError;
@@ -52,6 +55,9 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     if let ["arms-table", file] = words.as_slice() {
         return arms_table(&results.join(file));
     }
+    if let ["tuning-table", file] = words.as_slice() {
+        return tuning_table(&results.join(file));
+    }
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
@@ -60,7 +66,7 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         "figure-table" | "figure-seeds" | "kernel-compare" | "update-compare"
     ) {
         return Err(invalid(
-            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table)",
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table, tuning-table)",
         ));
     }
     let id: FigureId = id.parse()?;
@@ -413,6 +419,40 @@ fn report_budget(text: &str) -> Budget {
         .unwrap_or(Budget::Quick)
 }
 
+/// The table of `tuning-table FILE`: a `tuning.csv` as markdown.
+fn tuning_table(path: &Path) -> Result<String, ExpError> {
+    let (header, rows) = crate::rows::read_csv(path)?;
+    let col = |name: &str| {
+        header.iter().position(|h| h == name).ok_or_else(|| ExpError::Invalid {
+            field: path.display().to_string(),
+            value: name.into(),
+            rule: "is a column a tuning table needs".into(),
+        })
+    };
+    let (c, sets, mean, feasible, wall, chosen) = (
+        col("candidate")?,
+        col("sets")?,
+        col("mean_return")?,
+        col("feasible")?,
+        col("wall_s")?,
+        col("chosen")?,
+    );
+    let mut s = String::from(
+        "| candidate | overrides | mean return (tuning seeds) | feasible | wall s |\n|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        let b = if r[chosen] == "true" { "**" } else { "" };
+        let o = if r[sets].is_empty() {
+            "(the recipe)".to_string()
+        } else {
+            format!("`{}`", r[sets])
+        };
+        let f = if r[feasible] == "true" { "yes" } else { "no" };
+        s += &format!("| {b}c{}{b} | {o} | {b}{}{b} | {f} | {} |\n", r[c], r[mean], r[wall]);
+    }
+    Ok(s)
+}
+
 /// The table of `arms-table FILE`: a compare_arms CSV as markdown.
 fn arms_table(path: &Path) -> Result<String, ExpError> {
     let (header, rows) = crate::rows::read_csv(path)?;
@@ -494,6 +534,23 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("b.csv") && e.contains("mean"), "{e}");
+        // A tuning.csv: the recipe named, the chosen candidate in bold.
+        std::fs::write(
+            dir.join("ablation/tuning.csv"),
+            "candidate,sets,return_0,sum_rate_0,violations_0,mean_return,feasible,wall_s,chosen\n\
+             0,\"\",1.0,1.0,0.00,1.00,true,10,false\n1,\"ppo.lr=0.0005 ppo.clip=0.2\",2.0,2.0,0.00,2.00,true,11,true\n",
+        )
+        .unwrap();
+        let t = refresh(
+            "<!-- generated: tuning-table ablation/tuning.csv -->\n<!-- end generated -->",
+            &dir,
+        )
+        .unwrap();
+        assert!(t.contains("| c0 | (the recipe) | 1.00 | yes | 10 |"), "{t}");
+        assert!(
+            t.contains("| **c1** | `ppo.lr=0.0005 ppo.clip=0.2` | **2.00** | yes | 11 |"),
+            "{t}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
