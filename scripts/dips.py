@@ -57,7 +57,7 @@ def main():
     out, arms = args[0], args[1:]
     table = []
     for spec in arms:
-        arm, parent = spec.split("=", 1)
+        arm, parent = spec.rsplit("=", 1)
         for run_dir in sorted(p for p in Path(parent).iterdir() if (p / "evals.csv").is_file()):
             table.append(run_row(arm, run_dir, after))
     with open(out, "w", newline="") as f:

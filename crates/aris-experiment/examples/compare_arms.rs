@@ -94,7 +94,7 @@ fn main() -> Result<(), ExpError> {
         }
         for r in &runs {
             seed_lines.push(format!(
-                "{name},{},{:.2},{:.2},{:.0}",
+                "\"{name}\",{},{:.2},{:.2},{:.0}",
                 r.seed, r.sum_rate, r.violations, r.wall_s
             ));
         }
@@ -115,7 +115,7 @@ fn main() -> Result<(), ExpError> {
         );
         let (de, dl, dh) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |d| (d.estimate, d.low, d.high));
         lines.push(format!(
-            "{name},{},{:.1},{:.1},{:.1},{worst:.1},{infeasible},{ratio:.4},{de:.1},{dl:.1},{dh:.1},{wall:.0}",
+            "\"{name}\",{},{:.1},{:.1},{:.1},{worst:.1},{infeasible},{ratio:.4},{de:.1},{dl:.1},{dh:.1},{wall:.0}",
             x.len(),
             m.estimate,
             m.low,
