@@ -3,8 +3,9 @@
 //! `summary.json` (best.ckpt's evaluation on the standard evaluation fading seeds, or the last
 //! policy's where a run kept no best.ckpt). Prints, per arm, the seeds, the mean sum-rate with its
 //! 95% bootstrap interval (`aris_experiment::stats`, as the figures' tables), the worst seed,
-//! the seeds that break a limit (more than 0.1 violations per evaluated episode: infeasible,
-//! judged on nothing), the training wall time, the mean's ratio to `--ref` (a yardstick such as
+//! the seeds that break a limit (infeasible by the figures' rule, `aris_experiment::feasible`:
+//! more than 0.1 violations per evaluated episode or more energy than the budget; judged on
+//! nothing), the training wall time, the mean's ratio to `--ref` (a yardstick such as
 //! go-to-best with fixed phases), and the difference to the first arm with its interval. The
 //! same as CSV with `--csv FILE`, and every run's score with `--seeds-csv FILE`.
 //!
@@ -13,14 +14,16 @@
 //! ```
 
 use aris_experiment::stats::{difference_interval, mean_interval};
-use aris_experiment::{ExpError, read_summary};
+use aris_experiment::{ExpError, feasible, read_run_config, read_summary};
 use std::path::{Path, PathBuf};
 
-/// One run's score: its sum-rate, its violations per episode, and its population's wall time.
+/// One run's score: its sum-rate, its violations per episode, whether it kept the limits, and
+/// its population's wall time.
 struct Score {
     seed: u64,
     sum_rate: f64,
     violations: f64,
+    feasible: bool,
     wall_s: f64,
 }
 
@@ -38,14 +41,15 @@ fn scores(arm: &Path) -> Result<Vec<Score>, ExpError> {
         if !s.finished {
             continue;
         }
-        let (sum_rate, violations) = match &s.best {
-            Some(b) => (b.mean_sum_rate, b.mean_violations),
-            None => (s.mean_sum_rate, s.mean_violations),
+        let (sum_rate, violations, energy) = match &s.best {
+            Some(b) => (b.mean_sum_rate, b.mean_violations, b.mean_energy_j),
+            None => (s.mean_sum_rate, s.mean_violations, s.mean_energy_j),
         };
         out.push(Score {
             seed: s.seed,
             sum_rate,
             violations,
+            feasible: feasible(violations, energy, &read_run_config(&dir)?),
             wall_s: s.wall_time_s,
         });
     }
@@ -101,7 +105,7 @@ fn main() -> Result<(), ExpError> {
         let x: Vec<f64> = runs.iter().map(|r| r.sum_rate).collect();
         let m = mean_interval(&x, 7);
         let worst = x.iter().copied().fold(f64::INFINITY, f64::min);
-        let infeasible = runs.iter().filter(|r| r.violations > 0.1).count();
+        let infeasible = runs.iter().filter(|r| !r.feasible).count();
         let wall = runs.iter().map(|r| r.wall_s).fold(0.0, f64::max);
         let ratio = reference.map_or(f64::NAN, |r| m.estimate / r);
         let d = first.as_ref().map(|f| difference_interval(&x, f, 7));

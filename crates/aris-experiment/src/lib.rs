@@ -29,7 +29,9 @@ pub mod tune;
 
 pub use aris_rl::AnyAgent;
 pub use budget::Budget;
-pub use config::{Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE};
+pub use config::{
+    Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE, feasible,
+};
 pub use error::ExpError;
 pub use eval::{EvalReport, evaluate_run, export_policy};
 pub use figures::{Figure, FigureId, FigureResult, emit_jobs, figure, run_figure};

@@ -11,8 +11,8 @@
 //! already finished there is not trained again, so an interrupted search resumes), and its
 //! policy (best.ckpt, as `cargo xtask eval` takes it) is scored by its mean return over
 //! `episodes` deterministic episodes on the tuning seeds [`TUNING_SEED_BASE`] + i. The chosen
-//! candidate is the feasible one (≤ 0.1 violations per episode on every seed, the figures'
-//! rule) with the highest mean score over its seeds; `OUT/tuning.csv` holds every candidate.
+//! candidate is the feasible one (every seed within the figures' rule, `config::feasible`:
+//! ≤ 0.1 violations per episode and the energy budget) with the highest mean score over its seeds; `OUT/tuning.csv` holds every candidate.
 
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
@@ -176,7 +176,8 @@ pub struct Scored {
     pub seeds: Vec<(f64, f64, f64)>,
     /// The mean over seeds of the return.
     pub mean_return: f64,
-    /// Every seed kept the limits (≤ 0.1 violations per episode).
+    /// Every seed kept the limits ([`crate::config::feasible`]: ≤ 0.1 violations per episode,
+    /// energy within the budget).
     pub feasible: bool,
     /// The population's training wall time, s.
     pub wall_s: f64,
@@ -247,19 +248,20 @@ fn score(config: &RunConfig, sets: &[String], dirs: &[PathBuf], search: &Search)
         .map(|i| TUNING_SEED_BASE + i)
         .collect();
     let mut seeds = Vec::with_capacity(dirs.len());
-    let mut wall_s = 0.0f64;
+    let (mut wall_s, mut feasible) = (0.0f64, true);
     for dir in dirs {
         let best = dir.join(BEST_CHECKPOINT);
         let checkpoint = if best.exists() { best } else { dir.join(CHECKPOINT) };
         let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
         let e = evaluate_on_seeds(&mut agent, &config.env, &tuning)?;
+        feasible &= crate::config::feasible(e.mean_violations, e.mean_energy_j, config);
         seeds.push((e.mean_return, e.mean_sum_rate, e.mean_violations));
         wall_s = wall_s.max(read_summary(&dir.join(crate::run::SUMMARY))?.wall_time_s);
     }
     let mean_return = seeds.iter().map(|s| s.0).sum::<f64>() / seeds.len().max(1) as f64;
     Ok(Scored {
         sets: sets.to_vec(),
-        feasible: seeds.iter().all(|s| s.2 <= 0.1),
+        feasible,
         seeds,
         mean_return,
         wall_s,

@@ -314,10 +314,11 @@ impl Ppo {
                     critic_loss: vl,
                     actor_loss: pl,
                     ..UpdateMetrics::default()
-                }
-                .with_values(&self.values, &td);
+                };
             }
         }
+        // The value diagnostics of the whole rollout, once.
+        let last = last.with_values(&self.values, &td);
         for v in [
             &mut self.obs,
             &mut self.actions,

@@ -672,22 +672,7 @@ mod tests {
                 fused.learner.refresh_fused();
                 let want = auto.train_step().unwrap();
                 let got = fused.train_step().unwrap();
-                for (g, w) in got.iter().zip(&want) {
-                    for (x, y, what) in [
-                        (g.critic_loss, w.critic_loss, "critic loss"),
-                        (g.actor_loss, w.actor_loss, "actor loss"),
-                        (g.ent_coef, w.ent_coef, "alpha"),
-                        (g.ent_coef_loss, w.ent_coef_loss, "alpha loss"),
-                        (g.q_mean, w.q_mean, "mean Q"),
-                        (g.td_abs_mean, w.td_abs_mean, "mean |δ|"),
-                        (g.td_abs_max, w.td_abs_max, "largest |δ|"),
-                    ] {
-                        assert!(
-                            (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
-                            "round {round} {what}: {x} vs {y}"
-                        );
-                    }
-                }
+                crate::fused::testing::assert_metrics_close(&got, &want, &format!("round {round}"));
                 for (opt_f, opt_a, name) in [
                     (&fused.learner.opt_critic, &auto.learner.opt_critic, "critic"),
                     (&fused.learner.opt_actor, &auto.learner.opt_actor, "actor"),

@@ -419,16 +419,20 @@ fn report_budget(text: &str) -> Budget {
         .unwrap_or(Budget::Quick)
 }
 
+/// The index of column `name` of the CSV at `path`, or an error naming the file and the column
+/// that `table` needs.
+fn column(path: &Path, header: &[String], name: &str, table: &str) -> Result<usize, ExpError> {
+    header.iter().position(|h| h == name).ok_or_else(|| ExpError::Invalid {
+        field: path.display().to_string(),
+        value: name.into(),
+        rule: format!("is a column {table} needs"),
+    })
+}
+
 /// The table of `tuning-table FILE`: a `tuning.csv` as markdown.
 fn tuning_table(path: &Path) -> Result<String, ExpError> {
     let (header, rows) = crate::rows::read_csv(path)?;
-    let col = |name: &str| {
-        header.iter().position(|h| h == name).ok_or_else(|| ExpError::Invalid {
-            field: path.display().to_string(),
-            value: name.into(),
-            rule: "is a column a tuning table needs".into(),
-        })
-    };
+    let col = |name: &str| column(path, &header, name, "a tuning table");
     let (c, sets, mean, feasible, wall, chosen) = (
         col("candidate")?,
         col("sets")?,
@@ -456,13 +460,7 @@ fn tuning_table(path: &Path) -> Result<String, ExpError> {
 /// The table of `arms-table FILE`: a compare_arms CSV as markdown.
 fn arms_table(path: &Path) -> Result<String, ExpError> {
     let (header, rows) = crate::rows::read_csv(path)?;
-    let col = |name: &str| {
-        header.iter().position(|h| h == name).ok_or_else(|| ExpError::Invalid {
-            field: path.display().to_string(),
-            value: name.into(),
-            rule: "is a column an arms table needs".into(),
-        })
-    };
+    let col = |name: &str| column(path, &header, name, "an arms table");
     let c: Vec<usize> = [
         "arm",
         "seeds",

@@ -146,6 +146,28 @@ pub(crate) mod testing {
         }
     }
 
+    /// Every metric of every member's update within 1e-5 of autodiff's, relative (with a floor
+    /// of 1e-3 for values near zero); `context` names the round in a failure.
+    pub fn assert_metrics_close(got: &[crate::UpdateMetrics], want: &[crate::UpdateMetrics], context: &str) {
+        assert_eq!(got.len(), want.len(), "{context}");
+        for (g, w) in got.iter().zip(want) {
+            for (x, y, what) in [
+                (g.critic_loss, w.critic_loss, "critic loss"),
+                (g.actor_loss, w.actor_loss, "actor loss"),
+                (g.ent_coef, w.ent_coef, "alpha"),
+                (g.ent_coef_loss, w.ent_coef_loss, "alpha loss"),
+                (g.q_mean, w.q_mean, "mean Q"),
+                (g.td_abs_mean, w.td_abs_mean, "mean |δ|"),
+                (g.td_abs_max, w.td_abs_max, "largest |δ|"),
+            ] {
+                assert!(
+                    (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+                    "{context} {what}: {x} vs {y}"
+                );
+            }
+        }
+    }
+
     /// Every element of `got` within 1e-5 of `want`, relative to the largest magnitude of the
     /// parameter (a sum's rounding is relative to its terms, not to a cancelled result).
     pub fn assert_close(got: &[f32], want: &[f32], what: &str) {
