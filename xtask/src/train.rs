@@ -443,7 +443,12 @@ pub fn tune_task(a: TuneArgs) -> TaskResult {
         ),
         None => None,
     };
-    let mut named = vec![format!("run.algo=\"{}\"", algo.name())];
+    // Candidate 0 is the recipe before tuning: spec section 11's values where the recipe does
+    // not depart (a `--set run.hyperparameters="tuned"` starts from the tuned ones).
+    let mut named = vec![
+        format!("run.algo=\"{}\"", algo.name()),
+        "run.hyperparameters=\"spec\"".to_string(),
+    ];
     named.extend(a.sets);
     let budget = a.budget.unwrap_or(Budget::Quick);
     let base = RunConfig::resolve(&RunConfig::recipe(budget), text.as_deref(), &named)?;

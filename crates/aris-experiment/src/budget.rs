@@ -4,7 +4,7 @@
 //! evaluation episodes) and the planner's effort of the references; everything else comes from
 //! the recipe and the user's file and `--set`s, which are read over it.
 
-use crate::config::{RECIPE_TOML, RunConfig};
+use crate::config::{Hyperparameters, RunConfig};
 use aris_env::references::CemOptions;
 
 /// How much training a run (or every run of a figure) gets.
@@ -78,11 +78,20 @@ impl Budget {
 
 impl RunConfig {
     /// The paper's MDP and hyperparameters at a budget, with the recipe of
-    /// [`RECIPE_TOML`] on top: the base of `cargo xtask train` and of every figure's runs.
+    /// [`RECIPE_TOML`](crate::RECIPE_TOML) on top and SAC-PER's tuned values
+    /// (`configs/tuned.toml`) over that: the base of `cargo xtask train` and of every figure's
+    /// runs. Resolving a file or `--set`s that choose another learner over it puts that
+    /// learner's tuned values in their place ([`RunConfig::resolve`]).
     /// Reading `configs/paper.toml` over it gives the paper's MDP again.
     pub fn recipe(budget: Budget) -> Self {
-        let mut c = Self::resolve(&Self::default(), Some(RECIPE_TOML), &[])
-            .expect("configs/aris.toml is a valid run configuration");
+        // The tuned values go over the recipe's sections (resolving the file over the defaults
+        // would put them under).
+        let mut c = Self::untuned_recipe()
+            .and_then(|c| match c.run.hyperparameters {
+                Hyperparameters::Tuned => c.tuned_for(c.run.algo),
+                Hyperparameters::Spec => Ok(c),
+            })
+            .expect("configs/aris.toml and configs/tuned.toml are valid run configurations");
         budget.apply(&mut c);
         c
     }

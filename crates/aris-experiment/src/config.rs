@@ -50,6 +50,52 @@ pub struct RunSettings {
     /// run's `config.toml` only when set, so it keys no run that leaves it off.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub allow_unphysical: bool,
+    /// Whose hyperparameters the learner trains with: `tuned` (the recipe's: each learner's
+    /// values as `cargo xtask tune` chose them, `configs/tuned.toml`, applied by
+    /// [`RunConfig::resolve`] before the file's and the `--set`s' own) or `spec` (spec section
+    /// 11's, the default). Not part of a run's key: the values it chose are.
+    #[serde(skip_serializing_if = "Hyperparameters::is_spec")]
+    pub hyperparameters: Hyperparameters,
+}
+
+/// Whose hyperparameters a run trains with (`run.hyperparameters`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Hyperparameters {
+    /// Spec section 11's (the learners' defaults).
+    #[default]
+    Spec,
+    /// Each learner's chosen by `cargo xtask tune` (`configs/tuned.toml`).
+    Tuned,
+}
+
+aris_env::named_enum!(Hyperparameters, field = "run.hyperparameters", { Spec => "spec", Tuned => "tuned" });
+
+impl Hyperparameters {
+    fn is_spec(&self) -> bool {
+        *self == Hyperparameters::Spec
+    }
+}
+
+/// Each learner's tuned hyperparameters (`configs/tuned.toml`).
+pub const TUNED_TOML: &str = include_str!("../../../configs/tuned.toml");
+
+/// One learner's line of `configs/tuned.toml`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TunedLine {
+    /// The chosen candidate's row in `results/tuning/ALGO/tuning.csv`.
+    pub candidate: usize,
+    /// Its values, as `--set` takes them.
+    pub sets: Vec<String>,
+}
+
+/// `algo`'s line of `configs/tuned.toml` (none for a learner without one).
+pub fn tuned_line(algo: Algo) -> Option<TunedLine> {
+    // A test reads the file; a malformed one fails it.
+    let mut all: std::collections::BTreeMap<String, TunedLine> =
+        toml::from_str(TUNED_TOML).expect("configs/tuned.toml is valid");
+    all.remove(algo.name())
 }
 
 /// Whether an evaluated policy keeps the limits: at most 0.1 violations per episode and no
@@ -85,6 +131,7 @@ impl Default for RunSettings {
             selection_episodes: 3,
             select_feasible_first: false,
             allow_unphysical: false,
+            hyperparameters: Hyperparameters::Spec,
         }
     }
 }
@@ -131,6 +178,8 @@ impl RunConfig {
         if algo != Algo::Ddpg {
             keyed.ddpg = d.ddpg;
         }
+        // The values `run.hyperparameters` chose are keyed, not the choice.
+        keyed.run.hyperparameters = Hyperparameters::Spec;
         if keyed.env.mdp.phases != aris_env::PhaseDesign::Optimized {
             // Only the `optimized` design searches phases.
             keyed.env.mdp.phase_search = d.env.mdp.phase_search;
@@ -141,8 +190,64 @@ impl RunConfig {
     /// Reads a run configuration (or an environment file such as `configs/paper.toml`, taken
     /// as the `[env]` section) from TOML text, applies `overrides` (`key=value`, dotted keys;
     /// environment keys may omit the `env.` prefix), and checks every field. Fields the text
-    /// does not give keep the defaults of `base`.
+    /// does not give keep the defaults of `base`. Where the result trains with
+    /// `run.hyperparameters = "tuned"` and `base` was tuned for another learner (or not at
+    /// all), the result's learner's tuned values ([`tuned_line`]) go over `base` before the
+    /// text and the overrides, so those still win.
     pub fn resolve(base: &RunConfig, text: Option<&str>, overrides: &[String]) -> Result<Self, ExpError> {
+        use Hyperparameters::{Spec, Tuned};
+        let first = Self::resolve_over(base, text, overrides)?;
+        let (was, is) = (base.run.hyperparameters, first.run.hyperparameters);
+        let base = match (was, is) {
+            (Tuned, Tuned) if base.run.algo == first.run.algo => return Ok(first),
+            (_, Tuned) => base.tuned_for(first.run.algo)?,
+            (Tuned, Spec) => base.untuned()?,
+            (Spec, Spec) => return Ok(first),
+        };
+        Self::resolve_over(&base, text, overrides)
+    }
+
+    /// `self` trained by `algo` with its tuned values ([`tuned_line`]) over its sections,
+    /// `run.hyperparameters = "tuned"`: every key of a tuned line back at the recipe's value
+    /// first, so the result does not depend on another learner's line having been applied.
+    pub fn tuned_for(&self, algo: Algo) -> Result<Self, ExpError> {
+        let mut sets = vec![
+            format!("run.algo=\"{}\"", algo.name()),
+            "run.hyperparameters=\"tuned\"".to_string(),
+        ];
+        sets.extend(tuned_line(algo).map(|l| l.sets).unwrap_or_default());
+        Self::resolve_over(&self.untuned()?, None, &sets)
+    }
+
+    /// `self` with every key that a learner's tuned line sets back at the recipe's value
+    /// (`configs/aris.toml` over the defaults: spec section 11's but where the recipe departs),
+    /// `run.hyperparameters = "spec"`.
+    fn untuned(&self) -> Result<Self, ExpError> {
+        let recipe = Self::untuned_recipe()?;
+        let table = toml::Table::try_from(&recipe).map_err(|e| ExpError::Parse(e.to_string()))?;
+        let mut sets = vec!["run.hyperparameters=\"spec\"".to_string()];
+        let lines: std::collections::BTreeMap<String, TunedLine> =
+            toml::from_str(TUNED_TOML).map_err(|e: toml::de::Error| ExpError::Parse(one_line(&e)))?;
+        for set in lines.into_values().flat_map(|l| l.sets) {
+            let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k);
+            let mut value = Some(&table);
+            let mut at: Option<&toml::Value> = None;
+            for part in key.split('.') {
+                at = value.and_then(|t| t.get(part));
+                value = at.and_then(|v| v.as_table());
+            }
+            let at = at.ok_or_else(|| ExpError::Parse(format!("configs/tuned.toml: no key `{key}`")))?;
+            sets.push(format!("{key}={at}"));
+        }
+        Self::resolve_over(self, None, &sets)
+    }
+
+    /// `configs/aris.toml` over the defaults, without any learner's tuned values.
+    pub(crate) fn untuned_recipe() -> Result<Self, ExpError> {
+        Self::resolve_over(&Self::default(), Some(RECIPE_TOML), &[])
+    }
+
+    fn resolve_over(base: &RunConfig, text: Option<&str>, overrides: &[String]) -> Result<Self, ExpError> {
         let mut table = toml::Table::try_from(base).map_err(|e| ExpError::Parse(e.to_string()))?;
         if let Some(text) = text {
             let mut given: toml::Table = text
@@ -264,6 +369,87 @@ fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value, raw: &st
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const LEARNERS: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ddpg, Algo::Ppo];
+
+    #[test]
+    fn tuned_toml_holds_each_learners_chosen_candidate() {
+        for algo in LEARNERS {
+            let line = tuned_line(algo).unwrap_or_else(|| panic!("configs/tuned.toml has no [{algo}]"));
+            let path = format!(
+                "{}/../../results/tuning/{}/tuning.csv",
+                env!("CARGO_MANIFEST_DIR"),
+                algo.name()
+            );
+            let mut r = csv::Reader::from_path(&path).unwrap();
+            let header = r.headers().unwrap().clone();
+            let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+            let (candidate, sets, chosen) = (col("candidate"), col("sets"), col("chosen"));
+            let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+            let picked: Vec<_> = rows.iter().filter(|row| &row[chosen] == "true").collect();
+            assert_eq!(picked.len(), 1, "{path}: one chosen candidate");
+            assert_eq!(picked[0][candidate].parse::<usize>().unwrap(), line.candidate, "{path}");
+            let given: Vec<&str> = picked[0][sets].split_whitespace().collect();
+            assert_eq!(given, line.sets, "{path}");
+        }
+    }
+
+    #[test]
+    fn each_learner_trains_with_its_tuned_values_and_spec_is_one_switch_away() {
+        let recipe = RunConfig::recipe(crate::Budget::Quick);
+        let spec = RunConfig::default();
+        assert_eq!(recipe.run.hyperparameters, Hyperparameters::Tuned);
+        assert_eq!((recipe.sac.lr_actor, recipe.per.beta1), (0.000325, 0.4));
+        let with = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            RunConfig::resolve(&recipe, None, &sets).unwrap()
+        };
+        // Another learner's own values replace SAC-PER's in the section they share.
+        let sac = with(&["run.algo=\"sac\""]);
+        assert_eq!((sac.sac.lr_actor, sac.sac.gamma), (0.000209, 0.95));
+        let ddpg = with(&["run.algo=\"ddpg\""]);
+        assert_eq!((ddpg.ddpg.noise_std, ddpg.ddpg.preactivation_penalty), (0.3, 2.64));
+        let ppo = with(&["run.algo=\"ppo\""]);
+        assert_eq!((ppo.ppo.n_epochs, ppo.ppo.ent_coef), (20, 0.001));
+        // The user's values still win.
+        assert_eq!(with(&["run.algo=\"sac\"", "sac.lr_actor=1e-3"]).sac.lr_actor, 1e-3);
+        // One switch: spec section 11's values, the recipe's departures kept.
+        let back = with(&["run.hyperparameters=\"spec\""]);
+        assert_eq!(
+            (back.sac.lr_actor, back.sac.tau, back.per.beta1),
+            (spec.sac.lr_actor, spec.sac.tau, spec.per.beta1)
+        );
+        let ddpg_spec = with(&["run.algo=\"ddpg\"", "run.hyperparameters=\"spec\""]);
+        assert_eq!(
+            (ddpg_spec.ddpg.lr_actor, ddpg_spec.ddpg.preactivation_penalty),
+            (spec.ddpg.lr_actor, 3.0)
+        );
+        assert_eq!(back.env, recipe.env);
+        // A learner's tuned run is the same run whichever learner's values it started from.
+        let mut untuned = RunConfig::untuned_recipe().unwrap();
+        crate::Budget::Quick.apply(&mut untuned);
+        for algo in LEARNERS {
+            for from in LEARNERS {
+                let started = untuned.tuned_for(from).unwrap();
+                assert_eq!(
+                    started.tuned_for(algo).unwrap().keyed(),
+                    untuned.tuned_for(algo).unwrap().keyed(),
+                    "{algo} from {from}"
+                );
+            }
+        }
+        // The choice is written to config.toml and read back, and keys no run.
+        let text = sac.to_toml_string();
+        assert!(text.contains("hyperparameters = \"tuned\""), "{text}");
+        assert_eq!(
+            RunConfig::resolve(&RunConfig::default(), Some(&text), &[]).unwrap(),
+            sac
+        );
+        assert!(!sac.keyed().to_toml_string().contains("hyperparameters"));
+        // The figures' typed edits choose the same values.
+        let edited = crate::figures::edited(&recipe, &[crate::figures::Edit::Algo(Algo::Ppo)]).unwrap();
+        assert_eq!(edited, ppo);
+    }
 
     #[test]
     fn defaults_round_trip_through_toml() {

@@ -30,7 +30,8 @@ pub mod tune;
 pub use aris_rl::AnyAgent;
 pub use budget::Budget;
 pub use config::{
-    Algo, EVAL_SEED_BASE, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE, feasible,
+    Algo, EVAL_SEED_BASE, Hyperparameters, PAPER_STEPS, RECIPE_TOML, RunConfig, RunSettings, SELECTION_SEED_BASE,
+    TUNED_TOML, TunedLine, feasible, tuned_line,
 };
 pub use error::ExpError;
 pub use eval::{EvalReport, evaluate_run, export_policy};

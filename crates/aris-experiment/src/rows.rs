@@ -76,6 +76,11 @@ pub struct MetricsRow {
     /// Last update's largest |δ| over the minibatch.
     #[serde(default = "nan", serialize_with = "float")]
     pub td_abs_max: f64,
+    /// λ of the region constraint after the episode (`reward.region_multiplier`; a resumed
+    /// run starts from its last row's); NaN where the run charges P_1, and in the rows of runs
+    /// written before the column.
+    #[serde(default = "nan", serialize_with = "float")]
+    pub region_multiplier: f64,
 }
 
 /// The value of a column that a file written before it lacks.
@@ -456,6 +461,7 @@ mod tests {
             q_mean: 420.5,
             td_abs_mean: 1.25,
             td_abs_max: 96.0,
+            region_multiplier: 37.5,
         }
     }
 
@@ -469,8 +475,8 @@ mod tests {
         assert_eq!(
             text,
             "episode,step,return,ep_rew_mean,sum_rate,energy_j,violations,critic_loss,actor_loss,ent_coef,\
-             ent_coef_loss,fps,wall_s,q_mean,td_abs_mean,td_abs_max\n3,180,4.5,4.25,812.0,8123.4,2,0.1,-3.0,0.5,NaN,\
-             150.0,1.5,420.5,1.25,96.0\n"
+             ent_coef_loss,fps,wall_s,q_mean,td_abs_mean,td_abs_max,region_multiplier\n3,180,4.5,4.25,812.0,8123.4,2,\
+             0.1,-3.0,0.5,NaN,150.0,1.5,420.5,1.25,96.0,37.5\n"
         );
         let back: Vec<MetricsRow> = read_rows(&p).unwrap();
         assert_eq!(back.len(), 1);
@@ -494,6 +500,7 @@ mod tests {
         let back: Vec<MetricsRow> = read_rows(&p).unwrap();
         assert_eq!((back[0].step, back[0].ent_coef_loss), (180, 0.25));
         assert!(back[0].q_mean.is_nan() && back[0].td_abs_mean.is_nan() && back[0].td_abs_max.is_nan());
+        assert!(back[0].region_multiplier.is_nan());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

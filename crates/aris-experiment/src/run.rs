@@ -555,8 +555,12 @@ fn train_group(
         aris_rl::set_flush_denormal(true);
     }
     let mut tasks = Vec::with_capacity(s);
-    for _ in 0..s {
-        let env = ArisEnv::with_role(config.env.clone(), EnvRole::Train)?;
+    for r in &runs {
+        let mut env = ArisEnv::with_role(config.env.clone(), EnvRole::Train)?;
+        // A resumed run's region multiplier goes on from its last episode's.
+        if let Some(lambda) = r.rows.last().map(|row| row.region_multiplier) {
+            env.set_region_multiplier(lambda);
+        }
         tasks.push(ArisTask::new(env));
     }
     let slots = tasks[0].env().episode_slots() as u64;
@@ -632,6 +636,7 @@ fn train_group(
                 q_mean: m.train.q_mean,
                 td_abs_mean: m.train.td_abs_mean,
                 td_abs_max: m.train.td_abs_max,
+                region_multiplier: m.info.region_multiplier.unwrap_or(f64::NAN),
             };
             let (path, file) = &mut metrics[i];
             if let Err(e) = csv_line(&row).and_then(|line| {

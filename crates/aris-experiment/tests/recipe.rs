@@ -9,15 +9,13 @@ use std::sync::atomic::AtomicBool;
 
 #[test]
 fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
-    // Measured in release on 2026-12-18 (5 evaluation episodes, seeds EVAL_SEED_BASE + i, hover
-    // 524.9), training seeds 1 to 5 at this budget as one population, the recipe as it is:
-    // - the fused update (the default): 1140.1, 827.7, 925.5, 937.8, 932.8 (1.58× to 2.17×);
-    // - the autodiff update: 964.2, 980.0, 1162.5, 815.3, 860.7 (1.55× to 2.21×).
-    // One seed of five falls below 1.6× on either path, so one seed alone (this test's form
-    // until the fused path, seed 2) passes or fails by its draw. The mean of seeds 1 to 3 is
-    // 964.4 (1.84×) on the fused path and 1035.6 (1.97×) on the autodiff one. The paper's MDP
-    // reaches 785 ± 43 (1.50×) even at 30K steps (docs/rl.md), so a mean below 1.6× fails if
-    // the recipe regresses towards it.
+    // Measured in release on 2026-12-21 (5 evaluation episodes, seeds EVAL_SEED_BASE + i, hover
+    // 524.9), training seeds 1 to 5 at this budget as one population, the recipe as it is
+    // (SAC-PER's tuned hyperparameters, configs/tuned.toml; the fused update): 1156.9, 888.8,
+    // 1176.2, 1060.1, 1037.3 (1.69× to 2.24×). The mean of seeds 1 to 3 is 1074.0 (2.05×). Before
+    // the tuned values (2026-12-18) seeds 1 to 5 gave 1.58× to 2.17× and seeds 1 to 3 1.84×. The
+    // paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps (docs/rl.md), so a mean below 1.6×
+    // fails if the recipe regresses towards it.
     let seeds = [1u64, 2, 3];
     let out = std::env::temp_dir().join(format!("aris-recipe-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

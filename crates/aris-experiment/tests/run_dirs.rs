@@ -78,3 +78,53 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
     assert!(e.contains("was trained by model version 999"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The region multiplier is state of the training environment, not of the agent: a resumed run
+/// takes it from its metrics file's last episode and goes on as the run would have.
+#[test]
+fn a_resumed_run_goes_on_from_its_region_multiplier() {
+    let mut config = RunConfig::recipe(Budget::Quick);
+    config.run.eval_episodes = 1;
+    config.run.eval_every_steps = 0;
+    config.run.checkpoint_every_episodes = 1;
+    config.env.reward.region_multiplier = true;
+    config.env.reward.multiplier_initial = 10.0;
+    config.env.reward.multiplier_lr = 0.5;
+    // Start at the east wall: the first flights leave the region.
+    config.env.scenario.start_positions_m[0] = [149.0, 75.0];
+    let root = std::env::temp_dir().join(format!("aris-multiplier-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let lambdas = |dir: &std::path::Path| -> Vec<f64> {
+        aris_experiment::read_metrics(&dir.join("metrics.csv"))
+            .unwrap()
+            .iter()
+            .map(|r| r.region_multiplier)
+            .collect()
+    };
+    let mut whole = config.clone();
+    whole.run.steps = 300;
+    let (a, b) = (root.join("whole"), root.join("resumed"));
+    train_to_end(Start::At {
+        config: Box::new(whole),
+        run_dir: a.clone(),
+    })
+    .unwrap();
+    let mut first = config.clone();
+    first.run.steps = 120;
+    train_to_end(Start::At {
+        config: Box::new(first),
+        run_dir: b.clone(),
+    })
+    .unwrap();
+    train_to_end(Start::Resume {
+        run_dir: b.clone(),
+        steps: Some(300),
+    })
+    .unwrap();
+    let (whole, resumed) = (lambdas(&a), lambdas(&b));
+    assert_eq!(whole.len(), 5);
+    assert!(whole.iter().all(|l| l.is_finite() && *l >= 0.0), "{whole:?}");
+    assert!(whole.windows(2).any(|w| w[0] != w[1]), "λ moves: {whole:?}");
+    assert_eq!(whole, resumed);
+    std::fs::remove_dir_all(&root).unwrap();
+}

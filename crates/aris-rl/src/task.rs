@@ -75,6 +75,7 @@ impl ContinuousEnv for ArisTask {
     fn episode_info(&self) -> EpisodeStats {
         EpisodeStats {
             energy_j: self.env.info().energy_used_j(),
+            region_multiplier: self.env.region_multiplier(),
             ..self.episode
         }
     }

@@ -235,6 +235,21 @@ pub struct RewardConfig {
     pub penalty_separation: f64,
     /// Rate scale of the observation: R_cum is reported as R_cum / (L · scale), bits/s/Hz.
     pub rate_scale_bps_hz: f64,
+    /// The region constraint as a constraint: a training environment charges a learned Lagrange
+    /// multiplier λ in place of P_1, which rises while its episodes break the region more
+    /// than `multiplier_cost_limit` times and falls to zero while they keep it
+    /// (`RegionMultiplier`; RCPO's penalized reward). Off (the paper): P_1. Evaluations
+    /// charge P_1 either way.
+    pub region_multiplier: bool,
+    /// η, λ's step per episode and per slot outside beyond the limit.
+    pub multiplier_lr: f64,
+    /// d, the slots outside the region per episode (summed over the ARIS) the constraint
+    /// allows.
+    pub multiplier_cost_limit: f64,
+    /// λ at the start of training.
+    pub multiplier_initial: f64,
+    /// λ_max, the largest λ.
+    pub multiplier_max: f64,
 }
 
 impl Default for RewardConfig {
@@ -246,6 +261,11 @@ impl Default for RewardConfig {
             energy_weight_per_j: 0.1,
             penalty_separation: 20.0,
             rate_scale_bps_hz: 30.0,
+            region_multiplier: false,
+            multiplier_lr: 1.0,
+            multiplier_cost_limit: 0.1,
+            multiplier_initial: 0.0,
+            multiplier_max: 1000.0,
         }
     }
 }

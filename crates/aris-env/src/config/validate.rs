@@ -140,8 +140,19 @@ impl EnvConfig {
             ("reward.penalty_accel", r.penalty_accel),
             ("reward.energy_weight_per_j", r.energy_weight_per_j),
             ("reward.penalty_separation", r.penalty_separation),
+            ("reward.multiplier_lr", r.multiplier_lr),
+            ("reward.multiplier_cost_limit", r.multiplier_cost_limit),
+            ("reward.multiplier_initial", r.multiplier_initial),
         ] {
             non_negative(field, v)?;
+        }
+        positive("reward.multiplier_max", r.multiplier_max)?;
+        if r.multiplier_initial > r.multiplier_max {
+            return Err(invalid(
+                "reward.multiplier_initial",
+                r.multiplier_initial,
+                "must not exceed `reward.multiplier_max`",
+            ));
         }
         positive("reward.rate_scale_bps_hz", r.rate_scale_bps_hz)?;
 

@@ -8,6 +8,7 @@
 mod action;
 mod flight;
 mod info;
+mod multiplier;
 mod observation;
 mod penalties;
 mod phase_terms;
@@ -16,6 +17,7 @@ mod shaping;
 
 pub use action::ATTITUDE_ACTIONS;
 pub use info::{ArisInfo, RewardTerms, Step, StepInfo};
+pub use multiplier::RegionMultiplier;
 pub use observation::{OBS_PER_ARIS, ObsEntry};
 pub use phases::{PhaseEvaluation, PhaseMode, PhaseSearch, SearchOrder};
 
@@ -89,6 +91,10 @@ pub struct ArisEnv {
     zf: ZfWorkspace,
     obs: Vec<f64>,
     info: StepInfo,
+    /// λ of the region constraint (`reward.region_multiplier`, training only).
+    multiplier: Option<RegionMultiplier>,
+    /// Slots outside the region this episode, summed over the ARIS.
+    region_cost: usize,
 }
 
 impl ArisEnv {
@@ -192,6 +198,9 @@ impl ArisEnv {
                 cumulative_sum_rate: 0.0,
                 episode_seed: 0,
             },
+            multiplier: (config.reward.region_multiplier && role == EnvRole::Train)
+                .then(|| RegionMultiplier::new(&config.reward)),
+            region_cost: 0,
             config,
         };
         if env.config.mdp.shaping_slots > 0.0 {
@@ -263,6 +272,20 @@ impl ArisEnv {
     pub fn slot(&self) -> usize {
         self.slot
     }
+
+    /// λ, the learned penalty per ARIS and slot outside the region, where this environment
+    /// learns one (`reward.region_multiplier` on, training role); `None` where it charges P_1.
+    pub fn region_multiplier(&self) -> Option<f64> {
+        self.multiplier.map(|m| m.value())
+    }
+
+    /// Sets λ (a resumed run's, within [0, `reward.multiplier_max`]); nothing where this
+    /// environment learns none.
+    pub fn set_region_multiplier(&mut self, value: f64) {
+        if let Some(m) = self.multiplier.as_mut() {
+            m.set_value(value);
+        }
+    }
     /// The slot dynamics in use.
     pub fn dynamics(&self) -> &SlotDynamics {
         &self.dynamics
@@ -320,6 +343,7 @@ impl ArisEnv {
         self.search.has_previous = false;
         self.slot = 0;
         self.r_cum = 0.0;
+        self.region_cost = 0;
         let budget = self.config.uav.energy_budget_j;
         let info = &mut self.info;
         info.slot = 0;
@@ -384,6 +408,9 @@ impl ArisEnv {
         self.info.cumulative_sum_rate = self.r_cum;
         self.write_observation();
         let truncated = self.slot >= self.config.scenario.slots;
+        if let (true, Some(m)) = (truncated, self.multiplier.as_mut()) {
+            m.update(self.region_cost as f64);
+        }
         Step {
             observation: &self.obs,
             reward: terms.paper_reward(),

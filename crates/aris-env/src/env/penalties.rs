@@ -13,7 +13,11 @@ impl ArisEnv {
         let left_budget = u.energy_budget_j - self.energy_used[i];
         let over_speed = flight.unprojected_velocity_mps.norm() > u.max_speed_mps;
         let over_accel = flight.acceleration_mps2.norm() > u.max_accel_mps2;
-        terms.region += if flight.left_region { r.penalty_region } else { 0.0 };
+        if flight.left_region {
+            // (35)'s P_1, or the learned multiplier in its place.
+            terms.region += self.multiplier.map_or(r.penalty_region, |m| m.value());
+            self.region_cost += 1;
+        }
         terms.speed += if over_speed { r.penalty_speed } else { 0.0 };
         terms.accel += if over_accel { r.penalty_accel } else { 0.0 };
         if left_budget < 0.0 && self.slot + 1 < self.config.scenario.slots {

@@ -29,6 +29,9 @@ pub struct EpisodeStats {
     /// Constraint violations: region, speed, acceleration (per ARIS and slot), separation
     /// (per pair and slot), and slots flown over the energy budget (per ARIS).
     pub violations: usize,
+    /// λ of the region constraint after the episode, where the environment learns one
+    /// ([`ArisEnv::region_multiplier`]).
+    pub region_multiplier: Option<f64>,
 }
 
 /// Runs one episode of `policy` from `seed`, optionally recording it.
@@ -49,6 +52,7 @@ pub fn run_episode(
         sum_rate: 0.0,
         energy_j: 0.0,
         violations: 0,
+        region_multiplier: None,
     };
     loop {
         policy.act(env, &mut action);
@@ -61,6 +65,7 @@ pub fn run_episode(
         }
         if step.truncated {
             stats.energy_j = step.info.energy_used_j();
+            stats.region_multiplier = env.region_multiplier();
             return Ok(stats);
         }
     }

@@ -197,11 +197,19 @@ impl Edit {
     }
 }
 
-/// `base` with `edits` applied in order, validated.
+/// `base` with `edits` applied in order, validated. Where the edits choose another learner
+/// and `base` trains with tuned hyperparameters, that learner's tuned values go over `base`
+/// first ([`RunConfig::tuned_for`]).
 pub fn edited(base: &RunConfig, edits: &[Edit]) -> Result<RunConfig, ExpError> {
-    let mut c = base.clone();
-    for e in edits {
-        e.apply(&mut c);
+    let apply = |mut c: RunConfig| {
+        for e in edits {
+            e.apply(&mut c);
+        }
+        c
+    };
+    let mut c = apply(base.clone());
+    if base.run.hyperparameters == crate::Hyperparameters::Tuned && c.run.algo != base.run.algo {
+        c = apply(base.tuned_for(c.run.algo)?);
     }
     c.validate()?;
     Ok(c)
