@@ -11,11 +11,12 @@ use std::sync::atomic::AtomicBool;
 fn recipe_sac_per_flies_far_beyond_hover_in_12k_steps() {
     // Measured in release on 2026-12-21 (5 evaluation episodes, seeds EVAL_SEED_BASE + i, hover
     // 524.9), training seeds 1 to 5 at this budget as one population, the recipe as it is
-    // (SAC-PER's tuned hyperparameters, configs/tuned.toml; the fused update): 1156.9, 888.8,
-    // 1176.2, 1060.1, 1037.3 (1.69× to 2.24×). The mean of seeds 1 to 3 is 1074.0 (2.05×). Before
-    // the tuned values (2026-12-18) seeds 1 to 5 gave 1.58× to 2.17× and seeds 1 to 3 1.84×. The
-    // paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps (docs/rl.md), so a mean below 1.6×
-    // fails if the recipe regresses towards it.
+    // (SAC-PER's tuned hyperparameters, configs/tuned.toml; the region penalty P_1 + 2 R̄[l]; the
+    // fused update): 1167.2, 1327.0, 1203.7, 1215.9, 1288.2 (2.22× to 2.53×), the mean of seeds
+    // 1 to 3 1232.6 (2.35×; results/ablation/issue34/ci-12k_seeds.csv). With P_1 = 100 and the
+    // tuned values seeds 1 to 3 gave 2.05×, with the spec values (2026-12-18) 1.84×, and one seed
+    // in five fell below 1.6× then. The paper's MDP reaches 785 ± 43 (1.50×) even at 30K steps
+    // (docs/rl.md), so a mean below 1.6× fails if the recipe regresses towards it.
     let seeds = [1u64, 2, 3];
     let out = std::env::temp_dir().join(format!("aris-recipe-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

@@ -225,6 +225,9 @@ impl Default for ChannelConfig {
 pub struct RewardConfig {
     /// P_1, for leaving the region (per ARIS).
     pub penalty_region: f64,
+    /// κ, a region penalty relative to the slot's sum-rate: each ARIS outside the region also
+    /// costs κ R̄\[l\] (0, the paper: P_1 alone).
+    pub penalty_region_per_rate: f64,
     /// P_2, for ‖v‖ > v_max (per ARIS).
     pub penalty_speed: f64,
     /// P_3, for ‖a‖ > a_max (per ARIS).
@@ -256,6 +259,7 @@ impl Default for RewardConfig {
     fn default() -> Self {
         Self {
             penalty_region: 20.0,
+            penalty_region_per_rate: 0.0,
             penalty_speed: 10.0,
             penalty_accel: 10.0,
             energy_weight_per_j: 0.1,

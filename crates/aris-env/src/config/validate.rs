@@ -136,6 +136,7 @@ impl EnvConfig {
         let r = &self.reward;
         for (field, v) in [
             ("reward.penalty_region", r.penalty_region),
+            ("reward.penalty_region_per_rate", r.penalty_region_per_rate),
             ("reward.penalty_speed", r.penalty_speed),
             ("reward.penalty_accel", r.penalty_accel),
             ("reward.energy_weight_per_j", r.energy_weight_per_j),

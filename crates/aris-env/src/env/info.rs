@@ -9,7 +9,8 @@ use aris_dynamics::{EulerAngles, Vec2, Vec3};
 pub struct RewardTerms {
     /// R̄\[l\], the slot's sum-rate, bits/s/Hz.
     pub sum_rate: f64,
-    /// P_1 × ARIS that left the region.
+    /// P_1 (or the learned multiplier λ, `reward.region_multiplier`) plus κ R̄\[l\]
+    /// (`reward.penalty_region_per_rate`) for each ARIS that left the region.
     pub region: f64,
     /// P_2 × ARIS faster than v_max.
     pub speed: f64,

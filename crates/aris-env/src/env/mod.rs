@@ -390,6 +390,7 @@ impl ArisEnv {
         let pairs = self.penalize_separation(&mut terms);
         terms.shaping = self.shaping(potential_before);
         terms.sum_rate = self.slot_sum_rate()?;
+        self.penalize_region_by_rate(&mut terms);
         Ok(self.close_slot(terms, pairs))
     }
 

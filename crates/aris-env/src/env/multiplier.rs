@@ -165,4 +165,33 @@ mod tests {
         assert_eq!(env.region_multiplier(), Some(held.reward.penalty_region));
         assert_eq!(bits(&rewards), bits(&paper));
     }
+
+    #[test]
+    fn a_rate_relative_penalty_charges_kappa_times_the_slots_sum_rate() {
+        let mut c = east_wall();
+        c.reward.penalty_region_per_rate = 1.5;
+        let (mut paper, mut relative) = (ArisEnv::new(east_wall()).unwrap(), ArisEnv::new(c).unwrap());
+        paper.reset(Some(3));
+        relative.reset(Some(3));
+        let mut outside = 0;
+        loop {
+            let mut action = vec![0.0; paper.action_dim()];
+            action[1] = 1.0;
+            let p = paper.step(&action).unwrap();
+            let (p_reward, left, rate, done) =
+                (p.reward, p.info.aris[0].left_region, p.info.terms.sum_rate, p.truncated);
+            let r = relative.step(&action).unwrap();
+            let expected = if left { p_reward - 1.5 * rate } else { p_reward };
+            assert!(
+                (r.reward - expected).abs() < 1e-9,
+                "left {left}: {} against {expected}",
+                r.reward
+            );
+            outside += left as usize;
+            if done {
+                break;
+            }
+        }
+        assert!(outside > 5, "{outside}");
+    }
 }

@@ -39,6 +39,18 @@ impl ArisEnv {
         };
     }
 
+    /// The rate-relative part of the region penalty (`reward.penalty_region_per_rate`, κ):
+    /// κ R̄\[l\] more for each ARIS outside, so that a slot at the wall costs in proportion to
+    /// what the slot earns, whatever N, M and P_max make of the sum-rate. Nothing when κ = 0
+    /// (the paper).
+    pub(super) fn penalize_region_by_rate(&self, terms: &mut RewardTerms) {
+        let kappa = self.config.reward.penalty_region_per_rate;
+        if kappa > 0.0 {
+            let outside = self.info.aris.iter().filter(|a| a.left_region).count();
+            terms.region += kappa * terms.sum_rate * outside as f64;
+        }
+    }
+
     /// The separation penalty of the slot (pairs of ARIS closer than the minimum separation)
     /// into `terms`; returns the pairs.
     pub(super) fn penalize_separation(&self, terms: &mut RewardTerms) -> usize {

@@ -303,7 +303,8 @@ def _register() -> None:
                 "mdp.action_layer": "safe",
                 "mdp.keep_region": False,
                 "mdp.energy_guard": True,
-                "reward.penalty_region": 100.0,
+                "reward.penalty_region": 20.0,
+                "reward.penalty_region_per_rate": 2.0,
             }
         },
     )
