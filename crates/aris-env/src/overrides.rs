@@ -30,6 +30,16 @@ pub fn parse_value(text: &str) -> toml::Value {
     }
 }
 
+/// The value at the dotted `key` (`sac.lr_actor`), if every part of it exists.
+pub fn get_path<'t>(table: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
+    let (parents, last) = key.rsplit_once('.').map_or(("", key), |(p, l)| (p, l));
+    let mut t = table;
+    for p in parents.split('.').filter(|p| !p.is_empty()) {
+        t = t.get(p)?.as_table()?;
+    }
+    t.get(last)
+}
+
 /// Sets the value at `path` (its parents must exist as tables; the last key may be new, and
 /// the deserializer then rejects a name that does not exist). On a missing parent, the error
 /// is its name.
@@ -108,6 +118,16 @@ mod tests {
 
     fn set(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
         pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()
+    }
+
+    #[test]
+    fn a_dotted_key_is_found_only_where_every_part_exists() {
+        let t: toml::Table = "top = 1\n[a.b]\nc = 2.5\n".parse().unwrap();
+        assert_eq!(get_path(&t, "top"), Some(&toml::Value::Integer(1)));
+        assert_eq!(get_path(&t, "a.b.c"), Some(&toml::Value::Float(2.5)));
+        assert!(get_path(&t, "a.b").is_some_and(|v| v.is_table()));
+        assert_eq!(get_path(&t, "a.x.c"), None);
+        assert_eq!(get_path(&t, "top.c"), None, "a value is no table");
     }
 
     #[test]

@@ -90,12 +90,15 @@ pub struct TunedLine {
     pub sets: Vec<String>,
 }
 
+/// Every learner's line of `configs/tuned.toml`, by the learner's name.
+fn tuned_lines() -> std::collections::BTreeMap<String, TunedLine> {
+    // Built in; a test reads every line, so a malformed file fails it.
+    toml::from_str(TUNED_TOML).expect("configs/tuned.toml is valid")
+}
+
 /// `algo`'s line of `configs/tuned.toml` (none for a learner without one).
 pub fn tuned_line(algo: Algo) -> Option<TunedLine> {
-    // A test reads the file; a malformed one fails it.
-    let mut all: std::collections::BTreeMap<String, TunedLine> =
-        toml::from_str(TUNED_TOML).expect("configs/tuned.toml is valid");
-    all.remove(algo.name())
+    tuned_lines().remove(algo.name())
 }
 
 /// Whether an evaluated policy keeps the limits: at most 0.1 violations per episode and no
@@ -226,17 +229,10 @@ impl RunConfig {
         let recipe = Self::untuned_recipe()?;
         let table = toml::Table::try_from(&recipe).map_err(|e| ExpError::Parse(e.to_string()))?;
         let mut sets = vec!["run.hyperparameters=\"spec\"".to_string()];
-        let lines: std::collections::BTreeMap<String, TunedLine> =
-            toml::from_str(TUNED_TOML).map_err(|e: toml::de::Error| ExpError::Parse(one_line(&e)))?;
-        for set in lines.into_values().flat_map(|l| l.sets) {
+        for set in tuned_lines().into_values().flat_map(|l| l.sets) {
             let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k);
-            let mut value = Some(&table);
-            let mut at: Option<&toml::Value> = None;
-            for part in key.split('.') {
-                at = value.and_then(|t| t.get(part));
-                value = at.and_then(|v| v.as_table());
-            }
-            let at = at.ok_or_else(|| ExpError::Parse(format!("configs/tuned.toml: no key `{key}`")))?;
+            let at = overrides::get_path(&table, key)
+                .ok_or_else(|| ExpError::Parse(format!("configs/tuned.toml: no key `{key}`")))?;
             sets.push(format!("{key}={at}"));
         }
         Self::resolve_over(self, None, &sets)

@@ -46,19 +46,6 @@ const LEGACY_SETTINGS: &[(&str, SetLegacy)] = &[
     ("ddpg.update", |c| c.ddpg.update = aris_rl::UpdatePath::legacy()),
 ];
 
-/// Whether the TOML table `t` gives the dotted `key`.
-fn has_key(t: &toml::Table, key: &str) -> bool {
-    let (sections, last) = key.rsplit_once('.').unwrap_or(("", key));
-    let mut t = t;
-    for s in sections.split('.').filter(|s| !s.is_empty()) {
-        match t.get(s).and_then(|v| v.as_table()) {
-            Some(inner) => t = inner,
-            None => return false,
-        }
-    }
-    t.contains_key(last)
-}
-
 /// A run directory's `config.toml`, read once: the model version that trained it (the first
 /// line; runs written before the line existed are version 1) and the configuration, resolved
 /// over the defaults so that settings added since the run keep their defaults, except the
@@ -77,7 +64,11 @@ pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError
     let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
     let table: Option<toml::Table> = text.parse().ok();
     for (key, legacy) in LEGACY_SETTINGS {
-        if !table.as_ref().is_some_and(|t| has_key(t, key)) {
+        if table
+            .as_ref()
+            .and_then(|t| aris_env::overrides::get_path(t, key))
+            .is_none()
+        {
             legacy(&mut config);
         }
     }

@@ -4,13 +4,20 @@
 
 use aris_experiment::{Budget, RunConfig, Start, train_to_end};
 
-#[test]
-fn a_run_directory_resumes_the_same_run_and_refuses_another() {
+/// The quick recipe for runs of a few episodes: one evaluation episode, no periodic
+/// evaluations, a checkpoint every episode.
+fn short_runs() -> RunConfig {
     let mut config = RunConfig::recipe(Budget::Quick);
-    config.run.steps = 120;
     config.run.eval_episodes = 1;
     config.run.eval_every_steps = 0;
     config.run.checkpoint_every_episodes = 1;
+    config
+}
+
+#[test]
+fn a_run_directory_resumes_the_same_run_and_refuses_another() {
+    let mut config = short_runs();
+    config.run.steps = 120;
     let dir = std::env::temp_dir().join(format!("aris-run-dirs-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let at = |c: &RunConfig| {
@@ -83,10 +90,7 @@ fn a_run_directory_resumes_the_same_run_and_refuses_another() {
 /// takes it from its metrics file's last episode and goes on as the run would have.
 #[test]
 fn a_resumed_run_goes_on_from_its_region_multiplier() {
-    let mut config = RunConfig::recipe(Budget::Quick);
-    config.run.eval_episodes = 1;
-    config.run.eval_every_steps = 0;
-    config.run.checkpoint_every_episodes = 1;
+    let mut config = short_runs();
     config.env.reward.region_multiplier = true;
     config.env.reward.multiplier_initial = 10.0;
     config.env.reward.multiplier_lr = 0.5;
