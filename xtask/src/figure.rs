@@ -32,7 +32,8 @@ pub struct ReproduceArgs {
 
 #[derive(Debug, clap::Args)]
 struct Options {
-    /// smoke (tests: 600 steps, 32x32) | quick (30000 steps, 64x64) | paper (150K, 256x256)
+    /// smoke (tests: 600 steps, 32x32) | quick (30000 steps, 64x64) | long (150K, 64x64) |
+    /// paper (150K, 256x256)
     #[arg(long, value_name = "B", default_value = "quick",
           value_parser = |s: &str| s.parse::<Budget>().map_err(crate::rule))]
     budget: Budget,
@@ -43,6 +44,11 @@ struct Options {
     /// where runs and figures go
     #[arg(long, value_name = "DIR", default_value = "results")]
     results: PathBuf,
+    /// train and judge at most K training seeds per point (the first K of each): a big budget
+    /// built in stages; a later call without it reuses the runs and adds the other seeds
+    #[arg(long = "max-seeds", value_name = "K", value_parser = crate::positive::<usize>,
+          allow_hyphen_values = true)]
+    max_seeds: Option<usize>,
     /// write one self-contained command per missing run instead of training (run them with
     /// GNU parallel or as a Slurm array), then use --collect
     #[arg(long = "emit-jobs", value_name = "FILE")]
@@ -74,10 +80,7 @@ pub fn reproduce_task(a: ReproduceArgs) -> TaskResult {
 /// `reproduce --plan`: what is missing and what it costs, before the spend.
 fn plan(o: &Options) -> TaskResult {
     use aris_experiment::figures::plan::{PastCosts, SPEED_SOURCE, Speeds, plan};
-    let figs = FigureId::ALL
-        .iter()
-        .map(|&id| figure(id, o.budget))
-        .collect::<Result<Vec<Figure>, _>>()?;
+    let figs = figures(o, &FigureId::ALL)?;
     let speeds = Speeds::read(&crate::root().join(SPEED_SOURCE)).map_err(Failure::runtime)?;
     let past = PastCosts::read(&o.results);
     let rows = plan(&figs, &o.results, &speeds, &past);
@@ -139,11 +142,16 @@ fn write_report(o: &Options, wall: Option<f64>) -> TaskResult {
     Ok(())
 }
 
+/// The figures `ids` at the options' budget, each with at most `--max-seeds` seeds a point.
+fn figures(o: &Options, ids: &[FigureId]) -> Result<Vec<Figure>, Failure> {
+    ids.iter()
+        .map(|&id| figure(id, o.budget).map(|f| o.max_seeds.map_or(f.clone(), |k| f.first_seeds(k))))
+        .collect::<Result<Vec<Figure>, _>>()
+        .map_err(Into::into)
+}
+
 fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
-    let figs = ids
-        .iter()
-        .map(|&id| figure(id, o.budget))
-        .collect::<Result<Vec<Figure>, _>>()?;
+    let figs = figures(o, ids)?;
     if o.rekey {
         let r = aris_experiment::figures::rekey_runs(&o.results).map_err(Failure::runtime)?;
         eprintln!(

@@ -29,7 +29,7 @@ pub struct TrainArgs {
     /// proposed (default) | no-tilt | ignore-tilt | fixed (the phase design is `mdp.phases`)
     #[arg(long, value_name = "S", value_parser = crate::scheme)]
     scheme: Option<aris_env::Scheme>,
-    /// environment steps (default: the budget's; paper 150000, quick 30000, smoke 600)
+    /// environment steps (default: the budget's; paper and long 150000, quick 30000, smoke 600)
     #[arg(long, value_name = "N", value_parser = crate::positive::<u64>, allow_hyphen_values = true)]
     steps: Option<u64>,
     /// agent and training-fading seed (default 1)
@@ -41,8 +41,9 @@ pub struct TrainArgs {
     /// flex (default) | ndarray (when compiled in)
     #[arg(long, value_name = "B")]
     backend: Option<String>,
-    /// paper (default) | quick (about a minute: 30000 steps, 64x64 networks; the run of a
-    /// quick-budget figure's default point) | smoke (seconds: 600 steps, 32x32; for tests)
+    /// paper (default: 150000 steps, 256x256) | long (150000 steps, 64x64 networks, the report's
+    /// budget) | quick (30000 steps, 64x64; the fast check) | smoke (seconds: 600 steps, 32x32;
+    /// for tests)
     #[arg(long, value_name = "B", value_parser = |s: &str| s.parse::<Budget>().map_err(crate::rule))]
     budget: Option<Budget>,
     /// where run directories go

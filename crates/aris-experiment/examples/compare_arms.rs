@@ -103,12 +103,12 @@ fn main() -> Result<(), ExpError> {
             ));
         }
         let x: Vec<f64> = runs.iter().map(|r| r.sum_rate).collect();
-        let m = mean_interval(&x, 7);
+        let m = mean_interval(&x);
         let worst = x.iter().copied().fold(f64::INFINITY, f64::min);
         let infeasible = runs.iter().filter(|r| !r.feasible).count();
         let wall = runs.iter().map(|r| r.wall_s).fold(0.0, f64::max);
         let ratio = reference.map_or(f64::NAN, |r| m.estimate / r);
-        let d = first.as_ref().map(|f| difference_interval(&x, f, 7));
+        let d = first.as_ref().map(|f| difference_interval(&x, f));
         let diff = d.map_or(String::new(), |d| {
             format!("{:+.1} [{:+.1}, {:+.1}]", d.estimate, d.low, d.high)
         });

@@ -17,12 +17,18 @@ pub enum Budget {
     /// (500 episodes), 64×64 networks, batch 64, 5 evaluation episodes, the default planner.
     /// SAC-PER learns to beat hovering and to respect the constraints, not to converge.
     Quick,
+    /// The paper's length on the quick budget's networks: 150 000 steps (400 000 for two ARIS),
+    /// 64×64 networks, batch 64, a replay buffer as long as the run (as the paper budget's
+    /// holds its whole run), 10 evaluation episodes. The budget the report judges the paper's
+    /// claims at (docs/rl.md, "The long budget", validates it against the paper budget on
+    /// fig4a).
+    Long,
     /// The paper's: 150 000 steps (400 000 for two ARIS), 256×256 networks, batch 256,
     /// 10 evaluation episodes.
     Paper,
 }
 
-aris_env::named_enum!(Budget, field = "--budget", { Smoke => "smoke", Quick => "quick", Paper => "paper" });
+aris_env::named_enum!(Budget, field = "--budget", { Smoke => "smoke", Quick => "quick", Long => "long", Paper => "paper" });
 
 impl Budget {
     /// Sets the effort fields of `c` to this budget's (the paper's defaults are the paper
@@ -32,33 +38,40 @@ impl Budget {
         // steps of the off-policy learners, PPO's rollout.
         let (steps, episodes, every, width, batch, starts, rollout) = match self {
             Budget::Paper => return,
+            Budget::Long => (crate::PAPER_STEPS, 10, 50, 64, 64, 500, 600),
             Budget::Quick => (30_000, 5, 25, 64, 64, 500, 600),
             Budget::Smoke => (600, 2, 10, 32, 32, 200, 300),
         };
         (c.run.steps, c.run.eval_episodes, c.run.checkpoint_every_episodes) = (steps, episodes, every);
         (c.sac.hidden, c.ddpg.hidden, c.ppo.hidden) = (vec![width; 2], vec![width; 2], vec![width; 2]);
-        (c.sac.batch_size, c.sac.buffer_size, c.sac.learning_starts) = (batch, 30_000, starts);
-        (c.ddpg.batch_size, c.ddpg.buffer_size, c.ddpg.learning_starts) = (batch, 30_000, starts);
+        // The buffer holds the whole run (the quick budget's 30K is its run; at 150K steps a
+        // 30K buffer made 1-2 seeds in 5 of SAC-PER forget, docs/rl.md "Dips").
+        let buffer = steps.max(30_000) as usize;
+        (c.sac.batch_size, c.sac.buffer_size, c.sac.learning_starts) = (batch, buffer, starts);
+        (c.ddpg.batch_size, c.ddpg.buffer_size, c.ddpg.learning_starts) = (batch, buffer, starts);
         (c.ppo.n_steps, c.ppo.batch_size) = (rollout, 60);
         if self == Budget::Smoke {
             (c.run.eval_every_steps, c.run.selection_episodes) = (300, 1);
         }
     }
 
-    /// The training seeds of every point of a series that a claim compares: 5 (2 at the
-    /// smoke budget, which learns nothing).
+    /// The training seeds of every point of a series that a claim compares: 10 at the long
+    /// budget, 5 at the quick and paper budgets (2 at the smoke budget, which learns nothing).
     pub const fn compared_seeds(self) -> &'static [u64] {
         match self {
             Budget::Smoke => &[1, 2],
             Budget::Quick | Budget::Paper => &[1, 2, 3, 4, 5],
+            Budget::Long => &[1, 2, 3, 4, 5, 6, 7, 8, 9, 10],
         }
     }
 
-    /// The training seeds of any other learned series: 3 (1 at the smoke budget).
+    /// The training seeds of any other learned series: 5 at the long budget, 3 at the quick
+    /// and paper budgets (1 at the smoke budget).
     pub const fn plotted_seeds(self) -> &'static [u64] {
         match self {
             Budget::Smoke => &[1],
             Budget::Quick | Budget::Paper => &[1, 2, 3],
+            Budget::Long => &[1, 2, 3, 4, 5],
         }
     }
 
@@ -71,7 +84,7 @@ impl Budget {
                 elites: 2,
                 ..CemOptions::default()
             },
-            Budget::Quick | Budget::Paper => CemOptions::default(),
+            Budget::Quick | Budget::Long | Budget::Paper => CemOptions::default(),
         }
     }
 }
@@ -141,7 +154,10 @@ mod tests {
         let e = "huge".parse::<Budget>().unwrap_err().to_string();
         assert!(e.contains("`--budget` (huge)"), "{e}");
         let steps = Budget::ALL.map(|b| RunConfig::recipe(b).run.steps);
-        assert_eq!(steps, [600, 30_000, crate::PAPER_STEPS]);
+        assert_eq!(steps, [600, 30_000, crate::PAPER_STEPS, crate::PAPER_STEPS]);
+        let long = RunConfig::recipe(Budget::Long);
+        assert_eq!((long.sac.hidden.clone(), long.sac.batch_size), (vec![64, 64], 64));
+        assert_eq!((long.sac.buffer_size, long.run.eval_episodes), (150_000, 10));
     }
 
     #[test]

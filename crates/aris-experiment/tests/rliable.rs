@@ -47,7 +47,7 @@ fn point_estimates_and_intervals_match_rliable() {
     let cases = &f["cases"];
     check(
         "mean_one_point",
-        stats::mean_interval(&x[0], 1),
+        stats::bootstrap_mean_interval(&x[0], 1),
         &cases["mean_one_point"],
     );
     check(
@@ -57,7 +57,7 @@ fn point_estimates_and_intervals_match_rliable() {
     );
     check(
         "difference_one_point",
-        stats::difference_interval(&x[0], &y[0], 3),
+        stats::bootstrap_difference_interval(&x[0], &y[0], 3),
         &cases["difference_one_point"],
     );
     check(

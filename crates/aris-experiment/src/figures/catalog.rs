@@ -45,6 +45,10 @@ pub enum Arm {
     /// d_min in 2-3 slots per episode once P_1 = 100 keeps ARIS 1 off the east wall, at 100 all
     /// three quick-budget seeds are feasible (docs/rl.md).
     TwoAris(PhaseDesign),
+    /// The proposed scheme under a phase design, starting at the fixed RIS's hover point
+    /// (`scheme.fixed_position_m`, (60, 60)) instead of (20, 20): flying against hovering from
+    /// the same start (issue 35; the paper's comparison starts the two apart).
+    FromHoverPoint(PhaseDesign),
 }
 
 /// P_4 of the two-ARIS arm (see [`Arm::TwoAris`]).
@@ -71,6 +75,7 @@ impl Arm {
             Arm::RANDOM_PHASE => "random phase".into(),
             Arm::Scheme(s, d) => format!("{} + {d} phases", scheme(s)),
             Arm::TwoAris(d) => format!("two ARIS + {d} phases"),
+            Arm::FromHoverPoint(d) => format!("proposed + {d} phases from the hover point"),
         }
     }
 
@@ -83,6 +88,7 @@ impl Arm {
                 Edit::Phases(d),
                 Edit::PenaltySeparation(TWO_ARIS_PENALTY_SEPARATION),
             ],
+            Arm::FromHoverPoint(d) => vec![Edit::Scheme(Scheme::Proposed), Edit::Phases(d), Edit::StartAtHoverPoint],
         }
     }
 }
@@ -163,6 +169,9 @@ pub enum Edit {
     Phases(PhaseDesign),
     /// `reward.penalty_separation` (P_4 of (35)).
     PenaltySeparation(f64),
+    /// `scenario.start_positions_m[0]` = `scheme.fixed_position_m`: the first ARIS starts where
+    /// the fixed RIS hovers.
+    StartAtHoverPoint,
     /// The whole environment back to the paper's MDP (`configs/paper.toml` over the recipe:
     /// the run settings stay).
     PaperMdp,
@@ -192,6 +201,7 @@ impl Edit {
             Edit::EnergyBudgetJ(e) => c.env.uav.energy_budget_j = e,
             Edit::Phases(p) => c.env.mdp.phases = p,
             Edit::PenaltySeparation(p) => c.env.reward.penalty_separation = p,
+            Edit::StartAtHoverPoint => c.env.scenario.start_positions_m[0] = c.env.scheme.fixed_position_m,
             Edit::PaperMdp => c.env = aris_env::EnvConfig::default(),
         }
     }
@@ -248,6 +258,20 @@ pub struct Figure {
     pub x_label: &'static str,
     /// Its points.
     pub points: Vec<Point>,
+}
+
+impl Figure {
+    /// The figure with at most `k` training seeds per point (the first `k` of each): a big
+    /// budget built in stages (`--max-seeds`), its runs the same as the full figure's first
+    /// seeds, so a later stage reuses them.
+    pub fn first_seeds(mut self, k: usize) -> Self {
+        for p in &mut self.points {
+            if let Source::Runs(configs) = &mut p.source {
+                configs.truncate(k.max(1));
+            }
+        }
+        self
+    }
 }
 
 /// A figure of the paper's Section V. Every id is listed once, here ([`FigureId::ALL`]);
@@ -335,22 +359,36 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
     let point = |series: Series, x: f64, source: Source| Point { series, x, source };
     // The phase designs compared at each value (fig6, 7a, 7b, 8): SAC-PER and PPO with phases
     // searched per slot, random phase, the fixed RIS with searched phases (nothing to learn),
-    // and the best design without channel state beside them; then the references.
-    let sweep = |edit: fn(f64) -> Edit, values: &[f64], fixed: &[Edit]| -> Result<Vec<Point>, ExpError> {
+    // and the best design without channel state beside them; then the references. A series a
+    // claim of this figure compares (report/claims.rs) gets the compared seeds, any other the
+    // plotted ones: SAC-PER against PPO, and the learned flight with fixed phases against hover,
+    // are judged on fig6 alone. `from_hover_point` adds SAC-PER starting where the fixed RIS
+    // hovers (compared: flying against hovering from one start).
+    let sweep = |edit: fn(f64) -> Edit,
+                 values: &[f64],
+                 fixed: &[Edit],
+                 fig6: bool,
+                 from_hover_point: bool|
+     -> Result<Vec<Point>, ExpError> {
+        let only_fig6 = if fig6 { compared } else { plotted };
+        let mut arms = vec![
+            (Algo::SacPer, Arm::PROPOSED, compared),
+            (Algo::Ppo, Arm::PROPOSED, only_fig6),
+            (Algo::SacPer, Arm::RANDOM_PHASE, compared),
+            (Algo::SacPer, Arm::PROPOSED_FIXED, only_fig6),
+        ];
+        if from_hover_point {
+            arms.push((Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized), compared));
+        }
         let mut pts = Vec::new();
         for &v in values {
             let edits = with(fixed, &[edit(v)]);
-            for (algo, arm) in [
-                (Algo::SacPer, Arm::PROPOSED),
-                (Algo::Ppo, Arm::PROPOSED),
-                (Algo::SacPer, Arm::RANDOM_PHASE),
-                (Algo::SacPer, Arm::PROPOSED_FIXED),
-            ] {
+            for &(algo, arm, seeds) in &arms {
                 let e = with(&edits, &arm.edits());
                 pts.push(point(
                     Series::Learned(algo, arm),
                     v,
-                    runs(&with(&e, &[Edit::Algo(algo)]), compared)?,
+                    runs(&with(&e, &[Edit::Algo(algo)]), seeds)?,
                 ));
             }
             let fixed_ris = edited(
@@ -491,6 +529,8 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Elements(v as usize),
                 &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
                 &[],
+                true,
+                true,
             )?,
         ),
         FigureId::Fig7a => fig(
@@ -501,13 +541,15 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Antennas(v as usize),
                 &[8.0, 10.0, 12.0, 14.0, 16.0],
                 &[Edit::Elements(200)],
+                false,
+                false,
             )?,
         ),
         FigureId::Fig7b => fig(
             FigureKind::Sweep,
             "Sum-rate vs P_max (M = 8, N = 40)",
             "BS power P_max (W)",
-            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[])?,
+            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false, true)?,
         ),
         FigureId::Fig8 => fig(
             FigureKind::Sweep,
@@ -517,6 +559,8 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 |v| Edit::Users(v as usize),
                 &[2.0, 4.0, 6.0, 8.0],
                 &[Edit::ScenarioSeed(2019)],
+                false,
+                false,
             )?,
         ),
         FigureId::Fig9 => {
@@ -570,8 +614,8 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             fig(kind, title, "position error ε0 (m, per axis)", pts)
         }
         FigureId::Fig12 => {
-            // Two ARIS train for 400 000 steps at the paper budget.
-            let steps = if budget == Budget::Paper {
+            // Two ARIS train for 400 000 steps at the paper's length (the long and paper budgets).
+            let steps = if matches!(budget, Budget::Long | Budget::Paper) {
                 400_000
             } else {
                 base.run.steps
@@ -597,7 +641,7 @@ mod tests {
 
     #[test]
     fn every_figure_is_defined_at_every_budget() {
-        for b in [Budget::Smoke, Budget::Quick, Budget::Paper] {
+        for b in Budget::ALL {
             for id in FigureId::ALL {
                 let f = figure(id, b).unwrap();
                 assert!(!f.points.is_empty(), "{id}");

@@ -305,7 +305,7 @@ fn evaluate_points(
                 let seeds = &seed_rows[first..];
                 let of = |f: fn(&SeedRow) -> f64| stats::mean(&seeds.iter().map(f).collect::<Vec<_>>());
                 let rates: Vec<f64> = seeds.iter().map(|r| r.mean_sum_rate).collect();
-                let ci = stats::mean_interval(&rates, 0);
+                let ci = stats::mean_interval(&rates);
                 let feasible_seeds = seeds.iter().filter(|r| r.feasible).count();
                 FigureRow {
                     figure: fig.id.to_string(),

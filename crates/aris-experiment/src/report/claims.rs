@@ -1,17 +1,20 @@
 //! The paper's claims judged against the figures' committed CSVs: each [`Claim`] states the
-//! paper's claim, the effect measured over training seeds with its 95% bootstrap interval
-//! ([`crate::stats`]), and a verdict: holds (the interval on the paper's side), contradicted
-//! (on the other side) or not distinguishable at this budget (it straddles the line).
+//! paper's claim, the effect measured over training seeds with its 95% interval
+//! ([`crate::stats::linear`]), the comparisons that bear its verdict with their raw and
+//! Holm-adjusted evidence ([`super::judge`]), and a verdict: holds, contradicted, or not
+//! distinguishable at this budget.
 //!
 //! Invariants: every number comes from `results/{id}/{id}.csv`, `{id}_seeds.csv` and
 //! `{id}_curves.csv`, never from an ignored run directory; a point whose policy breaks a limit
 //! (infeasible) enters no verdict and is listed in the claim; a figure not built yet gives a
-//! claim without a verdict, never a guess.
+//! claim without a verdict, never a guess; a claim whose runs another figure's claim judged
+//! says so and is not counted twice.
 
+use super::judge::{self, Comparison, Judged};
 use crate::config::{Algo, PAPER_STEPS};
 use crate::figures::{Arm, FigureId, SAC_PER, SAC_PER_FIXED, Series, curves_csv, evals_csv, figure_csv, seeds_csv};
 use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, read_rows};
-use crate::stats::{self, BOOTSTRAP_REPS, Interval, Verdict};
+use crate::stats::{self, Interval, Verdict};
 use aris_env::references::Reference;
 use aris_env::{PhaseDesign, Scheme};
 use std::path::Path;
@@ -30,10 +33,33 @@ pub struct Claim {
     pub claim: String,
     /// The effect measured, with its interval.
     pub measured: String,
-    /// The verdict; `None` when the data is missing or the claim cannot be tested here.
+    /// The verdict; `None` when the data is missing, the claim cannot be tested here, or it
+    /// repeats another figure's claim.
     pub verdict: Option<Verdict>,
     /// What the runs suggest, from the same numbers (empty when there is nothing to add).
     pub reading: String,
+    /// The comparisons that bear the verdict (none for a claim without one).
+    pub comparisons: Vec<Comparison>,
+    /// The claim of another figure whose runs these are ("fig6: \"...\""), if any.
+    pub repeats: Option<String>,
+}
+
+impl Judged for Claim {
+    fn figure_name(&self) -> &str {
+        self.figure.as_str()
+    }
+    fn comparisons_mut(&mut self) -> &mut Vec<Comparison> {
+        &mut self.comparisons
+    }
+    fn set_repeats(&mut self, earlier: String) {
+        self.repeats = Some(earlier);
+    }
+    fn repeats(&self) -> bool {
+        self.repeats.is_some()
+    }
+    fn claim_text(&self) -> &str {
+        &self.claim
+    }
 }
 
 const GO_TO_BEST: Series = Series::Reference(Reference::GoToBest);
@@ -44,12 +70,13 @@ const HOVER: Series = Series::Reference(Reference::Hover);
 const PPO: Series = Series::Learned(Algo::Ppo, Arm::PROPOSED);
 const RANDOM_PHASE: Series = Series::Learned(Algo::SacPer, Arm::RANDOM_PHASE);
 const FIXED_RIS: Series = Series::Unlearned(Arm::Scheme(Scheme::Fixed, PhaseDesign::Optimized));
+const FROM_HOVER_POINT: Series = Series::Learned(Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized));
 const NO_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::NoTilt, PhaseDesign::Optimized));
 const IGNORE_TILT: Series = Series::Learned(Algo::SacPer, Arm::Scheme(Scheme::IgnoreTilt, PhaseDesign::Optimized));
 /// The paper's N, where fig6 meets the other figures' default point.
 const DEFAULT_N: f64 = 40.0;
-/// The seed of every bootstrap of the report (the report is reproducible byte for byte).
-const SEED: u64 = 21;
+/// A settling step in the last tenth of the run is censored: the seed may not have settled.
+const CENSORED_TAIL: f64 = 0.1;
 
 /// A figure's committed numbers.
 struct Data {
@@ -58,12 +85,14 @@ struct Data {
     evals: Vec<SeedEvalRow>,
 }
 
-/// A series' scores at one point: the seeds' values (a reference: its one value).
+/// A series' scores at one point: the seeds' values (a reference: its one value) and the
+/// seeds' run directories.
 #[derive(Debug, Clone, PartialEq)]
 struct Scores {
     x: f64,
     values: Vec<f64>,
     feasible: bool,
+    runs: Vec<String>,
 }
 
 impl Data {
@@ -83,16 +112,20 @@ impl Data {
             .iter()
             .filter(|r| r.series == name)
             .map(|r| {
-                let seeds: Vec<f64> = self
-                    .seeds
-                    .iter()
-                    .filter(|s| s.series == name && s.x == r.x)
-                    .map(|s| s.mean_sum_rate)
-                    .collect();
+                let seeds: Vec<&SeedRow> = self.seeds.iter().filter(|s| s.series == name && s.x == r.x).collect();
                 Scores {
                     x: r.x,
-                    values: if seeds.is_empty() { vec![r.mean_sum_rate] } else { seeds },
+                    values: if seeds.is_empty() {
+                        vec![r.mean_sum_rate]
+                    } else {
+                        seeds.iter().map(|s| s.mean_sum_rate).collect()
+                    },
                     feasible: r.feasible,
+                    runs: seeds
+                        .iter()
+                        .filter(|s| !s.source.is_empty())
+                        .map(|s| format!("{}#{}", s.source, s.seed))
+                        .collect(),
                 }
             })
             .collect();
@@ -105,20 +138,32 @@ impl Data {
     }
 }
 
-/// The interval of mean(a) − mean(b) (a reference's single value resamples to itself).
-fn difference(a: &[f64], b: &[f64]) -> Interval {
-    stats::difference_interval(a, b, SEED)
+/// What a judge returns: the text of the effect, the comparisons bearing the verdict (none:
+/// the claim has no verdict), and the reading.
+struct Judgement {
+    measured: String,
+    comparisons: Vec<Comparison>,
+    reading: String,
 }
 
-/// The interval of mean(a) / mean(b).
-fn ratio(a: &[f64], b: &[f64]) -> Interval {
-    stats::bootstrap(
-        &[&[a], &[b]],
-        |g| stats::mean(g[0][0]) / stats::mean(g[1][0]),
-        BOOTSTRAP_REPS,
-        0.95,
-        SEED,
-    )
+impl Judgement {
+    fn new(measured: impl Into<String>, comparisons: Vec<Comparison>, reading: impl Into<String>) -> Self {
+        Self {
+            measured: measured.into(),
+            comparisons,
+            reading: reading.into(),
+        }
+    }
+
+    /// The judgement with `note` put before its reading.
+    fn with_note(mut self, note: &str) -> Self {
+        self.reading = if self.reading.is_empty() {
+            note.into()
+        } else {
+            format!("{note}; {}", self.reading)
+        };
+        self
+    }
 }
 
 fn fmt(i: &Interval, digits: usize) -> String {
@@ -128,20 +173,9 @@ fn fmt(i: &Interval, digits: usize) -> String {
     )
 }
 
-/// The verdict of several intervals that must all lie above `zero`: contradicted if any lies
-/// below, holds if all lie above, else not distinguishable.
-fn all_above(effects: &[Interval], zero: f64) -> Option<Verdict> {
-    if effects.is_empty() {
-        return None;
-    }
-    let v: Vec<Verdict> = effects.iter().map(|e| Verdict::of(e, zero)).collect();
-    Some(if v.contains(&Verdict::Contradicted) {
-        Verdict::Contradicted
-    } else if v.iter().all(|&x| x == Verdict::Holds) {
-        Verdict::Holds
-    } else {
-        Verdict::NotDistinguishable
-    })
+/// The runs of every point given.
+fn runs_of(points: &[&Scores]) -> Vec<String> {
+    points.iter().flat_map(|p| p.runs.iter().cloned()).collect()
 }
 
 /// The infeasible points left out of a claim, as text ("" when none).
@@ -158,22 +192,10 @@ fn excluded(points: &[(&Series, &Scores)]) -> String {
     }
 }
 
-/// "A beats B" over the points both have feasible: the per-point differences and the
-/// probability of improvement over the sweep (stratified bootstrap), judged on the latter.
-/// A judged claim with `note` put before its reading.
-fn with_note(note: &str, (m, v, r): (String, Option<Verdict>, String)) -> (String, Option<Verdict>, String) {
-    (
-        m,
-        v,
-        if r.is_empty() {
-            note.into()
-        } else {
-            format!("{note}; {r}")
-        },
-    )
-}
-
-fn beats(data: &Data, a: &Series, b: &Series) -> Option<(String, Option<Verdict>, String)> {
+/// "A beats B" over the points both have feasible, judged on the mean over those points of
+/// the difference of means (one comparison; a reference's one value adds no variance), with
+/// the per-point differences and the probability of improvement beside it.
+fn beats(data: &Data, a: &Series, b: &Series) -> Option<Judgement> {
     let (la, lb) = (data.line(a), data.line(b));
     let mut pairs = Vec::new();
     let mut left = Vec::new();
@@ -190,48 +212,74 @@ fn beats(data: &Data, a: &Series, b: &Series) -> Option<(String, Option<Verdict>
     }
     if pairs.is_empty() {
         // Built, but no point where both are feasible: nothing to judge, and not "not built".
-        return (!left.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
+        return (!left.is_empty()).then(|| Judgement::new(NO_FEASIBLE, vec![], excluded(&left)));
     }
+    let w = 1.0 / pairs.len() as f64;
+    let groups: Vec<(&[f64], f64)> = pairs
+        .iter()
+        .flat_map(|(p, q)| [(p.values.as_slice(), w), (q.values.as_slice(), -w)])
+        .collect();
+    let test = stats::linear(&groups, 0.0);
     let xs: Vec<&[f64]> = pairs.iter().map(|(p, _)| p.values.as_slice()).collect();
     let ys: Vec<&[f64]> = pairs.iter().map(|(_, q)| q.values.as_slice()).collect();
-    let poi = stats::improvement_interval(&xs, &ys, SEED);
+    let poi = stats::probability_of_improvement(&xs, &ys);
     let diffs: Vec<String> = pairs
         .iter()
-        .map(|(p, q)| format!("{}: {}", p.x, fmt(&difference(&p.values, &q.values), 0)))
+        .map(|(p, q)| format!("{}: {}", p.x, fmt(&stats::difference_interval(&p.values, &q.values), 0)))
         .collect();
-    Some((
+    let points: Vec<&Scores> = pairs.iter().flat_map(|(p, q)| [*p, *q]).collect();
+    Some(Judgement::new(
         format!(
-            "P({a} > {b}) over {} points = {}; differences by point: {}",
+            "{a} − {b}, mean over {} points: {}; by point: {}; P({a} > {b}) = {poi:.2}",
             pairs.len(),
-            fmt(&poi, 2),
+            fmt(&test.effect, 0),
             diffs.join(", ")
         ),
-        Some(Verdict::of(&poi, 0.5)),
+        vec![Comparison::new(
+            format!("mean difference over {} points", pairs.len()),
+            test,
+            runs_of(&points),
+        )],
         excluded(&left),
     ))
 }
 
-/// "grows with x", judged step by step on consecutive feasible points.
-fn grows(data: &Data, series: &Series) -> Option<(String, Option<Verdict>, String)> {
+/// "grows with x", judged on the least-squares slope over every feasible point and seed, with
+/// Kendall's τ and the step-by-step differences beside it.
+fn grows(data: &Data, series: &Series, unit: &str) -> Option<Judgement> {
     let line = data.line(series);
     let feasible: Vec<&Scores> = line.iter().filter(|p| p.feasible).collect();
-    let steps: Vec<(f64, f64, Interval)> = feasible
-        .windows(2)
-        .map(|w| (w[0].x, w[1].x, difference(&w[1].values, &w[0].values)))
-        .collect();
-    if steps.is_empty() {
-        let left: Vec<(&Series, &Scores)> = line.iter().filter(|p| !p.feasible).map(|p| (series, p)).collect();
-        return (!line.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
-    }
-    let effects: Vec<Interval> = steps.iter().map(|s| s.2).collect();
-    let text: Vec<String> = steps
-        .iter()
-        .map(|(a, b, i)| format!("{a} → {b}: {}", fmt(i, 0)))
-        .collect();
     let left: Vec<(&Series, &Scores)> = line.iter().map(|p| (series, p)).collect();
-    Some((
-        format!("{series}, step by step: {}", text.join(", ")),
-        all_above(&effects, 0.0),
+    let (xs, ys): (Vec<f64>, Vec<f64>) = feasible
+        .iter()
+        .flat_map(|p| p.values.iter().map(move |&v| (p.x, v)))
+        .unzip();
+    if feasible.len() < 2 || xs.len() < 3 {
+        return (!line.is_empty()).then(|| Judgement::new(NO_FEASIBLE, vec![], excluded(&left)));
+    }
+    let test = stats::slope(&xs, &ys, 0.0);
+    let (tau, p_tau) = stats::kendall(&xs, &ys);
+    let steps: Vec<String> = feasible
+        .windows(2)
+        .map(|w| {
+            format!(
+                "{} → {}: {}",
+                w[0].x,
+                w[1].x,
+                fmt(&stats::difference_interval(&w[1].values, &w[0].values), 0)
+            )
+        })
+        .collect();
+    Some(Judgement::new(
+        format!(
+            "{series}: slope {} per {unit} over {} points and {} runs; Kendall τ = {tau:.2} (p = {}); step by step: {}",
+            fmt(&test.effect, 2),
+            feasible.len(),
+            xs.len(),
+            judge::p_text(p_tau),
+            steps.join(", ")
+        ),
+        vec![Comparison::new("slope", test, runs_of(&feasible))],
         excluded(&left),
     ))
 }
@@ -259,31 +307,61 @@ fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
         .collect()
 }
 
-/// The step from which a seed's smoothed return stays within ±5% of its final value.
-fn settled_steps(curves: &[CurveRow], series: &str) -> Vec<f64> {
+/// Each seed's settling step (from which its smoothed return stays within ±5% of its final
+/// value), and whether it is censored: in the run's last tenth, where the seed may not have
+/// settled at all (the step is then a lower bound).
+fn settled_steps(curves: &[CurveRow], series: &str, length: u64) -> Vec<(f64, bool)> {
     seed_curves(curves, series)
         .iter()
         .filter_map(|c| {
             let last = c.last()?.smoothed_return;
             let band = 0.05 * last.abs();
             let i = c.iter().rposition(|r| (r.smoothed_return - last).abs() > band);
-            Some(i.map_or(c[0].step, |i| c[(i + 1).min(c.len() - 1)].step) as f64)
+            let step = i.map_or(c[0].step, |i| c[(i + 1).min(c.len() - 1)].step) as f64;
+            Some((step, step > (1.0 - CENSORED_TAIL) * length as f64))
         })
         .collect()
 }
 
+/// The settling steps as text: "mean [interval]", or "≥ mean (k of n censored)".
+fn settled_text(steps: &[(f64, bool)]) -> String {
+    let v: Vec<f64> = steps.iter().map(|s| s.0).collect();
+    let censored = steps.iter().filter(|s| s.1).count();
+    let i = stats::mean_interval(&v);
+    if censored == 0 {
+        fmt(&i, 0)
+    } else {
+        format!("≥ {:.0} ({censored} of {} seeds censored)", i.estimate, v.len())
+    }
+}
+
+/// Several comparisons of `a` against each of `others` at one point (`a` − other, above 0).
+fn against_each(a: &Scores, others: &[(Series, Scores)], digits: usize, what: &str) -> (String, Vec<Comparison>) {
+    let mut text = Vec::new();
+    let mut out = Vec::new();
+    for (o, q) in others {
+        let t = stats::difference(&a.values, &q.values, 0.0);
+        text.push(format!("{what} − {o}: {}", fmt(&t.effect, digits)));
+        out.push(Comparison::new(format!("{what} − {o}"), t, runs_of(&[a, q])));
+    }
+    (text.join(", "), out)
+}
+
 /// The claims of the paper's Section V (and a few of ours) against the figures under
-/// `results`.
+/// `results`, judged together: Holm's adjustment runs over every verdict-bearing comparison
+/// of the list ([`judge::finish`]).
 pub fn claims(results: &Path) -> Vec<Claim> {
     let mut out = Vec::new();
-    let mut push = |figure: FigureId, claim: &str, judged: Option<(String, Option<Verdict>, String)>| {
-        let (measured, verdict, reading) = judged.unwrap_or_else(|| (NOT_BUILT.into(), None, String::new()));
+    let mut push = |figure: FigureId, claim: &str, judged: Option<Judgement>, bears_verdict: bool| {
+        let j = judged.unwrap_or_else(|| Judgement::new(NOT_BUILT, vec![], ""));
         out.push(Claim {
             figure,
             claim: claim.into(),
-            measured,
-            verdict,
-            reading,
+            measured: j.measured,
+            verdict: None,
+            reading: j.reading,
+            comparisons: if bears_verdict { j.comparisons } else { vec![] },
+            repeats: None,
         })
     };
 
@@ -300,60 +378,76 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             if sac_per.is_empty() {
                 return None;
             }
-            let effects: Vec<(Algo, Interval)> = others
-                .iter()
-                .filter_map(|&a| {
-                    let o = final_returns(c, &Series::Algorithm(a).to_string());
-                    (!o.is_empty()).then(|| (a, difference(&sac_per, &o)))
-                })
-                .collect();
-            let text: Vec<String> = effects
-                .iter()
-                .map(|(a, i)| format!("SAC-PER − {}: {}", a.label(), fmt(i, 0)))
-                .collect();
-            Some((
+            let mut text = Vec::new();
+            let mut comparisons = Vec::new();
+            for &a in &others {
+                let o = final_returns(c, &Series::Algorithm(a).to_string());
+                if o.is_empty() {
+                    continue;
+                }
+                let t = stats::difference(&sac_per, &o, 0.0);
+                text.push(format!("SAC-PER − {}: {}", a.label(), fmt(&t.effect, 0)));
+                comparisons.push(Comparison::new(format!("SAC-PER − {} (return)", a.label()), t, vec![]));
+            }
+            Some(Judgement::new(
                 format!(
                     "final training return (mean of the last 20 episodes), over {} seeds: {}",
                     sac_per.len(),
                     text.join(", ")
                 ),
-                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
-                "the training return of the recipe's MDP (metrics.csv, with the learner's reward)".into(),
+                comparisons,
+                "the training return of the recipe's MDP (metrics.csv, with the learner's reward)",
             ))
         }),
+        true,
     );
     push(
         FigureId::Fig4a,
         "SAC-PER converges first (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
         curves.as_ref().and_then(|c| {
             let length = c.iter().map(|r| r.step).max()?;
-            let sac_per = settled_steps(c, &Series::Algorithm(Algo::SacPer).to_string());
-            let effects: Vec<(Algo, Interval)> = [Algo::Sac, Algo::Ppo]
-                .iter()
-                .filter_map(|&a| {
-                    let o = settled_steps(c, &Series::Algorithm(a).to_string());
-                    (!o.is_empty() && !sac_per.is_empty()).then(|| (a, difference(&o, &sac_per)))
-                })
-                .collect();
-            let text: Vec<String> = effects
-                .iter()
-                .map(|(a, i)| format!("{} settles later than SAC-PER by {} steps", a.label(), fmt(i, 0)))
-                .collect();
+            let name = |a: Algo| Series::Algorithm(a).to_string();
+            let sac_per = settled_steps(c, &name(Algo::SacPer), length);
+            if sac_per.is_empty() {
+                return None;
+            }
+            let mut text = vec![format!("SAC-PER settles at {}", settled_text(&sac_per))];
+            let mut comparisons = Vec::new();
+            for a in [Algo::Sac, Algo::Ppo] {
+                let o = settled_steps(c, &name(a), length);
+                if o.is_empty() {
+                    continue;
+                }
+                text.push(format!("{} at {}", a.label(), settled_text(&o)));
+                let values = |s: &[(f64, bool)]| s.iter().map(|x| x.0).collect::<Vec<f64>>();
+                let mut k = Comparison::new(
+                    format!("{} − SAC-PER (settling step)", a.label()),
+                    stats::difference(&values(&o), &values(&sac_per), 0.0),
+                    vec![],
+                );
+                // A censored step of the other learner is a lower bound: the difference can
+                // show SAC-PER first, never the other way.
+                k.may_contradict = !o.iter().any(|s| s.1);
+                comparisons.push(k);
+            }
             let testable = length >= PAPER_STEPS;
-            Some((
+            let sac_per_censored = sac_per.iter().any(|s| s.1);
+            let reading = if !testable {
+                format!("the runs are {length} steps long, shorter than the paper's convergence points: not testable at this budget")
+            } else if sac_per_censored {
+                "SAC-PER's own settling steps are censored (in the last tenth of the run): no verdict".to_string()
+            } else {
+                "settled: the step from which the smoothed return stays within ±5% of its final value; one in the \
+                 run's last tenth is censored (a lower bound)"
+                    .to_string()
+            };
+            Some(Judgement::new(
                 text.join("; "),
-                if testable {
-                    all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0)
-                } else {
-                    None
-                },
-                if testable {
-                    "settled: the step from which the smoothed return stays within ±5% of its final value".into()
-                } else {
-                    format!("the runs are {length} steps long, shorter than the paper's convergence points: not testable at this budget")
-                },
+                if testable && !sac_per_censored { comparisons } else { vec![] },
+                reading,
             ))
         }),
+        true,
     );
 
     let f6 = Data::load(results, FigureId::Fig6);
@@ -366,30 +460,27 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "(ours) SAC-PER's evaluated policy beats those of SAC, PPO and DDPG (best.ckpt, the evaluation seeds)",
         f4a.as_ref().and_then(|d| {
             let p = d.at(&sac_per_algo, 0.0)?;
-            let mut left = vec![(&sac_per_algo, p.clone())];
-            let mut effects = Vec::new();
-            let others: Vec<Series> = others.iter().map(|&a| Series::Algorithm(a)).collect();
-            for o in &others {
-                let Some(q) = d.at(o, 0.0) else { continue };
+            let mut left = vec![(sac_per_algo.clone(), p.clone())];
+            let mut feasible = Vec::new();
+            for o in others.iter().map(|&a| Series::Algorithm(a)) {
+                let Some(q) = d.at(&o, 0.0) else { continue };
                 if p.feasible && q.feasible {
-                    effects.push((o, difference(&p.values, &q.values)));
+                    feasible.push((o.clone(), q.clone()));
                 }
                 left.push((o, q));
             }
-            let left: Vec<(&Series, &Scores)> = left.iter().map(|(s, q)| (*s, q)).collect();
-            if effects.is_empty() {
-                return Some((NO_FEASIBLE.into(), None, excluded(&left)));
+            let left: Vec<(&Series, &Scores)> = left.iter().map(|(s, q)| (s, q)).collect();
+            if feasible.is_empty() {
+                return Some(Judgement::new(NO_FEASIBLE, vec![], excluded(&left)));
             }
-            let text: Vec<String> = effects
-                .iter()
-                .map(|(o, i)| format!("SAC-PER − {o}: {}", fmt(i, 1)))
-                .collect();
-            Some((
-                format!("evaluated sum-rate, over {} seeds: {}", p.values.len(), text.join(", ")),
-                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
+            let (text, comparisons) = against_each(&p, &feasible, 1, "SAC-PER");
+            Some(Judgement::new(
+                format!("evaluated sum-rate, over {} seeds: {text}", p.values.len()),
+                comparisons,
                 excluded(&left),
             ))
         }),
+        true,
     );
     push(
         FigureId::Fig4a,
@@ -397,39 +488,41 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         f4a.as_ref().and_then(|d| {
             let (p, q) = (d.at(&sac_per_algo, 0.0)?, d.at(&Series::PaperMdp, 0.0)?);
             if !(p.feasible && q.feasible) {
-                return Some((
-                    NO_FEASIBLE.into(),
-                    None,
+                return Some(Judgement::new(
+                    NO_FEASIBLE,
+                    vec![],
                     excluded(&[(&sac_per_algo, &p), (&Series::PaperMdp, &q)]),
                 ));
             }
-            Some((
+            Some(Judgement::new(
                 format!(
                     "{sac_per_algo} ÷ {}: {}",
                     Series::PaperMdp,
-                    fmt(&ratio(&p.values, &q.values), 2)
+                    fmt(&stats::ratio(&p.values, &q.values, 1.0).effect, 2)
                 ),
-                None,
+                vec![],
                 "the recipe holds the tilt within 0.33 rad, projects each slot into the safe set and keeps the \
-                 phases fixed (configs/aris.toml)"
-                    .into(),
+                 phases fixed (configs/aris.toml)",
             ))
         }),
+        false,
     );
     push(
         FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
         f6.as_ref().and_then(|d| beats(d, &SAC_PER, &PPO)),
+        true,
     );
-    for (id, what) in [
-        (FigureId::Fig6, "N"),
-        (FigureId::Fig7a, "M"),
-        (FigureId::Fig7b, "P_max"),
+    for (id, what, unit) in [
+        (FigureId::Fig6, "N", "element"),
+        (FigureId::Fig7a, "M", "antenna"),
+        (FigureId::Fig7b, "P_max", "W"),
     ] {
         push(
             id,
             &format!("sum-rate grows with {what}"),
-            Data::load(results, id).and_then(|d| grows(&d, &SAC_PER)),
+            Data::load(results, id).and_then(|d| grows(&d, &SAC_PER, unit)),
+            true,
         );
     }
     push(
@@ -444,25 +537,37 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             for s in &mut d.seeds {
                 s.series = name.clone();
             }
-            grows(&d, &Series::Variant(name))
+            grows(&d, &Series::Variant(name), "J")
         }),
+        true,
     );
     for id in [FigureId::Fig6, FigureId::Fig7a, FigureId::Fig7b, FigureId::Fig8] {
         let data = Data::load(results, id);
-        for (baseline, what) in [(&RANDOM_PHASE, "random phase"), (&FIXED_RIS, "the fixed RIS")] {
+        push(
+            id,
+            "the proposed scheme beats random phase (both with phases designed per slot where they can be)",
+            data.as_ref().and_then(|d| beats(d, &SAC_PER, &RANDOM_PHASE)),
+            true,
+        );
+        push(
+            id,
+            "the proposed scheme beats the fixed RIS (the paper's comparison: the fixed RIS hovers at (60, 60) \
+             from the first slot, the flyers start at (20, 20))",
+            data.as_ref().and_then(|d| beats(d, &SAC_PER, &FIXED_RIS)).map(|j| {
+                j.with_note(
+                    "every flying scheme spends its first slots in transit from (20, 20); the next row starts \
+                     it at the hover point",
+                )
+            }),
+            true,
+        );
+        if matches!(id, FigureId::Fig6 | FigureId::Fig7b) {
             push(
                 id,
-                &format!("the proposed scheme beats {what} (both with phases designed per slot where they can be)"),
-                data.as_ref().and_then(|d| beats(d, &SAC_PER, baseline)).map(|j| {
-                    if baseline != &FIXED_RIS {
-                        return j;
-                    }
-                    with_note(
-                        "the fixed RIS hovers at its point (60, 60) from the first slot, while every flying \
-                                scheme starts at (20, 20) and spends its first slots in transit (docs/rl.md)",
-                        j,
-                    )
-                }),
+                "(ours) flying beats hovering from the same start: the proposed scheme from (60, 60) against the \
+                 fixed RIS there",
+                data.as_ref().and_then(|d| beats(d, &FROM_HOVER_POINT, &FIXED_RIS)),
+                true,
             );
         }
     }
@@ -472,20 +577,24 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         Data::load(results, FigureId::Fig8).and_then(|d| {
             let line: Vec<Scores> = d.line(&SAC_PER).into_iter().filter(|p| p.feasible).collect();
             let first = line.first()?;
-            let effects: Vec<(f64, Interval)> = line[1..]
-                .iter()
-                .map(|p| (p.x, difference(&first.values, &p.values)))
-                .collect();
-            let text: Vec<String> = effects
-                .iter()
-                .map(|(x, i)| format!("K = {} minus K = {x}: {}", first.x, fmt(i, 0)))
-                .collect();
-            Some((
+            let mut text = Vec::new();
+            let mut comparisons = Vec::new();
+            for p in &line[1..] {
+                let t = stats::difference(&first.values, &p.values, 0.0);
+                text.push(format!("K = {} minus K = {}: {}", first.x, p.x, fmt(&t.effect, 0)));
+                comparisons.push(Comparison::new(
+                    format!("K = {} − K = {}", first.x, p.x),
+                    t,
+                    runs_of(&[first, p]),
+                ));
+            }
+            Some(Judgement::new(
                 text.join(", "),
-                all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 0.0),
-                "with zero forcing each added user (K ≤ M) adds a stream, so the sum-rate need not fall with K".into(),
+                comparisons,
+                "with zero forcing each added user (K ≤ M) adds a stream, so the sum-rate need not fall with K",
             ))
         }),
+        true,
     );
     let f9 = Data::load(results, FigureId::Fig9);
     for (baseline, what) in [(&NO_TILT, "no-tilt"), (&IGNORE_TILT, "ignore-tilt")] {
@@ -494,16 +603,16 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             &format!("the proposed scheme beats {what} (all with phases designed per slot)"),
             f9.as_ref().and_then(|d| {
                 beats(d, &SAC_PER, baseline).map(|j| {
-                    let note = if baseline == &NO_TILT {
+                    j.with_note(if baseline == &NO_TILT {
                         "no-tilt is a gimballed RIS (always level), which no attitude can hurt: in physics it bounds \
                          the proposed scheme from above; ignore-tilt is the test of tilt awareness"
                     } else {
                         "ignore-tilt flies a policy trained on a level RIS and designs its phases on the level-RIS \
                          channel: the test of tilt awareness"
-                    };
-                    with_note(note, j)
+                    })
                 })
             }),
+            true,
         );
     }
     push(
@@ -523,22 +632,34 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     .map(|a| (&SAC_PER, a))
                     .chain(it.iter().map(|b| (&IGNORE_TILT, b)))
                     .collect();
-                return (!p.is_empty()).then(|| (NO_FEASIBLE.into(), None, excluded(&left)));
+                return (!p.is_empty()).then(|| Judgement::new(NO_FEASIBLE, vec![], excluded(&left)));
             }
             let ((lp, li), (hp, hi)) = (both.first()?, both.last()?);
-            let e = stats::bootstrap(
-                &[&[&lp.values], &[&li.values], &[&hp.values], &[&hi.values]],
-                |g| (stats::mean(g[0][0]) - stats::mean(g[1][0])) - (stats::mean(g[2][0]) - stats::mean(g[3][0])),
-                BOOTSTRAP_REPS,
-                0.95,
-                SEED,
+            let t = stats::linear(
+                &[
+                    (&lp.values, 1.0),
+                    (&li.values, -1.0),
+                    (&hp.values, -1.0),
+                    (&hi.values, 1.0),
+                ],
+                0.0,
             );
-            Some((
-                format!("gain at H = {} m minus gain at H = {} m: {}", lp.x, hp.x, fmt(&e, 0)),
-                Some(Verdict::of(&e, 0.0)),
-                String::new(),
+            Some(Judgement::new(
+                format!(
+                    "gain at H = {} m minus gain at H = {} m: {}",
+                    lp.x,
+                    hp.x,
+                    fmt(&t.effect, 0)
+                ),
+                vec![Comparison::new(
+                    "difference of the gains",
+                    t,
+                    runs_of(&[lp, li, hp, hi]),
+                )],
+                "",
             ))
         }),
+        true,
     );
     // Ours: the yardsticks, as ratios.
     // Judged on fig6 at N = 40, or where fig6 is not built (the paper budget) on fig4a, whose
@@ -547,44 +668,51 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         Some(d) => (FigureId::Fig6, Some((d, DEFAULT_N))),
         None => (FigureId::Fig4a, f4a.as_ref().map(|d| (d, 0.0))),
     };
+    let mut feasible_target = true;
     push(
         target_figure,
         "(ours, a target of issue 21) SAC-PER with phases searched per slot reaches ≥ 0.98× go-to-best at N = 40",
         target.and_then(|(d, x)| {
             let (p, g) = (d.at(&SAC_PER, x)?, d.at(&GO_TO_BEST, x)?);
-            let r = ratio(&p.values, &g.values);
-            Some((
-                format!("÷ go-to-best: {}", fmt(&r, 3)),
-                if p.feasible { Some(Verdict::of(&r, 0.98)) } else { None },
+            let t = stats::ratio(&p.values, &g.values, 0.98);
+            feasible_target = p.feasible;
+            Some(Judgement::new(
+                format!("÷ go-to-best: {}", fmt(&t.effect, 3)),
+                vec![Comparison::new("÷ go-to-best − 0.98", t, runs_of(&[&p]))],
                 "go-to-best flies to the best hover point and searches each slot's phases as the learned flight's \
-                 slots do: the attainable yardstick of a scheme that designs its phases from the slot's channel"
-                    .into(),
+                 slots do: the attainable yardstick of a scheme that designs its phases from the slot's channel",
             ))
         }),
+        feasible_target,
     );
     push(
         FigureId::Fig6,
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
         f6.as_ref().and_then(|d| {
             let (p, h) = (d.line(&SAC_PER_FIXED), d.line(&HOVER));
-            let effects: Vec<(f64, Interval)> = p
-                .iter()
-                .filter(|a| a.feasible)
-                .filter_map(|a| {
-                    h.iter()
-                        .find(|b| b.x == a.x)
-                        .map(|b| (a.x, ratio(&a.values, &b.values)))
-                })
-                .collect();
-            let text: Vec<String> = effects.iter().map(|(x, i)| format!("{x}: {}", fmt(i, 2))).collect();
-            (!effects.is_empty()).then(|| {
-                (
+            let mut text = Vec::new();
+            let mut comparisons = Vec::new();
+            for a in p.iter().filter(|a| a.feasible) {
+                let Some(b) = h.iter().find(|b| b.x == a.x) else {
+                    continue;
+                };
+                let t = stats::ratio(&a.values, &b.values, 1.1);
+                text.push(format!("{}: {}", a.x, fmt(&t.effect, 2)));
+                comparisons.push(Comparison::new(
+                    format!("÷ hover at N = {} − 1.1", a.x),
+                    t,
+                    runs_of(&[a]),
+                ));
+            }
+            (!comparisons.is_empty()).then(|| {
+                Judgement::new(
                     format!("{SAC_PER_FIXED} ÷ hover by N: {}", text.join(", ")),
-                    all_above(&effects.iter().map(|e| e.1).collect::<Vec<_>>(), 1.1),
-                    "hover with phases π against flight with phases π: flight alone".into(),
+                    comparisons,
+                    "hover with phases π against flight with phases π: flight alone",
                 )
             })
         }),
+        true,
     );
     for (claim, series, reference, note) in [
         (
@@ -617,20 +745,46 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     .filter_map(|p| {
                         b.iter()
                             .find(|q| q.x == p.x)
-                            .map(|q| format!("{}: {}", p.x, fmt(&ratio(&p.values, &q.values), 2)))
+                            .map(|q| format!("{}: {}", p.x, fmt(&stats::ratio(&p.values, &q.values, 1.0).effect, 2)))
                     })
                     .collect();
                 (!text.is_empty()).then(|| {
-                    (
+                    Judgement::new(
                         format!("{series} ÷ {reference} by N: {}", text.join(", ")),
-                        None,
-                        note.into(),
+                        vec![],
+                        note,
                     )
                 })
             }),
+            false,
         );
     }
+    judge::finish(&mut out);
+    for c in &mut out {
+        c.verdict = if c.repeats.is_some() {
+            None
+        } else {
+            judge::combined(&c.comparisons)
+        };
+        if let Some(r) = &c.repeats {
+            c.reading = if c.reading.is_empty() {
+                format!("its runs are those of {r}: not judged again")
+            } else {
+                format!("its runs are those of {r}: not judged again; {}", c.reading)
+            };
+        }
+    }
     out
+}
+
+/// The size of the family Holm's adjustment ran over in `claims` (their verdict-bearing
+/// comparisons, repeats left out).
+pub fn family_size(claims: &[Claim]) -> usize {
+    claims
+        .iter()
+        .filter(|c| c.repeats.is_none())
+        .map(|c| c.comparisons.len())
+        .sum()
 }
 
 /// An infeasible point of a figure, for the report's list.
@@ -686,7 +840,7 @@ mod tests {
         let mut fig = Vec::new();
         let mut seeds = Vec::new();
         for &(series, x, values, feasible) in rows {
-            let ci = stats::mean_interval(values, 0);
+            let ci = stats::mean_interval(values);
             fig.push(FigureRow {
                 figure: id.to_string(),
                 series: series.into(),
@@ -849,7 +1003,7 @@ mod tests {
             .unwrap();
         assert_eq!(random_claim.verdict, Some(Verdict::Holds), "{random_claim:?}");
         assert!(
-            random_claim.measured.contains("= 1.00 [1.00, 1.00]"),
+            random_claim.measured.contains("mean over 2 points: 260 [") && random_claim.measured.ends_with("= 1.00"),
             "{random_claim:?}"
         );
         // 930 / 950 = 0.979: the interval straddles 0.98.
@@ -943,5 +1097,126 @@ mod tests {
         assert_eq!(conv.verdict, None, "6000-step runs cannot test it: {conv:?}");
         assert!(conv.reading.contains("not testable"), "{conv:?}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn trends_references_censoring_and_repeats_are_judged_as_issue_35_asks() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-35-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (sac, fixed, from) = (SAC_PER.to_string(), FIXED_RIS.to_string(), FROM_HOVER_POINT.to_string());
+        // A trend that flattens: the last step straddles 0, the slope over all runs does not.
+        let jitter = [-6.0, -3.0, 0.0, 3.0, 6.0];
+        let at = |level: f64| jitter.map(|j| level + j);
+        write(
+            &dir,
+            FigureId::Fig6,
+            &[
+                (&sac, 20.0, &at(500.0), true),
+                (&sac, 80.0, &at(700.0), true),
+                (&sac, 200.0, &at(702.0), true),
+                // The fixed RIS is one value a point: the interval comes from the flyer's seeds.
+                (&fixed, 20.0, &[510.0], true),
+                (&fixed, 80.0, &[690.0], true),
+                (&fixed, 200.0, &[690.0], true),
+                (&from, 20.0, &at(530.0), true),
+                (&from, 80.0, &at(720.0), true),
+                (&from, 200.0, &at(720.0), true),
+            ],
+        );
+        let c = claims(&dir);
+        let find = |fig: FigureId, text: &str| {
+            c.iter()
+                .find(|c| c.figure == fig && c.claim.contains(text))
+                .unwrap()
+                .clone()
+        };
+        let grows = find(FigureId::Fig6, "grows with N");
+        assert_eq!(grows.verdict, Some(Verdict::Holds), "{grows:?}");
+        assert!(
+            grows.measured.contains("80 → 200: 2 [-"),
+            "the last step straddles 0: {grows:?}"
+        );
+        assert!(grows.measured.contains("Kendall τ"), "{grows:?}");
+        let paper = find(FigureId::Fig6, "beats the fixed RIS");
+        let mean = &paper.comparisons[0].test.effect;
+        assert!(
+            mean.low < mean.estimate && mean.estimate < mean.high,
+            "never zero-width: {paper:?}"
+        );
+        let same_start = find(FigureId::Fig6, "from the same start");
+        assert_eq!(same_start.verdict, Some(Verdict::Holds), "{same_start:?}");
+        // Every verdict-bearing comparison is in one family, shown raw and adjusted.
+        assert_eq!(family_size(&c), c.iter().map(|c| c.comparisons.len()).sum::<usize>());
+        assert!(grows.comparisons[0].evidence().contains("(Holm "), "{grows:?}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_claim_on_another_figures_runs_is_not_judged_twice() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-repeat-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (sac, random) = (SAC_PER.to_string(), RANDOM_PHASE.to_string());
+        // fig7a's only point (M = 8) is fig6's N = 200: the same run directories.
+        for (id, x) in [(FigureId::Fig6, 200.0), (FigureId::Fig7a, 8.0)] {
+            write(
+                &dir,
+                id,
+                &[
+                    (&sac, x, &[900.0, 910.0, 905.0, 915.0, 920.0], true),
+                    (&random, x, &[600.0, 610.0, 605.0, 615.0, 620.0], true),
+                ],
+            );
+            let mut seeds: Vec<SeedRow> = read_rows(&seeds_csv(&dir, id)).unwrap();
+            for s in &mut seeds {
+                s.source = format!("runs/{}", if s.series == sac { "a" } else { "b" });
+            }
+            crate::rows::write_rows(&seeds_csv(&dir, id), &seeds).unwrap();
+        }
+        let c = claims(&dir);
+        let of = |fig: FigureId| {
+            c.iter()
+                .find(|c| c.figure == fig && c.claim.contains("beats random phase"))
+                .unwrap()
+                .clone()
+        };
+        assert_eq!(of(FigureId::Fig6).verdict, Some(Verdict::Holds));
+        let again = of(FigureId::Fig7a);
+        assert_eq!((again.verdict, again.repeats.is_some()), (None, true), "{again:?}");
+        assert!(again.reading.contains("its runs are those of fig6"), "{again:?}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_settling_step_in_the_last_tenth_is_censored() {
+        let dir = std::env::temp_dir().join(format!("aris-claims-censored-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
+        let mut rows = Vec::new();
+        // SAC-PER flat from the start; PPO climbs to its very last point: censored.
+        for (algo, climbs) in [(Algo::SacPer, false), (Algo::Sac, false), (Algo::Ppo, true)] {
+            for seed in 1..=5u64 {
+                for k in 1..=10u64 {
+                    let r = if climbs { 100.0 * k as f64 } else { 1000.0 } + seed as f64;
+                    rows.push(CurveRow {
+                        figure: "fig4a".into(),
+                        series: Series::Algorithm(algo).to_string(),
+                        seed,
+                        episode: 10 * k,
+                        step: PAPER_STEPS / 10 * k,
+                        smoothed_return: r,
+                    });
+                }
+            }
+        }
+        crate::rows::write_rows(&curves_csv(&dir, FigureId::Fig4a), &rows).unwrap();
+        let c = claims(&dir);
+        let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
+        assert!(
+            conv.measured.contains("PPO at ≥ 150000 (5 of 5 seeds censored)"),
+            "{conv:?}"
+        );
+        let ppo = conv.comparisons.iter().find(|k| k.label.starts_with("PPO")).unwrap();
+        assert!(!ppo.may_contradict, "{conv:?}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -30,6 +30,8 @@
 //! (`results/FILE`, its `--csv`): each arm's seeds, mean sum-rate with its 95% interval, worst
 //! seed, infeasible seeds, ratio to the yardstick, difference to the first arm with its
 //! interval, and wall time.
+//! `csv-table FILE`: any CSV under `results/` as a markdown table, its header the columns
+//! (the coverage test's `stats/coverage.csv`, the long budget's validation).
 //! `tuning-table FILE`: a search of `cargo xtask tune` (`results/FILE`, its `tuning.csv`): each
 //! candidate's overrides, mean return on the tuning seeds, feasibility, wall time, the chosen
 //! one in bold.
@@ -58,6 +60,9 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     if let ["tuning-table", file] = words.as_slice() {
         return tuning_table(&results.join(file));
     }
+    if let ["csv-table", file] = words.as_slice() {
+        return csv_table(&results.join(file));
+    }
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
@@ -66,7 +71,7 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         "figure-table" | "figure-seeds" | "kernel-compare" | "update-compare"
     ) {
         return Err(invalid(
-            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table, tuning-table)",
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table, tuning-table, csv-table)",
         ));
     }
     let id: FigureId = id.parse()?;
@@ -177,7 +182,7 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
         p.join(", ")
     };
     let cell = |v: &[f64]| {
-        let i = mean_interval(v, 0);
+        let i = mean_interval(v);
         if v.len() < 2 {
             format!("{:.1}", i.estimate)
         } else {
@@ -209,7 +214,7 @@ fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
         let rates = |rows: &[&SeedRow]| rows.iter().map(|r| r.mean_sum_rate).collect::<Vec<f64>>();
         let seed_list = |rows: &[&SeedRow]| rows.iter().map(|r| r.seed.to_string()).collect::<Vec<_>>().join(", ");
         let diff = |x: &[&SeedRow], y: &[&SeedRow]| {
-            let d = difference_interval(&rates(x), &rates(y), 0);
+            let d = difference_interval(&rates(x), &rates(y));
             if x.len() < 2 || y.len() < 2 {
                 format!("{:+.1} (a single seed: no interval)", d.estimate)
             } else {
@@ -302,7 +307,7 @@ fn update_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
             "| {id} {series} at x = {x} | seeds | kernel path | sum-rate, mean [95% interval] |\n|---|---|---|---|\n"
         );
         for (what, v) in [("autodiff update", &a), ("fused update", &f)] {
-            let i = mean_interval(&rates(v), 0);
+            let i = mean_interval(&rates(v));
             let seeds: Vec<String> = v.iter().map(|r| r.0.to_string()).collect();
             let mut paths: Vec<&str> = Vec::new();
             for r in v.iter() {
@@ -319,7 +324,7 @@ fn update_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
                 i.high
             );
         }
-        let d = difference_interval(&rates(&f), &rates(&a), 0);
+        let d = difference_interval(&rates(&f), &rates(&a));
         s += &format!(
             "| fused − autodiff | | | {:+.1} [{:+.1}, {:+.1}] |\n",
             d.estimate, d.low, d.high
@@ -453,6 +458,16 @@ fn tuning_table(path: &Path) -> Result<String, ExpError> {
         };
         let f = if r[feasible] == "true" { "yes" } else { "no" };
         s += &format!("| {b}c{}{b} | {o} | {b}{}{b} | {f} | {} |\n", r[c], r[mean], r[wall]);
+    }
+    Ok(s)
+}
+
+/// The table of `csv-table FILE`: the CSV as it is, a row a line.
+fn csv_table(path: &Path) -> Result<String, ExpError> {
+    let (header, rows) = crate::rows::read_csv(path)?;
+    let mut s = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+    for r in &rows {
+        s += &format!("| {} |\n", r.join(" | "));
     }
     Ok(s)
 }

@@ -33,21 +33,20 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
             past.core_seconds() / 3600.0
         );
     }
-    s += "\n\n## Claims\n\n";
-    s += &claims_table(&claims(results));
-    s += "\nEach verdict judges the claim's effect by its 95% bootstrap interval over training seeds \
-          (`aris_experiment::stats`, the percentile intervals rliable computes): **holds** when the interval lies on \
-          the paper's side, **contradicted** when it lies on the other, *not distinguishable at this budget* when it \
-          straddles the line; \"—\" marks a claim these runs cannot judge. \"A beats B\" across a sweep is judged on \
-          the probability of improvement P(A > B) (against 0.5), a trend step by step on the differences of \
-          neighbouring points. Every series a claim compares has 5 training seeds per point (3 for other learned \
-          series); a learned point is what `cargo xtask eval` reports for each seed's run (its best checkpoint, \
-          chosen on fading seeds outside the evaluation set, on the evaluation seeds). A point whose policy breaks \
-          a limit (more than 0.1 violations per episode, or more energy than the budget) is infeasible: it is \
-          marked in the tables and plots and enters no verdict. The phase designs (docs/model.md section 8): \
-          `optimized` searches each slot's phases on the slot's channel, as zero forcing already uses it; \
-          `fixed` keeps them at π, the stand-in for any design without channel state; `random` draws them. \
-          Schemes are compared within one design.\n";
+    // The long budget's figures lead where they exist beside these (`--results {results}/long`).
+    let long = results.join(Budget::Long.name());
+    if budget != Budget::Long {
+        s += &beside(
+            &long,
+            Budget::Long,
+            image_prefix,
+            "the report's budget: the paper's length on the quick networks",
+        );
+    }
+    s += &format!("\n\n## Claims at the {} budget\n\n", budget.name());
+    let judged = claims(results);
+    s += &claims_table(&judged);
+    s += &method_text(results, &judged);
     let bad = infeasible_points(results);
     if !bad.is_empty() {
         s += "\n### Infeasible points\n\nThe last column gives each infeasible seed of a point as *seed: feasible / all* of \
@@ -82,39 +81,111 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
     s += "\n## Figures\n";
     s += &figure_sections(results, image_prefix, false);
     // Figures built at the paper budget beside these (`--results {results}/paper`).
-    let paper = results.join(Budget::Paper.name());
-    let built: Vec<FigureId> = FigureId::ALL
-        .into_iter()
-        .filter(|&id| read_figure_csv(&figure_csv(&paper, id)).is_ok())
-        .collect();
-    if budget != Budget::Paper && !built.is_empty() {
-        s += &format!(
-            // The path as the header names `results/` (the report's text does not depend on
-            // where the checkout lies).
-            "\n## At the paper budget: {}\n\nBuilt with `cargo xtask figure ID --budget paper --results results/{}` \
-             (150K steps, 256×256, batch 256, 10 evaluation episodes). The claims these figures can judge:\n\n",
-            built.iter().map(|id| id.as_str()).collect::<Vec<_>>().join(", "),
-            Budget::Paper.name()
+    if budget != Budget::Paper {
+        s += &beside(
+            &results.join(Budget::Paper.name()),
+            Budget::Paper,
+            image_prefix,
+            "256×256, batch 256",
         );
-        let judged: Vec<Claim> = claims(&paper)
-            .into_iter()
-            .filter(|c| built.contains(&c.figure) && c.measured != NOT_BUILT)
-            .collect();
-        if judged.is_empty() {
-            s += "None of the claims is judged by these figures alone.\n";
-        } else {
-            s += &claims_table(&judged);
-        }
-        s += &figure_sections(&paper, &format!("{image_prefix}{}/", Budget::Paper.name()), true);
     }
     s
+}
+
+/// The section of the figures built at `budget` under `dir` (nothing when none is): their
+/// claims table and figures.
+fn beside(dir: &Path, budget: Budget, image_prefix: &str, what: &str) -> String {
+    let built: Vec<FigureId> = FigureId::ALL
+        .into_iter()
+        .filter(|&id| read_figure_csv(&figure_csv(dir, id)).is_ok())
+        .collect();
+    if built.is_empty() {
+        return String::new();
+    }
+    let name = budget.name();
+    let mut s = format!(
+        // The path as the header names `results/` (the report's text does not depend on where
+        // the checkout lies).
+        "\n## At the {name} budget: {}\n\nBuilt with `cargo xtask figure ID --budget {name} --results results/{name}` \
+         ({what}). The claims these figures can judge (adjusted as their own family):\n\n",
+        built.iter().map(|id| id.as_str()).collect::<Vec<_>>().join(", "),
+    );
+    let all = claims(dir);
+    let judged: Vec<Claim> = all
+        .iter()
+        .filter(|c| built.contains(&c.figure) && c.measured != NOT_BUILT)
+        .cloned()
+        .collect();
+    if judged.is_empty() {
+        s += "None of the claims is judged by these figures alone.\n";
+    } else {
+        s += &claims_table(&judged);
+        s += &method_text(dir, &all);
+    }
+    s += &figure_sections(dir, &format!("{image_prefix}{name}/"), true);
+    s
+}
+
+/// How the verdicts above were reached, with the family's size and the seeds per point read
+/// from the data (so the text cannot go stale).
+fn method_text(results: &Path, judged: &[Claim]) -> String {
+    let family = super::claims::family_size(judged);
+    let repeats = judged.iter().filter(|c| c.repeats.is_some()).count();
+    let mut seeds = Vec::new();
+    for id in FigureId::ALL {
+        let Ok(rows) = read_figure_csv(&figure_csv(results, id)) else {
+            continue;
+        };
+        let n: Vec<usize> = rows.iter().map(|r| r.seeds).filter(|&n| n > 1).collect();
+        if let (Some(lo), Some(hi)) = (n.iter().min(), n.iter().max()) {
+            seeds.push(if lo == hi {
+                format!("{id} {lo}")
+            } else {
+                format!("{id} {lo}–{hi}")
+            });
+        }
+    }
+    format!(
+        "\nEach verdict rests on the claim's comparisons (the evidence column): each compares an effect with its \
+         line, oriented so that the paper's side is above it, by its 95% interval over training seeds and the \
+         two-sided p-value of \"the effect equals the line\". The interval is Student's t with Welch–Satterthwaite \
+         degrees of freedom after Hall's skewness-removing transformation, hulled with the studentized bootstrap \
+         (`aris_experiment::stats::linear`; a reference's one value adds no variance, so an interval against a \
+         reference comes from the learned side's seeds); its coverage test simulates normal and log-normal \
+         (σ = 0.5) seeds and requires ≥ 0.93 at 5 and 10 seeds for a nominal 0.95 (the table: \
+         [statistics.md](statistics.md)). The p-values are adjusted by Holm's method over the {family} \
+         verdict-bearing comparisons of the table above (the family){}. A comparison is on a side when its adjusted \
+         p-value is below 0.05: a claim **holds** when every comparison of it holds, is **contradicted** when one \
+         is contradicted, and is *not distinguishable at this budget* otherwise; \"—\" marks a claim these runs \
+         cannot judge. \"A beats B\" across a sweep is judged on the mean over its points of the difference of \
+         means (the per-point differences and P(A > B) beside it), a trend on the least-squares slope over every \
+         point and seed (Kendall's τ and the step-by-step differences beside it), a convergence step in the run's \
+         last tenth as censored (\"≥\", a lower bound). Training seeds per learned point: {}. A learned point \
+         is what `cargo xtask eval` reports for each seed's run (its best checkpoint, chosen on fading seeds \
+         outside the evaluation set, on the evaluation seeds). A point whose policy breaks a limit (more than \
+         0.1 violations per episode, or more energy than the budget) is infeasible: it is marked in the tables \
+         and plots and enters no verdict. The phase designs (docs/model.md section 8): `optimized` searches each \
+         slot's phases on the slot's channel, as zero forcing already uses it; `fixed` keeps them at π, the \
+         stand-in for any design without channel state; `random` draws them. Schemes are compared within one \
+         design.\n",
+        if repeats > 0 {
+            format!("; {repeats} claim(s) whose runs another figure's claim judged are left out of it and say so")
+        } else {
+            String::new()
+        },
+        if seeds.is_empty() {
+            "none built".to_string()
+        } else {
+            seeds.join(", ")
+        }
+    )
 }
 
 /// The claims as a Markdown table.
 fn claims_table(claims: &[Claim]) -> String {
     let mut s = String::from(
-        "| figure | the paper's claim | measured here (effect [95% interval]) | verdict | what the runs suggest |\n\
-         |---|---|---|---|---|\n",
+        "| figure | the paper's claim | measured here (effect [95% interval]) | evidence: p (Holm-adjusted) | verdict | what the runs suggest |\n\
+         |---|---|---|---|---|---|\n",
     );
     for c in claims {
         let holds = match c.verdict {
@@ -123,9 +194,15 @@ fn claims_table(claims: &[Claim]) -> String {
             Some(crate::stats::Verdict::NotDistinguishable) => "*not distinguishable at this budget*",
             None => "—",
         };
+        let evidence: Vec<String> = c.comparisons.iter().map(|k| k.evidence()).collect();
+        let evidence = if evidence.is_empty() {
+            "—".to_string()
+        } else {
+            evidence.join("; ")
+        };
         s += &format!(
-            "| {} | {} | {} | {} | {} |\n",
-            c.figure, c.claim, c.measured, holds, c.reading
+            "| {} | {} | {} | {} | {} | {} |\n",
+            c.figure, c.claim, c.measured, evidence, holds, c.reading
         );
     }
     s

@@ -3,7 +3,9 @@
 
 mod claims;
 pub mod generated;
+mod judge;
 mod markdown;
 
-pub use claims::{Claim, Infeasible, claims, infeasible_points};
+pub use claims::{Claim, Infeasible, claims, family_size, infeasible_points};
+pub use judge::{Comparison, LEVEL};
 pub use markdown::reproduction;

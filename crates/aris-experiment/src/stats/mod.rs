@@ -11,6 +11,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod student;
+pub use student::{Test, difference, holm, kendall, linear, ratio, slope, t_cdf, t_quantile};
+
 /// Bootstrap replications of every interval the reports print (rliable's default).
 pub const BOOTSTRAP_REPS: usize = 50_000;
 
@@ -179,14 +182,27 @@ pub fn bootstrap(
     }
 }
 
-/// The mean over seeds at one point with its 95% bootstrap interval.
-pub fn mean_interval(x: &[f64], seed: u64) -> Interval {
+/// The mean over seeds at one point with its 95% interval ([`linear`]: the interval the
+/// figures' rows and the report print).
+pub fn mean_interval(x: &[f64]) -> Interval {
+    linear(&[(x, 1.0)], 0.0).effect
+}
+
+/// The difference of means x − y at one point with its 95% interval ([`difference`]; a
+/// series of one value is a deterministic reference).
+pub fn difference_interval(x: &[f64], y: &[f64]) -> Interval {
+    difference(x, y, 0.0).effect
+}
+
+/// The mean over seeds at one point with its 95% percentile-bootstrap interval (rliable's;
+/// it undercovers over a few seeds, so the report no longer prints it).
+pub fn bootstrap_mean_interval(x: &[f64], seed: u64) -> Interval {
     bootstrap(&[&[x]], |g| mean(g[0][0]), BOOTSTRAP_REPS, 0.95, seed)
 }
 
-/// The difference of means x − y at one point with its 95% bootstrap interval (the two
-/// series' seeds resampled independently).
-pub fn difference_interval(x: &[f64], y: &[f64], seed: u64) -> Interval {
+/// The difference of means x − y at one point with its 95% percentile-bootstrap interval (the
+/// two series' seeds resampled independently; rliable's).
+pub fn bootstrap_difference_interval(x: &[f64], y: &[f64], seed: u64) -> Interval {
     bootstrap(
         &[&[x], &[y]],
         |g| mean(g[0][0]) - mean(g[1][0]),
@@ -232,22 +248,22 @@ mod tests {
     fn intervals_cover_their_estimate_and_shrink_with_seeds() {
         let few = [1.0, 2.0, 3.0, 4.0, 5.0];
         let many: Vec<f64> = (0..80).map(|i| 1.0 + (i % 5) as f64).collect();
-        let (a, b) = (mean_interval(&few, 1), mean_interval(&many, 1));
+        let (a, b) = (bootstrap_mean_interval(&few, 1), bootstrap_mean_interval(&many, 1));
         assert_eq!(a.estimate, 3.0);
         assert!(a.low < 3.0 && a.high > 3.0 && a.low >= 1.0 && a.high <= 5.0);
         assert!(b.high - b.low < 0.5 * (a.high - a.low), "{a:?} vs {b:?}");
         // Constant data: a degenerate interval.
-        let c = mean_interval(&[2.0; 5], 3);
+        let c = bootstrap_mean_interval(&[2.0; 5], 3);
         assert_eq!((c.low, c.estimate, c.high), (2.0, 2.0, 2.0));
     }
 
     #[test]
     fn verdicts_follow_the_interval() {
-        let clear = difference_interval(&[10.0, 11.0, 12.0, 10.5, 11.5], &[1.0, 2.0, 1.5, 2.5, 1.0], 7);
+        let clear = bootstrap_difference_interval(&[10.0, 11.0, 12.0, 10.5, 11.5], &[1.0, 2.0, 1.5, 2.5, 1.0], 7);
         assert_eq!(Verdict::of(&clear, 0.0), Verdict::Holds);
-        let other = difference_interval(&[1.0, 2.0, 1.5, 2.5, 1.0], &[10.0, 11.0, 12.0, 10.5, 11.5], 7);
+        let other = bootstrap_difference_interval(&[1.0, 2.0, 1.5, 2.5, 1.0], &[10.0, 11.0, 12.0, 10.5, 11.5], 7);
         assert_eq!(Verdict::of(&other, 0.0), Verdict::Contradicted);
-        let mixed = difference_interval(&[1.0, 5.0, 2.0, 6.0, 3.0], &[2.0, 4.0, 3.0, 5.0, 1.0], 7);
+        let mixed = bootstrap_difference_interval(&[1.0, 5.0, 2.0, 6.0, 3.0], &[2.0, 4.0, 3.0, 5.0, 1.0], 7);
         assert_eq!(Verdict::of(&mixed, 0.0), Verdict::NotDistinguishable);
         assert_eq!(Verdict::NotDistinguishable.text(), "not distinguishable at this budget");
     }
@@ -255,6 +271,6 @@ mod tests {
     #[test]
     fn the_bootstrap_is_reproducible_from_its_seed() {
         let x = [3.0, 1.0, 4.0, 1.0, 5.0];
-        assert_eq!(mean_interval(&x, 9), mean_interval(&x, 9));
+        assert_eq!(bootstrap_mean_interval(&x, 9), bootstrap_mean_interval(&x, 9));
     }
 }
