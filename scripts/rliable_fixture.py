@@ -1,8 +1,12 @@
 """Writes crates/aris-experiment/tests/fixtures/rliable.json: score arrays and what the
 `rliable` package computes on them (point estimates and 95% stratified-bootstrap percentile
-intervals, 50 000 replications), for `aris_experiment::stats` to be checked against.
+intervals, 50 000 replications), and what scipy computes for the report's intervals and tests
+(Student's t quantiles, Welch's interval, the slope's interval, Kendall's tau-b), for
+`aris_experiment::stats` to be checked against.
 
-    python -m venv /tmp/rl && /tmp/rl/bin/pip install rliable==1.2.0 arch==7.2.0 numpy==2.4.6 scipy==1.17.1 pandas==2.2.3
+pandas stays below 3: rliable's `arch` dependency breaks on pandas 3.
+
+    python -m venv /tmp/rl && /tmp/rl/bin/pip install rliable==1.2.0 arch==7.2.0 numpy==2.4.6 scipy==1.17.1 "pandas==2.2.3"
     /tmp/rl/bin/python scripts/rliable_fixture.py
 """
 
@@ -21,6 +25,13 @@ rng = np.random.RandomState(20261217)
 x = np.round(rng.normal(1000.0, 60.0, size=(5, 4)) + np.array([0.0, 40.0, 80.0, 120.0]), 3)
 y = np.round(rng.normal(960.0, 80.0, size=(5, 4)) + np.array([0.0, 40.0, 80.0, 120.0]), 3)
 one = x[:, :1]
+# A reference: one value, which resamples to itself.
+reference = np.array([[1010.0]])
+# 3 and 10 seeds at one point.
+three = x[:3, :1]
+ten = np.round(rng.normal(1000.0, 60.0, size=(10, 1)), 3)
+# Four series at one point for a difference of differences, (a - b) - (c - d).
+a, b, c, d = (np.round(rng.normal(m, 50.0, size=(5, 1)), 3) for m in (1000.0, 900.0, 800.0, 760.0))
 
 
 def interval(scores, func):
@@ -39,6 +50,40 @@ cases = {
     "improvement_sweep": interval(
         [x, y], lambda a, b: np.array([metrics.probability_of_improvement(a, b)])
     ),
+    "difference_to_reference": interval(
+        [one, reference], lambda p, r: np.array([np.mean(p) - np.mean(r)])
+    ),
+    "mean_three_seeds": interval(three, lambda s: np.array([np.mean(s)])),
+    "mean_ten_seeds": interval(ten, lambda s: np.array([np.mean(s)])),
+    "difference_of_differences": interval(
+        [a, b, c, d],
+        lambda p, q, r, t: np.array([(np.mean(p) - np.mean(q)) - (np.mean(r) - np.mean(t))]),
+    ),
+}
+
+# The report's intervals (stats::linear's Welch part) and tests, as scipy computes them.
+welch = scipy.stats.ttest_ind(one[:, 0], y[:, 0], equal_var=False)
+welch_ci = welch.confidence_interval(0.95)
+xs = np.repeat(np.array([20.0, 40.0, 80.0, 120.0]), 5)
+ys = x.T.reshape(-1)
+fit = scipy.stats.linregress(xs, ys)
+q = scipy.stats.t.ppf(0.975, len(xs) - 2)
+tau = scipy.stats.kendalltau(xs, ys, method="asymptotic")
+scipy_cases = {
+    "t_quantiles": {str(df): float(scipy.stats.t.ppf(0.975, df)) for df in (1.0, 2.5, 4.0, 7.3, 9.0, 30.0)},
+    "welch_one_point": {
+        "estimate": float(np.mean(one) - np.mean(y[:, 0])),
+        "low": float(welch_ci.low),
+        "high": float(welch_ci.high),
+        "p": float(welch.pvalue),
+    },
+    "slope_sweep": {
+        "estimate": float(fit.slope),
+        "low": float(fit.slope - q * fit.stderr),
+        "high": float(fit.slope + q * fit.stderr),
+        "p": float(fit.pvalue),
+    },
+    "kendall_sweep": {"tau": float(tau.statistic), "p": float(tau.pvalue)},
 }
 out = {
     "made_by": "scripts/rliable_fixture.py",
@@ -52,6 +97,11 @@ out = {
     # Per point (task), the seeds' scores: the transpose of rliable's runs x tasks.
     "x": x.T.tolist(),
     "y": y.T.tolist(),
+    "reference": reference.T.tolist(),
+    "ten": ten.T.tolist(),
+    "abcd": [a.T.tolist()[0], b.T.tolist()[0], c.T.tolist()[0], d.T.tolist()[0]],
+    "sweep_x": xs.tolist(),
+    "scipy": scipy_cases,
     "cases": {k: {"estimate": v[0], "low": v[1], "high": v[2]} for k, v in cases.items()},
 }
 path = pathlib.Path(__file__).resolve().parent.parent / "crates/aris-experiment/tests/fixtures/rliable.json"

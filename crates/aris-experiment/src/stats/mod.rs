@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 mod student;
-pub use student::{Test, difference, holm, kendall, linear, ratio, slope, t_cdf, t_quantile};
+pub use student::{Test, difference, holm, kendall, linear, linear_with, ratio, slope, t_cdf, t_quantile, welch};
 
 /// Bootstrap replications of every interval the reports print (rliable's default).
 pub const BOOTSTRAP_REPS: usize = 50_000;

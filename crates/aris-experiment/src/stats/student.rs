@@ -166,7 +166,7 @@ pub fn linear(groups: &[(&[f64], f64)], line: f64) -> Test {
 
 /// [`linear`] with `resamples` bootstrap resamples drawn from `seed`.
 pub fn linear_with(groups: &[(&[f64], f64)], line: f64, resamples: usize, seed: u64) -> Test {
-    let t = welch_t(groups, line);
+    let t = welch(groups, line);
     let mut learned = groups.iter().filter(|(x, _)| x.len() > 1);
     if t.effect.low == t.effect.high || learned.any(|(x, _)| x.len() < STUDENTIZED_MIN_SEEDS) {
         return t;
@@ -243,8 +243,9 @@ fn bootstrap_t(groups: &[(&[f64], f64)], line: f64, resamples: usize, seed: u64)
     }
 }
 
-/// Welch's t: Student's t with Welch–Satterthwaite degrees of freedom.
-fn welch_t(groups: &[(&[f64], f64)], line: f64) -> Test {
+/// Welch's t alone: Student's t with Welch–Satterthwaite degrees of freedom (the part of
+/// [`linear`] that is exact on normal seeds).
+pub fn welch(groups: &[(&[f64], f64)], line: f64) -> Test {
     assert!(groups.iter().all(|(x, _)| !x.is_empty()), "every group needs a score");
     let (estimate, se, df) = moments(groups);
     if se <= 0.0 {
@@ -467,7 +468,7 @@ mod tests {
     fn symmetric_data_give_student_t_and_references_add_no_variance() {
         // Mean 3, s = √2.5, se = √0.5, t(0.975, 4) = 2.776445.
         let x = [1.0, 2.0, 3.0, 4.0, 5.0];
-        let t = welch_t(&[(&x, 1.0)], 0.0);
+        let t = welch(&[(&x, 1.0)], 0.0);
         let h = 2.776_445_105 * 0.5f64.sqrt();
         assert!(
             close(t.effect.low, 3.0 - h, 1e-8) && close(t.effect.high, 3.0 + h, 1e-8),
@@ -479,9 +480,9 @@ mod tests {
             hull.effect.low <= t.effect.low && hull.effect.high >= t.effect.high,
             "{hull:?}"
         );
-        assert_eq!(linear(&[(&x[..3], 1.0)], 0.0), welch_t(&[(&x[..3], 1.0)], 0.0));
+        assert_eq!(linear(&[(&x[..3], 1.0)], 0.0), welch(&[(&x[..3], 1.0)], 0.0));
         // Against a reference of one value the interval is the learned side's, shifted.
-        let d = welch_t(&[(&x, 1.0), (&[10.0], -1.0)], 0.0);
+        let d = welch(&[(&x, 1.0), (&[10.0], -1.0)], 0.0);
         assert!(
             close(d.effect.low, -7.0 - h, 1e-8) && close(d.effect.high, -7.0 + h, 1e-8),
             "{d:?}"
