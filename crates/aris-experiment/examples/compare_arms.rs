@@ -2,7 +2,7 @@
 //! `cargo xtask train --seeds … --out ARM` population, say), each run scored by its
 //! `summary.json` (best.ckpt's evaluation on the standard evaluation fading seeds, or the last
 //! policy's where a run kept no best.ckpt). Prints, per arm, the seeds, the mean sum-rate with its
-//! 95% bootstrap interval (`aris_experiment::stats`, as the figures' tables), the worst seed,
+//! 95% interval (`aris_experiment::stats`, as the figures' tables), the worst seed,
 //! the seeds that break a limit (infeasible by the figures' rule, `aris_experiment::feasible`:
 //! more than 0.1 violations per evaluated episode or more energy than the budget; judged on
 //! nothing), the training wall time, the mean's ratio to `--ref` (a yardstick such as

@@ -315,7 +315,7 @@ const fn rgb<const N: usize>(hex: [u32; N]) -> [RGBColor; N] {
 }
 
 /// A sweep figure: mean Σ sum-rate over training seeds against the swept value, one line per
-/// series, error bars of the 95% bootstrap interval over seeds, a cross on each infeasible
+/// series, error bars of the 95% interval over seeds, a cross on each infeasible
 /// point.
 pub fn sweep(rows: &[FigureRow], title: &str, x_label: &str, stem: &Path) -> Result<(), ExpError> {
     render!(stem, (1000, 700), draw_sweep(rows, title, x_label))

@@ -202,7 +202,7 @@ pub struct FigureRow {
     /// bit/s/Hz.
     #[serde(serialize_with = "float")]
     pub mean_sum_rate: f64,
-    /// Lower bound of its 95% bootstrap interval over seeds (`stats::mean_interval`; the mean
+    /// Lower bound of its 95% interval over seeds (`stats::mean_interval`; the mean
     /// itself for a reference).
     #[serde(serialize_with = "float")]
     pub ci_low: f64,

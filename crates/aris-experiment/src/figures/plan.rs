@@ -273,7 +273,9 @@ mod tests {
     /// reproduction: its 100 runs trained from scratch on 2026-12-18 by the plan's own job lines
     /// (`figure fig7a --emit-jobs`, two at a time on the 2-core machine that measured
     /// `SPEED_SOURCE`), their summaries' core-seconds in `results/bench/fig7a-rebuild-2026-12-18.csv`.
-    /// The plan from the benchmark alone must lie within 25% of what they took.
+    /// The plan from the benchmark alone must lie within 25% of what they took. Since issue 35
+    /// fig7a's PPO and fixed-phase series, which no claim of fig7a compares, have 3 seeds: their
+    /// seeds 4 and 5 of the rebuild are left out.
     #[test]
     fn the_plan_of_fig7a_is_within_a_quarter_of_its_measured_rebuild() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -286,9 +288,14 @@ mod tests {
         let head: Vec<&str> = lines.next().unwrap().split(',').collect();
         let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
         let (wall, pop, steps) = (col("wall_time_s"), col("population"), col("steps"));
+        let (algo, phases, seed) = (col("algo"), col("phases"), col("seed"));
         let (mut measured, mut runs) = (0.0, 0);
         for line in lines {
             let f: Vec<&str> = line.split(',').collect();
+            let plotted = f[algo] == "ppo" || f[phases] == "fixed";
+            if plotted && f[seed].parse::<u64>().unwrap() > 3 {
+                continue;
+            }
             assert_eq!(
                 f[steps].parse::<u64>().unwrap(),
                 RunConfig::recipe(Budget::Quick).run.steps,

@@ -30,6 +30,10 @@
 //! (`results/FILE`, its `--csv`): each arm's seeds, mean sum-rate with its 95% interval, worst
 //! seed, infeasible seeds, ratio to the yardstick, difference to the first arm with its
 //! interval, and wall time.
+//! `budget-compare ID A B`: figure ID built at budget A against budget B (`results/[A/]ID`):
+//! per learned series and point both have, each side's mean with its 95% interval, A − B with
+//! its interval and p-value, then the figure's claims with each budget's verdict, and whether
+//! they agree.
 //! `csv-table FILE`: any CSV under `results/` as a markdown table, its header the columns
 //! (the coverage test's `stats/coverage.csv`, the long budget's validation).
 //! `tuning-table FILE`: a search of `cargo xtask tune` (`results/FILE`, its `tuning.csv`): each
@@ -63,6 +67,17 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
     if let ["csv-table", file] = words.as_slice() {
         return csv_table(&results.join(file));
     }
+    if let ["budget-compare", id, a, b] = words.as_slice() {
+        let dir = |name: &str| -> Result<PathBuf, ExpError> {
+            let budget: Budget = name.parse()?;
+            Ok(if budget == Budget::Quick {
+                results.to_path_buf()
+            } else {
+                results.join(budget.name())
+            })
+        };
+        return budget_compare(id.parse()?, (a, &dir(a)?), (b, &dir(b)?));
+    }
     let [generator, id, rest @ ..] = words.as_slice() else {
         return Err(invalid("takes a generator and a figure id"));
     };
@@ -71,7 +86,7 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         "figure-table" | "figure-seeds" | "kernel-compare" | "update-compare"
     ) {
         return Err(invalid(
-            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table, tuning-table, csv-table)",
+            "unknown generator (known: figure-table, figure-seeds, kernel-compare, update-compare, arms-table, tuning-table, csv-table, budget-compare)",
         ));
     }
     let id: FigureId = id.parse()?;
@@ -458,6 +473,53 @@ fn tuning_table(path: &Path) -> Result<String, ExpError> {
         };
         let f = if r[feasible] == "true" { "yes" } else { "no" };
         s += &format!("| {b}c{}{b} | {o} | {b}{}{b} | {f} | {} |\n", r[c], r[mean], r[wall]);
+    }
+    Ok(s)
+}
+
+/// The tables of `budget-compare ID A B`.
+fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&str, &Path)) -> Result<String, ExpError> {
+    use crate::stats::{difference, mean_interval};
+    let (sa, sb): (Vec<SeedRow>, Vec<SeedRow>) = (read_rows(&seeds_csv(a, id))?, read_rows(&seeds_csv(b, id))?);
+    let fmt = |i: &crate::stats::Interval| format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high);
+    let mut s = format!(
+        "| {id} series | x | {na}: sum-rate [95% interval] (seeds) | {nb}: sum-rate [95% interval] (seeds) | {na} − {nb} [95% interval] | p |\n|---|---|---|---|---|---|\n"
+    );
+    for point in read_figure_csv(&figure_csv(b, id))? {
+        let pick = |rows: &[SeedRow]| -> Vec<f64> {
+            rows.iter()
+                .filter(|r| r.series == point.series && r.x == point.x)
+                .map(|r| r.mean_sum_rate)
+                .collect()
+        };
+        let (va, vb) = (pick(&sa), pick(&sb));
+        if va.is_empty() || vb.is_empty() {
+            continue;
+        }
+        let d = difference(&va, &vb, 0.0);
+        s += &format!(
+            "| {} | {} | {} ({}) | {} ({}) | {} | {} |\n",
+            point.series,
+            point.x,
+            fmt(&mean_interval(&va)),
+            va.len(),
+            fmt(&mean_interval(&vb)),
+            vb.len(),
+            fmt(&d.effect),
+            super::judge::p_text(d.p)
+        );
+    }
+    let verdict = |v: Option<crate::stats::Verdict>| v.map_or("—", |v| v.text());
+    let (ca, cb) = (super::claims(a), super::claims(b));
+    s += &format!("\n| {id} claim | {na} | {nb} | agree |\n|---|---|---|---|\n");
+    for (x, y) in ca.iter().zip(&cb).filter(|(x, _)| x.figure == id) {
+        s += &format!(
+            "| {} | {} | {} | {} |\n",
+            x.claim,
+            verdict(x.verdict),
+            verdict(y.verdict),
+            if x.verdict == y.verdict { "yes" } else { "**no**" }
+        );
     }
     Ok(s)
 }
