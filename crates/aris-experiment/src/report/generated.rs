@@ -478,7 +478,7 @@ fn tuning_table(path: &Path) -> Result<String, ExpError> {
 }
 
 /// The tables of `budget-compare ID A B`.
-fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&str, &Path)) -> Result<String, ExpError> {
+pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&str, &Path)) -> Result<String, ExpError> {
     use crate::stats::{difference, mean_interval};
     let (sa, sb): (Vec<SeedRow>, Vec<SeedRow>) = (read_rows(&seeds_csv(a, id))?, read_rows(&seeds_csv(b, id))?);
     let fmt = |i: &crate::stats::Interval| format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high);

@@ -47,6 +47,25 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
     let judged = claims(results);
     s += &claims_table(&judged);
     s += &method_text(results, &judged);
+    s += &infeasible_section(results);
+    s += "\n## Figures\n";
+    s += &figure_sections(results, image_prefix, false);
+    // Figures built at the paper budget beside these (`--results {results}/paper`).
+    if budget != Budget::Paper {
+        s += &beside(
+            &results.join(Budget::Paper.name()),
+            Budget::Paper,
+            image_prefix,
+            "256×256, batch 256",
+        );
+    }
+    s
+}
+
+/// The infeasible points of the figures under `results`, with each infeasible seed's periodic
+/// evaluations (empty when every point is feasible).
+fn infeasible_section(results: &Path) -> String {
+    let mut s = String::new();
     let bad = infeasible_points(results);
     if !bad.is_empty() {
         s += "\n### Infeasible points\n\nThe last column gives each infeasible seed of a point as *seed: feasible / all* of \
@@ -77,17 +96,6 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
                 p.figure, r.series, r.x, r.mean_violations, r.mean_energy_j
             );
         }
-    }
-    s += "\n## Figures\n";
-    s += &figure_sections(results, image_prefix, false);
-    // Figures built at the paper budget beside these (`--results {results}/paper`).
-    if budget != Budget::Paper {
-        s += &beside(
-            &results.join(Budget::Paper.name()),
-            Budget::Paper,
-            image_prefix,
-            "256×256, batch 256",
-        );
     }
     s
 }
@@ -122,6 +130,7 @@ fn beside(dir: &Path, budget: Budget, image_prefix: &str, what: &str) -> String 
         s += &claims_table(&judged);
         s += &method_text(dir, &all);
     }
+    s += &infeasible_section(dir);
     s += &figure_sections(dir, &format!("{image_prefix}{name}/"), true);
     s
 }
