@@ -425,27 +425,23 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     stats::difference(&values(&o), &values(&sac_per), 0.0),
                     vec![],
                 );
-                // A censored step of the other learner is a lower bound: the difference can
-                // show SAC-PER first, never the other way.
+                // A censored step is a lower bound: on the other learner's side the difference
+                // is a lower bound too (it can show SAC-PER first, never the other way), on
+                // SAC-PER's an upper bound (it can show SAC-PER later, never first).
                 k.may_contradict = !o.iter().any(|s| s.1);
+                k.may_hold = !sac_per.iter().any(|s| s.1);
                 comparisons.push(k);
             }
             let testable = length >= PAPER_STEPS;
-            let sac_per_censored = sac_per.iter().any(|s| s.1);
-            let reading = if !testable {
-                format!("the runs are {length} steps long, shorter than the paper's convergence points: not testable at this budget")
-            } else if sac_per_censored {
-                "SAC-PER's own settling steps are censored (in the last tenth of the run): no verdict".to_string()
-            } else {
+            let reading = if testable {
                 "settled: the step from which the smoothed return stays within ±5% of its final value; one in the \
-                 run's last tenth is censored (a lower bound)"
+                 run's last tenth is censored (a lower bound: a censored SAC-PER can only be found later, a censored \
+                 other learner only earlier)"
                     .to_string()
+            } else {
+                format!("the runs are {length} steps long, shorter than the paper's convergence points: not testable at this budget")
             };
-            Some(Judgement::new(
-                text.join("; "),
-                if testable && !sac_per_censored { comparisons } else { vec![] },
-                reading,
-            ))
+            Some(Judgement::new(text.join("; "), if testable { comparisons } else { vec![] }, reading))
         }),
         true,
     );
@@ -1216,7 +1212,7 @@ mod tests {
             "{conv:?}"
         );
         let ppo = conv.comparisons.iter().find(|k| k.label.starts_with("PPO")).unwrap();
-        assert!(!ppo.may_contradict, "{conv:?}");
+        assert!(!ppo.may_contradict && ppo.may_hold, "{conv:?}");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

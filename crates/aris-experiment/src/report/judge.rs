@@ -1,8 +1,8 @@
 //! How a claim is judged: the comparisons that bear its verdict, adjusted together.
 //!
 //! A claim's effect is one or more [`Comparison`]s, each a [`Test`] of an effect against a
-//! line, oriented so that the paper's side is above it (`stats::linear` and its kin: t after
-//! Hall's transformation hulled with the studentized bootstrap). The report's verdict-bearing
+//! line, oriented so that the paper's side is above it (`stats::linear` and its kin: Welch's t
+//! hulled with the smoothed studentized bootstrap). The report's verdict-bearing
 //! comparisons form one family, adjusted by Holm's method ([`finish`]): a comparison is on a
 //! side when its adjusted p-value is below 0.05. A claim holds when every comparison holds, is
 //! contradicted when one is, and is not distinguishable otherwise; a claim whose runs another
@@ -24,9 +24,12 @@ pub struct Comparison {
     pub p_adjusted: f64,
     /// The run directories behind it (`{id}_seeds.csv`'s `source`; none for a reference).
     pub runs: Vec<String>,
-    /// False where the effect is a lower bound (a censored convergence step): it can show the
-    /// claim holds, never that it is contradicted.
+    /// False where the effect is a lower bound (a censored convergence step on the side
+    /// subtracted from): it can show the claim holds, never that it is contradicted.
     pub may_contradict: bool,
+    /// False where the effect is an upper bound (a censored step on the side it adds): it can
+    /// show the claim contradicted, never that it holds.
+    pub may_hold: bool,
 }
 
 impl Comparison {
@@ -38,6 +41,7 @@ impl Comparison {
             p_adjusted: test.p,
             runs,
             may_contradict: true,
+            may_hold: true,
         }
     }
 
@@ -47,9 +51,9 @@ impl Comparison {
             return Verdict::NotDistinguishable;
         }
         match self.test.effect.estimate > self.test.line {
-            true => Verdict::Holds,
+            true if self.may_hold => Verdict::Holds,
             false if self.may_contradict => Verdict::Contradicted,
-            false => Verdict::NotDistinguishable,
+            _ => Verdict::NotDistinguishable,
         }
     }
 
@@ -225,5 +229,11 @@ mod tests {
         let mut low = Comparison::new("censored", test(-3.0, 0.001), vec![]);
         low.may_contradict = false;
         assert_eq!(low.verdict(), Verdict::NotDistinguishable);
+        // An upper bound shows a claim contradicted, never that it holds.
+        let mut high = Comparison::new("censored", test(3.0, 0.001), vec![]);
+        high.may_hold = false;
+        assert_eq!(high.verdict(), Verdict::NotDistinguishable);
+        high.test.effect.estimate = -3.0;
+        assert_eq!(high.verdict(), Verdict::Contradicted);
     }
 }

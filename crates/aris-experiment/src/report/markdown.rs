@@ -157,9 +157,8 @@ fn method_text(results: &Path, judged: &[Claim]) -> String {
     format!(
         "\nEach verdict rests on the claim's comparisons (the evidence column): each compares an effect with its \
          line, oriented so that the paper's side is above it, by its 95% interval over training seeds and the \
-         two-sided p-value of \"the effect equals the line\". The interval is Student's t with Welch–Satterthwaite \
-         degrees of freedom after Hall's skewness-removing transformation, hulled with the studentized bootstrap \
-         (`aris_experiment::stats::linear`; a reference's one value adds no variance, so an interval against a \
+         two-sided p-value of \"the effect equals the line\". The interval is Welch's t interval hulled with the smoothed \
+         studentized bootstrap's (`aris_experiment::stats::linear`; a reference's one value adds no variance, so an interval against a \
          reference comes from the learned side's seeds); its coverage test simulates normal and log-normal \
          (σ = 0.5) seeds and requires ≥ 0.93 at 5 and 10 seeds for a nominal 0.95 (the table: \
          [statistics.md](statistics.md)). The p-values are adjusted by Holm's method over the {family} \

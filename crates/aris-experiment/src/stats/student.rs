@@ -4,7 +4,7 @@
 //! line: a mean (a ratio to a deterministic reference is a mean scaled by it), a difference of
 //! two learners, a difference averaged over a sweep's points, a difference of differences.
 //! [`linear`] gives its interval and two-sided p-value: the hull of Welch's t interval and the
-//! studentized bootstrap's. A group of one value is deterministic (a reference): it adds
+//! smoothed studentized bootstrap's. A group of one value is deterministic (a reference): it adds
 //! nothing to the variance, so an interval against a reference comes from the learned side's
 //! seeds. docs/statistics.md says why (the percentile bootstrap undercovers over a few seeds,
 //! t alone on skewed seeds); the coverage test (`tests::coverage_at_five_and_ten_seeds`)
@@ -150,7 +150,7 @@ pub const STUDENTIZED_MIN_SEEDS: usize = 4;
 /// series' seeds and its coefficient; a group of one value is deterministic.
 ///
 /// The interval is the hull of Welch's t interval (Student's t, Welch–Satterthwaite degrees
-/// of freedom) and the studentized bootstrap's (each group resampled on its own,
+/// of freedom) and the smoothed studentized bootstrap's (each group resampled on its own,
 /// [`STUDENTIZED_RESAMPLES`] times, from a fixed seed), and the p-value the larger of theirs
 /// (the hull excludes the line exactly when both do). The t interval is exact on normal seeds
 /// and too short on skewed ones; the bootstrap-t corrects the skewness but is erratic over a
@@ -200,8 +200,8 @@ fn moments(groups: &[(&[f64], f64)]) -> (f64, f64, f64) {
     (est, var.sqrt(), if den > 0.0 { var * var / den } else { f64::INFINITY })
 }
 
-/// The studentized bootstrap of Σ cᵢ mean(xᵢ): T* = (L̂* − L̂) / se*, each learned group
-/// resampled on its own; the interval [L̂ − se t*₀.₉₇₅, L̂ − se t*₀.₀₂₅] and the p-value
+/// The smoothed studentized bootstrap of Σ cᵢ mean(xᵢ): T* = (L̂* − L̂) / se*, each learned
+/// group resampled on its own, each resampled seed jittered by N(0, sᵢ²/nᵢ); the interval [L̂ − se t*₀.₉₇₅, L̂ − se t*₀.₀₂₅] and the p-value
 /// 2 min(P*(T* ≥ t₀), P*(T* ≤ t₀)) at t₀ = (L̂ − line) / se.
 fn bootstrap_t(groups: &[(&[f64], f64)], line: f64, resamples: usize, seed: u64) -> Test {
     use rand::{Rng, SeedableRng};
@@ -212,8 +212,15 @@ fn bootstrap_t(groups: &[(&[f64], f64)], line: f64, resamples: usize, seed: u64)
     for _ in 0..resamples {
         for (d, (x, _)) in draws.iter_mut().zip(groups) {
             if x.len() > 1 {
+                // Smoothed: each resampled seed jittered by N(0, h²), h = s/√n (Silverman and
+                // Young 1987), so that a resample of near-equal seeds (one outlier left out)
+                // cannot make t* explode.
+                let (n, m) = (x.len() as f64, super::mean(x));
+                let h = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
                 for v in d.iter_mut() {
-                    *v = x[rng.random_range(0..x.len())];
+                    let (u, w): (f64, f64) = (rng.random::<f64>().max(f64::MIN_POSITIVE), rng.random());
+                    let z = (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * w).cos();
+                    *v = x[rng.random_range(0..x.len())] + h * z;
                 }
             }
         }
@@ -489,7 +496,7 @@ mod tests {
         );
         let d = difference(&x, &[10.0], 0.0);
         assert!(close(d.effect.low, hull.effect.low - 10.0, 1e-9), "{d:?}");
-        assert!(d.p < 0.001);
+        assert!(d.p < 0.01, "{d:?}");
         // The ratio to a reference is the scaled mean.
         let r = ratio(&x, &[2.0], 1.0);
         assert!(
