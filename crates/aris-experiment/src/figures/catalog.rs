@@ -640,6 +640,49 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_long_budget_gives_compared_series_ten_seeds_and_stages_them() {
+        let seeds = |f: &Figure, series: &Series| -> Vec<u64> {
+            let p = f.points.iter().find(|p| &p.series == series).unwrap();
+            match &p.source {
+                Source::Runs(c) => c.iter().map(|c| c.run.seed).collect(),
+                Source::Reference(..) => vec![],
+            }
+        };
+        let f6 = figure(FigureId::Fig6, Budget::Long).unwrap();
+        assert_eq!(seeds(&f6, &SAC_PER), (1..=10).collect::<Vec<u64>>());
+        // fig6 compares PPO; fig7b does not, and gives it the plotted seeds.
+        let ppo = Series::Learned(Algo::Ppo, Arm::PROPOSED);
+        assert_eq!(seeds(&f6, &ppo).len(), 10);
+        let f7b = figure(FigureId::Fig7b, Budget::Long).unwrap();
+        assert_eq!(seeds(&f7b, &ppo), vec![1, 2, 3, 4, 5]);
+        // The start at the hover point: fig6 and fig7b, not fig7a; its runs start at (60, 60).
+        let from = Series::Learned(Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized));
+        assert!(f7b.points.iter().any(|p| p.series == from));
+        assert!(
+            !figure(FigureId::Fig7a, Budget::Long)
+                .unwrap()
+                .points
+                .iter()
+                .any(|p| p.series == from)
+        );
+        let p = f6.points.iter().find(|p| p.series == from).unwrap();
+        let Source::Runs(c) = &p.source else { panic!("learned") };
+        assert_eq!(c[0].env.scenario.start_positions_m[0], c[0].env.scheme.fixed_position_m);
+        assert_eq!(c[0].env.mdp.phases, PhaseDesign::Optimized);
+        assert_eq!(
+            from.to_string(),
+            "SAC-PER / proposed + optimized phases from the hover point"
+        );
+        // `--max-seeds 5`: the first five of each point, the same configurations.
+        let staged = f6.clone().first_seeds(5);
+        assert_eq!(seeds(&staged, &SAC_PER), vec![1, 2, 3, 4, 5]);
+        let (Source::Runs(a), Source::Runs(b)) = (&f6.points[0].source, &staged.points[0].source) else {
+            panic!("learned")
+        };
+        assert_eq!(a[..5], b[..]);
+    }
+
+    #[test]
     fn every_figure_is_defined_at_every_budget() {
         for b in Budget::ALL {
             for id in FigureId::ALL {
