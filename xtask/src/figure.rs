@@ -41,9 +41,10 @@ struct Options {
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = crate::positive::<usize>,
           allow_hyphen_values = true)]
     jobs: usize,
-    /// where runs and figures go
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    results: PathBuf,
+    /// where runs and figures go (default: results for the quick budget, results/BUDGET for the
+    /// others, so that no budget overwrites another's figures)
+    #[arg(long = "results", value_name = "DIR")]
+    results_dir: Option<PathBuf>,
     /// train and judge at most K training seeds per point (the first K of each): a big budget
     /// built in stages; a later call without it reuses the runs and adds the other seeds
     #[arg(long = "max-seeds", value_name = "K", value_parser = crate::positive::<usize>,
@@ -82,8 +83,8 @@ fn plan(o: &Options) -> TaskResult {
     use aris_experiment::figures::plan::{PastCosts, SPEED_SOURCE, Speeds, plan};
     let figs = figures(o, &FigureId::ALL)?;
     let speeds = Speeds::read(&crate::root().join(SPEED_SOURCE)).map_err(Failure::runtime)?;
-    let past = PastCosts::read(&o.results);
-    let rows = plan(&figs, &o.results, &speeds, &past);
+    let past = PastCosts::read(&o.results());
+    let rows = plan(&figs, &o.results(), &speeds, &past);
     println!("| figure | runs missing | costed from the seed tables | estimated core-hours |\n|---|---|---|---|");
     for r in &rows {
         println!(
@@ -103,7 +104,7 @@ fn plan(o: &Options) -> TaskResult {
          the paper's; the phase search scaled with the sub-surfaces and, linearly between M = 8 and 16, with the \
          antennas; evaluations during training not counted). The references are not counted. With J cores the \
          wall time is about core-hours / J.",
-        o.results.display()
+        o.results().display()
     );
     let b = o.budget.name();
     println!(
@@ -118,6 +119,16 @@ fn plan(o: &Options) -> TaskResult {
     Ok(())
 }
 
+impl Options {
+    /// The results folder: `--results`, or the budget's default.
+    fn results(&self) -> PathBuf {
+        self.results_dir.clone().unwrap_or_else(|| match self.budget {
+            Budget::Quick => PathBuf::from("results"),
+            b => PathBuf::from("results").join(b.name()),
+        })
+    }
+}
+
 /// The program a job line runs: this binary, by its path relative to the current directory
 /// where it lies below it (`target/release/xtask` after `cargo xtask`), so the lines run from
 /// the same directory on any machine sharing the checkout, without cargo (docs/cluster.md).
@@ -129,10 +140,10 @@ fn job_program() -> Result<PathBuf, Failure> {
 
 /// The report beside the results, and as docs/reproduction.md for the default folder.
 fn write_report(o: &Options, wall: Option<f64>) -> TaskResult {
-    let here = aris_experiment::report::reproduction(&o.results, o.budget, "", wall);
-    let mut targets = vec![(o.results.join("reproduction.md"), here)];
-    if o.results == std::path::Path::new("results") {
-        let docs = aris_experiment::report::reproduction(&o.results, o.budget, "../results/", wall);
+    let here = aris_experiment::report::reproduction(&o.results(), o.budget, "", wall);
+    let mut targets = vec![(o.results().join("reproduction.md"), here)];
+    if o.results() == std::path::Path::new("results") {
+        let docs = aris_experiment::report::reproduction(&o.results(), o.budget, "../results/", wall);
         targets.push((crate::root().join("docs").join("reproduction.md"), docs));
     }
     for (path, text) in targets {
@@ -153,7 +164,7 @@ fn figures(o: &Options, ids: &[FigureId]) -> Result<Vec<Figure>, Failure> {
 fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     let figs = figures(o, ids)?;
     if o.rekey {
-        let r = aris_experiment::figures::rekey_runs(&o.results).map_err(Failure::runtime)?;
+        let r = aris_experiment::figures::rekey_runs(&o.results()).map_err(Failure::runtime)?;
         eprintln!(
             "rekey: {} run(s) moved to their current key, {} already there",
             r.moved, r.kept
@@ -163,7 +174,7 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
         }
     }
     if let Some(file) = &o.emit {
-        let n = emit_jobs(&figs, &o.results, file, &job_program()?).map_err(Failure::runtime)?;
+        let n = emit_jobs(&figs, &o.results(), file, &job_program()?).map_err(Failure::runtime)?;
         println!(
             "wrote the job lines of {n} run(s) to {} (a point's seeds in one line)",
             file.display()
@@ -174,7 +185,7 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     let started = std::time::Instant::now();
     let log = |m: &str| eprintln!("{m}");
     for f in &figs {
-        let r = run_figure(f, o.budget, &o.results, o.jobs, o.collect, &stop, &log).map_err(|e| {
+        let r = run_figure(f, o.budget, &o.results(), o.jobs, o.collect, &stop, &log).map_err(|e| {
             if stop.load(Ordering::SeqCst) {
                 eprintln!("{e}");
                 Failure::Interrupted
