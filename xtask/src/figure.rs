@@ -3,7 +3,7 @@
 
 use crate::{Failure, TaskResult};
 use aris_experiment::Budget;
-use aris_experiment::figures::{Figure, FigureId, emit_jobs, figure, run_figure};
+use aris_experiment::figures::{Figure, FigureId, emit_jobs, figure_on, run_figure};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 
@@ -50,6 +50,11 @@ struct Options {
     #[arg(long = "max-seeds", value_name = "K", value_parser = crate::positive::<usize>,
           allow_hyphen_values = true)]
     max_seeds: Option<usize>,
+    /// override a configuration field of every run of the figures, read over the recipe and
+    /// under the figures' own edits (repeatable; e.g. --set sac.hidden=[128,128]); use another
+    /// --results folder for the figures it makes
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// write one self-contained command per missing run instead of training (run them with
     /// GNU parallel or as a Slurm array), then use --collect
     #[arg(long = "emit-jobs", value_name = "FILE")]
@@ -156,7 +161,7 @@ fn write_report(o: &Options, wall: Option<f64>) -> TaskResult {
 /// The figures `ids` at the options' budget, each with at most `--max-seeds` seeds a point.
 fn figures(o: &Options, ids: &[FigureId]) -> Result<Vec<Figure>, Failure> {
     ids.iter()
-        .map(|&id| figure(id, o.budget).map(|f| o.max_seeds.map_or(f.clone(), |k| f.first_seeds(k))))
+        .map(|&id| figure_on(id, o.budget, &o.sets).map(|f| o.max_seeds.map_or(f.clone(), |k| f.first_seeds(k))))
         .collect::<Result<Vec<Figure>, _>>()
         .map_err(Into::into)
 }

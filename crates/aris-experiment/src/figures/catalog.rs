@@ -183,7 +183,16 @@ impl Edit {
         match *self {
             Edit::Algo(a) => c.run.algo = a,
             Edit::Seed(s) => c.run.seed = s,
-            Edit::Steps(n) => c.run.steps = n,
+            Edit::Steps(n) => {
+                // A buffer that held the whole run still does (the long budget's).
+                if c.sac.buffer_size as u64 == c.run.steps {
+                    c.sac.buffer_size = n as usize;
+                }
+                if c.ddpg.buffer_size as u64 == c.run.steps {
+                    c.ddpg.buffer_size = n as usize;
+                }
+                c.run.steps = n;
+            }
             Edit::SacLearningRate(lr) => {
                 c.sac.lr_actor = lr;
                 c.sac.lr_critic = lr;
@@ -341,7 +350,16 @@ const ALGORITHMS: [Algo; 4] = [Algo::SacPer, Algo::Sac, Algo::Ppo, Algo::Ddpg];
 
 /// The definition of figure `id` at `budget`.
 pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
-    let base = RunConfig::recipe(budget);
+    figure_on(id, budget, &[])
+}
+
+/// The definition of figure `id` at `budget` on the recipe with `sets` read over it
+/// (`figure --set`, as `train --set` takes them): a figure on a changed parameter, its runs
+/// keyed by what they train. The figure's own edits (its sweep, its arms) go over the sets; a
+/// set of a tuned hyperparameter holds for the recipe's learner only, since the figures give
+/// each learner its tuned line.
+pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure, ExpError> {
+    let base = RunConfig::resolve(&RunConfig::recipe(budget), None, sets)?;
     let (compared, plotted) = (budget.compared_seeds(), budget.plotted_seeds());
     // A point's runs: the recipe with `edits`, once per seed.
     let runs = |edits: &[Edit], seeds: &[u64]| -> Result<Source, ExpError> {
@@ -413,10 +431,10 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
     };
     // SAC-PER runs per value, each its own labelled series (the trajectory figures and their
     // sweeps), on the recipe (flight alone, phases π).
-    let variants = |values: &[f64], label: fn(f64) -> String, edit: fn(f64) -> Edit| {
+    let variants = |values: &[f64], label: fn(f64) -> String, edit: fn(f64) -> Edit, seeds: &[u64]| {
         values
             .iter()
-            .map(|&v| Ok(point(Series::Variant(label(v)), v, runs(&[edit(v)], plotted)?)))
+            .map(|&v| Ok(point(Series::Variant(label(v)), v, runs(&[edit(v)], seeds)?)))
             .collect::<Result<Vec<_>, ExpError>>()
     };
     let fig = |kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>| Figure {
@@ -585,10 +603,12 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
             )
         }
         FigureId::Fig10 | FigureId::Fig10b => {
+            // fig10b's "grows with the energy budget" compares them: the compared seeds.
             let pts = variants(
                 &[8500.0, 9000.0, 9500.0],
                 |e| format!("E_max = {e} J"),
                 Edit::EnergyBudgetJ,
+                compared,
             )?;
             let (kind, title) = if id == FigureId::Fig10 {
                 (
@@ -605,6 +625,7 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
                 &[0.0, 1.0, 2.0, 5.0],
                 |e| format!("ε0 = {e} m"),
                 Edit::PositionErrorStdM,
+                plotted,
             )?;
             let (kind, title) = if id == FigureId::Fig11 {
                 (FigureKind::Trajectories, "Trajectories under position uncertainty ε0")

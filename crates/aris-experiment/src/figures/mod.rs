@@ -21,7 +21,7 @@ mod runner;
 pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
 pub use catalog::{
     Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source, edited,
-    figure,
+    figure, figure_on,
 };
 pub use runner::{
     FigureResult, curves_csv, evals_csv, export_policies, feasible, figure_csv, kernel_note, policies_dir,

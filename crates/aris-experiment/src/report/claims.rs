@@ -93,6 +93,9 @@ struct Scores {
     values: Vec<f64>,
     feasible: bool,
     runs: Vec<String>,
+    /// A learned point with a single seed: its one value is no reference, and no interval
+    /// can be drawn from it ([`guarded`]).
+    single_seed: bool,
 }
 
 impl Data {
@@ -121,6 +124,7 @@ impl Data {
                         seeds.iter().map(|s| s.mean_sum_rate).collect()
                     },
                     feasible: r.feasible,
+                    single_seed: seeds.len() == 1,
                     runs: seeds
                         .iter()
                         .filter(|s| !s.source.is_empty())
@@ -176,6 +180,15 @@ fn fmt(i: &Interval, digits: usize) -> String {
 /// The runs of every point given.
 fn runs_of(points: &[&Scores]) -> Vec<String> {
     points.iter().flat_map(|p| p.runs.iter().cloned()).collect()
+}
+
+/// A comparison over `points`; where one of them is a learned point of a single seed, whose
+/// one value `stats` would read as a deterministic reference, its evidence is void (p = 1).
+fn guarded(label: impl Into<String>, mut test: stats::Test, points: &[&Scores]) -> Comparison {
+    if points.iter().any(|p| p.single_seed) {
+        test.p = 1.0;
+    }
+    Comparison::new(label, test, runs_of(points))
 }
 
 /// The infeasible points left out of a claim, as text ("" when none).
@@ -235,10 +248,10 @@ fn beats(data: &Data, a: &Series, b: &Series) -> Option<Judgement> {
             fmt(&test.effect, 0),
             diffs.join(", ")
         ),
-        vec![Comparison::new(
+        vec![guarded(
             format!("mean difference over {} points", pairs.len()),
             test,
-            runs_of(&points),
+            &points,
         )],
         excluded(&left),
     ))
@@ -279,7 +292,7 @@ fn grows(data: &Data, series: &Series, unit: &str) -> Option<Judgement> {
             judge::p_text(p_tau),
             steps.join(", ")
         ),
-        vec![Comparison::new("slope", test, runs_of(&feasible))],
+        vec![guarded("slope", test, &feasible)],
         excluded(&left),
     ))
 }
@@ -342,7 +355,7 @@ fn against_each(a: &Scores, others: &[(Series, Scores)], digits: usize, what: &s
     for (o, q) in others {
         let t = stats::difference(&a.values, &q.values, 0.0);
         text.push(format!("{what} − {o}: {}", fmt(&t.effect, digits)));
-        out.push(Comparison::new(format!("{what} − {o}"), t, runs_of(&[a, q])));
+        out.push(guarded(format!("{what} − {o}"), t, &[a, q]));
     }
     (text.join(", "), out)
 }
@@ -385,7 +398,10 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 if o.is_empty() {
                     continue;
                 }
-                let t = stats::difference(&sac_per, &o, 0.0);
+                let mut t = stats::difference(&sac_per, &o, 0.0);
+                if sac_per.len() < 2 || o.len() < 2 {
+                    t.p = 1.0; // one seed is no reference
+                }
                 text.push(format!("SAC-PER − {}: {}", a.label(), fmt(&t.effect, 0)));
                 comparisons.push(Comparison::new(format!("SAC-PER − {} (return)", a.label()), t, vec![]));
             }
@@ -425,6 +441,10 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     stats::difference(&values(&o), &values(&sac_per), 0.0),
                     vec![],
                 );
+                if o.len() < 2 || sac_per.len() < 2 {
+                    k.test.p = 1.0; // one seed is no reference
+                    k.p_adjusted = 1.0;
+                }
                 // A censored step is a lower bound: on the other learner's side the difference
                 // is a lower bound too (it can show SAC-PER first, never the other way), on
                 // SAC-PER's an upper bound (it can show SAC-PER later, never first).
@@ -578,11 +598,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             for p in &line[1..] {
                 let t = stats::difference(&first.values, &p.values, 0.0);
                 text.push(format!("K = {} minus K = {}: {}", first.x, p.x, fmt(&t.effect, 0)));
-                comparisons.push(Comparison::new(
-                    format!("K = {} − K = {}", first.x, p.x),
-                    t,
-                    runs_of(&[first, p]),
-                ));
+                comparisons.push(guarded(format!("K = {} − K = {}", first.x, p.x), t, &[first, p]));
             }
             Some(Judgement::new(
                 text.join(", "),
@@ -647,11 +663,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                     hp.x,
                     fmt(&t.effect, 0)
                 ),
-                vec![Comparison::new(
-                    "difference of the gains",
-                    t,
-                    runs_of(&[lp, li, hp, hi]),
-                )],
+                vec![guarded("difference of the gains", t, &[lp, li, hp, hi])],
                 "",
             ))
         }),
@@ -664,22 +676,27 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         Some(d) => (FigureId::Fig6, Some((d, DEFAULT_N))),
         None => (FigureId::Fig4a, f4a.as_ref().map(|d| (d, 0.0))),
     };
-    let mut feasible_target = true;
     push(
         target_figure,
         "(ours, a target of issue 21) SAC-PER with phases searched per slot reaches ≥ 0.98× go-to-best at N = 40",
         target.and_then(|(d, x)| {
             let (p, g) = (d.at(&SAC_PER, x)?, d.at(&GO_TO_BEST, x)?);
+            if !(p.feasible && g.feasible) {
+                return Some(Judgement::new(
+                    NO_FEASIBLE,
+                    vec![],
+                    excluded(&[(&SAC_PER, &p), (&GO_TO_BEST, &g)]),
+                ));
+            }
             let t = stats::ratio(&p.values, &g.values, 0.98);
-            feasible_target = p.feasible;
             Some(Judgement::new(
                 format!("÷ go-to-best: {}", fmt(&t.effect, 3)),
-                vec![Comparison::new("÷ go-to-best − 0.98", t, runs_of(&[&p]))],
+                vec![guarded("÷ go-to-best − 0.98", t, &[&p])],
                 "go-to-best flies to the best hover point and searches each slot's phases as the learned flight's \
                  slots do: the attainable yardstick of a scheme that designs its phases from the slot's channel",
             ))
         }),
-        feasible_target,
+        true,
     );
     push(
         FigureId::Fig6,
@@ -694,11 +711,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 };
                 let t = stats::ratio(&a.values, &b.values, 1.1);
                 text.push(format!("{}: {}", a.x, fmt(&t.effect, 2)));
-                comparisons.push(Comparison::new(
-                    format!("÷ hover at N = {} − 1.1", a.x),
-                    t,
-                    runs_of(&[a]),
-                ));
+                comparisons.push(guarded(format!("÷ hover at N = {} − 1.1", a.x), t, &[a]));
             }
             (!comparisons.is_empty()).then(|| {
                 Judgement::new(

@@ -33,8 +33,11 @@ pub struct Comparison {
 }
 
 impl Comparison {
-    /// A comparison not adjusted yet.
-    pub fn new(label: impl Into<String>, test: Test, runs: Vec<String>) -> Self {
+    /// A comparison not adjusted yet. A p-value that is not a number (NaN data) counts as 1.
+    pub fn new(label: impl Into<String>, mut test: Test, runs: Vec<String>) -> Self {
+        if test.p.is_nan() {
+            test.p = 1.0;
+        }
         Self {
             label: label.into(),
             test,
@@ -108,7 +111,8 @@ pub trait Judged {
     fn claim_text(&self) -> &str;
 }
 
-/// Marks the claims whose runs an earlier claim of another figure already judged, then adjusts
+/// Marks the claims whose runs an earlier claim of another figure with the same text already
+/// judged (fig7a's "beats random phase" at M = 8 is fig6's at N = 200), then adjusts
 /// every other claim's comparisons as one family (Holm). Returns the family's size.
 pub fn finish<C: Judged>(claims: &mut [C]) -> usize {
     let mut seen: Vec<(String, String, Vec<String>)> = Vec::new();
@@ -119,9 +123,9 @@ pub fn finish<C: Judged>(claims: &mut [C]) -> usize {
             .flat_map(|k| k.runs.iter().cloned())
             .collect();
         if !runs.is_empty() {
-            let earlier = seen
-                .iter()
-                .find(|(fig, _, r)| fig != c.figure_name() && runs.iter().all(|x| r.contains(x)));
+            let earlier = seen.iter().find(|(fig, text, r)| {
+                fig != c.figure_name() && text == c.claim_text() && runs.iter().all(|x| r.contains(x))
+            });
             if let Some((fig, text, _)) = earlier {
                 let e = format!("{fig}: \"{text}\"");
                 c.set_repeats(e);

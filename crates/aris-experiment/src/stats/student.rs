@@ -320,7 +320,9 @@ pub fn slope(x: &[f64], y: &[f64], line: f64) -> Test {
     let df = n - 2.0;
     let se = (rss / df / sxx).sqrt();
     let q = t_quantile(0.975, df);
-    let p = if se > 0.0 {
+    let p = if !(se.is_finite() && b.is_finite()) {
+        1.0
+    } else if se > 0.0 {
         (2.0 * t_cdf(-((b - line) / se).abs(), df)).min(1.0)
     } else if b == line {
         1.0
