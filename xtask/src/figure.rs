@@ -111,7 +111,17 @@ fn plan(o: &Options) -> TaskResult {
          wall time is about core-hours / J.",
         o.results().display()
     );
-    let b = o.budget.name();
+    // The options that chose these runs, so that the printed lines emit and collect the same.
+    let mut b = o.budget.name().to_string();
+    if let Some(k) = o.max_seeds {
+        b += &format!(" --max-seeds {k}");
+    }
+    if let Some(r) = &o.results_dir {
+        b += &format!(" --results {}", r.display());
+    }
+    for set in &o.sets {
+        b += &format!(" --set '{set}'");
+    }
     println!(
         "\nThen (docs/cluster.md), from the checkout on a shared file system:\n\
          \x20 cargo build --release -p xtask                      # the binary every job line runs\n\
