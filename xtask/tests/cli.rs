@@ -361,8 +361,9 @@ fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
     let results = temp_dir("figures");
     let r = results.to_str().unwrap();
-    // fig10b: three points of one seed each; fig4c: the smoke budget's two compared seeds.
-    for (id, rows) in [("fig10b", 3), ("fig4c", 2)] {
+    // fig10b: three points of the smoke budget's two compared seeds each (its "grows with the
+    // energy budget" compares them); fig4c: one point per compared seed.
+    for (id, rows, runs) in [("fig10b", 3, 6), ("fig4c", 2, 2)] {
         let o = xtask(&["figure", id, "--budget", "smoke", "--jobs", "2", "--results", r]);
         assert!(o.status.success(), "{}", text(&o));
         let (header, body) = csv_rows(&results.join(id).join(format!("{id}.csv")));
@@ -373,7 +374,7 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
         );
         assert_eq!(body.len(), rows, "{id}: one row per point");
         let (_, seeds) = csv_rows(&results.join(id).join(format!("{id}_seeds.csv")));
-        assert_eq!(seeds.len(), rows, "{id}: one seed per point at the smoke budget");
+        assert_eq!(seeds.len(), runs, "{id}: one row per seed of every point");
         assert!(
             body.iter()
                 .all(|row| row[0] == id && row[3].parse::<f64>().unwrap() > 0.0)
@@ -384,7 +385,7 @@ fn figures_at_the_smoke_budget_write_csv_and_png_and_reuse_their_runs() {
         let o = xtask(&["figure", id, "--budget", "smoke", "--results", r]);
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(
-            out.contains(&format!("(0 run(s) trained, {rows} reused)")),
+            out.contains(&format!("(0 run(s) trained, {runs} reused)")),
             "{}",
             text(&o)
         );
