@@ -182,13 +182,19 @@ fn runs_of(points: &[&Scores]) -> Vec<String> {
     points.iter().flat_map(|p| p.runs.iter().cloned()).collect()
 }
 
-/// A comparison over `points`; where one of them is a learned point of a single seed, whose
-/// one value `stats` would read as a deterministic reference, its evidence is void (p = 1).
-fn guarded(label: impl Into<String>, mut test: stats::Test, points: &[&Scores]) -> Comparison {
-    if points.iter().any(|p| p.single_seed) {
+/// `test` with its evidence void (p = 1) where `single_seed`: a learned series of one seed,
+/// whose one value `stats` would read as a deterministic reference.
+fn void_if(single_seed: bool, mut test: stats::Test) -> stats::Test {
+    if single_seed {
         test.p = 1.0;
     }
-    Comparison::new(label, test, runs_of(points))
+    test
+}
+
+/// A comparison over `points` ([`void_if`] one of them is a learned point of a single seed).
+fn guarded(label: impl Into<String>, test: stats::Test, points: &[&Scores]) -> Comparison {
+    let single = points.iter().any(|p| p.single_seed);
+    Comparison::new(label, void_if(single, test), runs_of(points))
 }
 
 /// The infeasible points left out of a claim, as text ("" when none).
@@ -398,10 +404,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 if o.is_empty() {
                     continue;
                 }
-                let mut t = stats::difference(&sac_per, &o, 0.0);
-                if sac_per.len() < 2 || o.len() < 2 {
-                    t.p = 1.0; // one seed is no reference
-                }
+                let t = void_if(sac_per.len() < 2 || o.len() < 2, stats::difference(&sac_per, &o, 0.0));
                 text.push(format!("SAC-PER − {}: {}", a.label(), fmt(&t.effect, 0)));
                 comparisons.push(Comparison::new(format!("SAC-PER − {} (return)", a.label()), t, vec![]));
             }
@@ -436,15 +439,12 @@ pub fn claims(results: &Path) -> Vec<Claim> {
                 }
                 text.push(format!("{} at {}", a.label(), settled_text(&o)));
                 let values = |s: &[(f64, bool)]| s.iter().map(|x| x.0).collect::<Vec<f64>>();
+                let t = stats::difference(&values(&o), &values(&sac_per), 0.0);
                 let mut k = Comparison::new(
                     format!("{} − SAC-PER (settling step)", a.label()),
-                    stats::difference(&values(&o), &values(&sac_per), 0.0),
+                    void_if(o.len() < 2 || sac_per.len() < 2, t),
                     vec![],
                 );
-                if o.len() < 2 || sac_per.len() < 2 {
-                    k.test.p = 1.0; // one seed is no reference
-                    k.p_adjusted = 1.0;
-                }
                 // A censored step is a lower bound: on the other learner's side the difference
                 // is a lower bound too (it can show SAC-PER first, never the other way), on
                 // SAC-PER's an upper bound (it can show SAC-PER later, never first).
@@ -879,6 +879,28 @@ mod tests {
         crate::rows::write_rows(&seeds_csv(dir, id), &seeds).unwrap();
     }
 
+    /// fig4a's curves: for each of `algos`, seeds 1-5 of ten points `every` steps apart, the
+    /// k-th (1-10) returning `level(algo index, seed, k)`.
+    fn write_curves(dir: &Path, algos: &[Algo], every: u64, level: impl Fn(usize, u64, u64) -> f64) {
+        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
+        let mut rows = Vec::new();
+        for (i, &algo) in algos.iter().enumerate() {
+            for seed in 1..=5u64 {
+                for k in 1..=10u64 {
+                    rows.push(CurveRow {
+                        figure: "fig4a".into(),
+                        series: Series::Algorithm(algo).to_string(),
+                        seed,
+                        episode: 10 * k,
+                        step: every * k,
+                        smoothed_return: level(i, seed, k),
+                    });
+                }
+            }
+        }
+        crate::rows::write_rows(&curves_csv(dir, FigureId::Fig4a), &rows).unwrap();
+    }
+
     #[test]
     fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
         // The paper budget builds fig4a alone: its searched-phase series and go-to-best are the
@@ -1076,28 +1098,16 @@ mod tests {
     fn fig4a_is_judged_from_the_committed_curves() {
         let dir = std::env::temp_dir().join(format!("aris-claims-4a-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
-        let mut rows = Vec::new();
-        for (algo, level) in [
+        // Five seeds of ten points each, 600 steps apart.
+        let levels = [
             (Algo::SacPer, 1000.0),
             (Algo::Sac, 900.0),
             (Algo::Ppo, 500.0),
             (Algo::Ddpg, 700.0),
-        ] {
-            for seed in 1..=5u64 {
-                for k in 1..=10u64 {
-                    rows.push(CurveRow {
-                        figure: "fig4a".into(),
-                        series: Series::Algorithm(algo).to_string(),
-                        seed,
-                        episode: 10 * k,
-                        step: 600 * k,
-                        smoothed_return: level * (k as f64 / 10.0) + seed as f64,
-                    });
-                }
-            }
-        }
-        crate::rows::write_rows(&curves_csv(&dir, FigureId::Fig4a), &rows).unwrap();
+        ];
+        write_curves(&dir, &levels.map(|(a, _)| a), 600, |i, seed, k| {
+            levels[i].1 * (k as f64 / 10.0) + seed as f64
+        });
         let c = claims(&dir);
         let best = c.iter().find(|c| c.claim.contains("highest return")).unwrap();
         assert_eq!(best.verdict, Some(Verdict::Holds), "{best:?}");
@@ -1199,25 +1209,15 @@ mod tests {
     fn a_settling_step_in_the_last_tenth_is_censored() {
         let dir = std::env::temp_dir().join(format!("aris-claims-censored-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(dir.join("fig4a")).unwrap();
-        let mut rows = Vec::new();
         // SAC-PER flat from the start; PPO climbs to its very last point: censored.
-        for (algo, climbs) in [(Algo::SacPer, false), (Algo::Sac, false), (Algo::Ppo, true)] {
-            for seed in 1..=5u64 {
-                for k in 1..=10u64 {
-                    let r = if climbs { 100.0 * k as f64 } else { 1000.0 } + seed as f64;
-                    rows.push(CurveRow {
-                        figure: "fig4a".into(),
-                        series: Series::Algorithm(algo).to_string(),
-                        seed,
-                        episode: 10 * k,
-                        step: PAPER_STEPS / 10 * k,
-                        smoothed_return: r,
-                    });
-                }
-            }
-        }
-        crate::rows::write_rows(&curves_csv(&dir, FigureId::Fig4a), &rows).unwrap();
+        let algos = [Algo::SacPer, Algo::Sac, Algo::Ppo];
+        write_curves(&dir, &algos, PAPER_STEPS / 10, |i, seed, k| {
+            (if algos[i] == Algo::Ppo {
+                100.0 * k as f64
+            } else {
+                1000.0
+            }) + seed as f64
+        });
         let c = claims(&dir);
         let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
         assert!(
