@@ -592,10 +592,24 @@ mod tests {
             std::fs::create_dir_all(std::path::Path::new(COVERAGE_CSV).parent().unwrap()).unwrap();
             std::fs::write(COVERAGE_CSV, &table).unwrap();
         }
+        // The same cells, each share within 2 replications in 2000: the draws are scalar
+        // ChaCha8 and libm (exp, ln, cos), which a CPU without FMA may round differently
+        // (AVX2 and AVX-512 machines take the same glibc paths).
         let committed = std::fs::read_to_string(COVERAGE_CSV).unwrap_or_default();
-        assert_eq!(
-            committed, table,
-            "results/stats/coverage.csv is stale: rerun with ARIS_WRITE_COVERAGE=1"
-        );
+        let cells =
+            |t: &str| -> Vec<Vec<String>> { t.lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
+        let (ours, theirs) = (cells(&table), cells(&committed));
+        let stale = "results/stats/coverage.csv is stale: rerun with ARIS_WRITE_COVERAGE=1";
+        assert_eq!(ours.len(), theirs.len(), "{stale}");
+        for (a, b) in ours.iter().zip(&theirs) {
+            assert_eq!((a.len(), &a[..2], &a[4..]), (b.len(), &b[..2], &b[4..]), "{stale}");
+            for (x, y) in a[2..4].iter().zip(&b[2..4]) {
+                if let (Ok(x), Ok(y)) = (x.parse::<f64>(), y.parse::<f64>()) {
+                    assert!((x - y).abs() <= 0.0011, "{stale}: {a:?} vs {b:?}");
+                } else {
+                    assert_eq!(x, y, "{stale}");
+                }
+            }
+        }
     }
 }
