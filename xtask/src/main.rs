@@ -224,12 +224,17 @@ fn exit(result: TaskResult) -> ExitCode {
 }
 
 /// The flag long tasks poll to stop cleanly: the first Ctrl-C sets it (and prints `first`),
-/// a second one exits at once with the Ctrl-C code.
+/// a second one exits at once with the Ctrl-C code, as the first does during set-up (before a
+/// training loop polls the flag: [`aris_experiment::stopping::polled`]).
 pub(crate) fn stop_on_ctrl_c(first: &'static str) -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     on_preemption_signals(first, stop.clone());
     let s = stop.clone();
     let _ = ctrlc::set_handler(move || {
+        if !aris_experiment::stopping::polled() {
+            eprintln!("\nCtrl-C during set-up: nothing to save yet; exiting");
+            std::process::exit(i32::from(Failure::Interrupted.exit_code()));
+        }
         if s.swap(true, Ordering::SeqCst) {
             eprintln!("\nsecond Ctrl-C: exiting now (the last checkpoint stays)");
             std::process::exit(i32::from(Failure::Interrupted.exit_code()));
@@ -240,7 +245,8 @@ pub(crate) fn stop_on_ctrl_c(first: &'static str) -> Arc<AtomicBool> {
 }
 
 /// SIGTERM and SIGUSR1 set `stop` as a first Ctrl-C does (finish the episode, checkpoint),
-/// and the exit code becomes [`PREEMPTED_EXIT`]. The handler only stores the signal; a thread
+/// and the exit code becomes [`PREEMPTED_EXIT`]; during set-up, before a training loop polls
+/// `stop` ([`aris_experiment::stopping::polled`]), the process exits at once with that code. The handler only stores the signal; a thread
 /// passes it on to `stop`.
 #[cfg(unix)]
 fn on_preemption_signals(first: &'static str, stop: Arc<AtomicBool>) {
@@ -262,8 +268,14 @@ fn on_preemption_signals(first: &'static str, stop: Arc<AtomicBool>) {
             let sig = SIGNAL.swap(0, Ordering::SeqCst);
             if sig != 0 {
                 PREEMPTED.store(true, Ordering::SeqCst);
+                let name = Signal::try_from(sig).map_or("a signal", |s| s.as_str());
+                if !aris_experiment::stopping::polled() {
+                    eprintln!(
+                        "\n{name} during set-up: nothing to save yet; exit code {PREEMPTED_EXIT} (run the same command again)"
+                    );
+                    std::process::exit(i32::from(PREEMPTED_EXIT));
+                }
                 if !stop.swap(true, Ordering::SeqCst) {
-                    let name = Signal::try_from(sig).map_or("a signal", |s| s.as_str());
                     eprintln!("\n{name}: {first}; exit code {PREEMPTED_EXIT} (run the same command again to resume)");
                 }
             }
@@ -463,7 +475,7 @@ mod tests {
             step: 3,
         };
         assert_eq!(Failure::from(ExpError::Rl(nan)).exit_code(), 1);
-        let physics = aris_env::EnvError::Physics("noise".into());
+        let physics = aris_env::EnvError::from(aris_beamforming::BeamformingError::Empty { field: "covered" });
         assert_eq!(Failure::from(ExpError::Env(physics)).exit_code(), 1);
     }
 

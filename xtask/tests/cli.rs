@@ -262,6 +262,124 @@ fn bad_arguments_exit_2_with_the_field_named_and_write_nothing() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// Configurations too large for the machine are refused before anything is allocated: exit 2
+/// at once, naming the field, its value and the estimate. They run under a 4 GB address-space
+/// limit, so a command that began allocating them would die of it instead (as the first of
+/// them once grew to 17 GB, and the second aborted asking for 640 GB).
+#[test]
+#[cfg(unix)]
+fn oversized_configurations_exit_2_at_once_without_allocating() {
+    let out = temp_dir("oversized");
+    let cases: [(&[&str], &str); 2] = [
+        (
+            &["--set", "scenario.n_elements=1000000000"],
+            "`scenario.n_elements` (1000000000)",
+        ),
+        (
+            &[
+                "--set",
+                "scenario.k_users=100000",
+                "--set",
+                "scenario.m_antennas=100000",
+            ],
+            "(100000): the configuration needs about",
+        ),
+    ];
+    for (sets, named) in cases {
+        let started = std::time::Instant::now();
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_xtask"))
+            .args(["train", "--budget", "smoke", "--out"])
+            .arg(&out)
+            .args(sets)
+            .env_remove("ARIS_MEMORY_LIMIT")
+            .output()
+            .unwrap();
+        let took = started.elapsed();
+        assert_eq!(o.status.code(), Some(2), "{sets:?}: {}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(named) && err.contains("of memory, over the limit"),
+            "{sets:?}: {err}"
+        );
+        assert!(took < std::time::Duration::from_secs(1), "{sets:?} took {took:?}");
+    }
+    // A configured cap refuses what the machine would allow, and a cap that is no size is a
+    // usage error naming the variable.
+    for (cap, named) in [
+        ("1MB", "over the limit of 1.0 MB (ARIS_MEMORY_LIMIT"),
+        ("lots", "`ARIS_MEMORY_LIMIT` (lots)"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args([
+                "train",
+                "--budget",
+                "smoke",
+                "--set",
+                "scenario.n_elements=4000000",
+                "--out",
+            ])
+            .arg(&out)
+            .env("ARIS_MEMORY_LIMIT", cap)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{cap}: {}", text(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(named),
+            "{cap}: {}",
+            text(&o)
+        );
+    }
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "no run directory was made");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// SIGTERM (a scheduler's stop) during a long set-up, here the shaping potential's hover-rate
+/// map on a 40 000-element RIS, which takes minutes, exits at once with the preemption code:
+/// there is nothing to checkpoint yet.
+#[test]
+#[cfg(unix)]
+fn sigterm_during_a_long_set_up_exits_promptly() {
+    let out = temp_dir("setup-term");
+    let child = spawn_xtask(
+        &[
+            "train",
+            "--budget",
+            "smoke",
+            "--set",
+            "mdp.shaping_slots=5",
+            "--set",
+            "scenario.n_elements=40000",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Stdio::null(),
+        Stdio::piped(),
+    );
+    // The run directory is made before the environments are built.
+    wait_until("the run directory", || {
+        std::fs::read_dir(&out)
+            .is_ok_and(|mut d| d.next().is_some_and(|e| e.unwrap().path().join("metrics.csv").exists()))
+    });
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = std::time::Instant::now();
+    signal(&child, "-TERM");
+    let o = child.wait_with_output().unwrap();
+    let took = sent.elapsed();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(75), "{stderr}");
+    assert!(stderr.contains("SIGTERM during set-up"), "{stderr}");
+    assert!(
+        took < std::time::Duration::from_secs(5),
+        "exited {took:?} after SIGTERM"
+    );
+    let run = only_run_dir(&out);
+    assert_eq!(metrics_lines(&run), 1, "no episode was trained (only the header)");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
 #[test]
 #[cfg(unix)]
 fn ctrl_c_checkpoints_and_exits_130_and_usage_and_runtime_errors_have_their_codes() {

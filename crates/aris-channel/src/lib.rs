@@ -14,8 +14,8 @@
 //! Dependencies: `nalgebra` and `num-complex` (matrices of complex gains), `rand` and
 //! `rand_chacha` (the seeded fading stream), `thiserror`, `aris-dynamics` for attitudes, and
 //! `aris-normal` for normals: the workspace's own ziggurat rather than `rand_distr`, since the
-//! per-slot draw of about 1300 normals dominates a slot's cost and the ziggurat measured faster
-//! (see `docs/benchmarks.md`).
+//! per-slot draw of normals dominates a slot's cost and the ziggurat is the faster sampler
+//! (`docs/benchmarks.md` has the measurement).
 //!
 //! ```
 //! use aris_channel::{ArisPose, ChannelModel, ChannelParams, ChannelWorkspace, RisMount, channel_rng};

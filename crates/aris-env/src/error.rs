@@ -1,4 +1,28 @@
 //! Errors of `aris-env`: configuration errors (at load) and environment errors (per call).
+//! A physics crate's error is carried whole ([`PhysicsError`]), so `source()` reaches it and a
+//! caller can match on the field it names.
+
+use aris_beamforming::BeamformingError;
+use aris_channel::ChannelError;
+use aris_dynamics::DynamicsError;
+use aris_energy::EnergyError;
+
+/// An error of one of the physics crates.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PhysicsError {
+    /// Flight dynamics (`aris-dynamics`).
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// Rotor power and energy (`aris-energy`).
+    #[error(transparent)]
+    Energy(#[from] EnergyError),
+    /// The channel (`aris-channel`).
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
+    /// Zero forcing and water-filling (`aris-beamforming`).
+    #[error(transparent)]
+    Beamforming(#[from] BeamformingError),
+}
 
 /// A configuration value that breaks its rule, or a configuration file that cannot be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -14,13 +38,20 @@ pub enum ConfigError {
         rule: String,
     },
     /// A physics crate rejected the values of one section.
-    #[error("in [{section}]: {message}")]
+    #[error("in [{section}]: {source}")]
     Physics {
         /// The TOML section.
         section: &'static str,
-        /// The physics crate's message (it names the field and the value).
-        message: String,
+        /// The physics crate's error (it names the field and the value).
+        source: PhysicsError,
     },
+    /// The shaping potential's hover-rate map (`mdp.shaping_slots`) could not be built.
+    #[error("`mdp.shaping_slots`: building the hover-rate map of the shaping potential: {0}")]
+    RateMap(#[source] Box<EnvError>),
+    /// The configuration needs more memory than the limit allows (refused before anything is
+    /// allocated; [`crate::MemoryEstimate`]).
+    #[error("{0}")]
+    TooLarge(Box<MemoryRefusal>),
     /// The TOML text could not be parsed or holds an unknown field.
     #[error("config file: {0}")]
     Parse(String),
@@ -32,6 +63,28 @@ pub enum ConfigError {
         /// What went wrong.
         message: String,
     },
+}
+
+/// What [`ConfigError::TooLarge`] says: the field that sizes the largest part of a
+/// configuration's memory most, the estimate, the part and the limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "`{field}` ({value}): the configuration needs about {estimate} of memory, over the limit of {limit} \
+     ({limit_from}; set ARIS_MEMORY_LIMIT, e.g. ARIS_MEMORY_LIMIT=64GiB, to change it); its largest part is {part}"
+)]
+pub struct MemoryRefusal {
+    /// The dotted field that sizes the largest part most.
+    pub field: &'static str,
+    /// Its value.
+    pub value: String,
+    /// The whole estimate, e.g. `640.0 GB`.
+    pub estimate: String,
+    /// The largest part, its sizes and bytes.
+    pub part: String,
+    /// The limit, e.g. `22.1 GB`.
+    pub limit: String,
+    /// Where the limit comes from (`available memory`, `ARIS_MEMORY_LIMIT`).
+    pub limit_from: &'static str,
 }
 
 /// An invalid call to the environment.
@@ -58,5 +111,24 @@ pub enum EnvError {
     NeedsReset,
     /// The physics rejected a state (should not happen with a validated config).
     #[error("physics: {0}")]
-    Physics(String),
+    Physics(#[from] PhysicsError),
+    /// A list of positions of the wrong length.
+    #[error("`positions_xy` has {found} entries, expected {expected} (one per ARIS)")]
+    PositionsLength {
+        /// Its length.
+        found: usize,
+        /// The number of ARIS.
+        expected: usize,
+    },
 }
+
+macro_rules! physics_into_env_error {
+    ($($t:ty),*) => {
+        $(impl From<$t> for EnvError {
+            fn from(e: $t) -> Self {
+                EnvError::Physics(e.into())
+            }
+        })*
+    };
+}
+physics_into_env_error!(DynamicsError, EnergyError, ChannelError, BeamformingError);

@@ -38,15 +38,16 @@ mod scheme;
 mod trajectory;
 
 pub use config::{
-    ActionLayer, AttitudeAction, ChannelConfig, DirectLinkKind, EnergyObservation, EnvConfig, MdpConfig,
-    PLAUSIBLE_RANGES, PhaseDesign, PhaseSearchPreset, PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig,
-    SeedConfig, UavConfig,
+    ActionLayer, AttitudeAction, ChannelConfig, DirectLinkKind, EnergyObservation, EnvConfig, MEMORY_LIMIT_VAR,
+    MdpConfig, MemoryEstimate, MemoryLimit, MemoryPart, PLAUSIBLE_RANGES, PhaseDesign, PhaseSearchPreset,
+    PlausibleRange, RewardConfig, ScenarioConfig, SchemeConfig, SeedConfig, UavConfig, human_bytes, memory_limit,
+    parse_bytes,
 };
 pub use env::{
     ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseEvaluation, PhaseMode, PhaseSearch, RewardTerms,
     SearchOrder, Step, StepInfo,
 };
-pub use error::{ConfigError, EnvError};
+pub use error::{ConfigError, EnvError, MemoryRefusal, PhysicsError};
 pub use names::UnknownName;
 pub use scheme::{EnvRole, Scheme};
 pub use trajectory::{SlotRecord, Trajectory};

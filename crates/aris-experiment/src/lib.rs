@@ -18,12 +18,14 @@ mod config;
 mod error;
 mod eval;
 pub mod figures;
+mod memory;
 pub mod plot;
 mod policy_eval;
 pub mod report;
 mod rows;
 mod run;
 pub mod stats;
+pub mod stopping;
 mod tables;
 pub mod tune;
 

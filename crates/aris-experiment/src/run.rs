@@ -339,9 +339,8 @@ pub fn train_to_end(start: Start) -> Result<Outcome, ExpError> {
 pub const MAX_MEMBERS: usize = 64;
 
 /// Networks wider than this train one run per population: their update is bound by its
-/// arithmetic, and stacking members made each slower (docs/benchmarks.md: at 256×256 and batch
-/// 256, 7.84 ms per seed in a population of 5 against 6.56 ms alone), while at the quick
-/// budget's 64×64 a population of 5 takes 0.60× the time per seed.
+/// arithmetic, and stacking members made each slower, while at the quick budget's 64×64 a
+/// population saves time per seed (docs/benchmarks.md has both measurements).
 pub const POPULATION_MAX_WIDTH: usize = 128;
 
 /// The most members a population of runs of `config` has: [`MAX_MEMBERS`], or 1 for networks
@@ -381,6 +380,18 @@ pub fn train_many(
     }
     for start in &starts {
         check_start(start)?;
+    }
+    // A population holds every member's environments, buffers and networks at once.
+    let largest = starts
+        .iter()
+        .filter_map(|s| match s {
+            Start::Fresh { config, .. } | Start::At { config, .. } => Some(config.memory_estimate()),
+            Start::Resume { .. } => None,
+        })
+        .max_by(|a, b| a.bytes().total_cmp(&b.bytes()));
+    if let Some(e) = largest {
+        e.times(starts.len().min(MAX_MEMBERS), "runs trained together")
+            .check()?;
     }
     let mut dirs = std::collections::BTreeSet::new();
     let mut opened = Vec::with_capacity(starts.len());
@@ -558,6 +569,8 @@ fn train_group(
     // Whole episodes only: the loop seeds episodes by their index, so a checkpoint at an
     // episode end resumes exactly.
     let target = config.run.steps.div_ceil(slots) * slots;
+    // Set up: from here a stop request waits for the checkpoint and the summary.
+    let _polling = crate::stopping::Polling::start();
     let mut metrics = Vec::with_capacity(s);
     for r in &runs {
         let path = r.run_dir.join(METRICS);
@@ -746,7 +759,10 @@ fn note_kernel_path(run: &Opened) -> Result<String, ExpError> {
 /// Checks a start's configuration (or, to resume, its run directory's) without writing.
 fn check_start(start: &Start) -> Result<(), ExpError> {
     match start {
-        Start::Fresh { config, .. } | Start::At { config, .. } => config.validate(),
+        Start::Fresh { config, .. } | Start::At { config, .. } => {
+            config.validate()?;
+            Ok(config.memory_estimate().check()?)
+        }
         Start::Resume { run_dir, steps } => {
             let (version, _) = read_run_file(run_dir)?;
             check_model_version(run_dir, version)?;
@@ -925,30 +941,16 @@ fn open(start: Start) -> Result<Opened, ExpError> {
 
 /// `YYYYMMDDTHHMMSSZ` for now.
 fn utc_timestamp() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let (days, rem) = (secs / 86_400, secs % 86_400);
-    let (y, m, d) = civil_from_days(days as i64);
+    let t = time::OffsetDateTime::now_utc();
     format!(
-        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
+        "{:04}{:02}{:02}T{:02}{:02}{:02}Z",
+        t.year(),
+        u8::from(t.month()),
+        t.day(),
+        t.hour(),
+        t.minute(),
+        t.second()
     )
-}
-
-/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    (yoe + era * 400 + (m <= 2) as i64, m, d)
 }
 
 #[cfg(test)]
@@ -974,11 +976,17 @@ mod tests {
     }
 
     #[test]
-    fn dates_from_day_counts() {
-        assert_eq!(civil_from_days(0), (1970, 1, 1));
-        assert_eq!(civil_from_days(19_722), (2023, 12, 31));
-        assert_eq!(civil_from_days(20_801), (2026, 12, 14));
-        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+    fn run_timestamps_are_compact_iso_utc() {
+        let t = utc_timestamp();
+        assert_eq!(t.len(), 16, "{t}");
+        assert!(
+            t.starts_with("20") && t.as_bytes()[8] == b'T' && t.ends_with('Z'),
+            "{t}"
+        );
+        assert!(
+            t[..8].bytes().chain(t[9..15].bytes()).all(|b| b.is_ascii_digit()),
+            "{t}"
+        );
     }
 
     #[test]

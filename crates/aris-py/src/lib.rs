@@ -234,6 +234,12 @@ impl VectorEnv {
         }
         let config = resolve(config_path, &overrides, allow_unphysical)?;
         let role = self::role(role)?;
+        config.validate().map_err(value_error)?;
+        config
+            .memory_estimate()
+            .times(n, "environments of the vector")
+            .check()
+            .map_err(value_error)?;
         let envs = (0..n)
             .map(|_| ArisEnv::with_role(config.clone(), role).map_err(value_error))
             .collect::<PyResult<Vec<_>>>()?;

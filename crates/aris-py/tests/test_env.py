@@ -100,6 +100,12 @@ def test_bad_config_and_bad_actions_raise_named_errors():
     assert aris.ArisEnv({"uav.mass_kg": 1000, "allow_unphysical": True}).action_space.shape == (7,)
     with pytest.raises(ValueError, match="no-such-file.toml"):
         aris.ArisEnv("no-such-file.toml")
+    # Sizes the machine cannot hold are refused before anything is allocated, instead of
+    # killing the interpreter.
+    with pytest.raises(ValueError, match=r"`scenario.n_elements` \(1000000000\): the configuration needs about"):
+        aris.ArisEnv({"scenario.n_elements": 10**9})
+    with pytest.raises(ValueError, match=r"over the limit"):
+        aris.VectorArisEnv(4096, {"scenario.n_elements": 4 * 10**6})
     env = aris.ArisEnv()
     env.reset(seed=1)
     bad = np.zeros(7, dtype=np.float32)

@@ -5,9 +5,12 @@
 //! Format 1 files (before the checksum) still load, with a warning. Every length read from a
 //! file is checked against the bytes left in it before anything is allocated.
 //!
-//! Module parameters are stored with their burn `ParamId`s, so that optimizer states (keyed by
-//! those ids) line up again after a load; optimizer states use burn's own `OptimizerRecord`
-//! byte format; everything else (replay, counters, generator states) is written field by field.
+//! Module parameters are stored with their burn `ParamId`s, so that they line up with their
+//! modules again after a load. SAC's and DDPG's optimizer states are the crate's own Adam's
+//! moments (`adam.rs` writes them; checkpoints from before it, in burn's `OptimizerRecord`
+//! format, still load through `legacy.rs`); PPO's optimizer is still burn's and keeps that
+//! format ([`write_optimizer`]). Everything else (replay, counters, generator states) is
+//! written field by field.
 
 use crate::error::RlError;
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};

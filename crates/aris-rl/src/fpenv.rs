@@ -3,8 +3,8 @@
 //!
 //! Training produces subnormal numbers (below 1.2e-38 in f32): Adam's moment estimates of
 //! weights whose gradient stays zero (behind a ReLU that never fires) decay geometrically into
-//! that range, and every operation on them then takes a slow microcode path. Measured here
-//! (docs/rl.md), one SAC-PER update took 9.2–9.4 ms with subnormals and 7.5 ms without. The
+//! that range, and every operation on them then takes a slow microcode path (docs/rl.md has
+//! the measured cost of an update with and without them). The
 //! numbers that flushing changes are below 1.2e-38, far below anything that moves a network's
 //! output; a run is still reproducible from its seed, but flushed and unflushed runs differ
 //! in their last bits.

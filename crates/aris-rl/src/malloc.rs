@@ -2,12 +2,10 @@
 //!
 //! Every burn operation allocates its output, and a population's tensors are large enough
 //! (a `[32, 64, 64]` f32 tensor is 512 KB) that glibc serves them with `mmap` and returns them
-//! with `munmap`: each operation then faults its output's pages in afresh (6 million page
-//! faults in 16 s of S = 16 training, measured here). Raising the mmap and trim thresholds keeps
-//! those blocks in the heap for reuse. Measured with `examples/profile_population.rs`
-//! (docs/benchmarks.md): one update of a 16-member quick-budget population 7.7–8.4 ms → 4.9–5.1
-//! ms, of a paper-budget single run 8.0–9.6 ms → 6.6 ms. Results are unchanged (only where
-//! memory comes from changes).
+//! with `munmap`: each operation then faults its output's pages in afresh. Raising the mmap and
+//! trim thresholds keeps those blocks in the heap for reuse; docs/benchmarks.md has the page
+//! faults and update times it saves (`examples/profile_population.rs`). Results are unchanged
+//! (only where memory comes from changes).
 
 /// Sets glibc's `M_MMAP_THRESHOLD` (256 MiB), `M_TRIM_THRESHOLD` (1 GiB) and `M_TOP_PAD`
 /// (64 MiB) for the whole process, as `MALLOC_MMAP_THRESHOLD_` and friends would. Call it once

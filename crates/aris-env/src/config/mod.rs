@@ -2,10 +2,12 @@
 //! penalties, the scheme and the seeds. `Default` is the paper (Table II, Section V-A); a TOML
 //! file (feature `serde`) overrides any subset. [`EnvConfig::validate`] checks everything once.
 //!
-//! One file per part: `schema.rs` (the sections and their defaults), `validate.rs`,
+//! One file per part: `schema.rs` (the sections and their defaults), `validate.rs`, `memory.rs`
+//! (what a configuration allocates, refused over the machine's memory),
 //! `plausible.rs` (the physical ranges), `physics.rs` (the conversion to the physics crates'
 //! types) and `toml_io.rs` (TOML files, feature `serde`).
 
+mod memory;
 mod physics;
 mod plausible;
 mod schema;
@@ -13,5 +15,6 @@ mod schema;
 mod toml_io;
 mod validate;
 
+pub use memory::{MEMORY_LIMIT_VAR, MemoryEstimate, MemoryLimit, MemoryPart, human_bytes, memory_limit, parse_bytes};
 pub use plausible::{PLAUSIBLE_RANGES, PlausibleRange};
 pub use schema::*;

@@ -97,12 +97,11 @@ impl EnvConfig {
 
     /// The validated slot dynamics.
     pub(crate) fn dynamics(&self) -> Result<SlotDynamics, ConfigError> {
-        SlotDynamics::new(self.airframe(), self.limits(), self.region(), self.slot_s())
-            .map_err(|e| physics_error("uav")(e.to_string()))
+        SlotDynamics::new(self.airframe(), self.limits(), self.region(), self.slot_s()).map_err(physics_error("uav"))
     }
 
     /// The validated power model.
     pub(crate) fn power_model(&self) -> Result<PowerModel, ConfigError> {
-        PowerModel::new(&self.airframe(), self.motor()).map_err(|e| physics_error("uav")(e.to_string()))
+        PowerModel::new(&self.airframe(), self.motor()).map_err(physics_error("uav"))
     }
 }

@@ -37,8 +37,11 @@ pub(super) fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigErro
     }
 }
 
-pub(super) fn physics_error(section: &'static str) -> impl Fn(String) -> ConfigError {
-    move |message| ConfigError::Physics { section, message }
+pub(super) fn physics_error<E: Into<crate::error::PhysicsError>>(section: &'static str) -> impl Fn(E) -> ConfigError {
+    move |e| ConfigError::Physics {
+        section,
+        source: e.into(),
+    }
 }
 
 impl EnvConfig {
@@ -83,9 +86,7 @@ impl EnvConfig {
             finite("scenario.bs_position_m", v)?;
         }
         let region = self.region();
-        region
-            .validate()
-            .map_err(|e| physics_error("scenario")(e.to_string()))?;
+        region.validate().map_err(physics_error("scenario"))?;
         if s.start_positions_m.len() < self.scheme.n_aris {
             return Err(invalid(
                 "scenario.start_positions_m",
@@ -113,15 +114,9 @@ impl EnvConfig {
         }
 
         let u = &self.uav;
-        self.airframe()
-            .validate()
-            .map_err(|e| physics_error("uav")(e.to_string()))?;
-        self.limits()
-            .validate()
-            .map_err(|e| physics_error("uav")(e.to_string()))?;
-        self.motor()
-            .validate()
-            .map_err(|e| physics_error("uav")(e.to_string()))?;
+        self.airframe().validate().map_err(physics_error("uav"))?;
+        self.limits().validate().map_err(physics_error("uav"))?;
+        self.motor().validate().map_err(physics_error("uav"))?;
         positive("uav.max_speed_mps", u.max_speed_mps)?;
         positive("uav.max_accel_mps2", u.max_accel_mps2)?;
         positive("uav.energy_budget_j", u.energy_budget_j)?;
@@ -129,9 +124,7 @@ impl EnvConfig {
         let c = &self.channel;
         non_negative("channel.bs_power_w", c.bs_power_w)?;
         finite("channel.noise_dbm", c.noise_dbm)?;
-        self.channel_params()
-            .validate()
-            .map_err(|e| physics_error("channel")(e.to_string()))?;
+        self.channel_params().validate().map_err(physics_error("channel"))?;
 
         let r = &self.reward;
         for (field, v) in [

@@ -78,11 +78,7 @@ impl ArisEnv {
         let (lim, u, dt) = (self.config.limits(), &self.config.uav, self.dynamics.slot_s());
         let now = self.states[i].attitude;
         let next = lim.apply(&now, &delta);
-        let power = |a: &EulerAngles| {
-            self.power
-                .flight_power_w(a)
-                .map_err(|e| EnvError::Physics(e.to_string()))
-        };
+        let power = |a: &EulerAngles| self.power.flight_power_w(a).map_err(EnvError::from);
         let p = power(&next)?;
         let tilt_steps = (next.roll.abs() / lim.max_delta_roll_rad.max(1e-9))
             .max(next.pitch.abs() / lim.max_delta_pitch_rad.max(1e-9))

@@ -106,11 +106,12 @@ impl ArisEnv {
     /// Builds the environment for training or for evaluation (only `ignore-tilt` differs).
     pub fn with_role(config: EnvConfig, role: EnvRole) -> Result<Self, ConfigError> {
         config.validate()?;
+        config.memory_estimate().check()?;
         let dynamics = config.dynamics()?;
         let power = config.power_model()?;
         let channel = ChannelModel::new(config.channel_params()).map_err(|e| ConfigError::Physics {
             section: "channel",
-            message: e.to_string(),
+            source: e.into(),
         })?;
         let users = user_positions(&config);
         let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
@@ -119,17 +120,12 @@ impl ArisEnv {
         let ws_level = (scheme == Scheme::IgnoreTilt && role == EnvRole::Evaluate)
             .then(|| ChannelWorkspace::new(&channel, k, n_aris));
         let hybrid = design == PhaseDesign::Optimized;
-        let phases_in_action = design.in_action();
-        let per_aris_action = if scheme.controls_attitude() {
-            ATTITUDE_ACTIONS
-        } else {
-            0
-        } + if phases_in_action { n_sub } else { 0 };
+        let per_aris_action = config.action_dim_per_aris();
         let hover_power_w = power
             .flight_power_w(&EulerAngles::LEVEL)
             .map_err(|e| ConfigError::Physics {
                 section: "uav",
-                message: e.to_string(),
+                source: e.into(),
             })?;
         let blank = ArisInfo {
             position_m: Vec3::zeros(),
@@ -204,10 +200,7 @@ impl ArisEnv {
             config,
         };
         if env.config.mdp.shaping_slots > 0.0 {
-            env.rate_map = Some(RateMap::build(&mut env).map_err(|e| ConfigError::Physics {
-                section: "mdp",
-                message: e.to_string(),
-            })?);
+            env.rate_map = Some(RateMap::build(&mut env).map_err(|e| ConfigError::RateMap(Box::new(e)))?);
         }
         env.place_at_start();
         Ok(env)

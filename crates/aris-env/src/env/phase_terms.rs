@@ -51,8 +51,7 @@ pub(super) struct SlotTerms {
 impl SlotTerms {
     /// Takes the realized slot's terms from `ws` (allocating only when the sizes grow).
     pub(super) fn load(&mut self, ws: &ChannelWorkspace, model: &ChannelModel) -> Result<(), EnvError> {
-        ws.subsurface_terms(model, &mut self.u)
-            .map_err(|e| EnvError::Physics(e.to_string()))?;
+        ws.subsurface_terms(model, &mut self.u).map_err(EnvError::from)?;
         let d = ws.direct();
         let (k, m) = d.shape();
         (self.k, self.m) = (k, m);
@@ -96,7 +95,7 @@ impl SlotTerms {
         self.set_phases(phases);
         gram(&self.v, &self.v, self.k, self.m, &mut self.trial, true);
         zf.gram_sum_rate(&self.trial, &self.covered, noise, power)
-            .map_err(|e| EnvError::Physics(e.to_string()))
+            .map_err(EnvError::from)
     }
 
     /// Sets V at `phases` from scratch, dropping the rounding that the updates of
@@ -152,7 +151,7 @@ impl SlotTerms {
         self.candidate_gram(phases[0], false);
         self.candidate_gram(phases[1], true);
         zf.gram_sum_rates2([&self.trial, &self.trial2], &self.covered, noise, power)
-            .map_err(|e| EnvError::Physics(e.to_string()))
+            .map_err(EnvError::from)
     }
 
     /// The sum-rate with the open coordinate at `phase` and the others as they were opened.
@@ -165,7 +164,7 @@ impl SlotTerms {
     ) -> Result<f64, EnvError> {
         self.candidate_gram(phase, false);
         zf.gram_sum_rate(&self.trial, &self.covered, noise, power)
-            .map_err(|e| EnvError::Physics(e.to_string()))
+            .map_err(EnvError::from)
     }
 
     /// The open coordinate's Gram matrix at `phase`, G0 + cos φ (C + Cᴴ) + sin φ · i(C − Cᴴ),

@@ -193,7 +193,7 @@ impl ArisEnv {
         let same_draw = (optimized && self.ws_level.is_some()).then(|| self.fading.clone());
         self.ws
             .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
-            .map_err(|e| EnvError::Physics(e.to_string()))?;
+            .map_err(EnvError::from)?;
         Ok(match self.phase_mode {
             PhaseMode::FromAction => self.rate_of_phases()?,
             PhaseMode::Optimized(search) => {
@@ -204,7 +204,7 @@ impl ArisEnv {
                     (Some(level), Some(mut draw)) => {
                         level
                             .realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)
-                            .map_err(|e| EnvError::Physics(e.to_string()))?;
+                            .map_err(EnvError::from)?;
                         level
                     }
                     _ => &mut self.ws,
@@ -250,11 +250,10 @@ impl ArisEnv {
         seed: u64,
     ) -> Result<f64, EnvError> {
         if positions_xy.len() != self.n_aris {
-            return Err(EnvError::Physics(format!(
-                "`positions_xy` has {} entries, expected {}",
-                positions_xy.len(),
-                self.n_aris
-            )));
+            return Err(EnvError::PositionsLength {
+                found: positions_xy.len(),
+                expected: self.n_aris,
+            });
         }
         let h = self.config.scenario.height_m;
         let mut poses = self.poses.clone();
@@ -271,7 +270,7 @@ impl ArisEnv {
         for _ in 0..draws.max(1) {
             self.ws
                 .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)
-                .map_err(|e| EnvError::Physics(e.to_string()))?;
+                .map_err(EnvError::from)?;
             phases.fill(0.0);
             let mut slot = SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max);
             total += search_phases(&mut slot, &mut phases, &mut scratch, search)?;
@@ -311,14 +310,11 @@ impl<'a> SlotSolver<'a> {
     /// Sum-rate of the realized channel with the given phases (zero forcing and
     /// water-filling); leaves the workspaces holding that solution.
     pub(super) fn rate(&mut self, phases: &[f64]) -> Result<f64, EnvError> {
-        let ch = self
-            .ws
-            .cascade(self.model, phases)
-            .map_err(|e| EnvError::Physics(e.to_string()))?;
+        let ch = self.ws.cascade(self.model, phases).map_err(EnvError::from)?;
         Ok(self
             .zf
             .solve(&ch.v, &ch.covered, self.noise_w, self.p_max)
-            .map_err(|e| EnvError::Physics(e.to_string()))?
+            .map_err(EnvError::from)?
             .sum_rate)
     }
 }

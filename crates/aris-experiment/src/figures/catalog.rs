@@ -41,9 +41,8 @@ pub enum Arm {
     /// A scheme of the environment under a phase design.
     Scheme(Scheme, PhaseDesign),
     /// The proposed scheme with two ARIS under a phase design, with the separation penalty
-    /// P_4 = 100 (`reward.penalty_separation`; 20 by default): at 20 the pair flies closer than
-    /// d_min in 2-3 slots per episode once P_1 = 100 keeps ARIS 1 off the east wall, at 100 all
-    /// three quick-budget seeds are feasible (docs/rl.md).
+    /// P_4 = 100 (`reward.penalty_separation`; 20 by default), which keeps the pair apart where
+    /// 20 did not (docs/rl.md has the runs).
     TwoAris(PhaseDesign),
     /// The proposed scheme under a phase design, starting at the fixed RIS's hover point
     /// (`scheme.fixed_position_m`, (60, 60)) instead of (20, 20): flying against hovering from
