@@ -129,7 +129,7 @@ impl TrainArgs {
                 ));
             }
             for run_dir in &self.resume {
-                if !run_dir.join("config.toml").is_file() {
+                if !aris_experiment::RunDir::new(run_dir).config_file().is_file() {
                     return Err(Failure::usage(format_args!(
                         "`--resume` ({}): not a run directory (no config.toml)",
                         run_dir.display()

@@ -4,7 +4,8 @@
 use crate::config::EVAL_SEED_BASE;
 use crate::error::ExpError;
 use crate::policy_eval::{evaluate_on_seeds, seeds_from};
-use crate::run::{BEST_CHECKPOINT, CHECKPOINT, CONFIG, POLICY, SUMMARY, UNRECORDED, read_run_config, read_summary};
+use crate::run::{UNRECORDED, read_run_config};
+use crate::run_dir::RunDir;
 use aris_env::references::{CemOptions, EvaluationRow, reference_table};
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::AnyAgent;
@@ -106,8 +107,8 @@ pub fn evaluate_run(
         aris_rl::set_flush_denormal(true);
     }
     let (algo, backend) = (config.run.algo, config.backend()?);
-    let policy_file = run_dir.join(POLICY);
-    let (mut agent, which) = if policy_file.exists() && !run_dir.join(CHECKPOINT).exists() {
+    let policy_file = RunDir::new(run_dir).policy_file();
+    let (mut agent, which) = if policy_file.exists() && !RunDir::new(run_dir).checkpoint_file().exists() {
         (AnyAgent::load_policy(algo, &policy_file, backend)?, "policy file, at")
     } else {
         let (checkpoint, which) = chosen_checkpoint(run_dir, last);
@@ -136,7 +137,9 @@ pub fn evaluate_run(
         seed_base,
         policy,
         references,
-        trained_on: read_summary(&run_dir.join(SUMMARY)).map_or_else(|_| UNRECORDED.to_string(), |s| s.kernel_path),
+        trained_on: RunDir::new(run_dir)
+            .read_summary()
+            .map_or_else(|_| UNRECORDED.to_string(), |s| s.kernel_path),
         evaluated_on: backend.kernel_path().to_string(),
     })
 }
@@ -153,16 +156,17 @@ pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathB
     let (checkpoint, _) = chosen_checkpoint(run_dir, last);
     let agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
     std::fs::create_dir_all(out_dir).map_err(|e| ExpError::io(out_dir, e))?;
-    let text = std::fs::read(run_dir.join(CONFIG)).map_err(|e| ExpError::io(&run_dir.join(CONFIG), e))?;
-    crate::write_atomic(&out_dir.join(CONFIG), &text)?;
+    let text = std::fs::read(RunDir::new(run_dir).config_file())
+        .map_err(|e| ExpError::io(&RunDir::new(run_dir).config_file(), e))?;
+    crate::write_atomic(&RunDir::new(out_dir).config_file(), &text)?;
     // The run's summary travels with its policy: what it trained on (its kernel path among
     // it) and what it gave.
-    let summary = run_dir.join(SUMMARY);
+    let summary = RunDir::new(run_dir).summary_file();
     if summary.exists() {
         let text = std::fs::read(&summary).map_err(|e| ExpError::io(&summary, e))?;
-        crate::write_atomic(&out_dir.join(SUMMARY), &text)?;
+        crate::write_atomic(&RunDir::new(out_dir).summary_file(), &text)?;
     }
-    let path = out_dir.join(POLICY);
+    let path = RunDir::new(out_dir).policy_file();
     agent.save_policy(0, &path)?;
     Ok(path)
 }
@@ -170,10 +174,10 @@ pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathB
 /// The checkpoint that stands for a run's policy, and how the table names it: `best.ckpt`
 /// (chosen by the periodic evaluations) unless `last` or there is none, else the last one.
 fn chosen_checkpoint(run_dir: &Path, last: bool) -> (PathBuf, &'static str) {
-    let best = run_dir.join(BEST_CHECKPOINT);
+    let best = RunDir::new(run_dir).best_checkpoint_file();
     if !last && best.exists() {
         (best, "best of the periodic evaluations, at")
     } else {
-        (run_dir.join(CHECKPOINT), "last,")
+        (RunDir::new(run_dir).checkpoint_file(), "last,")
     }
 }

@@ -24,6 +24,7 @@ mod policy_eval;
 pub mod report;
 mod rows;
 mod run;
+mod run_dir;
 pub mod stats;
 pub mod stopping;
 mod tables;
@@ -46,4 +47,5 @@ pub use run::{
     BestSummary, MAX_MEMBERS, Outcome, POPULATION_MAX_WIDTH, Progress, Start, Summary, max_members, read_evals,
     read_metrics, read_run_config, read_summary, train, train_many, train_to_end,
 };
+pub use run_dir::RunDir;
 pub use tables::write_atomic;

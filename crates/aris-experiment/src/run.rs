@@ -1,11 +1,15 @@
-//! A training run in its directory: fresh or resumed, metrics flushed every episode, periodic
-//! atomic checkpoints, a clean stop on request, and the files a researcher looks at afterwards.
+//! A training run in its directory (`run_dir.rs` owns the directory's files): fresh or resumed,
+//! metrics flushed every episode, periodic atomic checkpoints, a clean stop on request, and the
+//! files a researcher looks at afterwards.
 
 use crate::config::{Algo, EVAL_SEED_BASE, RunConfig, SELECTION_SEED_BASE};
 use crate::error::ExpError;
 use crate::plot;
 use crate::policy_eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
-use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, csv_line, read_rows, write_rows};
+use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, csv_line, write_rows};
+use crate::run_dir::{RunDir, check_model_version};
+pub(crate) use crate::run_dir::{config_file_text, read_run_file};
+pub use crate::run_dir::{read_evals, read_metrics, read_run_config, read_summary};
 use crate::tables::write_atomic;
 use aris_env::{ArisEnv, EnvRole};
 use aris_rl::AnyAgent;
@@ -17,94 +21,6 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
-/// File names inside a run directory.
-pub(crate) const CONFIG: &str = "config.toml";
-
-/// The first line of a run's `config.toml` (a TOML comment): the model version it was trained
-/// with, followed by the number.
-const VERSION_LINE: &str = "# aris model version ";
-
-/// A run's `config.toml`: the model version line ([`aris_env::MODEL_VERSION`]), then the
-/// resolved configuration. Hashed in keyed form, it is the run's cache key.
-pub(crate) fn config_file_text(config: &RunConfig) -> String {
-    format!("{VERSION_LINE}{}\n{}", aris_env::MODEL_VERSION, config.to_toml_string())
-}
-
-/// Sets one setting to the value of a run file's time.
-type SetLegacy = fn(&mut RunConfig);
-
-/// Settings added after runs were written, whose default is not what trained those runs: a run
-/// file without the key reads as the value of its time.
-const LEGACY_SETTINGS: &[(&str, SetLegacy)] = &[
-    // Issue 21's search trained every hybrid run before `mdp.phase_search` existed.
-    ("env.mdp.phase_search", |c| {
-        c.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21
-    }),
-    // burn's autodiff trained every SAC and DDPG run before the fused update existed.
-    ("sac.update", |c| c.sac.update = aris_rl::UpdatePath::legacy()),
-    ("ddpg.update", |c| c.ddpg.update = aris_rl::UpdatePath::legacy()),
-];
-
-/// A run directory's `config.toml`, read once: the model version that trained it (the first
-/// line; runs written before the line existed are version 1) and the configuration, resolved
-/// over the defaults so that settings added since the run keep their defaults, except the
-/// [`LEGACY_SETTINGS`], which a file without them reads as the values of its time
-/// (`mdp.phase_search = "issue-21"`, `sac.update` and `ddpg.update` = `"autodiff"`).
-pub(crate) fn read_run_file(run_dir: &Path) -> Result<(u32, RunConfig), ExpError> {
-    let path = run_dir.join(CONFIG);
-    let text = std::fs::read_to_string(&path).map_err(|e| ExpError::io(&path, e))?;
-    let version = match text.lines().next().and_then(|l| l.strip_prefix(VERSION_LINE)) {
-        None => 1,
-        Some(v) => v
-            .trim()
-            .parse()
-            .map_err(|_| ExpError::io(&path, format!("unreadable model version `{v}`")))?,
-    };
-    let mut config = RunConfig::resolve(&RunConfig::default(), Some(&text), &[])?;
-    let table: Option<toml::Table> = text.parse().ok();
-    for (key, legacy) in LEGACY_SETTINGS {
-        if table
-            .as_ref()
-            .and_then(|t| aris_env::overrides::get_path(t, key))
-            .is_none()
-        {
-            legacy(&mut config);
-        }
-    }
-    Ok((version, config))
-}
-
-/// Ok when a run directory's model version is this build's: a run of another version (the
-/// physics or the MDP changed since) is not continued.
-fn check_model_version(run_dir: &Path, version: u32) -> Result<(), ExpError> {
-    if version == aris_env::MODEL_VERSION {
-        return Ok(());
-    }
-    Err(ExpError::io(
-        run_dir,
-        format!(
-            "was trained by model version {version}, and this build computes version {} \
-             (the physics or the MDP changed): it cannot be continued; start a new run",
-            aris_env::MODEL_VERSION
-        ),
-    ))
-}
-
-/// The configuration a run (or policy) directory's `config.toml` holds, resolved over the
-/// defaults; a file older than `mdp.phase_search` reads it as `issue-21`, the search that
-/// trained it, and one older than `sac.update` or `ddpg.update` reads it as `autodiff`.
-pub fn read_run_config(run_dir: &Path) -> Result<RunConfig, ExpError> {
-    read_run_file(run_dir).map(|(_, config)| config)
-}
-pub(crate) const METRICS: &str = "metrics.csv";
-pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
-pub(crate) const SUMMARY: &str = "summary.json";
-pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
-pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
-/// A policy directory's policy file (the actor alone, [`crate::export_policy`]).
-pub(crate) const POLICY: &str = "policy.ckpt";
-pub(crate) const EVALS: &str = "evals.csv";
 
 /// Whether the periodic evaluation `point` beats every earlier one of its run (`earlier`), so
 /// that its checkpoint becomes `best.ckpt`: by mean return, or with
@@ -118,19 +34,6 @@ pub(crate) fn is_new_best(point: &EvalPoint, earlier: &[EvalPoint], config: &Run
     };
     let mine = rank(point);
     earlier.iter().all(|b| mine > rank(b))
-}
-
-/// Reads `evals.csv` (empty when the file does not exist).
-pub fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, ExpError> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    read_rows(path)
-}
-
-/// Reads `metrics.csv`.
-pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>, ExpError> {
-    read_rows(path)
 }
 
 /// How a run starts.
@@ -301,12 +204,6 @@ pub struct BestSummary {
     pub mean_violations: f64,
 }
 
-/// Reads `summary.json`.
-pub fn read_summary(path: &Path) -> Result<Summary, ExpError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ExpError::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| ExpError::io(path, e))
-}
-
 /// What [`train`] leaves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
@@ -401,9 +298,9 @@ pub fn train_many(
         match &start {
             Start::At { run_dir, .. } => {
                 std::fs::create_dir_all(run_dir).map_err(|e| ExpError::io(run_dir, e))?;
-                _locks.push(lock_run_dir(run_dir)?);
+                _locks.push(RunDir::new(run_dir).lock()?);
             }
-            Start::Resume { run_dir, .. } if run_dir.is_dir() => _locks.push(lock_run_dir(run_dir)?),
+            Start::Resume { run_dir, .. } if run_dir.is_dir() => _locks.push(RunDir::new(run_dir).lock()?),
             _ => {}
         }
         let o = open(start)?;
@@ -453,7 +350,9 @@ pub fn train_many(
             o.unwrap_or_else(|| {
                 let left = left.expect("a run not trained is still here");
                 Outcome {
-                    summary: read_summary(&left.run_dir.join(SUMMARY)).unwrap_or_else(|_| Summary::empty(&left.config)),
+                    summary: RunDir::new(&left.run_dir)
+                        .read_summary()
+                        .unwrap_or_else(|_| Summary::empty(&left.config)),
                     run_dir: left.run_dir,
                     interrupted: true,
                 }
@@ -464,48 +363,6 @@ pub fn train_many(
 
 /// One run opened for training: its configuration and directory, its metrics so far, and its
 /// agent when it resumes from a checkpoint (a fresh run's agent is built with its group).
-/// The lock file of a run directory.
-pub(crate) const LOCK: &str = ".lock";
-
-/// An exclusive lock on a run directory (std's `File::lock`, `flock` on Unix, on its
-/// `.lock`), held while a process trains the run: a second process on the same directory waits,
-/// saying so, and then finds the run as the first left it (finished, or checkpointed); the
-/// kernel releases the lock of a killed process, so the next process takes it over.
-#[derive(Debug)]
-struct RunLock(#[allow(dead_code)] std::fs::File);
-
-fn lock_run_dir(dir: &Path) -> Result<RunLock, ExpError> {
-    let path = dir.join(LOCK);
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|e| ExpError::io(&path, e))?;
-    match file.try_lock() {
-        Ok(()) => Ok(RunLock(file)),
-        Err(std::fs::TryLockError::WouldBlock) => {
-            eprintln!(
-                "{}: another process is training this run; waiting until it stops",
-                dir.display()
-            );
-            file.lock()
-                .map_err(|e| ExpError::io(&path, format!("cannot lock: {e}")))?;
-            Ok(RunLock(file))
-        }
-        Err(std::fs::TryLockError::Error(e)) => Err(ExpError::io(&path, format!("cannot lock: {e}"))),
-    }
-}
-
-/// Whether another process holds `dir`'s run lock, i.e. is training the run now (a directory
-/// without a lock file was never trained by this version, so nobody is).
-pub(crate) fn in_training(dir: &Path) -> bool {
-    std::fs::OpenOptions::new()
-        .write(true)
-        .open(dir.join(LOCK))
-        .is_ok_and(|f| matches!(f.try_lock(), Err(std::fs::TryLockError::WouldBlock)))
-}
-
 struct Opened {
     config: RunConfig,
     run_dir: PathBuf,
@@ -516,8 +373,8 @@ struct Opened {
 impl Opened {
     /// A new run in the (created, empty) `run_dir`: its `config.toml` and an empty metrics file.
     fn fresh(config: RunConfig, run_dir: PathBuf) -> Result<Self, ExpError> {
-        write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
-        write_rows::<MetricsRow>(&run_dir.join(METRICS), &[])?;
+        RunDir::new(&run_dir).write_config(&config)?;
+        write_rows::<MetricsRow>(&RunDir::new(&run_dir).metrics_file(), &[])?;
         Ok(Opened {
             config,
             run_dir,
@@ -546,7 +403,7 @@ fn train_group(
         }
     } else if runs[0].agent.is_some() {
         runs.iter_mut().for_each(|r| r.agent = None);
-        let paths: Vec<PathBuf> = runs.iter().map(|r| r.run_dir.join(CHECKPOINT)).collect();
+        let paths: Vec<PathBuf> = runs.iter().map(|r| RunDir::new(&r.run_dir).checkpoint_file()).collect();
         let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
         AnyAgent::load_members(config.run.algo, &refs, config.backend()?)?
     } else {
@@ -573,7 +430,7 @@ fn train_group(
     let _polling = crate::stopping::Polling::start();
     let mut metrics = Vec::with_capacity(s);
     for r in &runs {
-        let path = r.run_dir.join(METRICS);
+        let path = RunDir::new(&r.run_dir).metrics_file();
         let file = std::fs::OpenOptions::new()
             .append(true)
             .open(&path)
@@ -603,7 +460,7 @@ fn train_group(
     let mut write_error = None;
     let every = config.run.checkpoint_every_episodes;
     let eval_every = config.run.eval_every_steps;
-    let evals_paths: Vec<PathBuf> = runs.iter().map(|r| r.run_dir.join(EVALS)).collect();
+    let evals_paths: Vec<PathBuf> = runs.iter().map(|r| RunDir::new(&r.run_dir).evals_file()).collect();
     let mut evals: Vec<Vec<EvalPoint>> = evals_paths.iter().map(|p| read_evals(p)).collect::<Result<_, _>>()?;
     // The first multiple of `eval_every` after `step` (never, when it is 0).
     let next_after = |step: u64| step.checked_div(eval_every).map_or(u64::MAX, |q| (q + 1) * eval_every);
@@ -696,7 +553,7 @@ fn train_group(
                     mean_energy_j: e.mean_energy_j,
                 };
                 if is_new_best(&point, &evals[i], &config) {
-                    agent.save_member(i, &runs[i].run_dir.join(BEST_CHECKPOINT))?;
+                    agent.save_member(i, &RunDir::new(&runs[i].run_dir).best_checkpoint_file())?;
                 }
                 evals[i].push(point);
                 write_rows(&evals_paths[i], &evals[i])?;
@@ -704,7 +561,7 @@ fn train_group(
             next_eval = next_after(step);
         }
         for (i, r) in runs.iter().enumerate() {
-            agent.save_member(i, &r.run_dir.join(CHECKPOINT))?;
+            agent.save_member(i, &RunDir::new(&r.run_dir).checkpoint_file())?;
         }
     }
     let wall = sitting.elapsed().as_secs_f64();
@@ -741,7 +598,7 @@ fn train_group(
 /// is still named.
 fn note_kernel_path(run: &Opened) -> Result<String, ExpError> {
     let now = run.config.backend()?.kernel_path();
-    let path = run.run_dir.join(SUMMARY);
+    let path = RunDir::new(&run.run_dir).summary_file();
     match read_summary(&path) {
         Ok(mut s) => {
             let merged = merge_kernel_paths(Some(&s.kernel_path), now);
@@ -793,7 +650,10 @@ fn finish(
     kernel_path: String,
 ) -> Result<Summary, ExpError> {
     let (evaluation, trajectory) = evaluate_policy(agent, &config.env, config.run.eval_episodes)?;
-    write_rows(&run_dir.join(EVAL_TRAJECTORY), &TrajectoryRow::of(&trajectory))?;
+    write_rows(
+        &RunDir::new(run_dir).eval_trajectory_file(),
+        &TrajectoryRow::of(&trajectory),
+    )?;
     let title = format!(
         "{}, {}, seed {}",
         config.env.scheme.name,
@@ -801,7 +661,7 @@ fn finish(
         config.run.seed
     );
     plot::learning_curve(rows, evals, &title, &run_dir.join("learning_curve"))?;
-    let best_path = run_dir.join(BEST_CHECKPOINT);
+    let best_path = RunDir::new(run_dir).best_checkpoint_file();
     let best = match evals.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)) {
         Some(chosen) if best_path.exists() => {
             let mut b = AnyAgent::load(config.run.algo, &best_path, config.backend()?)?;
@@ -845,8 +705,7 @@ fn finish(
         population,
         kernel_path,
     };
-    let json = serde_json::to_string_pretty(&summary).expect("plain data");
-    write_atomic(&run_dir.join(SUMMARY), json.as_bytes())?;
+    RunDir::new(run_dir).write_summary(&summary)?;
     Ok(summary)
 }
 
@@ -877,7 +736,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
         Start::At { config, run_dir } => {
             let config = *config;
             config.validate()?;
-            if run_dir.join(CHECKPOINT).exists() {
+            if RunDir::new(&run_dir).checkpoint_file().exists() {
                 let (version, existing) = read_run_file(&run_dir)?;
                 check_model_version(&run_dir, version)?;
                 if existing.keyed() != config.keyed() {
@@ -905,7 +764,7 @@ fn open(start: Start) -> Result<Opened, ExpError> {
                 }
                 config.run.steps = steps;
             }
-            let checkpoint = run_dir.join(CHECKPOINT);
+            let checkpoint = RunDir::new(&run_dir).checkpoint_file();
             if !checkpoint.exists() {
                 return Err(ExpError::io(&checkpoint, "no checkpoint to resume from"));
             }
@@ -918,16 +777,16 @@ fn open(start: Start) -> Result<Opened, ExpError> {
             );
             // Episodes logged after the checkpoint (a crash between two checkpoints) are
             // trained again, so their rows go.
-            let mut rows = read_metrics(&run_dir.join(METRICS))?;
+            let mut rows = RunDir::new(&run_dir).read_metrics()?;
             rows.retain(|r| r.episode <= agent.episodes());
-            write_rows(&run_dir.join(METRICS), &rows)?;
-            let mut evals = read_evals(&run_dir.join(EVALS))?;
+            write_rows(&RunDir::new(&run_dir).metrics_file(), &rows)?;
+            let mut evals = RunDir::new(&run_dir).read_evals()?;
             if evals.iter().any(|e| e.step > agent.steps()) {
                 evals.retain(|e| e.step <= agent.steps());
-                write_rows(&run_dir.join(EVALS), &evals)?;
+                write_rows(&RunDir::new(&run_dir).evals_file(), &evals)?;
             }
             if steps.is_some() {
-                write_atomic(&run_dir.join(CONFIG), config_file_text(&config).as_bytes())?;
+                RunDir::new(&run_dir).write_config(&config)?;
             }
             Ok(Opened {
                 config,

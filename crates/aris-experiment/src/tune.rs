@@ -17,7 +17,8 @@
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
 use crate::policy_eval::evaluate_on_seeds;
-use crate::run::{BEST_CHECKPOINT, CHECKPOINT, Progress, Start, read_summary, train_many};
+use crate::run::{Progress, Start, train_many};
+use crate::run_dir::RunDir;
 use crate::tables::write_atomic;
 use aris_rl::AnyAgent;
 use rand::{Rng, SeedableRng};
@@ -239,7 +240,7 @@ pub fn run_search(
 
 /// Whether `dir` holds a finished run.
 fn finished(dir: &Path) -> bool {
-    read_summary(&dir.join(crate::run::SUMMARY)).is_ok_and(|s| s.finished)
+    RunDir::new(dir).read_summary().is_ok_and(|s| s.finished)
 }
 
 /// A candidate's runs scored on the tuning seeds.
@@ -250,13 +251,17 @@ fn score(config: &RunConfig, sets: &[String], dirs: &[PathBuf], search: &Search)
     let mut seeds = Vec::with_capacity(dirs.len());
     let (mut wall_s, mut feasible) = (0.0f64, true);
     for dir in dirs {
-        let best = dir.join(BEST_CHECKPOINT);
-        let checkpoint = if best.exists() { best } else { dir.join(CHECKPOINT) };
+        let best = RunDir::new(dir).best_checkpoint_file();
+        let checkpoint = if best.exists() {
+            best
+        } else {
+            RunDir::new(dir).checkpoint_file()
+        };
         let mut agent = AnyAgent::load(config.run.algo, &checkpoint, config.backend()?)?;
         let e = evaluate_on_seeds(&mut agent, &config.env, &tuning)?;
         feasible &= crate::config::feasible(e.mean_violations, e.mean_energy_j, config);
         seeds.push((e.mean_return, e.mean_sum_rate, e.mean_violations));
-        wall_s = wall_s.max(read_summary(&dir.join(crate::run::SUMMARY))?.wall_time_s);
+        wall_s = wall_s.max(RunDir::new(dir).read_summary()?.wall_time_s);
     }
     let mean_return = seeds.iter().map(|s| s.0).sum::<f64>() / seeds.len().max(1) as f64;
     Ok(Scored {

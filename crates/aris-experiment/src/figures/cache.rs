@@ -11,7 +11,8 @@ use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::policy_eval::eval_seeds;
 use crate::rows::{ReferenceCacheRow, read_rows, write_rows};
-use crate::run::{CONFIG, SUMMARY, config_file_text, read_run_file, read_summary};
+use crate::run::{config_file_text, read_run_file};
+use crate::run_dir::RunDir;
 use crate::tables::write_atomic;
 use aris_env::references::{CemOptions, Evaluation, GoToBestOptions, Reference};
 use aris_env::{ArisEnv, EnvRole, PhaseSearch};
@@ -150,7 +151,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         // Moving a run that a process is training would break that process's next write.
-        if crate::run::in_training(&dir) {
+        if RunDir::new(&dir).in_training() {
             out.skipped.push(format!(
                 "runs/{name}: a process is training it; rekey again when it stops"
             ));
@@ -180,7 +181,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
             out.skipped.push(format!("runs/{name}: its key {key} is taken"));
             continue;
         }
-        write_atomic(&dir.join(CONFIG), config_file_text(&config).as_bytes())?;
+        RunDir::new(&dir).write_config(&config)?;
         std::fs::rename(&dir, &target).map_err(|e| ExpError::io(&target, e))?;
         out.moved += 1;
     }
@@ -188,7 +189,7 @@ pub fn rekey_runs(results: &Path) -> Result<Rekeyed, ExpError> {
 }
 
 pub(crate) fn finished(dir: &Path) -> bool {
-    read_summary(&dir.join(SUMMARY)).is_ok_and(|s| s.finished)
+    RunDir::new(dir).read_summary().is_ok_and(|s| s.finished)
 }
 
 /// The training runs of `fig` that have not finished, without duplicates.
@@ -450,7 +451,7 @@ mod tests {
         let busy = results.join("runs").join("00000000000000dd");
         std::fs::create_dir_all(&busy).unwrap();
         std::fs::copy(old.join("config.toml"), busy.join("config.toml")).unwrap();
-        let lock = std::fs::File::create(busy.join(crate::run::LOCK)).unwrap();
+        let lock = std::fs::File::create(busy.join(crate::run_dir::LOCK)).unwrap();
         lock.lock().unwrap();
         let r = rekey_runs(&results).unwrap();
         assert_eq!((r.moved, r.kept, r.skipped.len()), (1, 0, 3), "{r:?}");

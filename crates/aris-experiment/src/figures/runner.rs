@@ -8,9 +8,8 @@ use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::plot;
 use crate::rows::{CurveRow, FigureRow, SeedEvalRow, SeedRow, TrajectoryRow, read_rows, write_rows};
-use crate::run::{
-    EVAL_TRAJECTORY, EVALS, METRICS, SUMMARY, Start, Summary, read_evals, read_metrics, read_summary, train_many,
-};
+use crate::run::{Start, Summary, train_many};
+use crate::run_dir::RunDir;
 use crate::stats;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -132,7 +131,7 @@ pub fn run_figure(
             let mut curves = Vec::new();
             let mut curve_rows = Vec::new();
             for r in &seed_rows {
-                let m = read_metrics(&results.join(&r.source).join(METRICS))?;
+                let m = RunDir::new(results.join(&r.source)).read_metrics()?;
                 let returns: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
                 let smoothed = plot::smooth(&returns, 20);
                 for (i, (row, v)) in m.iter().zip(&smoothed).enumerate() {
@@ -157,7 +156,8 @@ pub fn run_figure(
             let mut flights = Vec::new();
             for (p, r) in fig.points.iter().zip(&rows) {
                 if let Source::Runs(configs) = &p.source {
-                    let slots: Vec<TrajectoryRow> = read_rows(&results.join(&r.source).join(EVAL_TRAJECTORY))?;
+                    let slots: Vec<TrajectoryRow> =
+                        read_rows(&RunDir::new(results.join(&r.source)).eval_trajectory_file())?;
                     flights.push(plot::Flight {
                         series: r.series.clone(),
                         slots,
@@ -258,7 +258,7 @@ pub fn seed_rows_of_runs(fig: &Figure, series: &str, x: f64, dirs: &[PathBuf]) -
                 format!("holds a run of another configuration than {}'s {series}", fig.id),
             ));
         }
-        let summary = read_summary(&dir.join(SUMMARY)).ok().filter(|s| s.finished);
+        let summary = RunDir::new(dir).read_summary().ok().filter(|s| s.finished);
         let Some(summary) = summary else {
             return Err(ExpError::io(dir, "has not finished training"));
         };
@@ -285,9 +285,9 @@ fn evaluate_points(
                 let first = seed_rows.len();
                 for c in configs {
                     let dir = run_dir(results, c);
-                    let summary = read_summary(&dir.join(SUMMARY))?;
+                    let summary = RunDir::new(&dir).read_summary()?;
                     seed_rows.push(seed_row(fig.id, &p.series, p.x, c, summary));
-                    for e in read_evals(&dir.join(EVALS))? {
+                    for e in RunDir::new(&dir).read_evals()? {
                         eval_rows.push(SeedEvalRow {
                             figure: fig.id.to_string(),
                             series: p.series.to_string(),
