@@ -19,30 +19,53 @@ fn mlp_parameters(input: f64, hidden: &[usize], output: f64) -> f64 {
     widths.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
 }
 
+/// The learner's dimensions: observations, actions, actions per ARIS, and the field that
+/// sizes the actions most.
+struct Dims {
+    obs: f64,
+    act: f64,
+    per_aris: f64,
+    act_field: (&'static str, f64),
+}
+
+fn part(what: &'static str, field: (&'static str, f64), sizes: String, bytes: f64) -> MemoryPart {
+    MemoryPart {
+        what,
+        field: field.0,
+        value: field.1,
+        sizes,
+        bytes,
+    }
+}
+
 impl RunConfig {
     /// The memory one run of this configuration needs: its training and evaluation
     /// environments, its replay buffer (or PPO's rollout), and its networks with their
     /// gradients, optimizer moments and targets.
     pub fn memory_estimate(&self) -> MemoryEstimate {
         let env = &self.env;
-        let obs = (env.scheme.n_aris * OBS_PER_ARIS) as f64;
-        let act = (env.scheme.n_aris * env.action_dim_per_aris()) as f64;
-        let per_aris = env.action_dim_per_aris() as f64;
-        let act_field = if env.mdp.phases.in_action() {
-            ("scenario.n_elements", env.scenario.n_elements as f64)
-        } else {
-            ("scheme.n_aris", env.scheme.n_aris as f64)
+        let dims = Dims {
+            obs: (env.scheme.n_aris * OBS_PER_ARIS) as f64,
+            act: (env.scheme.n_aris * env.action_dim_per_aris()) as f64,
+            per_aris: env.action_dim_per_aris() as f64,
+            act_field: if env.mdp.phases.in_action() {
+                ("scenario.n_elements", env.scenario.n_elements as f64)
+            } else {
+                ("scheme.n_aris", env.scheme.n_aris as f64)
+            },
         };
         let mut e = env
             .memory_estimate()
             .times(2, "the training and evaluation environments");
-        let part = |what, field: (&'static str, f64), sizes: String, bytes: f64| MemoryPart {
-            what,
-            field: field.0,
-            value: field.1,
-            sizes,
-            bytes,
-        };
+        self.network_parts(&dims, &mut e);
+        e.push(self.buffer_part(&dims));
+        e
+    }
+
+    /// The networks (trained ones with their copies, and targets) and a minibatch's
+    /// activations.
+    fn network_parts(&self, d: &Dims, e: &mut MemoryEstimate) {
+        let (obs, act) = (d.obs, d.act);
         let (hidden, trained, frozen, batch) = match self.run.algo {
             Algo::SacPer | Algo::Sac => {
                 let actor = mlp_parameters(obs, &self.sac.hidden, 2.0 * act);
@@ -68,61 +91,55 @@ impl RunConfig {
         let widest = hidden.iter().copied().max().unwrap_or(0) as f64;
         e.push(part(
             "the networks",
-            act_field,
+            d.act_field,
             format!(
-                "{} parameters ({obs} observations, {act} actions = {per_aris} per ARIS, hidden {hidden:?}) \
+                "{trained} parameters ({obs} observations, {act} actions = {} per ARIS, hidden {hidden:?}) \
                  × {COPIES_TRAINED} copies, and {frozen} of targets",
-                trained
+                d.per_aris
             ),
             (COPIES_TRAINED * trained + frozen) * FLOAT,
         ));
         // A minibatch's activations forward and backward (a few arrays of each layer's width).
         e.push(part(
             "a minibatch's activations",
-            act_field,
+            d.act_field,
             format!("8 × batch ({batch}) × (observations + actions + widest layer) floats"),
             8.0 * batch as f64 * (obs + act + widest) * FLOAT,
         ));
-        let stride = 2.0 * obs + act + 2.0;
-        match self.run.algo {
-            Algo::SacPer | Algo::Sac | Algo::Ddpg => {
-                let capacity = match self.run.algo {
-                    Algo::Ddpg => self.ddpg.buffer_size,
-                    _ => self.sac.buffer_size,
-                } as f64;
-                let tree = if self.run.algo == Algo::SacPer {
-                    2.0 * capacity * 8.0
-                } else {
-                    0.0
-                };
-                let buffer = if self.run.algo == Algo::Ddpg {
-                    "ddpg.buffer_size"
-                } else {
-                    "sac.buffer_size"
-                };
-                let field = if capacity >= act_field.1 {
-                    (buffer, capacity)
-                } else {
-                    act_field
-                };
-                e.push(part(
-                    "the replay buffer",
-                    field,
-                    format!("{buffer} ({capacity}) × {stride} floats a transition"),
-                    capacity * stride * FLOAT + tree,
-                ));
-            }
+    }
+
+    /// The replay buffer (with PER's sum tree), or PPO's rollout.
+    fn buffer_part(&self, d: &Dims) -> MemoryPart {
+        let stride = 2.0 * d.obs + d.act + 2.0;
+        let (capacity, buffer) = match self.run.algo {
             Algo::Ppo => {
                 let n = self.ppo.n_steps as f64;
-                e.push(part(
+                return part(
                     "the rollout",
                     ("ppo.n_steps", n),
                     format!("ppo.n_steps ({n}) × {} floats a step", stride + 4.0),
                     n * (stride + 4.0) * FLOAT,
-                ));
+                );
             }
-        }
-        e
+            Algo::Ddpg => (self.ddpg.buffer_size as f64, "ddpg.buffer_size"),
+            Algo::SacPer | Algo::Sac => (self.sac.buffer_size as f64, "sac.buffer_size"),
+        };
+        let tree = if self.run.algo == Algo::SacPer {
+            2.0 * capacity * 8.0
+        } else {
+            0.0
+        };
+        let field = if capacity >= d.act_field.1 {
+            (buffer, capacity)
+        } else {
+            d.act_field
+        };
+        part(
+            "the replay buffer",
+            field,
+            format!("{buffer} ({capacity}) × {stride} floats a transition"),
+            capacity * stride * FLOAT + tree,
+        )
     }
 }
 
