@@ -358,44 +358,130 @@ pub fn figure(id: FigureId, budget: Budget) -> Result<Figure, ExpError> {
 /// set of a tuned hyperparameter holds for the recipe's learner only, since the figures give
 /// each learner its tuned line.
 pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure, ExpError> {
-    let base = RunConfig::resolve(&RunConfig::recipe(budget), None, sets)?;
-    let (compared, plotted) = (budget.compared_seeds(), budget.plotted_seeds());
-    // A point's runs: the recipe with `edits`, once per seed.
-    let runs = |edits: &[Edit], seeds: &[u64]| -> Result<Source, ExpError> {
+    let b = Builder {
+        id,
+        budget,
+        base: RunConfig::resolve(&RunConfig::recipe(budget), None, sets)?,
+        compared: budget.compared_seeds(),
+        plotted: budget.plotted_seeds(),
+    };
+    Ok(match id {
+        FigureId::Fig4a => b.fig4a()?,
+        FigureId::Fig4b => b.fig4b()?,
+        FigureId::Fig4c => b.fig4c()?,
+        FigureId::Fig5 => b.fig5()?,
+        FigureId::Fig6 => b.fig(
+            FigureKind::Sweep,
+            "Sum-rate vs N (M = K = 8)",
+            "RIS elements N",
+            b.sweep(
+                |v| Edit::Elements(v as usize),
+                &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+                &[],
+                true,
+                true,
+            )?,
+        ),
+        FigureId::Fig7a => b.fig(
+            FigureKind::Sweep,
+            "Sum-rate vs M (N = 200, K = 8)",
+            "BS antennas M",
+            b.sweep(
+                |v| Edit::Antennas(v as usize),
+                &[8.0, 10.0, 12.0, 14.0, 16.0],
+                &[Edit::Elements(200)],
+                false,
+                false,
+            )?,
+        ),
+        FigureId::Fig7b => b.fig(
+            FigureKind::Sweep,
+            "Sum-rate vs P_max (M = 8, N = 40)",
+            "BS power P_max (W)",
+            b.sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false, true)?,
+        ),
+        FigureId::Fig8 => b.fig(
+            FigureKind::Sweep,
+            "Sum-rate vs K (N = 40, M = 8, user seed 2019)",
+            "ground users K",
+            b.sweep(
+                |v| Edit::Users(v as usize),
+                &[2.0, 4.0, 6.0, 8.0],
+                &[Edit::ScenarioSeed(2019)],
+                false,
+                false,
+            )?,
+        ),
+        FigureId::Fig9 => b.fig9()?,
+        FigureId::Fig10 | FigureId::Fig10b => b.fig10()?,
+        FigureId::Fig11 | FigureId::Fig11b => b.fig11()?,
+        FigureId::Fig12 => b.fig12()?,
+    })
+}
+
+/// Edits followed by more.
+fn with(edits: &[Edit], more: &[Edit]) -> Vec<Edit> {
+    edits.iter().chain(more).cloned().collect()
+}
+
+fn point(series: Series, x: f64, source: Source) -> Point {
+    Point { series, x, source }
+}
+
+/// What a figure's points are made of: the budget's recipe (under the user's sets) and its
+/// seed lists. A series a claim of the figure compares (report/claims.rs) gets the compared
+/// seeds, any other the plotted ones.
+struct Builder {
+    id: FigureId,
+    budget: Budget,
+    base: RunConfig,
+    compared: &'static [u64],
+    plotted: &'static [u64],
+}
+
+impl Builder {
+    /// A point's runs: the recipe with `edits`, once per seed.
+    fn runs(&self, edits: &[Edit], seeds: &[u64]) -> Result<Source, ExpError> {
         let configs = seeds
             .iter()
-            .map(|&seed| {
-                let mut e = edits.to_vec();
-                e.push(Edit::Seed(seed));
-                edited(&base, &e)
-            })
+            .map(|&seed| edited(&self.base, &with(edits, &[Edit::Seed(seed)])))
             .collect::<Result<_, _>>()?;
         Ok(Source::Runs(configs))
-    };
-    let with = |edits: &[Edit], more: &[Edit]| -> Vec<Edit> { edits.iter().chain(more).cloned().collect() };
-    let point = |series: Series, x: f64, source: Source| Point { series, x, source };
-    // The phase designs compared at each value (fig6, 7a, 7b, 8): SAC-PER and PPO with phases
-    // searched per slot, random phase, the fixed RIS with searched phases (nothing to learn),
-    // and the best design without channel state beside them; then the references. A series a
-    // claim of this figure compares (report/claims.rs) gets the compared seeds, any other the
-    // plotted ones: SAC-PER against PPO, and the learned flight with fixed phases against hover,
-    // are judged on fig6 alone. `from_hover_point` adds SAC-PER starting where the fixed RIS
-    // hovers (compared: flying against hovering from one start).
-    let sweep = |edit: fn(f64) -> Edit,
-                 values: &[f64],
-                 fixed: &[Edit],
-                 fig6: bool,
-                 from_hover_point: bool|
-     -> Result<Vec<Point>, ExpError> {
-        let only_fig6 = if fig6 { compared } else { plotted };
+    }
+
+    fn fig(&self, kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>) -> Figure {
+        Figure {
+            id: self.id,
+            title: title.into(),
+            kind,
+            x_label,
+            points,
+        }
+    }
+
+    /// The phase designs compared at each value (fig6, 7a, 7b, 8): SAC-PER and PPO with phases
+    /// searched per slot, random phase, the fixed RIS with searched phases (nothing to learn),
+    /// and the best design without channel state beside them; then the references. SAC-PER
+    /// against PPO, and the learned flight with fixed phases against hover, are judged on fig6
+    /// alone (`fig6`). `from_hover_point` adds SAC-PER starting where the fixed RIS hovers
+    /// (compared: flying against hovering from one start).
+    fn sweep(
+        &self,
+        edit: fn(f64) -> Edit,
+        values: &[f64],
+        fixed: &[Edit],
+        fig6: bool,
+        from_hover_point: bool,
+    ) -> Result<Vec<Point>, ExpError> {
+        let only_fig6 = if fig6 { self.compared } else { self.plotted };
         let mut arms = vec![
-            (Algo::SacPer, Arm::PROPOSED, compared),
+            (Algo::SacPer, Arm::PROPOSED, self.compared),
             (Algo::Ppo, Arm::PROPOSED, only_fig6),
-            (Algo::SacPer, Arm::RANDOM_PHASE, compared),
+            (Algo::SacPer, Arm::RANDOM_PHASE, self.compared),
             (Algo::SacPer, Arm::PROPOSED_FIXED, only_fig6),
         ];
         if from_hover_point {
-            arms.push((Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized), compared));
+            arms.push((Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized), self.compared));
         }
         let mut pts = Vec::new();
         for &v in values {
@@ -405,11 +491,11 @@ pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure
                 pts.push(point(
                     Series::Learned(algo, arm),
                     v,
-                    runs(&with(&e, &[Edit::Algo(algo)]), seeds)?,
+                    self.runs(&with(&e, &[Edit::Algo(algo)]), seeds)?,
                 ));
             }
             let fixed_ris = edited(
-                &base,
+                &self.base,
                 &with(&edits, &Arm::Scheme(Scheme::Fixed, PhaseDesign::Learned).edits()),
             )?;
             pts.push(point(
@@ -417,7 +503,7 @@ pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure
                 v,
                 Source::Reference(Reference::HoverPhaseOptimized, Box::new(fixed_ris)),
             ));
-            let config = edited(&base, &edits)?;
+            let config = edited(&self.base, &edits)?;
             for r in FIGURE_REFERENCES {
                 pts.push(point(
                     Series::Reference(r),
@@ -427,232 +513,218 @@ pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure
             }
         }
         Ok(pts)
-    };
-    // SAC-PER runs per value, each its own labelled series (the trajectory figures and their
-    // sweeps), on the recipe (flight alone, phases π).
-    let variants = |values: &[f64], label: fn(f64) -> String, edit: fn(f64) -> Edit, seeds: &[u64]| {
+    }
+
+    /// SAC-PER runs per value, each its own labelled series (the trajectory figures and their
+    /// sweeps), on the recipe (flight alone, phases π).
+    fn variants(
+        &self,
+        values: &[f64],
+        label: fn(f64) -> String,
+        edit: fn(f64) -> Edit,
+        seeds: &[u64],
+    ) -> Result<Vec<Point>, ExpError> {
         values
             .iter()
-            .map(|&v| Ok(point(Series::Variant(label(v)), v, runs(&[edit(v)], seeds)?)))
-            .collect::<Result<Vec<_>, ExpError>>()
-    };
-    let fig = |kind: FigureKind, title: &str, x_label: &'static str, points: Vec<Point>| Figure {
-        id,
-        title: title.into(),
-        kind,
-        x_label,
-        points,
-    };
-    // The tilt-handling comparison (fig5, fig9): proposed, no-tilt and ignore-tilt, phases
-    // searched per slot, and the proposed scheme with phases π beside them.
-    let tilt_arms = [
-        (Arm::PROPOSED, compared),
-        (Arm::Scheme(Scheme::NoTilt, PhaseDesign::Optimized), compared),
-        (Arm::Scheme(Scheme::IgnoreTilt, PhaseDesign::Optimized), compared),
-        (Arm::PROPOSED_FIXED, plotted),
-    ];
-    Ok(match id {
-        FigureId::Fig4a => {
-            // The recipe (flight alone) for each algorithm, the paper's exact MDP, and
-            // SAC-PER under the other phase designs.
-            let mut pts = ALGORITHMS
-                .iter()
-                .map(|&a| Ok(point(Series::Algorithm(a), 0.0, runs(&[Edit::Algo(a)], compared)?)))
-                .collect::<Result<Vec<_>, ExpError>>()?;
-            pts.push(point(Series::PaperMdp, 0.0, runs(&[Edit::PaperMdp], compared)?));
-            // Searched phases get the compared seeds: at the default point it is fig6's N = 40
-            // series, and its ratio to go-to-best is a claim (issue 21's 0.98x target), which
-            // this figure judges at the paper budget.
-            for (design, seeds) in [
-                (PhaseDesign::Optimized, compared),
-                (PhaseDesign::Random, plotted),
-                (PhaseDesign::Learned, plotted),
-            ] {
-                let arm = Arm::Scheme(Scheme::Proposed, design);
-                pts.push(point(
-                    Series::Learned(Algo::SacPer, arm),
+            .map(|&v| Ok(point(Series::Variant(label(v)), v, self.runs(&[edit(v)], seeds)?)))
+            .collect()
+    }
+
+    /// The tilt-handling comparison (fig5, fig9): proposed, no-tilt and ignore-tilt, phases
+    /// searched per slot, and the proposed scheme with phases π beside them.
+    fn tilt_arms(&self) -> [(Arm, &'static [u64]); 4] {
+        [
+            (Arm::PROPOSED, self.compared),
+            (Arm::Scheme(Scheme::NoTilt, PhaseDesign::Optimized), self.compared),
+            (Arm::Scheme(Scheme::IgnoreTilt, PhaseDesign::Optimized), self.compared),
+            (Arm::PROPOSED_FIXED, self.plotted),
+        ]
+    }
+
+    /// The recipe (flight alone) for each algorithm, the paper's exact MDP, and SAC-PER under
+    /// the other phase designs, with the yardsticks of flight alone and of searched phases.
+    fn fig4a(&self) -> Result<Figure, ExpError> {
+        let mut pts = ALGORITHMS
+            .iter()
+            .map(|&a| {
+                Ok(point(
+                    Series::Algorithm(a),
                     0.0,
-                    runs(&arm.edits(), seeds)?,
-                ));
-            }
-            // The yardsticks of flight alone and of searched phases at this point.
-            for r in [Reference::GoToBest, Reference::GoToBestFixed] {
-                pts.push(point(
-                    Series::Reference(r),
+                    self.runs(&[Edit::Algo(a)], self.compared)?,
+                ))
+            })
+            .collect::<Result<Vec<_>, ExpError>>()?;
+        pts.push(point(
+            Series::PaperMdp,
+            0.0,
+            self.runs(&[Edit::PaperMdp], self.compared)?,
+        ));
+        // Searched phases get the compared seeds: at the default point it is fig6's N = 40
+        // series, and its ratio to go-to-best is a claim (issue 21's 0.98x target), which
+        // this figure judges at the paper budget.
+        for (design, seeds) in [
+            (PhaseDesign::Optimized, self.compared),
+            (PhaseDesign::Random, self.plotted),
+            (PhaseDesign::Learned, self.plotted),
+        ] {
+            let arm = Arm::Scheme(Scheme::Proposed, design);
+            pts.push(point(
+                Series::Learned(Algo::SacPer, arm),
+                0.0,
+                self.runs(&arm.edits(), seeds)?,
+            ));
+        }
+        for r in [Reference::GoToBest, Reference::GoToBestFixed] {
+            pts.push(point(
+                Series::Reference(r),
+                0.0,
+                Source::Reference(r, Box::new(self.base.clone())),
+            ));
+        }
+        Ok(self.fig(
+            FigureKind::Convergence,
+            "Convergence: four learners, the paper's MDP, SAC-PER per phase design",
+            "",
+            pts,
+        ))
+    }
+
+    fn fig4b(&self) -> Result<Figure, ExpError> {
+        let pts = [("1e-4", 1e-4), ("1e-3", 1e-3), ("1e-2", 1e-2)]
+            .iter()
+            .map(|&(name, lr)| {
+                Ok(point(
+                    Series::Variant(format!("lr {name}")),
                     0.0,
-                    Source::Reference(r, Box::new(base.clone())),
-                ));
-            }
-            fig(
-                FigureKind::Convergence,
-                "Convergence: four learners, the paper's MDP, SAC-PER per phase design",
-                "",
-                pts,
-            )
-        }
-        FigureId::Fig4b => {
-            let pts = [("1e-4", 1e-4), ("1e-3", 1e-3), ("1e-2", 1e-2)]
-                .iter()
-                .map(|&(name, lr)| {
-                    Ok(point(
-                        Series::Variant(format!("lr {name}")),
-                        0.0,
-                        runs(&[Edit::SacLearningRate(lr)], plotted)?,
-                    ))
-                })
-                .collect::<Result<_, ExpError>>()?;
-            fig(
-                FigureKind::Convergence,
-                "SAC-PER at learning rates 1e-4, 1e-3, 1e-2",
-                "",
-                pts,
-            )
-        }
-        FigureId::Fig4c => {
-            let pts = compared
-                .iter()
-                .map(|&seed| Ok(point(Series::Variant(format!("seed {seed}")), 0.0, runs(&[], &[seed])?)))
-                .collect::<Result<_, ExpError>>()?;
-            fig(FigureKind::Convergence, "SAC-PER over training seeds", "", pts)
-        }
-        FigureId::Fig5 => {
-            let mut pts = Vec::new();
-            for h in [100.0, 150.0] {
-                for users in [2019, 2020] {
-                    for (arm, _) in tilt_arms {
-                        pts.push(point(
-                            Series::Variant(format!("{} / H = {h} m / users {users}", arm.label())),
-                            h,
-                            runs(
-                                &with(&[Edit::HeightM(h), Edit::ScenarioSeed(users)], &arm.edits()),
-                                plotted,
-                            )?,
-                        ));
-                    }
-                }
-            }
-            fig(
-                FigureKind::Trajectories,
-                "Trajectories, proposed vs no-tilt vs ignore-tilt, H = 100 / 150 m, user seeds 2019 / 2020",
-                "",
-                pts,
-            )
-        }
-        FigureId::Fig6 => fig(
-            FigureKind::Sweep,
-            "Sum-rate vs N (M = K = 8)",
-            "RIS elements N",
-            sweep(
-                |v| Edit::Elements(v as usize),
-                &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
-                &[],
-                true,
-                true,
-            )?,
-        ),
-        FigureId::Fig7a => fig(
-            FigureKind::Sweep,
-            "Sum-rate vs M (N = 200, K = 8)",
-            "BS antennas M",
-            sweep(
-                |v| Edit::Antennas(v as usize),
-                &[8.0, 10.0, 12.0, 14.0, 16.0],
-                &[Edit::Elements(200)],
-                false,
-                false,
-            )?,
-        ),
-        FigureId::Fig7b => fig(
-            FigureKind::Sweep,
-            "Sum-rate vs P_max (M = 8, N = 40)",
-            "BS power P_max (W)",
-            sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false, true)?,
-        ),
-        FigureId::Fig8 => fig(
-            FigureKind::Sweep,
-            "Sum-rate vs K (N = 40, M = 8, user seed 2019)",
-            "ground users K",
-            sweep(
-                |v| Edit::Users(v as usize),
-                &[2.0, 4.0, 6.0, 8.0],
-                &[Edit::ScenarioSeed(2019)],
-                false,
-                false,
-            )?,
-        ),
-        FigureId::Fig9 => {
-            let mut pts = Vec::new();
-            for h in [20.0, 50.0, 100.0, 150.0] {
-                for (arm, seeds) in tilt_arms {
+                    self.runs(&[Edit::SacLearningRate(lr)], self.plotted)?,
+                ))
+            })
+            .collect::<Result<_, ExpError>>()?;
+        Ok(self.fig(
+            FigureKind::Convergence,
+            "SAC-PER at learning rates 1e-4, 1e-3, 1e-2",
+            "",
+            pts,
+        ))
+    }
+
+    fn fig4c(&self) -> Result<Figure, ExpError> {
+        let pts = self
+            .compared
+            .iter()
+            .map(|&seed| {
+                Ok(point(
+                    Series::Variant(format!("seed {seed}")),
+                    0.0,
+                    self.runs(&[], &[seed])?,
+                ))
+            })
+            .collect::<Result<_, ExpError>>()?;
+        Ok(self.fig(FigureKind::Convergence, "SAC-PER over training seeds", "", pts))
+    }
+
+    fn fig5(&self) -> Result<Figure, ExpError> {
+        let mut pts = Vec::new();
+        for h in [100.0, 150.0] {
+            for users in [2019, 2020] {
+                for (arm, _) in self.tilt_arms() {
                     pts.push(point(
-                        Series::Learned(Algo::SacPer, arm),
+                        Series::Variant(format!("{} / H = {h} m / users {users}", arm.label())),
                         h,
-                        runs(
-                            &with(&[Edit::HeightM(h), Edit::ScenarioSeed(2018)], &arm.edits()),
-                            seeds,
+                        self.runs(
+                            &with(&[Edit::HeightM(h), Edit::ScenarioSeed(users)], &arm.edits()),
+                            self.plotted,
                         )?,
                     ));
                 }
             }
-            fig(
-                FigureKind::Sweep,
-                "Sum-rate vs flight height H (user seed 2018)",
-                "flight height H (m)",
-                pts,
-            )
         }
-        FigureId::Fig10 | FigureId::Fig10b => {
-            // fig10b's "grows with the energy budget" compares them: the compared seeds.
-            let pts = variants(
-                &[8500.0, 9000.0, 9500.0],
-                |e| format!("E_max = {e} J"),
-                Edit::EnergyBudgetJ,
-                compared,
-            )?;
-            let (kind, title) = if id == FigureId::Fig10 {
-                (
-                    FigureKind::Trajectories,
-                    "Trajectories under energy budgets 8500 / 9000 / 9500 J",
-                )
-            } else {
-                (FigureKind::Sweep, "Sum-rate vs energy budget")
-            };
-            fig(kind, title, "energy budget E_max (J)", pts)
-        }
-        FigureId::Fig11 | FigureId::Fig11b => {
-            let pts = variants(
-                &[0.0, 1.0, 2.0, 5.0],
-                |e| format!("ε0 = {e} m"),
-                Edit::PositionErrorStdM,
-                plotted,
-            )?;
-            let (kind, title) = if id == FigureId::Fig11 {
-                (FigureKind::Trajectories, "Trajectories under position uncertainty ε0")
-            } else {
-                (FigureKind::Sweep, "Sum-rate vs position uncertainty ε0")
-            };
-            fig(kind, title, "position error ε0 (m, per axis)", pts)
-        }
-        FigureId::Fig12 => {
-            // Two ARIS train for 400 000 steps at the paper's length (the long and paper budgets).
-            let steps = if matches!(budget, Budget::Long | Budget::Paper) {
-                400_000
-            } else {
-                base.run.steps
-            };
-            let arm = Arm::TwoAris(PhaseDesign::Fixed);
-            fig(
-                FigureKind::Convergence,
-                "Two ARIS with d_min = 10 m",
-                "",
-                vec![point(
+        Ok(self.fig(
+            FigureKind::Trajectories,
+            "Trajectories, proposed vs no-tilt vs ignore-tilt, H = 100 / 150 m, user seeds 2019 / 2020",
+            "",
+            pts,
+        ))
+    }
+
+    fn fig9(&self) -> Result<Figure, ExpError> {
+        let mut pts = Vec::new();
+        for h in [20.0, 50.0, 100.0, 150.0] {
+            for (arm, seeds) in self.tilt_arms() {
+                pts.push(point(
                     Series::Learned(Algo::SacPer, arm),
-                    0.0,
-                    runs(&with(&arm.edits(), &[Edit::Steps(steps)]), plotted)?,
-                )],
-            )
+                    h,
+                    self.runs(
+                        &with(&[Edit::HeightM(h), Edit::ScenarioSeed(2018)], &arm.edits()),
+                        seeds,
+                    )?,
+                ));
+            }
         }
-    })
+        Ok(self.fig(
+            FigureKind::Sweep,
+            "Sum-rate vs flight height H (user seed 2018)",
+            "flight height H (m)",
+            pts,
+        ))
+    }
+
+    /// fig10 (trajectories) and fig10b (the sweep) share their runs; fig10b's "grows with the
+    /// energy budget" compares them: the compared seeds.
+    fn fig10(&self) -> Result<Figure, ExpError> {
+        let pts = self.variants(
+            &[8500.0, 9000.0, 9500.0],
+            |e| format!("E_max = {e} J"),
+            Edit::EnergyBudgetJ,
+            self.compared,
+        )?;
+        let (kind, title) = if self.id == FigureId::Fig10 {
+            (
+                FigureKind::Trajectories,
+                "Trajectories under energy budgets 8500 / 9000 / 9500 J",
+            )
+        } else {
+            (FigureKind::Sweep, "Sum-rate vs energy budget")
+        };
+        Ok(self.fig(kind, title, "energy budget E_max (J)", pts))
+    }
+
+    /// fig11 (trajectories) and fig11b (the sweep) share their runs.
+    fn fig11(&self) -> Result<Figure, ExpError> {
+        let pts = self.variants(
+            &[0.0, 1.0, 2.0, 5.0],
+            |e| format!("ε0 = {e} m"),
+            Edit::PositionErrorStdM,
+            self.plotted,
+        )?;
+        let (kind, title) = if self.id == FigureId::Fig11 {
+            (FigureKind::Trajectories, "Trajectories under position uncertainty ε0")
+        } else {
+            (FigureKind::Sweep, "Sum-rate vs position uncertainty ε0")
+        };
+        Ok(self.fig(kind, title, "position error ε0 (m, per axis)", pts))
+    }
+
+    /// Two ARIS; they train for 400 000 steps at the paper's length (the long and paper
+    /// budgets).
+    fn fig12(&self) -> Result<Figure, ExpError> {
+        let steps = if matches!(self.budget, Budget::Long | Budget::Paper) {
+            400_000
+        } else {
+            self.base.run.steps
+        };
+        let arm = Arm::TwoAris(PhaseDesign::Fixed);
+        Ok(self.fig(
+            FigureKind::Convergence,
+            "Two ARIS with d_min = 10 m",
+            "",
+            vec![point(
+                Series::Learned(Algo::SacPer, arm),
+                0.0,
+                self.runs(&with(&arm.edits(), &[Edit::Steps(steps)]), self.plotted)?,
+            )],
+        ))
+    }
 }
 
 #[cfg(test)]
