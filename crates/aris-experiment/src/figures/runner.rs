@@ -63,52 +63,7 @@ pub fn run_figure(
     }
     let trained = missing.len();
     if !missing.is_empty() {
-        log(&format!(
-            "{}: training {} run(s) with {} job(s)",
-            fig.id,
-            trained,
-            jobs.max(1)
-        ));
-        // A point's seeds train as one population job (member i computes what the single run
-        // of seed i computes, so the grouping changes no result).
-        let groups = population_jobs(missing);
-        log(&format!("{}: {} population job(s)", fig.id, groups.len()));
-        let queue = Mutex::new(groups.into_iter().enumerate());
-        let errors: Mutex<Vec<ExpError>> = Mutex::new(Vec::new());
-        std::thread::scope(|scope| {
-            for _ in 0..jobs.max(1) {
-                scope.spawn(|| {
-                    loop {
-                        let next = queue.lock().expect("queue lock").next();
-                        let Some((_, group)) = next else { break };
-                        if stop.load(Ordering::SeqCst) {
-                            break;
-                        }
-                        let seeds: Vec<String> = group.iter().map(|(_, c)| c.run.seed.to_string()).collect();
-                        log(&format!("  {} (seeds {})", group[0].0.display(), seeds.join(",")));
-                        let starts = group
-                            .into_iter()
-                            .map(|(dir, config)| Start::At {
-                                config: Box::new(config),
-                                run_dir: dir,
-                            })
-                            .collect();
-                        if let Err(e) = train_many(starts, stop, &mut |_, _| {}) {
-                            errors.lock().expect("error lock").push(e);
-                        }
-                    }
-                });
-            }
-        });
-        if let Some(e) = errors.into_inner().expect("error lock").into_iter().next() {
-            return Err(e);
-        }
-        if stop.load(Ordering::SeqCst) {
-            return Err(ExpError::Mismatch(format!(
-                "{}: stopped; finished runs are kept and the next call continues",
-                fig.id
-            )));
-        }
+        train_missing(fig, missing, jobs, stop, log)?;
     }
     let out_dir = results.join(fig.id.as_str());
     std::fs::create_dir_all(&out_dir).map_err(|e| ExpError::io(&out_dir, e))?;
@@ -125,12 +80,88 @@ pub fn run_figure(
     }
     let stem = out_dir.join(fig.id.as_str());
     let title = format!("{} — {} ({} budget)", fig.id, fig.title, budget.name());
+    plot_figure(fig, results, &rows, &seed_rows, &title, &stem)?;
+    Ok(FigureResult {
+        csv,
+        png: stem.with_extension("png"),
+        trained,
+        reused: total_runs - trained,
+    })
+}
+
+/// Trains a figure's missing runs, a point's seeds as one population job, `jobs` jobs at once.
+fn train_missing(
+    fig: &Figure,
+    missing: Vec<(PathBuf, RunConfig)>,
+    jobs: usize,
+    stop: &AtomicBool,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<(), ExpError> {
+    let trained = missing.len();
+    log(&format!(
+        "{}: training {} run(s) with {} job(s)",
+        fig.id,
+        trained,
+        jobs.max(1)
+    ));
+    // A point's seeds train as one population job (member i computes what the single run
+    // of seed i computes, so the grouping changes no result).
+    let groups = population_jobs(missing);
+    log(&format!("{}: {} population job(s)", fig.id, groups.len()));
+    let queue = Mutex::new(groups.into_iter().enumerate());
+    let errors: Mutex<Vec<ExpError>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.max(1) {
+            scope.spawn(|| {
+                loop {
+                    let next = queue.lock().expect("queue lock").next();
+                    let Some((_, group)) = next else { break };
+                    if stop.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let seeds: Vec<String> = group.iter().map(|(_, c)| c.run.seed.to_string()).collect();
+                    log(&format!("  {} (seeds {})", group[0].0.display(), seeds.join(",")));
+                    let starts = group
+                        .into_iter()
+                        .map(|(dir, config)| Start::At {
+                            config: Box::new(config),
+                            run_dir: dir,
+                        })
+                        .collect();
+                    if let Err(e) = train_many(starts, stop, &mut |_, _| {}) {
+                        errors.lock().expect("error lock").push(e);
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = errors.into_inner().expect("error lock").into_iter().next() {
+        return Err(e);
+    }
+    if stop.load(Ordering::SeqCst) {
+        return Err(ExpError::Mismatch(format!(
+            "{}: stopped; finished runs are kept and the next call continues",
+            fig.id
+        )));
+    }
+    Ok(())
+}
+
+/// The figure's plot, and for a convergence figure its learning curves (`{id}_curves.csv`).
+fn plot_figure(
+    fig: &Figure,
+    results: &Path,
+    rows: &[FigureRow],
+    seed_rows: &[SeedRow],
+    title: &str,
+    stem: &Path,
+) -> Result<(), ExpError> {
     match fig.kind {
-        FigureKind::Sweep => plot::sweep(&rows, &title, fig.x_label, &stem)?,
+        FigureKind::Sweep => plot::sweep(rows, title, fig.x_label, stem)?,
         FigureKind::Convergence => {
             let mut curves = Vec::new();
             let mut curve_rows = Vec::new();
-            for r in &seed_rows {
+            for r in seed_rows {
                 let m = RunDir::new(results.join(&r.source)).read_metrics()?;
                 let returns: Vec<f64> = m.iter().map(|x| x.episode_return).collect();
                 let smoothed = plot::smooth(&returns, 20);
@@ -149,12 +180,12 @@ pub fn run_figure(
                 curves.push((r.series.clone(), m));
             }
             write_rows(&curves_csv(results, fig.id), &curve_rows)?;
-            plot::convergence(&curves, &title, &stem)?;
+            plot::convergence(&curves, title, stem)?;
         }
         FigureKind::Trajectories => {
             // Each point's first seed's flight.
             let mut flights = Vec::new();
-            for (p, r) in fig.points.iter().zip(&rows) {
+            for (p, r) in fig.points.iter().zip(rows) {
                 if let Source::Runs(configs) = &p.source {
                     let slots: Vec<TrajectoryRow> =
                         read_rows(&RunDir::new(results.join(&r.source)).eval_trajectory_file())?;
@@ -165,15 +196,10 @@ pub fn run_figure(
                     });
                 }
             }
-            plot::flights(&flights, &title, &stem)?;
+            plot::flights(&flights, title, stem)?;
         }
     }
-    Ok(FigureResult {
-        csv,
-        png: stem.with_extension("png"),
-        trained,
-        reused: total_runs - trained,
-    })
+    Ok(())
 }
 
 /// The feasibility rule, at home beside the run configuration it reads (training's choice of
