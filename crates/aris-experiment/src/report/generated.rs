@@ -108,8 +108,6 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
             return Err(invalid("takes a figure id, then `x=VALUE` and `budget=NAME` at most"));
         }
     }
-    let at = |v: f64| x.is_none_or(|x| v == x);
-    let mut s = String::new();
     if *generator == "kernel-compare" {
         if x.is_some() {
             return Err(invalid(
@@ -125,52 +123,65 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         return update_compare(id, &dir);
     }
     if *generator == "figure-table" {
-        let rows = read_figure_csv(&figure_csv(&dir, id))?;
-        s += &format!(
-            "| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n"
-        );
-        for r in rows.iter().filter(|r| at(r.x)) {
-            s += &format!(
-                "| {} | {} | {} | {} | {} |\n",
-                r.series,
-                r.x,
-                super::markdown::sum_rate_cell(r),
-                r.seeds,
-                super::markdown::feasible_cell(r)
-            );
-        }
+        figure_table(id, &dir, x)
     } else {
-        // One line per learned series and point: its seeds' sum-rates in seed order (an
-        // infeasible seed marked), and the range of their training wall times.
-        let mut rows: Vec<SeedRow> = read_rows(&seeds_csv(&dir, id))?;
-        rows.sort_by_key(|r| r.seed);
-        s += &format!("| {id} series | x | best.ckpt sum-rate by seed | wall time (s) |\n|---|---|---|---|\n");
-        // The figure's rows give the series and points in its order; a reference has no seeds.
-        for point in read_figure_csv(&figure_csv(&dir, id))?.iter().filter(|r| at(r.x)) {
-            let seeds: Vec<&SeedRow> = rows
-                .iter()
-                .filter(|r| r.series == point.series && r.x == point.x)
-                .collect();
-            if seeds.is_empty() {
-                continue;
-            }
-            let values: Vec<String> = seeds
-                .iter()
-                .map(|r| {
-                    let mark = if r.feasible { "" } else { " (infeasible)" };
-                    format!("{}: {:.1}{mark}", r.seed, r.mean_sum_rate)
-                })
-                .collect();
-            let (lo, hi) = seeds.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
-                (lo.min(r.wall_time_s), hi.max(r.wall_time_s))
-            });
-            s += &format!(
-                "| {} | {} | {} | {lo:.0}–{hi:.0} |\n",
-                point.series,
-                point.x,
-                values.join(", ")
-            );
+        figure_seeds(id, &dir, x)
+    }
+}
+
+/// A figure's rows (at `x`, or every point): series, point, mean with its interval, seeds,
+/// feasibility.
+fn figure_table(id: FigureId, dir: &Path, x: Option<f64>) -> Result<String, ExpError> {
+    let rows = read_figure_csv(&figure_csv(dir, id))?;
+    let mut s =
+        format!("| {id} series | x | sum-rate (mean [95% interval]) | seeds | feasible |\n|---|---|---|---|---|\n");
+    for r in rows.iter().filter(|r| x.is_none_or(|x| r.x == x)) {
+        s += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r.series,
+            r.x,
+            super::markdown::sum_rate_cell(r),
+            r.seeds,
+            super::markdown::feasible_cell(r)
+        );
+    }
+    Ok(s)
+}
+
+/// One line per learned series and point: its seeds' sum-rates in seed order (an infeasible
+/// seed marked), and the range of their training wall times.
+fn figure_seeds(id: FigureId, dir: &Path, x: Option<f64>) -> Result<String, ExpError> {
+    let mut rows: Vec<SeedRow> = read_rows(&seeds_csv(dir, id))?;
+    rows.sort_by_key(|r| r.seed);
+    let mut s = format!("| {id} series | x | best.ckpt sum-rate by seed | wall time (s) |\n|---|---|---|---|\n");
+    // The figure's rows give the series and points in its order; a reference has no seeds.
+    for point in read_figure_csv(&figure_csv(dir, id))?
+        .iter()
+        .filter(|r| x.is_none_or(|x| r.x == x))
+    {
+        let seeds: Vec<&SeedRow> = rows
+            .iter()
+            .filter(|r| r.series == point.series && r.x == point.x)
+            .collect();
+        if seeds.is_empty() {
+            continue;
         }
+        let values: Vec<String> = seeds
+            .iter()
+            .map(|r| {
+                let mark = if r.feasible { "" } else { " (infeasible)" };
+                format!("{}: {:.1}{mark}", r.seed, r.mean_sum_rate)
+            })
+            .collect();
+        let (lo, hi) = seeds.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+            (lo.min(r.wall_time_s), hi.max(r.wall_time_s))
+        });
+        s += &format!(
+            "| {} | {} | {} | {lo:.0}–{hi:.0} |\n",
+            point.series,
+            point.x,
+            values.join(", ")
+        );
     }
     Ok(s)
 }
