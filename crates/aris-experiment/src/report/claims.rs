@@ -304,7 +304,9 @@ fn grows(data: &Data, series: &Series, unit: &str) -> Option<Judgement> {
 }
 
 /// Each seed's learning curve of `series` (fig4a's curves), in seed order, each by step.
-fn seed_curves<'a>(curves: &'a [CurveRow], series: &str) -> Vec<Vec<&'a CurveRow>> {
+fn seed_curves<'a>(curves: &'a [CurveRow], series: &Series) -> Vec<Vec<&'a CurveRow>> {
+    let series = series.to_string();
+    let series = series.as_str();
     let mut by_seed: std::collections::BTreeMap<u64, Vec<&CurveRow>> = std::collections::BTreeMap::new();
     for c in curves.iter().filter(|c| c.series == series) {
         by_seed.entry(c.seed).or_default().push(c);
@@ -319,7 +321,7 @@ fn seed_curves<'a>(curves: &'a [CurveRow], series: &str) -> Vec<Vec<&'a CurveRow
 }
 
 /// The final smoothed training return of each seed of `series`.
-fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
+fn final_returns(curves: &[CurveRow], series: &Series) -> Vec<f64> {
     seed_curves(curves, series)
         .iter()
         .filter_map(|c| c.last().map(|r| r.smoothed_return))
@@ -329,7 +331,7 @@ fn final_returns(curves: &[CurveRow], series: &str) -> Vec<f64> {
 /// Each seed's settling step (from which its smoothed return stays within ±5% of its final
 /// value), and whether it is censored: in the run's last tenth, where the seed may not have
 /// settled at all (the step is then a lower bound).
-fn settled_steps(curves: &[CurveRow], series: &str, length: u64) -> Vec<(f64, bool)> {
+fn settled_steps(curves: &[CurveRow], series: &Series, length: u64) -> Vec<(f64, bool)> {
     seed_curves(curves, series)
         .iter()
         .filter_map(|c| {
@@ -366,14 +368,18 @@ fn against_each(a: &Scores, others: &[(Series, Scores)], digits: usize, what: &s
     (text.join(", "), out)
 }
 
-/// The claims of the paper's Section V (and a few of ours) against the figures under
-/// `results`, judged together: Holm's adjustment runs over every verdict-bearing comparison
-/// of the list ([`judge::finish`]).
-pub fn claims(results: &Path) -> Vec<Claim> {
-    let mut out = Vec::new();
-    let mut push = |figure: FigureId, claim: &str, judged: Option<Judgement>, bears_verdict: bool| {
+/// The learners fig4a sets beside SAC-PER.
+const OTHER_LEARNERS: [Algo; 3] = [Algo::Sac, Algo::Ppo, Algo::Ddpg];
+
+/// The claims judged so far.
+struct Claims(Vec<Claim>);
+
+impl Claims {
+    /// Adds a claim with its judgement (none: its figure is not built); `bears_verdict` false
+    /// keeps its comparisons out of the verdict (a ratio shown for reading).
+    fn push(&mut self, figure: FigureId, claim: &str, judged: Option<Judgement>, bears_verdict: bool) {
         let j = judged.unwrap_or_else(|| Judgement::new(NOT_BUILT, vec![], ""));
-        out.push(Claim {
+        self.0.push(Claim {
             figure,
             claim: claim.into(),
             measured: j.measured,
@@ -382,25 +388,60 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             comparisons: if bears_verdict { j.comparisons } else { vec![] },
             repeats: None,
         })
-    };
+    }
+}
 
+/// The claims of the paper's Section V (and a few of ours) against the figures under
+/// `results`, judged together: Holm's adjustment runs over every verdict-bearing comparison
+/// of the list ([`judge::finish`]).
+pub fn claims(results: &Path) -> Vec<Claim> {
+    let mut c = Claims(Vec::new());
+    let (f6, f4a) = (
+        Data::load(results, FigureId::Fig6),
+        Data::load(results, FigureId::Fig4a),
+    );
+    for judge in [fig4a_training, fig4a_evaluated, trends, sweeps, tilt, yardsticks] {
+        judge(&mut c, results, &f6, &f4a);
+    }
+    let mut out = c.0;
+
+    judge::finish(&mut out);
+    for c in &mut out {
+        c.verdict = if c.repeats.is_some() {
+            None
+        } else {
+            judge::combined(&c.comparisons)
+        };
+        if let Some(r) = &c.repeats {
+            c.reading = if c.reading.is_empty() {
+                format!("its runs are those of {r}: not judged again")
+            } else {
+                format!("its runs are those of {r}: not judged again; {}", c.reading)
+            };
+        }
+    }
+    out
+}
+
+/// fig4a: SAC-PER's training return and its convergence against the other learners, from the committed learning curves.
+fn fig4a_training(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // fig4a: the algorithms' final returns and convergence, from the committed curves.
     let curves: Option<Vec<CurveRow>> = read_rows(&curves_csv(results, FigureId::Fig4a))
         .ok()
         .filter(|c: &Vec<CurveRow>| !c.is_empty());
-    let others = [Algo::Sac, Algo::Ppo, Algo::Ddpg];
     push(
         FigureId::Fig4a,
         "SAC-PER reaches the highest return of the four algorithms",
         curves.as_ref().and_then(|c| {
-            let sac_per = final_returns(c, &Series::Algorithm(Algo::SacPer).to_string());
+            let sac_per = final_returns(c, &Series::Algorithm(Algo::SacPer));
             if sac_per.is_empty() {
                 return None;
             }
             let mut text = Vec::new();
             let mut comparisons = Vec::new();
-            for &a in &others {
-                let o = final_returns(c, &Series::Algorithm(a).to_string());
+            for &a in &OTHER_LEARNERS {
+                let o = final_returns(c, &Series::Algorithm(a));
                 if o.is_empty() {
                     continue;
                 }
@@ -425,7 +466,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         "SAC-PER converges first (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
         curves.as_ref().and_then(|c| {
             let length = c.iter().map(|r| r.step).max()?;
-            let name = |a: Algo| Series::Algorithm(a).to_string();
+            let name = Series::Algorithm;
             let sac_per = settled_steps(c, &name(Algo::SacPer), length);
             if sac_per.is_empty() {
                 return None;
@@ -465,9 +506,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
         true,
     );
+}
 
-    let f6 = Data::load(results, FigureId::Fig6);
-    let f4a = Data::load(results, FigureId::Fig4a);
+/// fig4a's evaluated policies (ours), the recipe against the paper's MDP, and fig6's SAC-PER against PPO.
+fn fig4a_evaluated(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // Ours, beside the paper's training-return claim: the evaluated policies (best.ckpt,
     // deterministic, the evaluation seeds), the number every other figure compares.
     let sac_per_algo = Series::Algorithm(Algo::SacPer);
@@ -478,7 +521,7 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             let p = d.at(&sac_per_algo, 0.0)?;
             let mut left = vec![(sac_per_algo.clone(), p.clone())];
             let mut feasible = Vec::new();
-            for o in others.iter().map(|&a| Series::Algorithm(a)) {
+            for o in OTHER_LEARNERS.iter().map(|&a| Series::Algorithm(a)) {
                 let Some(q) = d.at(&o, 0.0) else { continue };
                 if p.feasible && q.feasible {
                     feasible.push((o.clone(), q.clone()));
@@ -529,6 +572,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         f6.as_ref().and_then(|d| beats(d, &SAC_PER, &PPO)),
         true,
     );
+}
+
+/// The trends: sum-rate grows with N, M, P_max and the energy budget.
+fn trends(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     for (id, what, unit) in [
         (FigureId::Fig6, "N", "element"),
         (FigureId::Fig7a, "M", "antenna"),
@@ -557,6 +605,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
         true,
     );
+}
+
+/// The sweeps' comparisons of schemes within one phase design, and fig8's small-K claim.
+fn sweeps(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     for id in [FigureId::Fig6, FigureId::Fig7a, FigureId::Fig7b, FigureId::Fig8] {
         let data = Data::load(results, id);
         push(
@@ -608,6 +661,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
         true,
     );
+}
+
+/// fig9: the proposed scheme against no-tilt and ignore-tilt, and its gain by altitude.
+fn tilt(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     let f9 = Data::load(results, FigureId::Fig9);
     for (baseline, what) in [(&NO_TILT, "no-tilt"), (&IGNORE_TILT, "ignore-tilt")] {
         push(
@@ -669,6 +727,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
         }),
         true,
     );
+}
+
+/// Ours: the yardsticks, as ratios (issue 21's target, flight against hovering).
+fn yardsticks(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<Data>) {
+    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // Ours: the yardsticks, as ratios.
     // Judged on fig6 at N = 40, or where fig6 is not built (the paper budget) on fig4a, whose
     // searched-phase series and references are the same point.
@@ -768,22 +831,6 @@ pub fn claims(results: &Path) -> Vec<Claim> {
             false,
         );
     }
-    judge::finish(&mut out);
-    for c in &mut out {
-        c.verdict = if c.repeats.is_some() {
-            None
-        } else {
-            judge::combined(&c.comparisons)
-        };
-        if let Some(r) = &c.repeats {
-            c.reading = if c.reading.is_empty() {
-                format!("its runs are those of {r}: not judged again")
-            } else {
-                format!("its runs are those of {r}: not judged again; {}", c.reading)
-            };
-        }
-    }
-    out
 }
 
 /// The size of the family Holm's adjustment ran over in `claims` (their verdict-bearing
