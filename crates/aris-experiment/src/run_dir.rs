@@ -23,10 +23,6 @@ impl RunDir {
     pub fn path(&self) -> &Path {
         &self.0
     }
-    /// Its path, owned.
-    pub fn into_path(self) -> PathBuf {
-        self.0
-    }
     /// `config.toml`: the model version line and the resolved configuration.
     pub fn config_file(&self) -> PathBuf {
         self.0.join(CONFIG)
@@ -58,10 +54,6 @@ impl RunDir {
     /// `policy.ckpt` of a policy directory.
     pub fn policy_file(&self) -> PathBuf {
         self.0.join(POLICY)
-    }
-    /// The model version and configuration of its `config.toml` ([`read_run_file`]).
-    pub fn read_config_file(&self) -> Result<(u32, RunConfig), ExpError> {
-        read_run_file(&self.0)
     }
     /// Writes its `config.toml` (whole or not at all).
     pub fn write_config(&self, config: &RunConfig) -> Result<(), ExpError> {

@@ -78,12 +78,6 @@ impl MemoryEstimate {
         self
     }
 
-    /// The parts of `other` added to these.
-    pub fn and(mut self, other: MemoryEstimate) -> Self {
-        self.parts.extend(other.parts);
-        self
-    }
-
     /// The total, bytes.
     pub fn bytes(&self) -> f64 {
         self.parts.iter().map(|p| p.bytes).sum()
@@ -277,21 +271,18 @@ pub fn memory_limit() -> Result<Option<MemoryLimit>, ConfigError> {
         let used = std::fs::read_to_string("/sys/fs/cgroup/memory.current").ok()?;
         Some(max.trim().parse::<f64>().ok()? - used.trim().parse::<f64>().ok()?)
     })();
-    Ok(match (available, cgroup) {
-        (Some(a), Some(c)) if c < a => Some(MemoryLimit {
-            bytes: c,
-            source: "the cgroup's memory limit",
-        }),
-        (Some(a), _) => Some(MemoryLimit {
-            bytes: a,
-            source: "available memory",
-        }),
-        (None, Some(c)) => Some(MemoryLimit {
-            bytes: c,
-            source: "the cgroup's memory limit",
-        }),
-        (None, None) => None,
-    })
+    let available = available.map(|bytes| MemoryLimit {
+        bytes,
+        source: "available memory",
+    });
+    let cgroup = cgroup.map(|bytes| MemoryLimit {
+        bytes,
+        source: "the cgroup's memory limit",
+    });
+    Ok([available, cgroup]
+        .into_iter()
+        .flatten()
+        .min_by(|a, b| a.bytes.total_cmp(&b.bytes)))
 }
 
 /// A size in bytes: a number (`8e9`) with an optional unit, decimal (`kB`, `MB`, `GB`, `TB`)

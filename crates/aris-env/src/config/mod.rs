@@ -18,3 +18,4 @@ mod validate;
 pub use memory::{MEMORY_LIMIT_VAR, MemoryEstimate, MemoryLimit, MemoryPart, human_bytes, memory_limit, parse_bytes};
 pub use plausible::{PLAUSIBLE_RANGES, PlausibleRange};
 pub use schema::*;
+pub(crate) use validate::physics_error;

@@ -37,7 +37,8 @@ pub(super) fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigErro
     }
 }
 
-pub(super) fn physics_error<E: Into<crate::error::PhysicsError>>(section: &'static str) -> impl Fn(E) -> ConfigError {
+/// A physics crate's error, as the configuration error of `section`.
+pub(crate) fn physics_error<E: Into<crate::error::PhysicsError>>(section: &'static str) -> impl Fn(E) -> ConfigError {
     move |e| ConfigError::Physics {
         section,
         source: e.into(),

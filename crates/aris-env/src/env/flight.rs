@@ -27,7 +27,7 @@ impl ArisEnv {
     pub(super) fn fly(&mut self, i: usize, delta: Option<EulerAngles>) -> Result<Flight, EnvError> {
         let (state, acceleration_mps2, unprojected_velocity_mps, left_region) = match delta {
             Some(delta) => {
-                let out = self.dynamics.step(&self.states[i], &delta).map_err(EnvError::from)?;
+                let out = self.dynamics.step(&self.states[i], &delta)?;
                 (
                     out.state,
                     out.acceleration_mps2,
@@ -38,7 +38,7 @@ impl ArisEnv {
             None => (self.states[i], Vec2::zeros(), Vec2::zeros(), false),
         };
         self.states[i] = state;
-        let power_w = self.power.flight_power_w(&state.attitude).map_err(EnvError::from)?; // (13)
+        let power_w = self.power.flight_power_w(&state.attitude)?; // (13)
         self.energy_used[i] += power_w * self.dynamics.slot_s();
         Ok(Flight {
             state,

@@ -21,6 +21,7 @@ pub use multiplier::RegionMultiplier;
 pub use observation::{OBS_PER_ARIS, ObsEntry};
 pub use phases::{PhaseEvaluation, PhaseMode, PhaseSearch, SearchOrder};
 
+use crate::config::physics_error;
 use crate::config::{EnvConfig, PhaseDesign};
 use crate::error::{ConfigError, EnvError};
 use crate::rng;
@@ -109,10 +110,7 @@ impl ArisEnv {
         config.memory_estimate().check()?;
         let dynamics = config.dynamics()?;
         let power = config.power_model()?;
-        let channel = ChannelModel::new(config.channel_params()).map_err(|e| ConfigError::Physics {
-            section: "channel",
-            source: e.into(),
-        })?;
+        let channel = ChannelModel::new(config.channel_params()).map_err(physics_error("channel"))?;
         let users = user_positions(&config);
         let (k, n_aris, n_sub) = (config.scenario.k_users, config.scheme.n_aris, config.n_subsurfaces());
         let scheme = config.scheme.name;
@@ -123,10 +121,7 @@ impl ArisEnv {
         let per_aris_action = config.action_dim_per_aris();
         let hover_power_w = power
             .flight_power_w(&EulerAngles::LEVEL)
-            .map_err(|e| ConfigError::Physics {
-                section: "uav",
-                source: e.into(),
-            })?;
+            .map_err(physics_error("uav"))?;
         let blank = ArisInfo {
             position_m: Vec3::zeros(),
             channel_position_m: Vec3::zeros(),

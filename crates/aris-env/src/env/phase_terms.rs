@@ -51,7 +51,7 @@ pub(super) struct SlotTerms {
 impl SlotTerms {
     /// Takes the realized slot's terms from `ws` (allocating only when the sizes grow).
     pub(super) fn load(&mut self, ws: &ChannelWorkspace, model: &ChannelModel) -> Result<(), EnvError> {
-        ws.subsurface_terms(model, &mut self.u).map_err(EnvError::from)?;
+        ws.subsurface_terms(model, &mut self.u)?;
         let d = ws.direct();
         let (k, m) = d.shape();
         (self.k, self.m) = (k, m);

@@ -192,8 +192,7 @@ impl ArisEnv {
         // The generator state of the slot's draw, for ignore-tilt's level-RIS copy of it.
         let same_draw = (optimized && self.ws_level.is_some()).then(|| self.fading.clone());
         self.ws
-            .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)
-            .map_err(EnvError::from)?;
+            .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)?;
         Ok(match self.phase_mode {
             PhaseMode::FromAction => self.rate_of_phases()?,
             PhaseMode::Optimized(search) => {
@@ -202,9 +201,7 @@ impl ArisEnv {
                 // channel.
                 let designer = match (self.ws_level.as_mut(), same_draw) {
                     (Some(level), Some(mut draw)) => {
-                        level
-                            .realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)
-                            .map_err(EnvError::from)?;
+                        level.realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)?;
                         level
                     }
                     _ => &mut self.ws,
@@ -269,8 +266,7 @@ impl ArisEnv {
         let (mut total, p_max) = (0.0, self.config.channel.bs_power_w);
         for _ in 0..draws.max(1) {
             self.ws
-                .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)
-                .map_err(EnvError::from)?;
+                .realize(&self.channel, &poses, &self.users, self.mount, &mut rng)?;
             phases.fill(0.0);
             let mut slot = SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max);
             total += search_phases(&mut slot, &mut phases, &mut scratch, search)?;
@@ -310,12 +306,8 @@ impl<'a> SlotSolver<'a> {
     /// Sum-rate of the realized channel with the given phases (zero forcing and
     /// water-filling); leaves the workspaces holding that solution.
     pub(super) fn rate(&mut self, phases: &[f64]) -> Result<f64, EnvError> {
-        let ch = self.ws.cascade(self.model, phases).map_err(EnvError::from)?;
-        Ok(self
-            .zf
-            .solve(&ch.v, &ch.covered, self.noise_w, self.p_max)
-            .map_err(EnvError::from)?
-            .sum_rate)
+        let ch = self.ws.cascade(self.model, phases)?;
+        Ok(self.zf.solve(&ch.v, &ch.covered, self.noise_w, self.p_max)?.sum_rate)
     }
 }
 

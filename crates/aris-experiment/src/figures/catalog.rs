@@ -370,54 +370,71 @@ pub fn figure_on(id: FigureId, budget: Budget, sets: &[String]) -> Result<Figure
         FigureId::Fig4b => b.fig4b()?,
         FigureId::Fig4c => b.fig4c()?,
         FigureId::Fig5 => b.fig5()?,
-        FigureId::Fig6 => b.fig(
-            FigureKind::Sweep,
-            "Sum-rate vs N (M = K = 8)",
-            "RIS elements N",
-            b.sweep(
-                |v| Edit::Elements(v as usize),
-                &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
-                &[],
-                true,
-                true,
-            )?,
-        ),
-        FigureId::Fig7a => b.fig(
-            FigureKind::Sweep,
-            "Sum-rate vs M (N = 200, K = 8)",
-            "BS antennas M",
-            b.sweep(
-                |v| Edit::Antennas(v as usize),
-                &[8.0, 10.0, 12.0, 14.0, 16.0],
-                &[Edit::Elements(200)],
-                false,
-                false,
-            )?,
-        ),
-        FigureId::Fig7b => b.fig(
-            FigureKind::Sweep,
-            "Sum-rate vs P_max (M = 8, N = 40)",
-            "BS power P_max (W)",
-            b.sweep(Edit::BsPowerW, &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0], &[], false, true)?,
-        ),
-        FigureId::Fig8 => b.fig(
-            FigureKind::Sweep,
-            "Sum-rate vs K (N = 40, M = 8, user seed 2019)",
-            "ground users K",
-            b.sweep(
-                |v| Edit::Users(v as usize),
-                &[2.0, 4.0, 6.0, 8.0],
-                &[Edit::ScenarioSeed(2019)],
-                false,
-                false,
-            )?,
-        ),
+        FigureId::Fig6 => b.sweep_figure(&FIG6)?,
+        FigureId::Fig7a => b.sweep_figure(&FIG7A)?,
+        FigureId::Fig7b => b.sweep_figure(&FIG7B)?,
+        FigureId::Fig8 => b.sweep_figure(&FIG8)?,
         FigureId::Fig9 => b.fig9()?,
         FigureId::Fig10 | FigureId::Fig10b => b.fig10()?,
         FigureId::Fig11 | FigureId::Fig11b => b.fig11()?,
         FigureId::Fig12 => b.fig12()?,
     })
 }
+
+/// A sweep of the phase designs over one parameter ([`Builder::sweep`]).
+struct SweepSpec {
+    title: &'static str,
+    x_label: &'static str,
+    edit: fn(f64) -> Edit,
+    values: &'static [f64],
+    /// Edits every point shares.
+    fixed: &'static [Edit],
+    /// SAC-PER against PPO, and the learned flight with fixed phases against hover, are judged
+    /// here (fig6 alone): those series get the compared seeds.
+    judges_learners: bool,
+    /// Adds SAC-PER starting at the fixed RIS's hover point.
+    from_hover_point: bool,
+}
+
+const FIG6: SweepSpec = SweepSpec {
+    title: "Sum-rate vs N (M = K = 8)",
+    x_label: "RIS elements N",
+    edit: |v| Edit::Elements(v as usize),
+    values: &[20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+    fixed: &[],
+    judges_learners: true,
+    from_hover_point: true,
+};
+
+const FIG7A: SweepSpec = SweepSpec {
+    title: "Sum-rate vs M (N = 200, K = 8)",
+    x_label: "BS antennas M",
+    edit: |v| Edit::Antennas(v as usize),
+    values: &[8.0, 10.0, 12.0, 14.0, 16.0],
+    fixed: &[Edit::Elements(200)],
+    judges_learners: false,
+    from_hover_point: false,
+};
+
+const FIG7B: SweepSpec = SweepSpec {
+    title: "Sum-rate vs P_max (M = 8, N = 40)",
+    x_label: "BS power P_max (W)",
+    edit: Edit::BsPowerW,
+    values: &[5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
+    fixed: &[],
+    judges_learners: false,
+    from_hover_point: true,
+};
+
+const FIG8: SweepSpec = SweepSpec {
+    title: "Sum-rate vs K (N = 40, M = 8, user seed 2019)",
+    x_label: "ground users K",
+    edit: |v| Edit::Users(v as usize),
+    values: &[2.0, 4.0, 6.0, 8.0],
+    fixed: &[Edit::ScenarioSeed(2019)],
+    judges_learners: false,
+    from_hover_point: false,
+};
 
 /// Edits followed by more.
 fn with(edits: &[Edit], more: &[Edit]) -> Vec<Edit> {
@@ -461,31 +478,26 @@ impl Builder {
 
     /// The phase designs compared at each value (fig6, 7a, 7b, 8): SAC-PER and PPO with phases
     /// searched per slot, random phase, the fixed RIS with searched phases (nothing to learn),
-    /// and the best design without channel state beside them; then the references. SAC-PER
-    /// against PPO, and the learned flight with fixed phases against hover, are judged on fig6
-    /// alone (`fig6`). `from_hover_point` adds SAC-PER starting where the fixed RIS hovers
-    /// (compared: flying against hovering from one start).
-    fn sweep(
-        &self,
-        edit: fn(f64) -> Edit,
-        values: &[f64],
-        fixed: &[Edit],
-        fig6: bool,
-        from_hover_point: bool,
-    ) -> Result<Vec<Point>, ExpError> {
-        let only_fig6 = if fig6 { self.compared } else { self.plotted };
+    /// and the best design without channel state beside them; then the references (the
+    /// seeds each gets: [`SweepSpec`]).
+    fn sweep(&self, spec: &SweepSpec) -> Result<Vec<Point>, ExpError> {
+        let only_fig6 = if spec.judges_learners {
+            self.compared
+        } else {
+            self.plotted
+        };
         let mut arms = vec![
             (Algo::SacPer, Arm::PROPOSED, self.compared),
             (Algo::Ppo, Arm::PROPOSED, only_fig6),
             (Algo::SacPer, Arm::RANDOM_PHASE, self.compared),
             (Algo::SacPer, Arm::PROPOSED_FIXED, only_fig6),
         ];
-        if from_hover_point {
+        if spec.from_hover_point {
             arms.push((Algo::SacPer, Arm::FromHoverPoint(PhaseDesign::Optimized), self.compared));
         }
         let mut pts = Vec::new();
-        for &v in values {
-            let edits = with(fixed, &[edit(v)]);
+        for &v in spec.values {
+            let edits = with(spec.fixed, &[(spec.edit)(v)]);
             for &(algo, arm, seeds) in &arms {
                 let e = with(&edits, &arm.edits());
                 pts.push(point(
@@ -513,6 +525,11 @@ impl Builder {
             }
         }
         Ok(pts)
+    }
+
+    /// A sweep figure (fig6, 7a, 7b, 8).
+    fn sweep_figure(&self, spec: &SweepSpec) -> Result<Figure, ExpError> {
+        Ok(self.fig(FigureKind::Sweep, spec.title, spec.x_label, self.sweep(spec)?))
     }
 
     /// SAC-PER runs per value, each its own labelled series (the trajectory figures and their

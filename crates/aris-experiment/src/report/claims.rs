@@ -425,12 +425,11 @@ pub fn claims(results: &Path) -> Vec<Claim> {
 
 /// fig4a: SAC-PER's training return and its convergence against the other learners, from the committed learning curves.
 fn fig4a_training(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // fig4a: the algorithms' final returns and convergence, from the committed curves.
     let curves: Option<Vec<CurveRow>> = read_rows(&curves_csv(results, FigureId::Fig4a))
         .ok()
         .filter(|c: &Vec<CurveRow>| !c.is_empty());
-    push(
+    c.push(
         FigureId::Fig4a,
         "SAC-PER reaches the highest return of the four algorithms",
         curves.as_ref().and_then(|c| {
@@ -461,7 +460,7 @@ fn fig4a_training(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Opt
         }),
         true,
     );
-    push(
+    c.push(
         FigureId::Fig4a,
         "SAC-PER converges first (about 150K steps; PPO and SAC about 200K; DDPG does not converge)",
         curves.as_ref().and_then(|c| {
@@ -510,11 +509,10 @@ fn fig4a_training(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Opt
 
 /// fig4a's evaluated policies (ours), the recipe against the paper's MDP, and fig6's SAC-PER against PPO.
 fn fig4a_evaluated(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // Ours, beside the paper's training-return claim: the evaluated policies (best.ckpt,
     // deterministic, the evaluation seeds), the number every other figure compares.
     let sac_per_algo = Series::Algorithm(Algo::SacPer);
-    push(
+    c.push(
         FigureId::Fig4a,
         "(ours) SAC-PER's evaluated policy beats those of SAC, PPO and DDPG (best.ckpt, the evaluation seeds)",
         f4a.as_ref().and_then(|d| {
@@ -541,7 +539,7 @@ fn fig4a_evaluated(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Opt
         }),
         true,
     );
-    push(
+    c.push(
         FigureId::Fig4a,
         "(ours) the aris recipe against the paper's MDP (SAC-PER, evaluated policies)",
         f4a.as_ref().and_then(|d| {
@@ -566,7 +564,7 @@ fn fig4a_evaluated(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Opt
         }),
         false,
     );
-    push(
+    c.push(
         FigureId::Fig6,
         "SAC-PER beats PPO in sum-rate (at every N), by up to 14.4%",
         f6.as_ref().and_then(|d| beats(d, &SAC_PER, &PPO)),
@@ -576,20 +574,19 @@ fn fig4a_evaluated(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Opt
 
 /// The trends: sum-rate grows with N, M, P_max and the energy budget.
 fn trends(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     for (id, what, unit) in [
         (FigureId::Fig6, "N", "element"),
         (FigureId::Fig7a, "M", "antenna"),
         (FigureId::Fig7b, "P_max", "W"),
     ] {
-        push(
+        c.push(
             id,
             &format!("sum-rate grows with {what}"),
             Data::load(results, id).and_then(|d| grows(&d, &SAC_PER, unit)),
             true,
         );
     }
-    push(
+    c.push(
         FigureId::Fig10b,
         "sum-rate grows with the energy budget",
         Data::load(results, FigureId::Fig10b).and_then(|mut d| {
@@ -609,16 +606,15 @@ fn trends(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data
 
 /// The sweeps' comparisons of schemes within one phase design, and fig8's small-K claim.
 fn sweeps(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     for id in [FigureId::Fig6, FigureId::Fig7a, FigureId::Fig7b, FigureId::Fig8] {
         let data = Data::load(results, id);
-        push(
+        c.push(
             id,
             "the proposed scheme beats random phase (both with phases designed per slot where they can be)",
             data.as_ref().and_then(|d| beats(d, &SAC_PER, &RANDOM_PHASE)),
             true,
         );
-        push(
+        c.push(
             id,
             "the proposed scheme beats the fixed RIS (the paper's comparison: the fixed RIS hovers at (60, 60) \
              from the first slot, the flyers start at (20, 20))",
@@ -631,7 +627,7 @@ fn sweeps(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data
             true,
         );
         if matches!(id, FigureId::Fig6 | FigureId::Fig7b) {
-            push(
+            c.push(
                 id,
                 "(ours) flying beats hovering from the same start: the proposed scheme from (60, 60) against the \
                  fixed RIS there",
@@ -640,7 +636,7 @@ fn sweeps(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data
             );
         }
     }
-    push(
+    c.push(
         FigureId::Fig8,
         "sum-rate is highest for small K",
         Data::load(results, FigureId::Fig8).and_then(|d| {
@@ -665,10 +661,9 @@ fn sweeps(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data
 
 /// fig9: the proposed scheme against no-tilt and ignore-tilt, and its gain by altitude.
 fn tilt(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     let f9 = Data::load(results, FigureId::Fig9);
     for (baseline, what) in [(&NO_TILT, "no-tilt"), (&IGNORE_TILT, "ignore-tilt")] {
-        push(
+        c.push(
             FigureId::Fig9,
             &format!("the proposed scheme beats {what} (all with phases designed per slot)"),
             f9.as_ref().and_then(|d| {
@@ -685,7 +680,7 @@ fn tilt(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>)
             true,
         );
     }
-    push(
+    c.push(
         FigureId::Fig9,
         "the proposed scheme's gain over ignore-tilt is largest at low altitude",
         f9.as_ref().and_then(|d| {
@@ -731,7 +726,6 @@ fn tilt(c: &mut Claims, results: &Path, _f6: &Option<Data>, _f4a: &Option<Data>)
 
 /// Ours: the yardsticks, as ratios (issue 21's target, flight against hovering).
 fn yardsticks(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<Data>) {
-    let mut push = |figure, claim: &str, judged, bears| c.push(figure, claim, judged, bears);
     // Ours: the yardsticks, as ratios.
     // Judged on fig6 at N = 40, or where fig6 is not built (the paper budget) on fig4a, whose
     // searched-phase series and references are the same point.
@@ -739,7 +733,7 @@ fn yardsticks(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<D
         Some(d) => (FigureId::Fig6, Some((d, DEFAULT_N))),
         None => (FigureId::Fig4a, f4a.as_ref().map(|d| (d, 0.0))),
     };
-    push(
+    c.push(
         target_figure,
         "(ours, a target of issue 21) SAC-PER with phases searched per slot reaches ≥ 0.98× go-to-best at N = 40",
         target.and_then(|(d, x)| {
@@ -761,7 +755,7 @@ fn yardsticks(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<D
         }),
         true,
     );
-    push(
+    c.push(
         FigureId::Fig6,
         "(ours; the quick budget must pass it) the learned policy beats hover by at least 10% at every N",
         f6.as_ref().and_then(|d| {
@@ -806,7 +800,7 @@ fn yardsticks(c: &mut Claims, _results: &Path, f6: &Option<Data>, f4a: &Option<D
             "both search each slot's phases; planned is the best open-loop flight the CEM search finds",
         ),
     ] {
-        push(
+        c.push(
             FigureId::Fig6,
             claim,
             f6.as_ref().and_then(|d| {

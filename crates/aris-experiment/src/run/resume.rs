@@ -37,10 +37,8 @@ impl Opened {
 /// Checks a start's configuration (or, to resume, its run directory's) without writing.
 pub(super) fn check_start(start: &Start) -> Result<(), ExpError> {
     match start {
-        Start::Fresh { config, .. } | Start::At { config, .. } => {
-            config.validate()?;
-            Ok(config.memory_estimate().check()?)
-        }
+        // Its memory is checked with the runs trained beside it (`train_many`).
+        Start::Fresh { config, .. } | Start::At { config, .. } => config.validate(),
         Start::Resume { run_dir, steps } => {
             let (version, _) = read_run_file(run_dir)?;
             check_model_version(run_dir, version)?;
