@@ -56,12 +56,12 @@ fn allocations() -> usize {
 
 #[test]
 fn an_environment_step_allocates_nothing() {
-    use aris_env::{ArisEnv, EnvConfig, EnvRole, PhaseDesign, PhaseMode, PhaseSearch, Scheme};
-    for (scheme, design, n_aris, eps, optimized) in [
-        (Scheme::Proposed, PhaseDesign::Learned, 1, 0.0, false),
-        (Scheme::Proposed, PhaseDesign::Random, 2, 2.0, false),
-        (Scheme::Proposed, PhaseDesign::Learned, 1, 0.0, true),
-        (Scheme::IgnoreTilt, PhaseDesign::Optimized, 1, 0.0, false),
+    use aris_env::{ArisEnv, EnvConfig, EnvRole, PhaseDesign, Scheme};
+    for (scheme, design, n_aris, eps) in [
+        (Scheme::Proposed, PhaseDesign::Learned, 1, 0.0),
+        (Scheme::Proposed, PhaseDesign::Random, 2, 2.0),
+        (Scheme::Proposed, PhaseDesign::Optimized, 1, 0.0),
+        (Scheme::IgnoreTilt, PhaseDesign::Optimized, 1, 0.0),
     ] {
         let mut cfg = EnvConfig::default();
         cfg.scheme.name = scheme;
@@ -70,9 +70,6 @@ fn an_environment_step_allocates_nothing() {
         cfg.scheme.position_error_std_m = eps;
         // Evaluated, ignore-tilt's search designs on a second (level-RIS) channel.
         let mut env = ArisEnv::with_role(cfg, EnvRole::Evaluate).unwrap();
-        if optimized {
-            env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
-        }
         let action = vec![0.3; env.action_dim()];
         env.reset(Some(1));
         env.step(&action).unwrap(); // warm-up

@@ -157,10 +157,11 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
         c.scenario.m_antennas = 16;
         c
     };
-    let issue_21 = |mut c: EnvConfig| {
-        c.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21;
+    let search = |search: aris_env::PhaseSearch, mut c: EnvConfig| {
+        c.mdp.phase_search = search;
         c
     };
+    let issue_21 = |c| search(aris_env::PhaseSearch::issue_21(), c);
     let variants: [(&'static str, EnvConfig); 12] = [
         ("env/step/paper", paper.clone()),
         ("env/step/paper/N200", at_n200(paper.clone())),
@@ -184,7 +185,10 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
             issue_21(at_n200(hybrid.clone())),
         ),
         // The search before issue 21 (16 levels × 2 sweeps from π), beside today's.
-        ("env/step/hybrid-phase-search/grid16x2", hybrid),
+        (
+            "env/step/hybrid-phase-search/grid16x2",
+            search(aris_env::PhaseSearch::grid(16, 2), hybrid),
+        ),
     ];
     // Counted, not timed: the phase search's slot evaluations (one zero forcing and
     // water-filling each) per step.
@@ -192,9 +196,6 @@ pub fn bench_task(args: BenchArgs) -> TaskResult {
     let actions: Vec<f64> = (0..64 * 7).map(|_| rng.random_range(-1.0..1.0)).collect();
     for (name, cfg) in variants {
         let mut env = ArisEnv::new(cfg).expect("valid config");
-        if name.ends_with("/grid16x2") {
-            env.set_phase_mode(aris_env::PhaseMode::Optimized(aris_env::PhaseSearch::grid(16, 2)));
-        }
         env.reset(Some(1));
         let d = env.action_dim();
         // 64 actions of d entries: those of the N = 40 rows, and for the N = 200 paper row's

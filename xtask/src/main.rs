@@ -394,7 +394,7 @@ fn references(args: ReferencesArgs) -> TaskResult {
         config.scheme.name = s;
     }
     let scheme_name = config.scheme.name;
-    let mut env = ArisEnv::with_role(config, EnvRole::Evaluate).map_err(Failure::usage)?;
+    let env = ArisEnv::with_role(config, EnvRole::Evaluate).map_err(Failure::usage)?;
     let seeds: Vec<u64> = (1..=args.episodes as u64).collect();
     eprintln!(
         "evaluating references on scheme {scheme_name}, {} fading seeds ...",
@@ -404,7 +404,7 @@ fn references(args: ReferencesArgs) -> TaskResult {
         iterations: args.cem_iterations,
         ..CemOptions::default()
     };
-    let rows = reference_table(&mut env, &seeds, &cem).map_err(Failure::runtime)?;
+    let rows = reference_table(&env, &seeds, &cem).map_err(Failure::runtime)?;
     println!("| reference | sum-rate (bit/s/Hz, L slots) | std | energy (J) | violations | time (s) |");
     println!("|---|---|---|---|---|---|");
     for r in &rows {

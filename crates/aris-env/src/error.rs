@@ -112,6 +112,9 @@ pub enum EnvError {
     /// The physics rejected a state (should not happen with a validated config).
     #[error("physics: {0}")]
     Physics(#[from] PhysicsError),
+    /// An environment built for another phase design (`ArisEnv::with_design`) was refused.
+    #[error("an environment of another phase design: {0}")]
+    Config(Box<ConfigError>),
     /// A list of positions of the wrong length.
     #[error("`positions_xy` has {found} entries, expected {expected} (one per ARIS)")]
     PositionsLength {

@@ -44,7 +44,7 @@ pub use config::{
     parse_bytes,
 };
 pub use env::{
-    ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseEvaluation, PhaseMode, PhaseSearch, RewardTerms,
+    ATTITUDE_ACTIONS, ArisEnv, ArisInfo, OBS_PER_ARIS, ObsEntry, PhaseEvaluation, PhaseSearch, RewardTerms,
     SearchOrder, Step, StepInfo,
 };
 pub use error::{ConfigError, EnvError, MemoryRefusal, PhysicsError};

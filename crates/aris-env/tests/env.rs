@@ -308,7 +308,7 @@ fn two_aris_concatenate_and_pay_for_separation() {
 fn phase_optimized_is_never_worse_than_the_policys_phases() {
     let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
     let plain = run_episode(&mut env, &mut Hover, 3, None).unwrap();
-    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let mut env = env.with_design(PhaseDesign::Optimized, None).unwrap();
     let opt = run_episode(&mut env, &mut Hover, 3, None).unwrap();
     assert!(opt.sum_rate >= plain.sum_rate, "{} < {}", opt.sum_rate, plain.sum_rate);
     assert!(
@@ -371,12 +371,18 @@ fn the_structured_search_never_loses_to_its_start_and_repeats_itself() {
     }
 }
 
+/// The paper's scenario with every slot's phases searched (the hybrid's design).
+fn optimized() -> EnvConfig {
+    let mut c = EnvConfig::default();
+    c.mdp.phases = PhaseDesign::Optimized;
+    c
+}
+
 #[test]
 fn the_warm_start_begins_afresh_each_episode() {
     // The search starts from the previous slot's phases, but never across episodes: an
     // episode replays bit for bit whatever ran before it.
-    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
-    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let mut env = ArisEnv::new(optimized()).unwrap();
     let wiggle = |l: usize, a: &mut [f64]| {
         a.iter_mut()
             .enumerate()
@@ -424,7 +430,7 @@ fn without_channel_knowledge_phases_barely_matter_and_flight_does() {
         flown.mean_sum_rate
     );
     // ...and per-slot phase optimization (which sees the fading) adds to it.
-    env.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let mut env = env.with_design(PhaseDesign::Optimized, None).unwrap();
     let mut best = GoToBest::search(&mut env, GoToBestOptions::default()).unwrap();
     let optimized = evaluate(&mut env, &mut best, &seeds).unwrap().mean_sum_rate;
     assert!(

@@ -2,7 +2,7 @@
 //! observation and the hybrid scheme with optimized phases; each is off by default and the
 //! paper's behaviour stays one switch away.
 
-use aris_env::references::{Hover, run_episode};
+use aris_env::references::{CemOptions, Hover, Reference, run_episode};
 use aris_env::*;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -213,19 +213,23 @@ fn the_hybrid_scheme_takes_attitude_only_and_optimizes_phases() {
     let cfg = with(|m| m.phases = PhaseDesign::Optimized);
     let mut hybrid = ArisEnv::new(cfg.clone()).unwrap();
     assert_eq!(hybrid.action_dim(), 3);
-    assert_eq!(hybrid.phase_mode(), PhaseMode::Optimized(PhaseSearch::default()));
+    assert_eq!(hybrid.config().mdp.phase_search, PhaseSearch::default());
     // Hovering: the hybrid equals the phase-optimized reference, bit for bit.
-    let mut reference = ArisEnv::new(EnvConfig::default()).unwrap();
-    reference.set_phase_mode(PhaseMode::Optimized(PhaseSearch::default()));
+    let reference = Reference::HoverPhaseOptimized
+        .evaluate(
+            &ArisEnv::new(EnvConfig::default()).unwrap(),
+            &[5],
+            &CemOptions::default(),
+        )
+        .unwrap();
     let h = run_episode(&mut hybrid, &mut Hover, 5, None).unwrap();
-    let r = run_episode(&mut reference, &mut Hover, 5, None).unwrap();
-    assert_eq!(h.sum_rate.to_bits(), r.sum_rate.to_bits());
+    assert_eq!(h.sum_rate.to_bits(), reference.evaluation.mean_sum_rate.to_bits());
     // The same seed gives the same episode whatever came before (the search starts at π).
     let again = run_episode(&mut hybrid, &mut Hover, 5, None).unwrap();
     assert_eq!(h.sum_rate.to_bits(), again.sum_rate.to_bits());
-    // In FromAction mode it holds action 0's phases: hover with fixed phases.
-    hybrid.set_phase_mode(PhaseMode::FromAction);
-    let fixed = run_episode(&mut hybrid, &mut Hover, 5, None).unwrap();
+    // The fixed design holds action 0's phases: hover with fixed phases, the paper's hover.
+    let mut fixed = hybrid.with_design(PhaseDesign::Fixed, None).unwrap();
+    let fixed = run_episode(&mut fixed, &mut Hover, 5, None).unwrap();
     let paper = run_episode(&mut ArisEnv::new(EnvConfig::default()).unwrap(), &mut Hover, 5, None).unwrap();
     assert_eq!(fixed.sum_rate.to_bits(), paper.sum_rate.to_bits());
 

@@ -17,7 +17,7 @@
 //! `ARIS_WRITE_FIXTURES=1 cargo test -p aris-env --test physics_bits`.
 
 use aris_env::references::{CemOptions, Reference};
-use aris_env::{ActionLayer, ArisEnv, EnvConfig, PhaseDesign, PhaseSearch, PhaseSearchPreset};
+use aris_env::{ActionLayer, ArisEnv, EnvConfig, PhaseDesign, PhaseSearch};
 
 /// FNV-1a over the bits of every value.
 fn fingerprint(values: &[f64]) -> u64 {
@@ -72,7 +72,7 @@ fn lines() -> String {
     out.push(format!("episode/recipe-like/3 {:016x}", episode(recipe_like(), 3)));
     // The switch back to issue 21's phase search gives the bits of the runs before it existed.
     let mut legacy = recipe_like();
-    legacy.mdp.phase_search = PhaseSearchPreset::Issue21;
+    legacy.mdp.phase_search = PhaseSearch::issue_21();
     out.push(format!("episode/recipe-like-issue-21/3 {:016x}", episode(legacy, 3)));
     let cem = CemOptions {
         population: 8,
@@ -81,9 +81,9 @@ fn lines() -> String {
         search: PhaseSearch::grid(4, 1),
         ..CemOptions::default()
     };
-    let mut env = ArisEnv::new(EnvConfig::default()).unwrap();
+    let env = ArisEnv::new(EnvConfig::default()).unwrap();
     for r in Reference::ALL {
-        let e = r.evaluate(&mut env, &[1001, 1002], &cem).unwrap().evaluation;
+        let e = r.evaluate(&env, &[1001, 1002], &cem).unwrap().evaluation;
         let bits = fingerprint(&[
             e.mean_sum_rate,
             e.std_sum_rate,

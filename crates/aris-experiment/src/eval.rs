@@ -124,8 +124,8 @@ pub fn evaluate_run(
         evaluation,
         seconds: t.elapsed().as_secs_f64(),
     };
-    let mut env = ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate)?;
-    let references = reference_table(&mut env, &seeds, cem)?;
+    let env = ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate)?;
+    let references = reference_table(&env, &seeds, cem)?;
     Ok(EvalReport {
         run_dir: run_dir.to_path_buf(),
         title: format!(

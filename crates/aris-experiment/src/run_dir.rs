@@ -107,7 +107,7 @@ type SetLegacy = fn(&mut RunConfig);
 const LEGACY_SETTINGS: &[(&str, SetLegacy)] = &[
     // Issue 21's search trained every hybrid run before `mdp.phase_search` existed.
     ("env.mdp.phase_search", |c| {
-        c.env.mdp.phase_search = aris_env::PhaseSearchPreset::Issue21
+        c.env.mdp.phase_search = aris_env::PhaseSearch::issue_21()
     }),
     // burn's autodiff trained every SAC and DDPG run before the fused update existed.
     ("sac.update", |c| c.sac.update = aris_rl::UpdatePath::legacy()),

@@ -401,7 +401,7 @@ fn references<'py>(
         return Err(value_error("`seeds` is empty; give at least one fading seed"));
     }
     let config = resolve(config_path, &overrides, allow_unphysical)?;
-    let mut env = ArisEnv::with_role(config, EnvRole::Evaluate).map_err(value_error)?;
+    let env = ArisEnv::with_role(config, EnvRole::Evaluate).map_err(value_error)?;
     let mut cem = CemOptions::default();
     if let Some(n) = cem_iterations {
         if n == 0 {
@@ -413,7 +413,7 @@ fn references<'py>(
         .detach(|| {
             Reference::ALL
                 .iter()
-                .map(|&r| r.evaluate(&mut env, &seeds, &cem).map(|row| (r, row)))
+                .map(|&r| r.evaluate(&env, &seeds, &cem).map(|row| (r, row)))
                 .collect::<Result<Vec<_>, _>>()
         })
         .map_err(value_error)?;

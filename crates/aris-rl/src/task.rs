@@ -64,7 +64,7 @@ impl ArisTask {
     pub fn env(&self) -> &ArisEnv {
         &self.env
     }
-    /// The environment, mutably (e.g. to set a phase mode).
+    /// The environment, mutably (e.g. to restore a resumed run's λ).
     pub fn env_mut(&mut self) -> &mut ArisEnv {
         &mut self.env
     }

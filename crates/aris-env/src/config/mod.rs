@@ -4,10 +4,13 @@
 //!
 //! One file per part: `schema.rs` (the sections and their defaults), `validate.rs`, `memory.rs`
 //! (what a configuration allocates, refused over the machine's memory),
+//! `phase_search.rs` (`mdp.phase_search` in TOML: a preset's name or a table),
 //! `plausible.rs` (the physical ranges), `physics.rs` (the conversion to the physics crates'
 //! types) and `toml_io.rs` (TOML files, feature `serde`).
 
 mod memory;
+#[cfg(feature = "serde")]
+mod phase_search;
 mod physics;
 mod plausible;
 mod schema;

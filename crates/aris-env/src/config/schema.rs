@@ -394,8 +394,7 @@ crate::named_enum!(
     { Learned => "learned", Fixed => "fixed", Random => "random", Optimized => "optimized" }
 );
 
-/// The per-slot phase search of the `optimized` design ([`crate::PhaseSearch`]); the other
-/// designs do not search.
+/// The named searches `mdp.phase_search` may give instead of a table of parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
@@ -423,6 +422,11 @@ impl PhaseSearchPreset {
             PhaseSearchPreset::Issue21 => crate::PhaseSearch::issue_21(),
             PhaseSearchPreset::Structured => crate::PhaseSearch::structured(),
         }
+    }
+
+    /// The preset whose settings `search` is, if any.
+    pub fn of(search: &crate::PhaseSearch) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.search() == *search)
     }
 }
 
@@ -461,8 +465,9 @@ pub struct MdpConfig {
     pub energy_guard: bool,
     /// The phase design.
     pub phases: PhaseDesign,
-    /// The phase search of the `optimized` design (unused by the others).
-    pub phase_search: PhaseSearchPreset,
+    /// The phase search of the `optimized` design (unused by the others): a preset's name
+    /// ([`PhaseSearchPreset`]) or a table of its parameters in TOML.
+    pub phase_search: crate::PhaseSearch,
     /// κ of the potential-based shaping (Ng et al., 1999) added to the learner's reward,
     /// `F = γ Φ(s') − Φ(s)` with `Φ(s) = κ m(q)`, where m is the expected slot sum-rate of
     /// hovering level at q with fixed phases (a 16 × 16 map of the region, bilinear), and
@@ -485,7 +490,7 @@ impl Default for MdpConfig {
             energy_observation: EnergyObservation::Remaining,
             energy_guard: false,
             phases: PhaseDesign::Learned,
-            phase_search: PhaseSearchPreset::Structured,
+            phase_search: crate::PhaseSearch::structured(),
             shaping_slots: 0.0,
             shaping_gamma: 0.99,
         }

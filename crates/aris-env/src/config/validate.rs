@@ -175,6 +175,16 @@ impl EnvConfig {
         if !(0.0..=1.0).contains(&m.shaping_gamma) {
             return Err(invalid("mdp.shaping_gamma", m.shaping_gamma, "must lie in [0, 1]"));
         }
+        if m.phase_search.levels == 0 {
+            return Err(invalid("mdp.phase_search.levels", 0, "must be at least 1"));
+        }
+        if let crate::SearchOrder::RefineBest(0) | crate::SearchOrder::ScreenBest(0) = m.phase_search.order {
+            return Err(invalid(
+                "mdp.phase_search.order",
+                "0 best starts",
+                "must keep at least 1",
+            ));
+        }
         Ok(())
     }
 }

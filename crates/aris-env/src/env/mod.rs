@@ -19,7 +19,7 @@ pub use action::ATTITUDE_ACTIONS;
 pub use info::{ArisInfo, RewardTerms, Step, StepInfo};
 pub use multiplier::RegionMultiplier;
 pub use observation::{OBS_PER_ARIS, ObsEntry};
-pub use phases::{PhaseEvaluation, PhaseMode, PhaseSearch, SearchOrder};
+pub use phases::{PhaseEvaluation, PhaseSearch, SearchOrder};
 
 use crate::config::physics_error;
 use crate::config::{EnvConfig, PhaseDesign};
@@ -59,7 +59,6 @@ pub struct ArisEnv {
     config: EnvConfig,
     role: EnvRole,
     mount: RisMount,
-    phase_mode: PhaseMode,
     dynamics: SlotDynamics,
     power: PowerModel,
     channel: ChannelModel,
@@ -117,7 +116,6 @@ impl ArisEnv {
         let design = config.mdp.phases;
         let ws_level = (scheme == Scheme::IgnoreTilt && role == EnvRole::Evaluate)
             .then(|| ChannelWorkspace::new(&channel, k, n_aris));
-        let hybrid = design == PhaseDesign::Optimized;
         let per_aris_action = config.action_dim_per_aris();
         let hover_power_w = power
             .flight_power_w(&EulerAngles::LEVEL)
@@ -138,11 +136,6 @@ impl ArisEnv {
         let mut env = Self {
             role,
             mount: scheme.mount(role),
-            phase_mode: if hybrid {
-                PhaseMode::Optimized(config.mdp.phase_search.search())
-            } else {
-                PhaseMode::FromAction
-            },
             noise_w: config.noise_w(),
             ws: ChannelWorkspace::new(&channel, k, n_aris),
             zf: ZfWorkspace::new(ZfOptions::default()),
@@ -278,15 +271,20 @@ impl ArisEnv {
     pub fn dynamics(&self) -> &SlotDynamics {
         &self.dynamics
     }
-    /// How phases are chosen.
-    pub fn phase_mode(&self) -> PhaseMode {
-        self.phase_mode
-    }
-    /// Chooses how phases are set in `step` (e.g. the `phase-optimized` post-processor). When
-    /// `mdp.phases` takes the phases out of the action (`fixed`, `optimized`), `FromAction`
-    /// holds every sub-surface at action 0's phase π.
-    pub fn set_phase_mode(&mut self, mode: PhaseMode) {
-        self.phase_mode = mode;
+    /// This environment's configuration with phase design `design` (and the search `search`
+    /// where it is `optimized`), built anew in the same role: how a reference or a planner
+    /// that needs phases of another design than the environment's gets an environment. The
+    /// phase design is read from the configuration, once, when an environment is built.
+    pub fn with_design(&self, design: PhaseDesign, search: Option<PhaseSearch>) -> Result<ArisEnv, EnvError> {
+        let mut config = self.config.clone();
+        config.mdp.phases = design;
+        if let Some(search) = search {
+            config.mdp.phase_search = search;
+        }
+        if config == self.config {
+            return Ok(self.clone());
+        }
+        ArisEnv::with_role(config, self.role).map_err(|e| EnvError::Config(Box::new(e)))
     }
 
     /// Starts an episode. With `Some(seed)` the episode's random streams (fading; random

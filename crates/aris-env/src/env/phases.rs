@@ -13,20 +13,9 @@ use aris_dynamics::{EulerAngles, Vec2, Vec3};
 use rand::Rng;
 use std::f64::consts::{PI, TAU};
 
-/// How phases are chosen in `step`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum PhaseMode {
-    /// As the phase design gives them: from the action (`learned`), π (`fixed`, and where
-    /// `optimized` starts), or uniform at random (`random`).
-    #[default]
-    FromAction,
-    /// The `phase-optimized` reference: per slot, coordinate descent over a grid of the N̄
-    /// phases of every ARIS, starting from the action's phases, maximizing the slot's sum-rate
-    /// with zero forcing and water-filling. Overrides the action's (and random) phases.
-    Optimized(PhaseSearch),
-}
-
-/// Settings of the phase coordinate descent.
+/// Settings of the phase coordinate descent of the `optimized` design (`mdp.phase_search`):
+/// per slot, coordinate descent over a grid of the N̄ phases of every ARIS, starting from π,
+/// maximizing the slot's sum-rate with zero forcing and water-filling.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PhaseSearch {
     /// Grid points per phase over [0, 2π).
@@ -185,48 +174,40 @@ impl ArisEnv {
     }
 
     /// The slot's channel at the poses set, and its sum-rate by zero forcing and water-filling
-    /// with the slot's phases, searched first under [`PhaseMode::Optimized`].
+    /// with the slot's phases, searched first under the `optimized` design.
     pub(super) fn slot_sum_rate(&mut self) -> Result<f64, EnvError> {
         let p_max = self.config.channel.bs_power_w;
-        let optimized = matches!(self.phase_mode, PhaseMode::Optimized(_));
+        let optimized = self.design == PhaseDesign::Optimized;
         // The generator state of the slot's draw, for ignore-tilt's level-RIS copy of it.
         let same_draw = (optimized && self.ws_level.is_some()).then(|| self.fading.clone());
         self.ws
             .realize(&self.channel, &self.poses, &self.users, self.mount, &mut self.fading)?;
-        Ok(match self.phase_mode {
-            PhaseMode::FromAction => self.rate_of_phases()?,
-            PhaseMode::Optimized(search) => {
-                // Ignoring tilt, a phase designer searches the level-RIS channel of the same
-                // fading draw; the slot then gets the rate of those phases on the true, tilted
-                // channel.
-                let designer = match (self.ws_level.as_mut(), same_draw) {
-                    (Some(level), Some(mut draw)) => {
-                        level.realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)?;
-                        level
-                    }
-                    _ => &mut self.ws,
-                };
-                let mut slot = SlotSolver::new(designer, &mut self.zf, &self.channel, self.noise_w, p_max);
-                let rate = search_phases(&mut slot, &mut self.phases, &mut self.search, search)?;
-                if self.ws_level.is_some() {
-                    self.rate_of_phases()?
-                } else {
-                    rate
-                }
+        if !optimized {
+            return self.rate_of_phases();
+        }
+        // Ignoring tilt, a phase designer searches the level-RIS channel of the same fading
+        // draw; the slot then gets the rate of those phases on the true, tilted channel.
+        let designer = match (self.ws_level.as_mut(), same_draw) {
+            (Some(level), Some(mut draw)) => {
+                level.realize(&self.channel, &self.poses, &self.users, RisMount::Level, &mut draw)?;
+                level
             }
-        })
+            _ => &mut self.ws,
+        };
+        let search = self.config.mdp.phase_search;
+        let mut slot = SlotSolver::new(designer, &mut self.zf, &self.channel, self.noise_w, p_max);
+        let rate = search_phases(&mut slot, &mut self.phases, &mut self.search, search)?;
+        if self.ws_level.is_some() {
+            self.rate_of_phases()
+        } else {
+            Ok(rate)
+        }
     }
 
     /// The sum-rate of the slot's realized channel with the slot's phases as they are.
     fn rate_of_phases(&mut self) -> Result<f64, EnvError> {
         let p_max = self.config.channel.bs_power_w;
         SlotSolver::new(&mut self.ws, &mut self.zf, &self.channel, self.noise_w, p_max).rate(&self.phases)
-    }
-
-    /// The phase search `mdp.phase_search` configures: what the hybrid scheme and the
-    /// phase-optimized references run.
-    pub fn configured_phase_search(&self) -> PhaseSearch {
-        self.config.mdp.phase_search.search()
     }
 
     /// Slot evaluations (one zero-forcing and water-filling solve each) that this

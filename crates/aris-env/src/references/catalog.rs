@@ -2,7 +2,8 @@
 //! figure), `Hover`, and the reference table.
 
 use super::*;
-use crate::env::{ArisEnv, PhaseMode};
+use crate::config::PhaseDesign;
+use crate::env::ArisEnv;
 use crate::error::EnvError;
 
 /// Stays level where it starts: no attitude change, every phase action 0 (φ = π).
@@ -16,16 +17,6 @@ impl Policy for Hover {
     fn act(&mut self, _env: &ArisEnv, action: &mut [f64]) {
         action.fill(0.0);
     }
-}
-
-/// Runs `f` with `env` in phase mode `mode`, and restores `env`'s mode afterwards (also when
-/// `f` fails).
-pub(super) fn in_mode<T>(env: &mut ArisEnv, mode: PhaseMode, f: impl FnOnce(&mut ArisEnv) -> T) -> T {
-    let before = env.phase_mode();
-    env.set_phase_mode(mode);
-    let out = f(env);
-    env.set_phase_mode(before);
-    out
 }
 
 /// A non-learning reference: what a learned policy is measured against. Every table, figure
@@ -93,23 +84,29 @@ impl Reference {
         )
     }
 
-    /// Evaluates the reference on `env`'s scenario and the fading `seeds`, in its own phase
-    /// mode; `cem` sets the planner's effort (its `fixed_phases` is the reference's). `env`'s
-    /// phase mode is restored before it returns. The row's name adds what the search found:
-    /// go-to-best's hover point, the planner's episodes.
-    pub fn evaluate(self, env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<EvaluationRow, EnvError> {
-        let started = std::time::Instant::now();
-        let mode = if self.optimizes_phases() {
-            PhaseMode::Optimized(env.configured_phase_search())
+    /// The phase design the reference flies with: `optimized` (the search `mdp.phase_search`
+    /// gives) where it chooses phases from the slot's channel, else `fixed` (every phase π,
+    /// action 0's), whatever the design of the environment it is evaluated on.
+    pub const fn design(self) -> PhaseDesign {
+        if self.optimizes_phases() {
+            PhaseDesign::Optimized
         } else {
-            PhaseMode::FromAction
-        };
+            PhaseDesign::Fixed
+        }
+    }
+
+    /// Evaluates the reference on `env`'s scenario and the fading `seeds`, on an environment
+    /// of its own phase design ([`Reference::design`], built from `env`'s configuration);
+    /// `cem` sets the planner's effort (its `fixed_phases` is the reference's). `env` is not
+    /// touched. The row's name adds what the search found: go-to-best's hover point, the
+    /// planner's episodes.
+    pub fn evaluate(self, env: &ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<EvaluationRow, EnvError> {
+        let started = std::time::Instant::now();
+        let mut env = env.with_design(self.design(), None)?;
+        let env = &mut env;
         let (detail, evaluation) = match self {
-            Reference::Hover | Reference::HoverPhaseOptimized => (
-                String::new(),
-                in_mode(env, mode, |env| evaluate(env, &mut Hover, seeds))?,
-            ),
-            Reference::GoToBest | Reference::GoToBestFixed => in_mode(env, mode, |env| {
+            Reference::Hover | Reference::HoverPhaseOptimized => (String::new(), evaluate(env, &mut Hover, seeds)?),
+            Reference::GoToBest | Reference::GoToBestFixed => {
                 let opts = if self == Reference::GoToBest {
                     GoToBestOptions::default()
                 } else {
@@ -126,8 +123,8 @@ impl Reference {
                 } else {
                     String::new()
                 };
-                Ok::<_, EnvError>((targets, e))
-            })?,
+                (targets, e)
+            }
             Reference::Planned | Reference::PlannedFixed => {
                 let opts = CemOptions {
                     fixed_phases: self == Reference::PlannedFixed,
@@ -163,7 +160,7 @@ pub struct EvaluationRow {
 }
 
 /// Evaluates every reference ([`Reference::ALL`]) on `env`'s scenario and the same fading
-/// seeds. `env`'s phase mode is left as it was.
-pub fn reference_table(env: &mut ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<Vec<EvaluationRow>, EnvError> {
+/// seeds, each on an environment of its own phase design.
+pub fn reference_table(env: &ArisEnv, seeds: &[u64], cem: &CemOptions) -> Result<Vec<EvaluationRow>, EnvError> {
     Reference::ALL.iter().map(|r| r.evaluate(env, seeds, cem)).collect()
 }

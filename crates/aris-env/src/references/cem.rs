@@ -2,7 +2,8 @@
 //! and `OpenLoop`, which replays a plan.
 
 use super::*;
-use crate::env::{ATTITUDE_ACTIONS, ArisEnv, PhaseMode, PhaseSearch, wrap_pi};
+use crate::config::PhaseDesign;
+use crate::env::{ATTITUDE_ACTIONS, ArisEnv, PhaseSearch, wrap_pi};
 use crate::error::EnvError;
 
 /// Replays a fixed action sequence (L × action_dim, slot by slot).
@@ -67,10 +68,9 @@ pub struct CemOptions {
     pub seed: u64,
     /// Search offsets around the go-to-best flight (else around hovering).
     pub warm_start: bool,
-    /// Plan the flight alone: every sub-surface keeps action 0's phase (`PhaseMode::FromAction`
-    /// with zero phase actions) in the scoring episodes, and the warm start is go-to-best with
-    /// fixed phases. The best open-loop flight without channel knowledge; evaluate its plan in
-    /// `PhaseMode::FromAction`.
+    /// Plan the flight alone: every sub-surface keeps phase π (the `fixed` design) in the
+    /// scoring episodes, and the warm start is go-to-best with fixed phases. The best open-loop
+    /// flight without channel knowledge; evaluate its plan on the `fixed` design.
     pub fixed_phases: bool,
 }
 
@@ -94,7 +94,7 @@ impl Default for CemOptions {
 /// A plan found by [`plan_cem`].
 #[derive(Debug, Clone)]
 pub struct Plan {
-    /// L × action_dim actions (phases left at 0: the phase-optimized mode sets them).
+    /// L × action_dim actions of the design planned on (`optimized` or `fixed`: attitudes only).
     pub actions: Vec<f64>,
     /// Mean episode return of the plan over the planner's fading seeds.
     pub score: f64,
@@ -109,15 +109,13 @@ pub struct Plan {
 /// Each candidate is the go-to-best flight's attitude trajectory (or hovering level) plus
 /// attitude offsets at the boundaries of blocks of `block_slots` slots, linearly interpolated;
 /// its open-loop action sequence is scored by the simulator itself: the mean episode return over
-/// `fading_seeds`, with phase-optimized phases. The best plan ever seen is returned.
-/// `env` is cloned, so the caller's environment is untouched.
+/// `fading_seeds`, with phase-optimized phases (`opts.search`), or fixed ones with
+/// `opts.fixed_phases`. The best plan ever seen is returned. The episodes run on an
+/// environment of that design built from `env`'s configuration, so `env` is untouched; the plan
+/// is a plan for `env.with_design(plan_design(opts), None)`.
 pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
-    let mut sim = env.clone();
-    sim.set_phase_mode(if opts.fixed_phases {
-        PhaseMode::FromAction
-    } else {
-        PhaseMode::Optimized(opts.search)
-    });
+    let design = plan_design(opts);
+    let mut sim = env.with_design(design, (design == PhaseDesign::Optimized).then_some(opts.search))?;
     let slots = sim.episode_slots();
     let dim = sim.action_dim();
     let per = sim.action_dim_per_aris();
@@ -180,7 +178,8 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
     };
 
     if opts.warm_start && att > 0 {
-        let mut probe = sim.clone();
+        // Phases do not change a flight: the probe flies with fixed ones, the cheapest design.
+        let mut probe = sim.with_design(PhaseDesign::Fixed, None)?;
         let warm = if opts.fixed_phases {
             GoToBestOptions::fixed_phases()
         } else {
@@ -190,11 +189,10 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
             }
         };
         let mut g = GoToBest::search(&mut probe, warm)?;
-        // Fly the controller once (phases do not matter here) and keep its attitudes as the base.
-        probe.set_phase_mode(PhaseMode::FromAction);
+        // Fly the controller once and keep its attitudes as the base.
         probe.reset(Some(seeds[0]));
         g.begin_episode(&probe);
-        let mut a = vec![0.0; dim];
+        let mut a = vec![0.0; probe.action_dim()];
         for l in 0..slots {
             g.act(&probe, &mut a);
             let step = probe.step(&a)?;
@@ -245,18 +243,22 @@ pub fn plan_cem(env: &ArisEnv, opts: &CemOptions) -> Result<Plan, EnvError> {
     })
 }
 
-/// Plans with [`plan_cem`] and evaluates the plan open loop on `seeds`, in the phase mode the
-/// plan was made for: phase-optimized (the search `mdp.phase_search` configures), or `PhaseMode::FromAction` with
-/// `opts.fixed_phases`. `env`'s own phase mode is restored before it returns.
-pub fn evaluate_plan(env: &mut ArisEnv, opts: &CemOptions, seeds: &[u64]) -> Result<(Plan, Evaluation), EnvError> {
-    let mode = if opts.fixed_phases {
-        PhaseMode::FromAction
+/// The phase design [`plan_cem`] plans for: `fixed` with `opts.fixed_phases`, else
+/// `optimized`.
+pub const fn plan_design(opts: &CemOptions) -> PhaseDesign {
+    if opts.fixed_phases {
+        PhaseDesign::Fixed
     } else {
-        PhaseMode::Optimized(env.configured_phase_search())
-    };
-    in_mode(env, mode, |env| {
-        let plan = plan_cem(env, opts)?;
-        let e = evaluate(env, &mut OpenLoop::new("planned", plan.actions.clone()), seeds)?;
-        Ok((plan, e))
-    })
+        PhaseDesign::Optimized
+    }
+}
+
+/// Plans with [`plan_cem`] and evaluates the plan open loop on `seeds`, on an environment of
+/// the design the plan was made for ([`plan_design`]; phase-optimized with the search
+/// `mdp.phase_search` configures). `env` is untouched.
+pub fn evaluate_plan(env: &ArisEnv, opts: &CemOptions, seeds: &[u64]) -> Result<(Plan, Evaluation), EnvError> {
+    let mut env = env.with_design(plan_design(opts), None)?;
+    let plan = plan_cem(&env, opts)?;
+    let e = evaluate(&mut env, &mut OpenLoop::new("planned", plan.actions.clone()), seeds)?;
+    Ok((plan, e))
 }

@@ -20,7 +20,7 @@ pub struct GoToBestOptions {
     /// Fraction of a_max the controller may command.
     pub accel_fraction: f64,
     /// Score each grid point by the episode that flies there and hovers (`draws` episodes from
-    /// episode seeds `seed`, `seed + 1`, ..., in the environment's phase mode) rather than by
+    /// episode seeds `seed`, `seed + 1`, ..., in the environment's phase design) rather than by
     /// the hover sum-rate there: a far point then pays for its transit.
     pub score_flight: bool,
 }
@@ -40,7 +40,7 @@ impl Default for GoToBestOptions {
 
 impl GoToBestOptions {
     /// The search for a flight whose phases stay fixed (every sub-surface at the same phase, as
-    /// with action 0), to be run and evaluated in [`PhaseMode::FromAction`](crate::PhaseMode):
+    /// with action 0), to be run and evaluated on the `fixed` design:
     /// each grid point is scored by flying there (8 episodes). This is what flying alone
     /// attains with no channel knowledge at the RIS: the fair yardstick for a policy that, like
     /// the paper's, observes no channel state (phase-optimized phases follow each slot's

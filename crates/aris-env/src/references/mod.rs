@@ -1,8 +1,10 @@
 //! Non-learning references and the episode runner: what a learned policy must beat.
 //!
 //! - [`Hover`]: stays level at the start point.
-//! - `phase-optimized`: a post-processor, not a policy: [`PhaseMode::Optimized`](crate::PhaseMode::Optimized) on the
-//!   environment replaces any policy's phases by a per-slot coordinate descent.
+//! - `phase-optimized`: not a policy but a phase design: an environment of design
+//!   [`PhaseDesign::Optimized`](crate::PhaseDesign::Optimized) searches every slot's phases
+//!   on its realized channel (`mdp.phase_search`). A reference that needs another design than
+//!   its environment's builds one of that design ([`ArisEnv::with_design`](crate::ArisEnv::with_design)).
 //! - [`GoToBest`]: grid-searches the region for the hover point with the best expected
 //!   phase-optimized sum-rate, flies there with a simple attitude controller that respects
 //!   every limit, and hovers. [`GoToBestOptions::fixed_phases`] searches and flies the same way

@@ -100,9 +100,9 @@ pub(crate) fn reference_evaluation(
     if let Some(e) = read_reference(&cache, r) {
         return Ok(e);
     }
-    let mut env = ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate)?;
+    let env = ArisEnv::with_role(config.env.clone(), EnvRole::Evaluate)?;
     let seeds = eval_seeds(config.run.eval_episodes);
-    let e = r.evaluate(&mut env, &seeds, cem)?.evaluation;
+    let e = r.evaluate(&env, &seeds, cem)?.evaluation;
     write_reference(&cache, r, &e)?;
     Ok(e)
 }
@@ -352,10 +352,10 @@ mod tests {
 
     #[test]
     fn the_phase_search_keys_only_the_runs_that_search() {
-        use aris_env::{PhaseDesign, PhaseSearchPreset};
+        use aris_env::{PhaseDesign, PhaseSearch};
         let a = RunConfig::recipe(Budget::Smoke);
         let mut b = a.clone();
-        b.env.mdp.phase_search = PhaseSearchPreset::Issue21;
+        b.env.mdp.phase_search = PhaseSearch::issue_21();
         assert_eq!(run_key(&a), run_key(&b), "learned phases do not search");
         let (mut h, mut h21) = (a.clone(), b.clone());
         h.env.mdp.phases = PhaseDesign::Optimized;
@@ -372,7 +372,7 @@ mod tests {
         assert_ne!(older, config_file_text(&h), "the test drops a line that exists");
         std::fs::write(dir.join("config.toml"), older).unwrap();
         let (_, read) = read_run_file(&dir).unwrap();
-        assert_eq!(read.env.mdp.phase_search, PhaseSearchPreset::Issue21);
+        assert_eq!(read.env.mdp.phase_search, PhaseSearch::issue_21());
         assert_eq!(run_key(&read), run_key(&h21));
         std::fs::write(dir.join("config.toml"), config_file_text(&h)).unwrap();
         assert_eq!(run_key(&read_run_file(&dir).unwrap().1), run_key(&h));

@@ -798,6 +798,14 @@ mod tests {
                 let f = figure(id, b).unwrap();
                 assert!(!f.points.is_empty(), "{id}");
                 assert_eq!(f.id, id);
+                // A reference builds the environment of its own design from the point's
+                // configuration, so one of random phases would give the cached rows (keyed by
+                // that configuration) a meaning they had not had; no figure asks for one.
+                for p in &f.points {
+                    if let Source::Reference(_, c) = &p.source {
+                        assert_ne!(c.env.mdp.phases, aris_env::PhaseDesign::Random, "{id}");
+                    }
+                }
             }
         }
         // Names round-trip; an unknown one is refused naming it and the list.
