@@ -11,18 +11,22 @@
 //!   evaluates, and writes `results/{id}/{id}.csv` and `{id}.png`/`.svg`; with `collect_only`
 //!   it builds the figure from the run directories the emitted jobs left.
 //!
-//! The modules import one way: catalog ← cache ← runner.
+//! - `points` (what a figure is made of: [`Series`], [`Point`], [`Source`], [`FigureId`]) and
+//!   `edit` ([`Edit`]) are the catalog's vocabulary.
+//!
+//! The modules import one way: points, edit ← catalog ← cache ← runner.
 
 mod cache;
 mod catalog;
+mod edit;
 pub mod plan;
+mod points;
 mod runner;
 
 pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
-pub use catalog::{
-    Arm, Edit, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source, edited,
-    figure, figure_on,
-};
+pub use catalog::{figure, figure_on};
+pub use edit::{Edit, edited};
+pub use points::{Arm, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source};
 pub use runner::{
     FigureResult, curves_csv, evals_csv, export_policies, feasible, figure_csv, kernel_note, policies_dir,
     read_figure_csv, run_figure, seed_row, seed_rows_of_runs, seeds_csv,

@@ -2,7 +2,7 @@
 //! the runs still to train and their estimated core-hours from measured training speeds.
 
 use super::cache::missing_points;
-use super::catalog::{Figure, FigureId};
+use super::points::{Figure, FigureId};
 use super::seeds_csv;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;

@@ -2,7 +2,7 @@
 //! write `results/{id}/{id}.csv` and draw it.
 
 use super::cache::{missing_runs, population_jobs, reference_evaluation, run_dir, run_key};
-use super::catalog::{Figure, FigureId, FigureKind, Series, Source};
+use super::points::{Figure, FigureId, FigureKind, Series, Source};
 use crate::budget::Budget;
 use crate::config::RunConfig;
 use crate::error::ExpError;

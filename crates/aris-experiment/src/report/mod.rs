@@ -2,6 +2,7 @@
 //! ([`claims`]) and the Markdown of `docs/reproduction.md` ([`reproduction`]).
 
 mod claims;
+mod compare;
 pub mod generated;
 mod judge;
 mod markdown;

@@ -1,0 +1,229 @@
+//! The generators that set one set of seeds against another (`kernel-compare`,
+//! `update-compare`, `budget-compare`, [`super::generated`]): the same figure's seeds retrained
+//! on another kernel path, on the other update path, or at another budget, each side's mean
+//! with its 95% interval and the difference of the means with its interval.
+
+use crate::error::ExpError;
+use crate::figures::{FigureId, figure_csv, read_figure_csv, seeds_csv};
+use crate::rows::{SeedRow, read_rows};
+use std::path::{Path, PathBuf};
+
+/// Where seeds of a committed figure retrained on another kernel path are committed:
+/// `results/kernel-paths/{id}/{id}_seeds.csv`, rows of the figure's own seed table.
+pub fn rerun_seeds_csv(results: &Path, id: FigureId) -> PathBuf {
+    seeds_csv(&results.join("kernel-paths"), id)
+}
+
+/// The `kernel-compare` table: per series and point of the rerun, the committed seeds against
+/// the same seeds retrained.
+pub(super) fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
+    use crate::stats::{difference_interval, mean_interval};
+    let committed: Vec<SeedRow> = read_rows(&seeds_csv(results, id))?;
+    let rerun: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
+    let paths = |rows: &[&SeedRow]| {
+        let mut p: Vec<&str> = Vec::new();
+        for r in rows {
+            if !p.contains(&r.kernel_path.as_str()) {
+                p.push(&r.kernel_path);
+            }
+        }
+        p.join(", ")
+    };
+    let cell = |v: &[f64]| {
+        let i = mean_interval(v);
+        if v.len() < 2 {
+            format!("{:.1}", i.estimate)
+        } else {
+            format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high)
+        }
+    };
+    let mut s = String::new();
+    let mut points: Vec<(&str, f64)> = Vec::new();
+    for r in &rerun {
+        if !points.contains(&(r.series.as_str(), r.x)) {
+            points.push((&r.series, r.x));
+        }
+    }
+    for (series, x) in points {
+        let mut new: Vec<&SeedRow> = rerun.iter().filter(|r| r.series == series && r.x == x).collect();
+        new.sort_by_key(|r| r.seed);
+        let of_committed = |seed: u64| {
+            committed
+                .iter()
+                .find(|c| c.series == series && c.x == x && c.seed == seed)
+        };
+        let (pairs, others): (Vec<&SeedRow>, Vec<&SeedRow>) = new.iter().partition(|n| of_committed(n.seed).is_some());
+        if pairs.is_empty() {
+            return Err(ExpError::Mismatch(format!(
+                "{id}: {series} at x = {x}: no retrained seed is a committed one"
+            )));
+        }
+        let old: Vec<&SeedRow> = pairs.iter().filter_map(|n| of_committed(n.seed)).collect();
+        let rates = |rows: &[&SeedRow]| rows.iter().map(|r| r.mean_sum_rate).collect::<Vec<f64>>();
+        let seed_list = |rows: &[&SeedRow]| rows.iter().map(|r| r.seed.to_string()).collect::<Vec<_>>().join(", ");
+        let diff = |x: &[&SeedRow], y: &[&SeedRow]| {
+            let d = difference_interval(&rates(x), &rates(y));
+            if x.len() < 2 || y.len() < 2 {
+                format!("{:+.1} (a single seed: no interval)", d.estimate)
+            } else {
+                format!("{:+.1} [{:+.1}, {:+.1}]", d.estimate, d.low, d.high)
+            }
+        };
+        let mut every: Vec<&SeedRow> = committed.iter().filter(|c| c.series == series && c.x == x).collect();
+        every.sort_by_key(|r| r.seed);
+        let same = old
+            .iter()
+            .zip(&pairs)
+            .filter(|(p, q)| p.mean_sum_rate.to_bits() == q.mean_sum_rate.to_bits())
+            .count();
+        s += &format!(
+            "| {id} {series} at x = {x} | seeds | kernel path | sum-rate, mean [95% interval] |\n|---|---|---|---|\n"
+        );
+        let mut line = |what: &str, rows: &[&SeedRow]| {
+            s += &format!(
+                "| {what} | {} | {} | {} |\n",
+                seed_list(rows),
+                paths(rows),
+                cell(&rates(rows))
+            );
+        };
+        line("committed", &old);
+        if every.len() > old.len() {
+            line("committed, every seed", &every);
+        }
+        line("retrained, the same seeds", &pairs);
+        if !others.is_empty() {
+            line("retrained, other seeds", &others);
+            line("retrained, all", &new);
+        }
+        s += &format!(
+            "| the same seeds: retrained − committed ({same} of {} with the same bits) | | | {} |\n",
+            pairs.len(),
+            diff(&pairs, &old)
+        );
+        if !others.is_empty() {
+            s += &format!(
+                "| one path: other seeds − the same seeds | | | {} |\n",
+                diff(&others, &pairs)
+            );
+            s += &format!("| all retrained − committed | | | {} |\n", diff(&new, &old));
+        }
+    }
+    Ok(s)
+}
+
+/// Where seeds of a figure point trained on SAC's fused update path are committed:
+/// `results/update-paths/{id}/{id}_seeds.csv`, rows of the figure's own seed table.
+pub fn fused_seeds_csv(results: &Path, id: FigureId) -> PathBuf {
+    seeds_csv(&results.join("update-paths"), id)
+}
+
+/// The `update-compare` table: per series and point trained on the fused update path, the
+/// seeds retrained on the autodiff path on this kind of machine (`kernel-paths`) against them,
+/// each with its mean and 95% interval, and the difference of the means.
+pub(super) fn update_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
+    use crate::stats::{difference_interval, mean_interval};
+    let autodiff: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
+    let fused: Vec<SeedRow> = read_rows(&fused_seeds_csv(results, id))?;
+    let mut s = String::new();
+    let mut points: Vec<(&str, f64)> = Vec::new();
+    for r in &fused {
+        if !points.contains(&(r.series.as_str(), r.x)) {
+            points.push((&r.series, r.x));
+        }
+    }
+    for (series, x) in points {
+        let pick = |rows: &[SeedRow]| -> Vec<(u64, f64, String)> {
+            let mut v: Vec<(u64, f64, String)> = rows
+                .iter()
+                .filter(|r| r.series == series && r.x == x)
+                .map(|r| (r.seed, r.mean_sum_rate, r.kernel_path.clone()))
+                .collect();
+            v.sort_by_key(|r| r.0);
+            v
+        };
+        let (a, f) = (pick(&autodiff), pick(&fused));
+        if a.len() < 2 || f.len() < 2 {
+            return Err(ExpError::Mismatch(format!(
+                "{id}: {series} at x = {x}: fewer than two seeds on a path ({} autodiff, {} fused)",
+                a.len(),
+                f.len()
+            )));
+        }
+        let rates = |v: &[(u64, f64, String)]| v.iter().map(|r| r.1).collect::<Vec<f64>>();
+        s += &format!(
+            "| {id} {series} at x = {x} | seeds | kernel path | sum-rate, mean [95% interval] |\n|---|---|---|---|\n"
+        );
+        for (what, v) in [("autodiff update", &a), ("fused update", &f)] {
+            let i = mean_interval(&rates(v));
+            let seeds: Vec<String> = v.iter().map(|r| r.0.to_string()).collect();
+            let mut paths: Vec<&str> = Vec::new();
+            for r in v.iter() {
+                if !paths.contains(&r.2.as_str()) {
+                    paths.push(&r.2);
+                }
+            }
+            s += &format!(
+                "| {what} | {} | {} | {:.1} [{:.1}, {:.1}] |\n",
+                seeds.join(", "),
+                paths.join(", "),
+                i.estimate,
+                i.low,
+                i.high
+            );
+        }
+        let d = difference_interval(&rates(&f), &rates(&a));
+        s += &format!(
+            "| fused − autodiff | | | {:+.1} [{:+.1}, {:+.1}] |\n",
+            d.estimate, d.low, d.high
+        );
+    }
+    Ok(s)
+}
+
+/// The tables of `budget-compare ID A B`.
+pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&str, &Path)) -> Result<String, ExpError> {
+    use crate::stats::{difference, mean_interval};
+    let (sa, sb): (Vec<SeedRow>, Vec<SeedRow>) = (read_rows(&seeds_csv(a, id))?, read_rows(&seeds_csv(b, id))?);
+    let fmt = |i: &crate::stats::Interval| format!("{:.1} [{:.1}, {:.1}]", i.estimate, i.low, i.high);
+    let mut s = format!(
+        "| {id} series | x | {na}: sum-rate [95% interval] (seeds) | {nb}: sum-rate [95% interval] (seeds) | {na} − {nb} [95% interval] | p |\n|---|---|---|---|---|---|\n"
+    );
+    for point in read_figure_csv(&figure_csv(b, id))? {
+        let pick = |rows: &[SeedRow]| -> Vec<f64> {
+            rows.iter()
+                .filter(|r| r.series == point.series && r.x == point.x)
+                .map(|r| r.mean_sum_rate)
+                .collect()
+        };
+        let (va, vb) = (pick(&sa), pick(&sb));
+        if va.is_empty() || vb.is_empty() {
+            continue;
+        }
+        let d = difference(&va, &vb, 0.0);
+        s += &format!(
+            "| {} | {} | {} ({}) | {} ({}) | {} | {} |\n",
+            point.series,
+            point.x,
+            fmt(&mean_interval(&va)),
+            va.len(),
+            fmt(&mean_interval(&vb)),
+            vb.len(),
+            fmt(&d.effect),
+            super::judge::p_text(d.p)
+        );
+    }
+    let verdict = |v: Option<crate::stats::Verdict>| v.map_or("—", |v| v.text());
+    let (ca, cb) = (super::claims(a), super::claims(b));
+    s += &format!("\n| {id} claim | {na} | {nb} | agree |\n|---|---|---|---|\n");
+    for (x, y) in ca.iter().zip(&cb).filter(|(x, _)| x.figure == id) {
+        s += &format!(
+            "| {} | {} | {} | {} |\n",
+            x.claim,
+            verdict(x.verdict),
+            verdict(y.verdict),
+            if x.verdict == y.verdict { "yes" } else { "**no**" }
+        );
+    }
+    Ok(s)
+}

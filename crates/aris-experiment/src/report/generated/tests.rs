@@ -1,0 +1,145 @@
+//! Tests of `generated.rs`.
+
+use super::*;
+use crate::rows::{FigureRow, write_rows};
+
+#[test]
+fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
+    let dir = std::env::temp_dir().join(format!("aris-arms-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("ablation")).unwrap();
+    std::fs::write(
+        dir.join("ablation/a.csv"),
+        "arm,seeds,mean,low,high,worst,infeasible,ratio_to_ref,diff_to_first,diff_low,diff_high,wall_s\n\
+         base,15,1187.4,1134.6,1239.7,1032.7,0,0.9410,NaN,NaN,NaN,117\n\
+         p20,15,1242.7,1201.5,1279.1,1062.9,0,0.9849,55.3,-10.0,119.4,135\n",
+    )
+    .unwrap();
+    let t = refresh(
+        "<!-- generated: arms-table ablation/a.csv -->\n<!-- end generated -->",
+        &dir,
+    )
+    .unwrap();
+    assert!(
+        t.contains("| base | 15 | 1187.4 [1134.6, 1239.7] | 1032.7 | 0 | 0.9410 |  | 117 |"),
+        "{t}"
+    );
+    assert!(
+        t.contains("| p20 | 15 | 1242.7 [1201.5, 1279.1] | 1062.9 | 0 | 0.9849 | 55.3 [-10.0, 119.4] | 135 |"),
+        "{t}"
+    );
+    std::fs::write(dir.join("ablation/b.csv"), "arm,seeds\nx,1\n").unwrap();
+    let e = refresh(
+        "<!-- generated: arms-table ablation/b.csv -->\n<!-- end generated -->",
+        &dir,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("b.csv") && e.contains("mean"), "{e}");
+    // A tuning.csv: the recipe named, the chosen candidate in bold.
+    std::fs::write(
+        dir.join("ablation/tuning.csv"),
+        "candidate,sets,return_0,sum_rate_0,violations_0,mean_return,feasible,wall_s,chosen\n\
+         0,\"\",1.0,1.0,0.00,1.00,true,10,false\n1,\"ppo.lr=0.0005 ppo.clip=0.2\",2.0,2.0,0.00,2.00,true,11,true\n",
+    )
+    .unwrap();
+    let t = refresh(
+        "<!-- generated: tuning-table ablation/tuning.csv -->\n<!-- end generated -->",
+        &dir,
+    )
+    .unwrap();
+    assert!(t.contains("| c0 | (the recipe) | 1.00 | yes | 10 |"), "{t}");
+    assert!(
+        t.contains("| **c1** | `ppo.lr=0.0005 ppo.clip=0.2` | **2.00** | yes | 11 |"),
+        "{t}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
+    let dir = std::env::temp_dir().join(format!("aris-generated-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("fig6")).unwrap();
+    let row = |x: f64, v: f64| FigureRow {
+        figure: "fig6".into(),
+        series: "hover (reference)".into(),
+        x,
+        mean_sum_rate: v,
+        ci_low: v,
+        ci_high: v,
+        feasible: true,
+        ..Default::default()
+    };
+    write_rows(&figure_csv(&dir, FigureId::Fig6), &[row(20.0, 500.0), row(40.0, 600.0)]).unwrap();
+    let doc = "intro\n<!-- generated: figure-table fig6 x=40 -->\nstale 2286\n<!-- end generated -->\noutro\n";
+    let fresh = refresh(doc, &dir).unwrap();
+    assert_eq!(
+        fresh,
+        "intro\n<!-- generated: figure-table fig6 x=40 -->\n| fig6 series | x | sum-rate (mean [95% interval]) | \
+         seeds | feasible |\n|---|---|---|---|---|\n| hover (reference) | 40 | 600.0 [600.0, 600.0] | 0 | yes |\n\
+         <!-- end generated -->\noutro\n"
+    );
+    assert_eq!(refresh(&fresh, &dir).unwrap(), fresh, "a fresh text is a fixed point");
+    // `budget=paper` reads the figure built under results/paper instead.
+    std::fs::create_dir_all(dir.join("paper/fig6")).unwrap();
+    write_rows(&figure_csv(&dir.join("paper"), FigureId::Fig6), &[row(40.0, 700.0)]).unwrap();
+    let paper = refresh(
+        "<!-- generated: figure-table fig6 x=40 budget=paper -->\n<!-- end generated -->",
+        &dir,
+    )
+    .unwrap();
+    assert!(paper.contains("| 40 | 700.0 [700.0, 700.0] |"), "{paper}");
+    assert!(!paper.contains("600.0"), "{paper}");
+    // `figure-seeds`: each series' seeds in seed order, an infeasible one marked.
+    let seed = |seed: u64, v: f64, feasible: bool, wall: f64| SeedRow {
+        figure: "fig6".into(),
+        series: "SAC-PER".into(),
+        x: 40.0,
+        seed,
+        mean_sum_rate: v,
+        feasible,
+        wall_time_s: wall,
+        ..Default::default()
+    };
+    // The series come from the figure's rows, in its order; the reference has no seeds.
+    let learned = FigureRow {
+        series: "SAC-PER".into(),
+        ..row(40.0, 700.0)
+    };
+    write_rows(
+        &figure_csv(&dir.join("paper"), FigureId::Fig6),
+        &[row(40.0, 700.0), learned],
+    )
+    .unwrap();
+    write_rows(
+        &seeds_csv(&dir.join("paper"), FigureId::Fig6),
+        &[seed(2, 710.25, false, 1200.0), seed(1, 690.0, true, 1100.4)],
+    )
+    .unwrap();
+    let seeds = refresh(
+        "<!-- generated: figure-seeds fig6 budget=paper -->\n<!-- end generated -->",
+        &dir,
+    )
+    .unwrap();
+    assert!(
+        seeds.contains("| SAC-PER | 40 | 1: 690.0, 2: 710.2 (infeasible) | 1100–1200 |"),
+        "{seeds}"
+    );
+    assert!(!seeds.contains("hover"), "a reference has no seeds: {seeds}");
+    for bad in ["budget=large", "x=forty", "x=40 x=20", "seeds=5"] {
+        let doc = format!("<!-- generated: figure-table fig6 {bad} -->\n<!-- end generated -->");
+        assert!(refresh(&doc, &dir).is_err(), "{bad} is refused");
+    }
+    assert!(refresh("<!-- generated: plot fig6 -->\n<!-- end generated -->", &dir).is_err());
+    assert!(refresh("<!-- generated: figure-seeds -->\n<!-- end generated -->", &dir).is_err());
+    assert!(refresh("<!-- generated: figure-table fig6 -->\nno end", &dir).is_err());
+    let prose = "the `<!-- generated: ... -->` blocks";
+    assert_eq!(
+        refresh(prose, &dir).unwrap(),
+        prose,
+        "a mention in prose is not a block"
+    );
+    let with_wall = "Budget: quick (see x). Wall time of the generating call: 12 s on this machine (from scratch). \
+                     Rest";
+    assert_eq!(without_wall_time(with_wall), "Budget: quick (see x). Rest");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
