@@ -14,21 +14,24 @@ pub fn rerun_seeds_csv(results: &Path, id: FigureId) -> PathBuf {
     seeds_csv(&results.join("kernel-paths"), id)
 }
 
+/// The distinct items of `items`, in the order they first come.
+fn distinct<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut out = Vec::new();
+    for item in items {
+        if !out.contains(&item) {
+            out.push(item);
+        }
+    }
+    out
+}
+
 /// The `kernel-compare` table: per series and point of the rerun, the committed seeds against
 /// the same seeds retrained.
 pub(super) fn kernel_compare(id: FigureId, results: &Path) -> Result<String, ExpError> {
     use crate::stats::{difference_interval, mean_interval};
     let committed: Vec<SeedRow> = read_rows(&seeds_csv(results, id))?;
     let rerun: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
-    let paths = |rows: &[&SeedRow]| {
-        let mut p: Vec<&str> = Vec::new();
-        for r in rows {
-            if !p.contains(&r.kernel_path.as_str()) {
-                p.push(&r.kernel_path);
-            }
-        }
-        p.join(", ")
-    };
+    let paths = |rows: &[&SeedRow]| distinct(rows.iter().map(|r| r.kernel_path.as_str())).join(", ");
     let cell = |v: &[f64]| {
         let i = mean_interval(v);
         if v.len() < 2 {
@@ -38,13 +41,7 @@ pub(super) fn kernel_compare(id: FigureId, results: &Path) -> Result<String, Exp
         }
     };
     let mut s = String::new();
-    let mut points: Vec<(&str, f64)> = Vec::new();
-    for r in &rerun {
-        if !points.contains(&(r.series.as_str(), r.x)) {
-            points.push((&r.series, r.x));
-        }
-    }
-    for (series, x) in points {
+    for (series, x) in distinct(rerun.iter().map(|r| (r.series.as_str(), r.x))) {
         let mut new: Vec<&SeedRow> = rerun.iter().filter(|r| r.series == series && r.x == x).collect();
         new.sort_by_key(|r| r.seed);
         let of_committed = |seed: u64| {
@@ -126,13 +123,7 @@ pub(super) fn update_compare(id: FigureId, results: &Path) -> Result<String, Exp
     let autodiff: Vec<SeedRow> = read_rows(&rerun_seeds_csv(results, id))?;
     let fused: Vec<SeedRow> = read_rows(&fused_seeds_csv(results, id))?;
     let mut s = String::new();
-    let mut points: Vec<(&str, f64)> = Vec::new();
-    for r in &fused {
-        if !points.contains(&(r.series.as_str(), r.x)) {
-            points.push((&r.series, r.x));
-        }
-    }
-    for (series, x) in points {
+    for (series, x) in distinct(fused.iter().map(|r| (r.series.as_str(), r.x))) {
         let pick = |rows: &[SeedRow]| -> Vec<(u64, f64, String)> {
             let mut v: Vec<(u64, f64, String)> = rows
                 .iter()
@@ -157,12 +148,7 @@ pub(super) fn update_compare(id: FigureId, results: &Path) -> Result<String, Exp
         for (what, v) in [("autodiff update", &a), ("fused update", &f)] {
             let i = mean_interval(&rates(v));
             let seeds: Vec<String> = v.iter().map(|r| r.0.to_string()).collect();
-            let mut paths: Vec<&str> = Vec::new();
-            for r in v.iter() {
-                if !paths.contains(&r.2.as_str()) {
-                    paths.push(&r.2);
-                }
-            }
+            let paths = distinct(v.iter().map(|r| r.2.as_str()));
             s += &format!(
                 "| {what} | {} | {} | {:.1} [{:.1}, {:.1}] |\n",
                 seeds.join(", "),
