@@ -30,7 +30,8 @@
 //! (`results/FILE`, its `--csv`): each arm's seeds, mean sum-rate with its 95% interval, worst
 //! seed, infeasible seeds, ratio to the yardstick, difference to the first arm with its
 //! interval, and wall time.
-//! `budget-compare ID A B`: figure ID built at budget A against budget B (`results/[A/]ID`):
+//! `budget-compare ID A B`: figure ID built at budget A against budget B (`results/[A/]ID`; A or
+//! B may also name a variant of a budget built into its own folder, `long-w128`):
 //! per learned series and point both have, each side's mean with its 95% interval, A − B with
 //! its interval and p-value, then the figure's claims with each budget's verdict, and whether
 //! they agree.
@@ -71,13 +72,25 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
         return csv_table(&results.join(file));
     }
     if let ["budget-compare", id, a, b] = words.as_slice() {
+        // A budget's results, or a variant of a budget's built into its own folder
+        // (`long-w128`: the long budget with other `--set`s, under `results/long-w128`).
         let dir = |name: &str| -> Result<PathBuf, ExpError> {
-            let budget: Budget = name.parse()?;
-            Ok(if budget == Budget::Quick {
-                results.to_path_buf()
-            } else {
-                results.join(budget.name())
-            })
+            match name.parse::<Budget>() {
+                Ok(Budget::Quick) => Ok(results.to_path_buf()),
+                Ok(budget) => Ok(results.join(budget.name())),
+                Err(e) => {
+                    let variant = name.split_once('-').is_some_and(|(b, rest)| {
+                        b.parse::<Budget>().is_ok()
+                            && !rest.is_empty()
+                            && rest.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
+                    });
+                    if variant && results.join(name).is_dir() {
+                        Ok(results.join(name))
+                    } else {
+                        Err(e.into())
+                    }
+                }
+            }
         };
         return budget_compare(id.parse()?, (a, &dir(a)?), (b, &dir(b)?));
     }

@@ -143,3 +143,50 @@ fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
     assert_eq!(without_wall_time(with_wall), "Budget: quick (see x). Rest");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_budget_compare_takes_a_budget_variant_built_into_its_own_folder() {
+    use crate::figures::{SAC_PER, seeds_csv};
+    use crate::rows::SeedRow;
+    let dir = std::env::temp_dir().join(format!("aris-budget-variant-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (folder, base) in [("long-w128", 1300.0), ("paper", 1340.0)] {
+        let at = dir.join(folder);
+        std::fs::create_dir_all(at.join("fig4a")).unwrap();
+        let seeds: Vec<SeedRow> = (1..=3)
+            .map(|seed| SeedRow {
+                figure: "fig4a".into(),
+                series: SAC_PER.to_string(),
+                seed,
+                mean_sum_rate: base + seed as f64,
+                episodes: 10,
+                feasible: true,
+                ..Default::default()
+            })
+            .collect();
+        write_rows(&seeds_csv(&at, FigureId::Fig4a), &seeds).unwrap();
+        let row = FigureRow {
+            figure: "fig4a".into(),
+            series: SAC_PER.to_string(),
+            mean_sum_rate: base + 2.0,
+            seeds: 3,
+            feasible: true,
+            ..Default::default()
+        };
+        write_rows(&crate::figures::figure_csv(&at, FigureId::Fig4a), &[row]).unwrap();
+    }
+    let t = generate("budget-compare fig4a long-w128 paper", &dir).unwrap();
+    assert!(
+        t.contains("| SAC-PER / proposed + optimized phases | 0 | 1302.0 ["),
+        "{t}"
+    );
+    assert!(t.contains("long-w128: sum-rate"), "{t}");
+    // A name that is neither a budget nor a built variant's folder is refused, naming it.
+    for bad in ["long-w256", "wide", "long-../x"] {
+        let e = generate(&format!("budget-compare fig4a {bad} paper"), &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(bad.split('-').next().unwrap()), "{bad}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
