@@ -40,7 +40,8 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
             &long,
             Budget::Long,
             image_prefix,
-            "the report's budget: the paper's length on the quick networks",
+            "the report's budget: the paper's length on the quick networks; fig4a validates it \
+             against the paper budget, at 64×64 and at 128×128, in [rl.md](rl.md#the-long-budget)",
         );
     }
     s += &format!("\n\n## Claims at the {} budget\n\n", budget.name());
