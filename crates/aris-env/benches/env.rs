@@ -27,7 +27,7 @@ fn bench(c: &mut Criterion) {
     bench_step(c, "env/step/N200_M8_K8", big);
     let mut optimized = EnvConfig::default();
     optimized.mdp.phases = PhaseDesign::Optimized;
-    bench_step(c, "env/step_phase_optimized/N40_M8_K8", optimized);
+    bench_step(c, "env/step/optimized-design/N40_M8_K8", optimized);
 }
 
 criterion_group!(benches, bench);

@@ -114,7 +114,7 @@ pub enum EnvError {
     Physics(#[from] PhysicsError),
     /// An environment built for another phase design (`ArisEnv::with_design`) was refused.
     #[error("an environment of another phase design: {0}")]
-    Config(Box<ConfigError>),
+    Config(#[source] Box<ConfigError>),
     /// A list of positions of the wrong length.
     #[error("`positions_xy` has {found} entries, expected {expected} (one per ARIS)")]
     PositionsLength {

@@ -41,15 +41,24 @@ pub fn get_path<'t>(table: &'t toml::Table, key: &str) -> Option<&'t toml::Value
 }
 
 /// Sets the value at `path` (its parents must exist as tables; the last key may be new, and
-/// the deserializer then rejects a name that does not exist). On a missing parent, the error
-/// is its name.
+/// the deserializer then rejects a name that does not exist). The error is the rule the key
+/// breaks: a parent that does not exist, or one that holds a value rather than a table (a
+/// search given by its preset's name, `mdp.phase_search = "structured"`, is set whole).
 pub fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value) -> Result<(), String> {
-    let (last, parents) = path.split_last().ok_or_else(String::new)?;
+    let (last, parents) = path
+        .split_last()
+        .ok_or_else(|| "unknown configuration key (no key)".to_string())?;
     let mut t = table;
-    for p in parents {
+    for (depth, p) in parents.iter().enumerate() {
         t = match t.get_mut(*p) {
             Some(toml::Value::Table(inner)) => inner,
-            _ => return Err((*p).to_string()),
+            Some(v) => {
+                let at = path[..=depth].join(".");
+                return Err(format!(
+                    "`{at}` holds {v}, not a table: set it whole (e.g. `{at}={{ {last} = ... }}`)"
+                ));
+            }
+            None => return Err(format!("unknown configuration key (no `{p}`)")),
         };
     }
     t.insert((*last).to_string(), value);
@@ -89,17 +98,12 @@ impl EnvConfig {
             if path.first() == Some(&"env") {
                 path.remove(0);
             }
-            let unknown = |at: &str| {
-                ConfigError::Parse(format!(
-                    "`{}` ({}) unknown configuration key (no `{at}`)",
-                    key.trim(),
-                    value.trim()
-                ))
-            };
+            let refused = |rule: &str| ConfigError::Parse(format!("`{}` ({}) {rule}", key.trim(), value.trim()));
             if path.is_empty() || !ENV_SECTIONS.contains(&path[0]) {
-                return Err(unknown(path.first().copied().unwrap_or("")));
+                let at = path.first().copied().unwrap_or("");
+                return Err(refused(&format!("unknown configuration key (no `{at}`)")));
             }
-            set_path(&mut table, &path, parse_value(value.trim())).map_err(|at| unknown(&at))?;
+            set_path(&mut table, &path, parse_value(value.trim())).map_err(|rule| refused(&rule))?;
         }
         let config: EnvConfig = table
             .try_into()

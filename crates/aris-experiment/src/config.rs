@@ -355,10 +355,10 @@ impl RunConfig {
 }
 
 fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value, raw: &str) -> Result<(), ExpError> {
-    overrides::set_path(table, path, value).map_err(|at| ExpError::Invalid {
+    overrides::set_path(table, path, value).map_err(|rule| ExpError::Invalid {
         field: path.join("."),
         value: raw.split_once('=').map(|(_, v)| v.trim()).unwrap_or(raw).into(),
-        rule: format!("unknown configuration key (no `{at}`)"),
+        rule,
     })
 }
 

@@ -158,6 +158,7 @@ impl EnvConfig {
             "scenario.n_elements" => paper.scenario.n_elements as f64,
             "scenario.m_antennas" => paper.scenario.m_antennas as f64,
             "scenario.k_users" => paper.scenario.k_users as f64,
+            "mdp.phase_search.starts" => paper.mdp.phase_search.starts as f64,
             _ => paper.scheme.n_aris as f64,
         };
         let part = |what, fields: &[(&'static str, f64)], sizes: String, bytes: f64| {
@@ -234,6 +235,24 @@ impl EnvConfig {
             format!("{i_f} × {nsub_f} × {k_f} × ({m_f} + K) + 3 × K × M + 6 × K² complex values"),
             (i * n_sub * k * (m + k) + 3.0 * k * m + 6.0 * k * k) * COMPLEX,
         ));
+        // The starts a screening search keeps for its best ones (`refine-best-N`,
+        // `screen-best-N`): each start's phases and rate.
+        let search = &self.mdp.phase_search;
+        if matches!(
+            search.order,
+            crate::SearchOrder::RefineBest(_) | crate::SearchOrder::ScreenBest(_)
+        ) {
+            let starts = search.starts as f64;
+            e.push(part(
+                "the phase search's kept starts",
+                &[("mdp.phase_search.starts", starts.max(1.0)), ("scheme.n_aris", i)],
+                format!(
+                    "({} + 2) × ({i_f} × {nsub_f} + 1) reals",
+                    named("mdp.phase_search.starts", starts)
+                ),
+                (starts + 2.0) * (i * n_sub + 1.0) * REAL,
+            ));
+        }
         // Steering vectors (N, M), the phases, the phase search's scratch and the info.
         e.push(part(
             "the phase and steering vectors",

@@ -12,17 +12,19 @@
 //! order = "grid-then-refine"  # "per-coordinate", "refine-best-3", "screen-best-3"
 //! ```
 //!
-//! A search equal to a preset is written as its name, so a configuration's text (and the run
-//! key hashed from it) does not change with this form.
+//! A field the table leaves out is the structured search's (`[mdp.phase_search]` with
+//! `starts = 2` alone is the structured search from fewer random starts). A search equal to a
+//! preset is written as its name, so a configuration's text (and the run key hashed from it)
+//! does not change with this form.
 
 use super::PhaseSearchPreset;
 use crate::env::{PhaseEvaluation, PhaseSearch, SearchOrder};
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// The table form.
+/// The table form; a field it leaves out is the structured search's.
 #[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 struct SearchTable {
     levels: usize,
     sweeps: usize,
@@ -60,6 +62,21 @@ fn parse_order(s: &str) -> Option<SearchOrder> {
             } else {
                 count(s.strip_prefix("screen-best-")?).map(SearchOrder::ScreenBest)
             }
+        }
+    }
+}
+
+impl Default for SearchTable {
+    fn default() -> Self {
+        let s = PhaseSearch::structured();
+        Self {
+            levels: s.levels,
+            sweeps: s.sweeps,
+            refine: s.refine,
+            starts: s.starts,
+            warm: s.warm,
+            evaluation: evaluation_name(s.evaluation).into(),
+            order: order_name(s.order),
         }
     }
 }
@@ -170,6 +187,38 @@ mod tests {
             assert!(text.contains("[mdp.phase_search]"), "{text}");
             assert_eq!(EnvConfig::from_toml_str(&text).unwrap(), c);
         }
+    }
+
+    #[test]
+    fn a_partial_table_is_the_structured_search_with_its_fields_changed() {
+        let c = EnvConfig::from_toml_str("[mdp.phase_search]\nstarts = 2\nwarm = false").unwrap();
+        let want = PhaseSearch {
+            starts: 2,
+            warm: false,
+            ..PhaseSearch::structured()
+        };
+        assert_eq!(c.mdp.phase_search, want);
+        let c = EnvConfig::from_toml_str("[mdp.phase_search]").unwrap();
+        assert_eq!(c.mdp.phase_search, PhaseSearch::structured());
+    }
+
+    #[test]
+    fn an_override_sets_the_search_whole() {
+        let set = |key: &str, value: &str| {
+            EnvConfig::default().with_overrides(None, &[(key.to_string(), value.to_string())], false)
+        };
+        let c = set("mdp.phase_search", "{ levels = 8, starts = 2 }").unwrap();
+        assert_eq!((c.mdp.phase_search.levels, c.mdp.phase_search.starts), (8, 2));
+        assert_eq!(
+            set("mdp.phase_search", "issue-21").unwrap().mdp.phase_search,
+            PhaseSearch::issue_21()
+        );
+        // Into a preset's name there is no field to set: the error says to set it whole.
+        let e = set("mdp.phase_search.levels", "8").unwrap_err().to_string();
+        assert!(
+            e.contains("`mdp.phase_search` holds \"structured\", not a table"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -272,7 +272,9 @@ impl ArisEnv {
         &self.dynamics
     }
     /// This environment's configuration with phase design `design` (and the search `search`
-    /// where it is `optimized`), built anew in the same role: how a reference or a planner
+    /// where it is `optimized`), built anew in the same role (fresh: none of this
+    /// environment's episode state, λ or counters carries over, also where the design is its
+    /// own): how a reference or a planner
     /// that needs phases of another design than the environment's gets an environment. The
     /// phase design is read from the configuration, once, when an environment is built.
     pub fn with_design(&self, design: PhaseDesign, search: Option<PhaseSearch>) -> Result<ArisEnv, EnvError> {
@@ -280,9 +282,6 @@ impl ArisEnv {
         config.mdp.phases = design;
         if let Some(search) = search {
             config.mdp.phase_search = search;
-        }
-        if config == self.config {
-            return Ok(self.clone());
         }
         ArisEnv::with_role(config, self.role).map_err(|e| EnvError::Config(Box::new(e)))
     }

@@ -33,7 +33,18 @@ impl Policy for OpenLoop {
     fn name(&self) -> &str {
         &self.name
     }
-    fn begin_episode(&mut self, _env: &ArisEnv) {
+    /// A plan is a plan for one action layout: replaying it on an environment of another
+    /// (another phase design, so another action length) is refused, not misread.
+    fn begin_episode(&mut self, env: &ArisEnv) {
+        assert_eq!(
+            self.actions.len(),
+            env.episode_slots() * env.action_dim(),
+            "an open-loop plan of {} entries replayed on an environment of {} slots × {} actions \
+             (a plan is for the phase design it was made on, `plan_design`)",
+            self.actions.len(),
+            env.episode_slots(),
+            env.action_dim()
+        );
         self.slot = 0;
     }
     fn act(&mut self, env: &ArisEnv, action: &mut [f64]) {

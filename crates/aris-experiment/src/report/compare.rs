@@ -199,17 +199,45 @@ pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&st
             super::judge::p_text(d.p)
         );
     }
-    let verdict = |v: Option<crate::stats::Verdict>| v.map_or("—", |v| v.text());
+    // Each side's verdict with its comparisons' raw and Holm-adjusted p-values: the two
+    // sides' families (every verdict-bearing comparison of their own folder's figures) need
+    // not be of one size, so the raw p-values are what compares across them.
+    let side = |c: &super::Claim| {
+        let v = c.verdict.map_or("—", |v| v.text());
+        if c.comparisons.is_empty() {
+            return v.to_string();
+        }
+        let ps: Vec<String> = c
+            .comparisons
+            .iter()
+            .map(|k| {
+                format!(
+                    "{} / {}",
+                    super::judge::p_text(k.test.p),
+                    super::judge::p_text(k.p_adjusted)
+                )
+            })
+            .collect();
+        format!("{v} ({})", ps.join("; "))
+    };
     let (ca, cb) = (super::claims(a), super::claims(b));
-    s += &format!("\n| {id} claim | {na} | {nb} | agree |\n|---|---|---|---|\n");
+    s += &format!(
+        "\n| {id} claim | {na}: verdict (p / Holm p) | {nb}: verdict (p / Holm p) | agree |\n|---|---|---|---|\n"
+    );
     for (x, y) in ca.iter().zip(&cb).filter(|(x, _)| x.figure == id) {
         s += &format!(
             "| {} | {} | {} | {} |\n",
             x.claim,
-            verdict(x.verdict),
-            verdict(y.verdict),
+            side(x),
+            side(y),
             if x.verdict == y.verdict { "yes" } else { "**no**" }
         );
     }
+    s += &format!(
+        "\nHolm's families: {na} {} comparisons, {nb} {} (each side's verdict-bearing comparisons over \
+         the figures built in its folder).\n",
+        super::family_size(&ca),
+        super::family_size(&cb)
+    );
     Ok(s)
 }

@@ -86,6 +86,15 @@ pub fn generate(spec: &str, results: &Path) -> Result<String, ExpError> {
                     });
                     if variant && results.join(name).is_dir() {
                         Ok(results.join(name))
+                    } else if variant {
+                        Err(ExpError::Invalid {
+                            field: "budget-compare".into(),
+                            value: name.into(),
+                            rule: format!(
+                                "names a budget's variant, but {} is not a folder",
+                                results.join(name).display()
+                            ),
+                        })
                     } else {
                         Err(e.into())
                     }

@@ -1,6 +1,6 @@
-//! The six judges of [`super::claims`], each a group of the paper's claims over the figures
-//! it reads: fig4a's training and its evaluated policies, the trends, the sweeps, tilt, and
-//! the yardsticks.
+//! The seven judges of [`super::claims`], each a group of the paper's claims over the
+//! figures it reads: fig4a's training and its evaluated policies, the trends, the sweeps,
+//! tilt, the yardsticks, and the ratios to the references (for reading).
 
 use super::evidence::*;
 use super::*;

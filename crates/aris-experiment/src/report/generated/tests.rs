@@ -186,7 +186,7 @@ fn a_budget_compare_takes_a_budget_variant_built_into_its_own_folder() {
         let e = generate(&format!("budget-compare fig4a {bad} paper"), &dir)
             .unwrap_err()
             .to_string();
-        assert!(e.contains(bad.split('-').next().unwrap()), "{bad}: {e}");
+        assert!(e.contains(bad), "{bad}: {e}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
