@@ -38,7 +38,7 @@ impl Budget {
         // steps of the off-policy learners, PPO's rollout.
         let (steps, episodes, every, width, batch, starts, rollout) = match self {
             Budget::Paper => return,
-            Budget::Long => (crate::PAPER_STEPS, 10, 50, 64, 64, 500, 600),
+            Budget::Long => (crate::config::PAPER_STEPS, 10, 50, 64, 64, 500, 600),
             Budget::Quick => (30_000, 5, 25, 64, 64, 500, 600),
             Budget::Smoke => (600, 2, 10, 32, 32, 200, 300),
         };
@@ -91,7 +91,7 @@ impl Budget {
 
 impl RunConfig {
     /// The paper's MDP and hyperparameters at a budget, with the recipe of
-    /// [`RECIPE_TOML`](crate::RECIPE_TOML) on top and SAC-PER's tuned values
+    /// [`RECIPE_TOML`](crate::config::RECIPE_TOML) on top and SAC-PER's tuned values
     /// (`configs/tuned.toml`) over that: the base of `cargo xtask train` and of every figure's
     /// runs. Resolving a file or `--set`s that choose another learner over it puts that
     /// learner's tuned values in their place ([`RunConfig::resolve`]).
@@ -136,7 +136,7 @@ mod tests {
         assert!(recipe.run.select_feasible_first && !RunConfig::default().run.select_feasible_first);
         assert_eq!(
             (recipe.run.steps, recipe.sac.hidden.clone()),
-            (crate::PAPER_STEPS, vec![256, 256])
+            (crate::config::PAPER_STEPS, vec![256, 256])
         );
         let quick = RunConfig::recipe(Budget::Quick);
         assert_eq!((quick.run.steps, quick.env.mdp.phases), (30_000, PhaseDesign::Fixed));
@@ -154,7 +154,10 @@ mod tests {
         let e = "huge".parse::<Budget>().unwrap_err().to_string();
         assert!(e.contains("`--budget` (huge)"), "{e}");
         let steps = Budget::ALL.map(|b| RunConfig::recipe(b).run.steps);
-        assert_eq!(steps, [600, 30_000, crate::PAPER_STEPS, crate::PAPER_STEPS]);
+        assert_eq!(
+            steps,
+            [600, 30_000, crate::config::PAPER_STEPS, crate::config::PAPER_STEPS]
+        );
         let long = RunConfig::recipe(Budget::Long);
         assert_eq!((long.sac.hidden.clone(), long.sac.batch_size), (vec![64, 64], 64));
         assert_eq!((long.sac.buffer_size, long.run.eval_episodes), (150_000, 10));

@@ -158,13 +158,13 @@ pub fn export_policy(run_dir: &Path, out_dir: &Path, last: bool) -> Result<PathB
     std::fs::create_dir_all(out_dir).map_err(|e| ExpError::io(out_dir, e))?;
     let text = std::fs::read(RunDir::new(run_dir).config_file())
         .map_err(|e| ExpError::io(&RunDir::new(run_dir).config_file(), e))?;
-    crate::write_atomic(&RunDir::new(out_dir).config_file(), &text)?;
+    crate::tables::write_atomic(&RunDir::new(out_dir).config_file(), &text)?;
     // The run's summary travels with its policy: what it trained on (its kernel path among
     // it) and what it gave.
     let summary = RunDir::new(run_dir).summary_file();
     if summary.exists() {
         let text = std::fs::read(&summary).map_err(|e| ExpError::io(&summary, e))?;
-        crate::write_atomic(&RunDir::new(out_dir).summary_file(), &text)?;
+        crate::tables::write_atomic(&RunDir::new(out_dir).summary_file(), &text)?;
     }
     let path = RunDir::new(out_dir).policy_file();
     agent.save_policy(0, &path)?;

@@ -146,7 +146,7 @@ impl RunConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Budget;
+    use crate::budget::Budget;
     use aris_env::MemoryLimit;
 
     #[test]

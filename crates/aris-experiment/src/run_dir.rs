@@ -6,8 +6,8 @@
 use crate::config::RunConfig;
 use crate::error::ExpError;
 use crate::rows::{EvalPoint, MetricsRow, read_rows};
-use crate::run::Summary;
 use crate::tables::write_atomic;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// A run directory (or a policy directory, which holds a `config.toml` and `policy.ckpt`).
@@ -170,7 +170,7 @@ pub(crate) const CHECKPOINT: &str = "checkpoint.ckpt";
 pub(crate) const SUMMARY: &str = "summary.json";
 pub(crate) const EVAL_TRAJECTORY: &str = "eval_trajectory.csv";
 pub(crate) const BEST_CHECKPOINT: &str = "best.ckpt";
-/// A policy directory's policy file (the actor alone, [`crate::export_policy`]).
+/// A policy directory's policy file (the actor alone, [`crate::eval::export_policy`]).
 pub(crate) const POLICY: &str = "policy.ckpt";
 pub(crate) const EVALS: &str = "evals.csv";
 
@@ -233,4 +233,88 @@ pub(crate) fn in_training(dir: &Path) -> bool {
         .write(true)
         .open(dir.join(LOCK))
         .is_ok_and(|f| matches!(f.try_lock(), Err(std::fs::TryLockError::WouldBlock)))
+}
+/// `summary.json`: the run's final evaluation and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scheme.
+    pub scheme: String,
+    /// Algorithm.
+    pub algo: String,
+    /// Seed.
+    pub seed: u64,
+    /// Steps trained.
+    pub steps: u64,
+    /// Steps the run is configured for.
+    pub target_steps: u64,
+    /// Episodes trained.
+    pub episodes: u64,
+    /// Whether training reached `target_steps` (false after an interruption).
+    pub finished: bool,
+    /// Training wall time over all sittings, seconds.
+    pub wall_time_s: f64,
+    /// Training steps per second over all sittings (`steps / wall_time_s`).
+    pub steps_per_s: f64,
+    /// Deterministic evaluation episodes.
+    pub eval_episodes: usize,
+    /// Their fading seeds are `eval_seed_base + i`.
+    pub eval_seed_base: u64,
+    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation (population).
+    pub std_sum_rate: f64,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
+    /// The policy of `best.ckpt` on the same evaluation seeds (absent without periodic
+    /// evaluations).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best: Option<BestSummary>,
+    /// Runs trained together in the last sitting's population (1: alone; written only above
+    /// 1). The wall time is the population's: S runs trained in it.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub population: usize,
+    /// The kernel path its training ran on (`aris_rl::kernel_path()`, e.g. `x86-64-v4`): the
+    /// property of the machine that decides its bits. Sittings on different paths are joined
+    /// by `+` in the order they first ran; `unrecorded` for a run (or a sitting before the
+    /// last summary) written before runs recorded it.
+    #[serde(default = "unrecorded")]
+    pub kernel_path: String,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
+/// The kernel path of a run written before runs recorded one.
+pub const UNRECORDED: &str = "unrecorded";
+
+pub(crate) fn unrecorded() -> String {
+    UNRECORDED.into()
+}
+
+/// The evaluation of `best.ckpt` in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestSummary {
+    /// Steps trained when it was saved.
+    pub step: u64,
+    /// Its mean return on the selection seeds.
+    pub selection_return: f64,
+    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
+    pub mean_sum_rate: f64,
+    /// Its standard deviation.
+    pub std_sum_rate: f64,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Mean energy, J.
+    pub mean_energy_j: f64,
+    /// Mean violations per episode.
+    pub mean_violations: f64,
 }

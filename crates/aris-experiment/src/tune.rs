@@ -350,7 +350,7 @@ mod tests {
 
     #[test]
     fn every_key_of_every_space_resolves() {
-        let base = RunConfig::recipe(crate::Budget::Quick);
+        let base = RunConfig::recipe(crate::budget::Budget::Quick);
         for algo in [Algo::SacPer, Algo::Sac, Algo::Ddpg, Algo::Ppo] {
             for sets in candidates(algo, 4) {
                 RunConfig::resolve(&base, None, &sets).unwrap_or_else(|e| panic!("{algo:?} {sets:?}: {e}"));

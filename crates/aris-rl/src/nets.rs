@@ -9,7 +9,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::fused::HostMlp;
+use aris_mlp::HostMlp;
 
 /// The generator that initializes an agent's networks: its seed on a stream of its own, so
 /// that initialization does not shift the agent's exploration and sampling stream.

@@ -99,7 +99,7 @@ pub fn edited(base: &RunConfig, edits: &[Edit]) -> Result<RunConfig, ExpError> {
         c
     };
     let mut c = apply(base.clone());
-    if base.run.hyperparameters == crate::Hyperparameters::Tuned && c.run.algo != base.run.algo {
+    if base.run.hyperparameters == crate::config::Hyperparameters::Tuned && c.run.algo != base.run.algo {
         c = apply(base.tuned_for(c.run.algo)?);
     }
     c.validate()?;

@@ -1,7 +1,7 @@
 //! The paper's figures as sets of independent training runs and reference evaluations.
 //!
 //! - [`catalog`](self): what each figure is ([`FigureId`], [`figure`]): points of a
-//!   [`Series`] at an x value, each training runs, one per seed (the recipe at a [`Budget`](crate::Budget)
+//!   [`Series`] at an x value, each training runs, one per seed (the recipe at a [`Budget`](crate::budget::Budget)
 //!   with typed [`Edit`]s) or a [`Reference`](aris_env::references::Reference).
 //! - `cache`: where results live. A run's directory `results/runs/{key}` is named by a hash of
 //!   its resolved configuration, so a run is trained once and reused by every figure and every

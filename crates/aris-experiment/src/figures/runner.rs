@@ -445,7 +445,7 @@ pub fn export_policies(results: &Path, id: FigureId, seeds: &[SeedRow]) -> Resul
     }
     for s in seeds {
         let key = s.source.strip_prefix("runs/").unwrap_or(&s.source);
-        crate::export_policy(&results.join(&s.source), &dir.join(key), false)?;
+        crate::eval::export_policy(&results.join(&s.source), &dir.join(key), false)?;
     }
     Ok(())
 }

@@ -15,14 +15,14 @@ mod training;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
 use crate::run_dir::RunDir;
+pub(crate) use crate::run_dir::unrecorded;
+pub use crate::run_dir::{BestSummary, Summary, UNRECORDED};
 pub(crate) use crate::run_dir::{config_file_text, read_run_file};
 pub use crate::run_dir::{read_evals, read_metrics, read_run_config, read_summary};
 use aris_rl::Population;
 use resume::{Opened, check_start, open};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
-pub(crate) use summary::unrecorded;
-pub use summary::{BestSummary, Summary, UNRECORDED};
 
 /// How a run starts.
 #[derive(Debug, Clone)]

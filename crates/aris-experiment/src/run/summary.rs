@@ -7,77 +7,10 @@ use crate::error::ExpError;
 use crate::plot;
 use crate::policy_eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
 use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, write_rows};
-use crate::run_dir::{RunDir, read_summary};
+use crate::run_dir::{BestSummary, RunDir, Summary, UNRECORDED, read_summary};
 use crate::tables::write_atomic;
 use aris_rl::{AnyAgent, Population};
-use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// `summary.json`: the run's final evaluation and speed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// Scheme.
-    pub scheme: String,
-    /// Algorithm.
-    pub algo: String,
-    /// Seed.
-    pub seed: u64,
-    /// Steps trained.
-    pub steps: u64,
-    /// Steps the run is configured for.
-    pub target_steps: u64,
-    /// Episodes trained.
-    pub episodes: u64,
-    /// Whether training reached `target_steps` (false after an interruption).
-    pub finished: bool,
-    /// Training wall time over all sittings, seconds.
-    pub wall_time_s: f64,
-    /// Training steps per second over all sittings (`steps / wall_time_s`).
-    pub steps_per_s: f64,
-    /// Deterministic evaluation episodes.
-    pub eval_episodes: usize,
-    /// Their fading seeds are `eval_seed_base + i`.
-    pub eval_seed_base: u64,
-    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
-    pub mean_sum_rate: f64,
-    /// Its standard deviation (population).
-    pub std_sum_rate: f64,
-    /// Mean return.
-    pub mean_return: f64,
-    /// Mean energy, J.
-    pub mean_energy_j: f64,
-    /// Mean violations per episode.
-    pub mean_violations: f64,
-    /// The policy of `best.ckpt` on the same evaluation seeds (absent without periodic
-    /// evaluations).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub best: Option<BestSummary>,
-    /// Runs trained together in the last sitting's population (1: alone; written only above
-    /// 1). The wall time is the population's: S runs trained in it.
-    #[serde(default = "one", skip_serializing_if = "is_one")]
-    pub population: usize,
-    /// The kernel path its training ran on (`aris_rl::kernel_path()`, e.g. `x86-64-v4`): the
-    /// property of the machine that decides its bits. Sittings on different paths are joined
-    /// by `+` in the order they first ran; `unrecorded` for a run (or a sitting before the
-    /// last summary) written before runs recorded it.
-    #[serde(default = "unrecorded")]
-    pub kernel_path: String,
-}
-
-fn one() -> usize {
-    1
-}
-
-fn is_one(n: &usize) -> bool {
-    *n == 1
-}
-
-/// The kernel path of a run written before runs recorded one.
-pub const UNRECORDED: &str = "unrecorded";
-
-pub(crate) fn unrecorded() -> String {
-    UNRECORDED.into()
-}
 
 /// `recorded` (paths joined by `+`, or none) with `now` added if it is not among them.
 pub(crate) fn merge_kernel_paths(recorded: Option<&str>, now: &str) -> String {
@@ -113,25 +46,6 @@ impl Summary {
             kernel_path: UNRECORDED.into(),
         }
     }
-}
-
-/// The evaluation of `best.ckpt` in `summary.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BestSummary {
-    /// Steps trained when it was saved.
-    pub step: u64,
-    /// Its mean return on the selection seeds.
-    pub selection_return: f64,
-    /// Mean Σ sum-rate over the evaluation episodes, bit/s/Hz.
-    pub mean_sum_rate: f64,
-    /// Its standard deviation.
-    pub std_sum_rate: f64,
-    /// Mean return.
-    pub mean_return: f64,
-    /// Mean energy, J.
-    pub mean_energy_j: f64,
-    /// Mean violations per episode.
-    pub mean_violations: f64,
 }
 
 /// The kernel paths of a run's sittings, this one's included: those its summary records (a
