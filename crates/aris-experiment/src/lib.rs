@@ -28,6 +28,43 @@ mod run_dir;
 pub mod stats;
 pub mod stopping;
 mod tables;
+#[cfg(test)]
+mod testing {
+    use std::path::{Path, PathBuf};
+
+    /// A fresh, empty folder `{temp}/{name}-{pid}` for one test, removed when the test passes
+    /// (kept for a look when it fails).
+    pub(crate) struct Scratch(PathBuf);
+
+    impl std::ops::Deref for Scratch {
+        type Target = Path;
+        fn deref(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl AsRef<Path> for Scratch {
+        fn as_ref(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            if !std::thread::panicking() {
+                let _ = std::fs::remove_dir_all(&self.0);
+            }
+        }
+    }
+
+    /// A [`Scratch`] folder named `name` (whatever an earlier run left there is removed).
+    pub(crate) fn scratch(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a scratch folder in the temporary directory");
+        Scratch(dir)
+    }
+}
 pub mod tune;
 
 pub use aris_rl::AnyAgent;

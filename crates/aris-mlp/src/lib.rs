@@ -14,5 +14,5 @@
 mod matmul;
 mod mlp;
 
-pub use matmul::{Epilogue, Strided, matmul, matmul_portable};
+pub use matmul::{Epilogue, Product, Strided, matmul, matmul_portable};
 pub use mlp::{HostMlp, Input, Scratch, Tape};

@@ -45,20 +45,50 @@ impl<'a> Strided<'a> {
     }
 }
 
+/// One product `C = epilogue(A·B)`: its shape (A is m × k, B k × n, C m × n), its operands
+/// and the leading dimensions of B and C (their row lengths in memory, at least n).
+#[derive(Clone, Copy, Debug)]
+pub struct Product<'a> {
+    /// Rows of A and C.
+    pub m: usize,
+    /// Columns of B and C.
+    pub n: usize,
+    /// Columns of A, rows of B: the length of each sum.
+    pub k: usize,
+    /// A, through its strides.
+    pub a: Strided<'a>,
+    /// B, row-major: `b[p·ldb + j]`.
+    pub b: &'a [f32],
+    /// B's leading dimension.
+    pub ldb: usize,
+    /// C's leading dimension: [`matmul`] writes `c[i·ldc + j]`.
+    pub ldc: usize,
+    /// What is done to each sum before it is stored.
+    pub epilogue: Epilogue<'a>,
+}
+
+impl<'a> Product<'a> {
+    /// `A·B` with A `[m, k]` and B and C dense (`ldb = ldc = n`), `[m, n, k] = shape`.
+    pub fn dense(shape: [usize; 3], a: Strided<'a>, b: &'a [f32], epilogue: Epilogue<'a>) -> Self {
+        let [m, n, k] = shape;
+        Self {
+            m,
+            n,
+            k,
+            a,
+            b,
+            ldb: n,
+            ldc: n,
+            epilogue,
+        }
+    }
+}
+
 /// `c[i·ldc + j] = epilogue(Σ_p a(i,p) · b[p·ldb + j])` for i < m, j < n, p < k (see the module
 /// docs for the order of the sums). Panics if a slice is too short for its shape.
-#[allow(clippy::too_many_arguments)]
-pub fn matmul(
-    m: usize,
-    n: usize,
-    k: usize,
-    a: Strided<'_>,
-    b: &[f32],
-    ldb: usize,
-    c: &mut [f32],
-    ldc: usize,
-    epilogue: Epilogue<'_>,
-) {
+pub fn matmul(op: Product<'_>, c: &mut [f32]) {
+    let Product { m, n, k, a, b, .. } = op;
+    let (ldb, ldc) = (op.ldb, op.ldc);
     if m == 0 || n == 0 {
         return;
     }
@@ -68,7 +98,7 @@ pub fn matmul(
         assert!(b.len() >= (k - 1) * ldb + n, "B too short");
     }
     assert!(c.len() >= (m - 1) * ldc + n, "C too short");
-    if let Epilogue::Bias(bias) | Epilogue::BiasRelu(bias) = epilogue {
+    if let Epilogue::Bias(bias) | Epilogue::BiasRelu(bias) = op.epilogue {
         assert!(bias.len() >= n, "bias too short");
     }
     #[cfg(target_arch = "x86_64")]
@@ -78,33 +108,23 @@ pub fn matmul(
         // i < m, j < n, p < k, and a masked block touches only its first `last` lanes).
         #[allow(unsafe_code)]
         unsafe {
-            avx2::matmul(m, n, k, a, b, ldb, c, ldc, epilogue)
+            avx2::matmul(op, c)
         };
         return;
     }
-    matmul_portable(m, n, k, a, b, ldb, c, ldc, epilogue);
+    matmul_portable(op, c);
 }
 
 /// The portable kernel: the same sums as the AVX2 one, one at a time.
-#[allow(clippy::too_many_arguments)]
-pub fn matmul_portable(
-    m: usize,
-    n: usize,
-    k: usize,
-    a: Strided<'_>,
-    b: &[f32],
-    ldb: usize,
-    c: &mut [f32],
-    ldc: usize,
-    epilogue: Epilogue<'_>,
-) {
-    for i in 0..m {
-        for j in 0..n {
+pub fn matmul_portable(op: Product<'_>, c: &mut [f32]) {
+    let Product { a, b, ldb, ldc, .. } = op;
+    for i in 0..op.m {
+        for j in 0..op.n {
             let mut s = 0.0f32;
-            for p in 0..k {
+            for p in 0..op.k {
                 s = a.data[i * a.rs + p * a.cs].mul_add(b[p * ldb + j], s);
             }
-            c[i * ldc + j] = match epilogue {
+            c[i * ldc + j] = match op.epilogue {
                 Epilogue::Store => s,
                 Epilogue::Bias(bias) => s + bias[j],
                 Epilogue::BiasRelu(bias) => relu(s + bias[j]),
@@ -124,46 +144,15 @@ fn relu(x: f32) -> f32 {
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
 mod avx2 {
-    use super::{Epilogue, Strided};
+    use super::{Epilogue, Product};
     use std::arch::x86_64::*;
-
-    /// One product's operands and shape, as the blocks read them (C apart, which they write).
-    #[derive(Clone, Copy)]
-    struct Product<'a> {
-        n: usize,
-        k: usize,
-        a: Strided<'a>,
-        b: &'a [f32],
-        ldb: usize,
-        ldc: usize,
-        epilogue: Epilogue<'a>,
-    }
 
     /// Blocks of 6 rows × 16 columns (twelve accumulators), then 4 and 1 rows and narrower
     /// blocks at the edges;
     /// a last block of fewer than 8 columns is masked.
     #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    pub(super) unsafe fn matmul(
-        m: usize,
-        n: usize,
-        k: usize,
-        a: Strided<'_>,
-        b: &[f32],
-        ldb: usize,
-        c: &mut [f32],
-        ldc: usize,
-        epilogue: Epilogue<'_>,
-    ) {
-        let op = Product {
-            n,
-            k,
-            a,
-            b,
-            ldb,
-            ldc,
-            epilogue,
-        };
+    pub(super) unsafe fn matmul(op: Product<'_>, c: &mut [f32]) {
+        let m = op.m;
         let mut i = 0;
         while i + 6 <= m {
             unsafe { rows::<6>(op, i, c) };
@@ -319,8 +308,13 @@ mod tests {
                 for epilogue in [Epilogue::Store, Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)] {
                     let mut fast = vec![f32::NAN; m * ldc];
                     let mut slow = fast.clone();
-                    matmul(m, n, k, a, &b, ldb, &mut fast, ldc, epilogue);
-                    matmul_portable(m, n, k, a, &b, ldb, &mut slow, ldc, epilogue);
+                    let op = Product {
+                        ldb,
+                        ldc,
+                        ..Product::dense([m, n, k], a, &b, epilogue)
+                    };
+                    matmul(op, &mut fast);
+                    matmul_portable(op, &mut slow);
                     for i in 0..m {
                         for j in 0..n {
                             let (x, y) = (fast[i * ldc + j], slow[i * ldc + j]);

@@ -4,7 +4,7 @@
 //! [`matmul`](crate::matmul) per layer and network in each direction, the bias and ReLU fused into the
 //! forward product, no allocation once the buffers have their sizes.
 
-use crate::matmul::{Epilogue, Strided, matmul};
+use crate::matmul::{Epilogue, Product, Strided, matmul};
 
 /// N networks of the same `sizes = [input, hidden…, output]`, ReLU between layers. The
 /// parameters are in a burn module's visiting order: per layer the weights `[N, in, out]`
@@ -96,17 +96,13 @@ impl HostMlp {
                     Epilogue::Bias(bias)
                 };
                 let y = &mut out[j * batch * fan_out..(j + 1) * batch * fan_out];
-                matmul(
-                    batch,
-                    fan_out,
-                    fan_in,
+                let op = Product::dense(
+                    [batch, fan_out, fan_in],
                     Strided::rows(x, fan_in),
                     self.weight(l, j),
-                    fan_out,
-                    y,
-                    fan_out,
                     epilogue,
                 );
+                matmul(op, y);
             }
             tape.outs[l] = out;
         }
@@ -153,17 +149,8 @@ impl HostMlp {
                     let (w_grads, rest) = g[2 * l..].split_at_mut(1);
                     // dW = xᵀ dz, in × out.
                     let dw = &mut w_grads[0][j * fan_in * fan_out..(j + 1) * fan_in * fan_out];
-                    matmul(
-                        fan_in,
-                        fan_out,
-                        batch,
-                        Strided::transposed(x, fan_in),
-                        dz,
-                        fan_out,
-                        dw,
-                        fan_out,
-                        Epilogue::Store,
-                    );
+                    let xt = Strided::transposed(x, fan_in);
+                    matmul(Product::dense([fan_in, fan_out, batch], xt, dz, Epilogue::Store), dw);
                     // db = Σ_rows dz, in row order.
                     let db = &mut rest[0][j * fan_out..(j + 1) * fan_out];
                     db.fill(0.0);
@@ -181,17 +168,13 @@ impl HostMlp {
                 let wt = &mut scratch.wt[..fan_in * fan_out];
                 transpose(w, fan_in, fan_out, wt);
                 let dx = &mut scratch.dx[..batch * fan_in];
-                matmul(
-                    batch,
-                    fan_in,
-                    fan_out,
+                let op = Product::dense(
+                    [batch, fan_in, fan_out],
                     Strided::rows(dz, fan_out),
                     wt,
-                    fan_in,
-                    dx,
-                    fan_in,
                     Epilogue::Store,
                 );
+                matmul(op, dx);
                 if l == 0 {
                     let d = d_input.as_deref_mut().expect("checked above");
                     d[j * block..(j + 1) * block].copy_from_slice(dx);

@@ -15,7 +15,7 @@
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, Writer, read_stacked};
-use crate::error::{RlError, check_loss};
+use crate::error::{RlError, check_losses};
 use crate::fused::UpdatePath;
 use crate::fused::ddpg::FusedDdpg;
 use crate::legacy;
@@ -320,9 +320,7 @@ impl DdpgLearner {
             critic_loss = critic_loss.mul_scalar(1.0 / k as f64);
         }
         let critic_values = host_values(critic_loss.clone().inner());
-        for &v in &critic_values {
-            check_loss("train/critic_loss", v, core.steps())?;
-        }
+        check_losses("train/critic_loss", &critic_values, core.steps())?;
         let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
         core.updates += 1;
@@ -341,9 +339,7 @@ impl DdpgLearner {
                 actor_loss = actor_loss + penalty.mul_scalar(self.config.preactivation_penalty);
             }
             let actor_values = host_values(actor_loss.clone().inner());
-            for &v in &actor_values {
-                check_loss("train/actor_loss", v, core.steps())?;
-            }
+            check_losses("train/actor_loss", &actor_values, core.steps())?;
             let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
             self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
             self.last_actor_loss = actor_values;

@@ -46,13 +46,12 @@ pub enum RlError {
     },
 }
 
-/// Ok when the loss `value` is finite, else [`RlError::NonFinite`] naming it and the step: every
-/// loss is checked before its optimizer step.
-pub(crate) fn check_loss(what: &'static str, value: f64, step: u64) -> Result<(), RlError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(RlError::NonFinite { what, value, step })
+/// Ok when every member's loss in `values` is finite, else [`RlError::NonFinite`] naming the
+/// loss, the first bad value and the step: every loss is checked before its optimizer step.
+pub(crate) fn check_losses(what: &'static str, values: &[f64], step: u64) -> Result<(), RlError> {
+    match values.iter().find(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(&value) => Err(RlError::NonFinite { what, value, step }),
     }
 }
 

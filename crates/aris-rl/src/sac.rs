@@ -14,7 +14,7 @@
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::checkpoint::{Reader, Writer, read_stacked};
-use crate::error::{RlError, check_loss};
+use crate::error::{RlError, check_losses};
 use crate::fused::UpdatePath;
 use crate::fused::sac::{FusedSac, Optimizers, Rates};
 use crate::nets::{
@@ -341,9 +341,7 @@ impl SacLearner {
             .mean_dim(1)
             .mul_scalar(0.5);
         let critic_values = host_values(critic_loss.clone().inner());
-        for &v in &critic_values {
-            check_loss("train/critic_loss", v, core.steps())?;
-        }
+        check_losses("train/critic_loss", &critic_values, core.steps())?;
         let grads = GradientsParams::from_grads(critic_loss.sum().backward(), &self.critic);
         self.critic = self.opt_critic.step(self.config.lr_critic, self.critic.clone(), grads);
         let td = host3(td.inner());
@@ -357,9 +355,7 @@ impl SacLearner {
         let alpha_device = core.per_member(&alpha_f32, &device);
         let actor_loss = (logp.clone() * alpha_device - p).mean_dim(1);
         let actor_values = host_values(actor_loss.clone().inner());
-        for &v in &actor_values {
-            check_loss("train/actor_loss", v, core.steps())?;
-        }
+        check_losses("train/actor_loss", &actor_values, core.steps())?;
         let grads = GradientsParams::from_grads(actor_loss.sum().backward(), &self.actor);
         self.actor = self.opt_actor.step(self.config.lr_actor, self.actor.clone(), grads);
 
@@ -376,9 +372,7 @@ impl SacLearner {
             .zip(&neg_gaps)
             .map(|(&la, &g)| (la as f32 * g) as f64)
             .collect();
-        for &v in &alpha_values {
-            check_loss("train/ent_coef_loss", v, core.steps())?;
-        }
+        check_losses("train/ent_coef_loss", &alpha_values, core.steps())?;
         let alpha_loss = (self.log_alpha.value.val() * core.per_member(&neg_gaps, &device)).sum();
         let grads = GradientsParams::from_grads(alpha_loss.backward(), &self.log_alpha);
         self.log_alpha = self.opt_alpha.step(self.config.lr_alpha, self.log_alpha.clone(), grads);

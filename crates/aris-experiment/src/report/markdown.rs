@@ -79,19 +79,13 @@ fn infeasible_section(results: &Path) -> String {
               |---|---|---|---|---|---|\n";
         for p in &bad {
             let r = &p.row;
-            let seeds: Vec<String> = p
-                .seeds
-                .iter()
-                .map(|&(seed, ok, n)| match n {
+            let seeds = cell_list(
+                p.seeds.iter().map(|&(seed, ok, n)| match n {
                     0 => format!("{seed}: no evaluations"),
                     _ => format!("{seed}: {ok} / {n}"),
-                })
-                .collect();
-            let seeds = if seeds.is_empty() {
-                "—".to_string()
-            } else {
-                seeds.join(", ")
-            };
+                }),
+                ", ",
+            );
             s += &format!(
                 "| {} | {} | {} | {:.2} | {:.0} | {seeds} |\n",
                 p.figure, r.series, r.x, r.mean_violations, r.mean_energy_j
@@ -203,18 +197,23 @@ fn claims_table(claims: &[Claim]) -> String {
             Some(crate::stats::Verdict::NotDistinguishable) => "*not distinguishable at this budget*",
             None => "—",
         };
-        let evidence: Vec<String> = c.comparisons.iter().map(|k| k.evidence()).collect();
-        let evidence = if evidence.is_empty() {
-            "—".to_string()
-        } else {
-            evidence.join("; ")
-        };
+        let evidence = cell_list(c.comparisons.iter().map(|k| k.evidence()), "; ");
         s += &format!(
             "| {} | {} | {} | {} | {} | {} |\n",
             c.figure, c.claim, c.measured, evidence, holds, c.reading
         );
     }
     s
+}
+
+/// A table cell of `items` joined by `sep`, "—" when there are none.
+fn cell_list(items: impl Iterator<Item = String>, sep: &str) -> String {
+    let items: Vec<String> = items.collect();
+    if items.is_empty() {
+        "—".to_string()
+    } else {
+        items.join(sep)
+    }
 }
 
 /// Each figure under `results` with its plot and rows (`built_only`: skip the missing ones).
@@ -266,8 +265,7 @@ mod tests {
 
     #[test]
     fn the_report_shows_verdicts_figures_and_infeasible_points() {
-        let dir = std::env::temp_dir().join(format!("aris-report-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = crate::testing::scratch("aris-report");
         let row = |x: f64, feasible: bool| FigureRow {
             figure: "fig6".into(),
             series: SAC_PER.to_string(),
@@ -305,6 +303,5 @@ mod tests {
         // The text names the results as the header does, not where this checkout lies.
         assert!(paper.contains("--results results/paper`"), "{paper}");
         assert!(!text.contains(&*dir.to_string_lossy()), "{paper}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -26,8 +26,7 @@ fn metrics() -> MetricsRow {
 
 #[test]
 fn rows_round_trip_with_their_header_and_stable_number_format() {
-    let dir = std::env::temp_dir().join(format!("aris-rows-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::testing::scratch("aris-rows");
     let p = dir.join("m.csv");
     write_rows(&p, &[metrics()]).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
@@ -42,13 +41,11 @@ fn rows_round_trip_with_their_header_and_stable_number_format() {
     assert_eq!((back[0].sum_rate, back[0].violations), (812.0, 2));
     assert!(back[0].ent_coef_loss.is_nan());
     assert_eq!(csv_line(&metrics()).unwrap(), text.lines().nth(1).unwrap());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_metrics_file_before_the_value_columns_reads_them_as_nan() {
-    let dir = std::env::temp_dir().join(format!("aris-rows-old-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::testing::scratch("aris-rows-old");
     let p = dir.join("m.csv");
     std::fs::write(
         &p,
@@ -60,7 +57,6 @@ fn a_metrics_file_before_the_value_columns_reads_them_as_nan() {
     assert_eq!((back[0].step, back[0].ent_coef_loss), (180, 0.25));
     assert!(back[0].q_mean.is_nan() && back[0].td_abs_mean.is_nan() && back[0].td_abs_max.is_nan());
     assert!(back[0].region_multiplier.is_nan());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -73,8 +69,7 @@ fn an_empty_table_is_its_header() {
 
 #[test]
 fn columns_are_found_by_name_and_a_missing_one_is_named() {
-    let dir = std::env::temp_dir().join(format!("aris-rows-cols-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::testing::scratch("aris-rows-cols");
     let p = dir.join("e.csv");
     // Reordered columns read the same.
     std::fs::write(
@@ -100,5 +95,4 @@ fn columns_are_found_by_name_and_a_missing_one_is_named() {
     .unwrap();
     let err = read_rows::<EvalPoint>(&p).unwrap_err().to_string();
     assert!(err.contains("row 1, column `mean_return`"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

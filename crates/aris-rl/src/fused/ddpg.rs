@@ -7,7 +7,7 @@
 use super::{HostMlp, Input, Minibatch, Scratch, Tape, critic_input, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
-use crate::error::{RlError, check_loss};
+use crate::error::{RlError, check_losses};
 use crate::nets::polyak;
 use crate::offpolicy::Core;
 
@@ -163,9 +163,7 @@ impl FusedDdpg {
             }
             critic_values[m] = ((sum / b as f32) * scale) as f64;
         }
-        for &v in &critic_values {
-            check_loss("train/critic_loss", v, core.steps())?;
-        }
+        check_losses("train/critic_loss", &critic_values, core.steps())?;
         let x = Input { data: &buf.x, share: n };
         self.critic.backward(
             x,
@@ -211,9 +209,7 @@ impl FusedDdpg {
                 }
                 last_actor_loss[m] = loss as f64;
             }
-            for &v in last_actor_loss.iter() {
-                check_loss("train/actor_loss", v, core.steps())?;
-            }
+            check_losses("train/actor_loss", last_actor_loss, core.steps())?;
             buf.dx.resize(s * n * b * (o + a), 0.0);
             let x = Input { data: &buf.x, share: n };
             self.critic

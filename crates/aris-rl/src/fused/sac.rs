@@ -12,7 +12,7 @@
 use super::{HostMlp, Input, Minibatch, Scratch, Tape, action_gradient, critic_input, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
-use crate::error::{RlError, check_loss};
+use crate::error::{RlError, check_losses};
 use crate::nets::polyak;
 use crate::offpolicy::Core;
 
@@ -283,9 +283,7 @@ impl FusedSac {
             }
             critic_values[m] = ((sum / b as f32) * 0.5) as f64;
         }
-        for &v in &critic_values {
-            check_loss("train/critic_loss", v, core.steps())?;
-        }
+        check_losses("train/critic_loss", &critic_values, core.steps())?;
         let x = Input { data: &buf.x, share: n };
         self.critic.backward(
             x,
@@ -324,9 +322,7 @@ impl FusedSac {
             }
             actor_values[m] = (sum / b as f32) as f64;
         }
-        for &v in &actor_values {
-            check_loss("train/actor_loss", v, core.steps())?;
-        }
+        check_losses("train/actor_loss", &actor_values, core.steps())?;
         buf.dx.resize(s * n * b * (o + a), 0.0);
         let x = Input { data: &buf.x, share: n };
         self.critic
@@ -358,9 +354,7 @@ impl FusedSac {
             neg_gaps[m] = (-(mean as f64 + rates.target_entropy)) as f32;
             alpha_values[m] = (self.log_alpha[m] * neg_gaps[m]) as f64;
         }
-        for &v in &alpha_values {
-            check_loss("train/ent_coef_loss", v, core.steps())?;
-        }
+        check_losses("train/ent_coef_loss", &alpha_values, core.steps())?;
         opt.alpha
             .step_host(rates.lr_alpha, std::slice::from_mut(&mut self.log_alpha), &[neg_gaps]);
 

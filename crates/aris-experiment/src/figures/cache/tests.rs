@@ -80,8 +80,7 @@ fn the_phase_search_keys_only_the_runs_that_search() {
     h21.env.mdp.phases = PhaseDesign::Optimized;
     assert_ne!(run_key(&h), run_key(&h21));
     // A hybrid run written before the key existed was trained by issue 21's search.
-    let dir = std::env::temp_dir().join(format!("aris-phase-search-key-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::testing::scratch("aris-phase-search-key");
     let older: String = config_file_text(&h)
         .lines()
         .filter(|l| !l.starts_with("phase_search"))
@@ -94,7 +93,6 @@ fn the_phase_search_keys_only_the_runs_that_search() {
     assert_eq!(run_key(&read), run_key(&h21));
     std::fs::write(dir.join("config.toml"), config_file_text(&h)).unwrap();
     assert_eq!(run_key(&read_run_file(&dir).unwrap().1), run_key(&h));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -113,8 +111,7 @@ fn the_update_path_keys_the_sac_and_ddpg_runs() {
     b.sac.update = aris_rl::UpdatePath::Autodiff;
     assert_ne!(run_key(&a), run_key(&b));
     // A run written before the key existed was trained by autodiff.
-    let dir = std::env::temp_dir().join(format!("aris-update-key-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::testing::scratch("aris-update-key");
     let text = config_file_text(&a);
     let older: String = text
         .lines()
@@ -131,7 +128,6 @@ fn the_update_path_keys_the_sac_and_ddpg_runs() {
     assert_eq!(read.sac.update, aris_rl::UpdatePath::Autodiff);
     assert_eq!(read.ddpg.update, aris_rl::UpdatePath::Autodiff);
     assert_eq!(run_key(&read), run_key(&b));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A run filed under the key an older version gave it (its config.toml lacks a setting
@@ -139,8 +135,7 @@ fn the_update_path_keys_the_sac_and_ddpg_runs() {
 /// readable configuration stays.
 #[test]
 fn rekey_refiles_runs_under_the_current_key() {
-    let results = std::env::temp_dir().join(format!("aris-rekey-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&results);
+    let results = crate::testing::scratch("aris-rekey");
     // A DDPG run on the paper's settings, whose configuration predates the pre-tanh penalty.
     let mut config = RunConfig::default();
     config.run.algo = Algo::Ddpg;
@@ -188,13 +183,11 @@ fn rekey_refiles_runs_under_the_current_key() {
     assert!(now.join("summary.json").exists() && !old.exists() && broken.exists() && stale.exists());
     let again = rekey_runs(&results).unwrap();
     assert_eq!((again.moved, again.kept), (0, 1));
-    std::fs::remove_dir_all(&results).unwrap();
 }
 
 #[test]
 fn reference_evaluations_are_cached_by_what_they_depend_on() {
-    let dir = std::env::temp_dir().join(format!("aris-refs-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-refs");
     let config = RunConfig::recipe(Budget::Smoke);
     let cem = Budget::Smoke.cem();
     let first = reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap();
@@ -227,5 +220,4 @@ fn reference_evaluations_are_cached_by_what_they_depend_on() {
         reference_evaluation(&dir, Reference::Hover, &config, &cem).unwrap(),
         first
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -63,8 +63,7 @@ fn write_curves(dir: &Path, algos: &[Algo], every: u64, level: impl Fn(usize, u6
 fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
     // The paper budget builds fig4a alone: its searched-phase series and go-to-best are the
     // target's point.
-    let dir = std::env::temp_dir().join(format!("aris-claims-target-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-target");
     let (sac, gtb) = (SAC_PER.to_string(), GO_TO_BEST.to_string());
     write(
         &dir,
@@ -91,13 +90,11 @@ fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
     let c = claims(&dir);
     let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
     assert_eq!(target.figure, FigureId::Fig6, "{target:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn fig4a_compares_the_evaluated_learners_and_the_recipe_on_feasible_points() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-learners-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-learners");
     let name = |a: Algo| Series::Algorithm(a).to_string();
     let paper = Series::PaperMdp.to_string();
     let fig = |ppo: f64, paper_feasible: bool| {
@@ -145,7 +142,6 @@ fn fig4a_compares_the_evaluated_learners_and_the_recipe_on_feasible_points() {
     let recipe = find(&c, "against the paper's MDP");
     assert_eq!(recipe.measured, NO_FEASIBLE, "{recipe:?}");
     assert!(recipe.reading.contains("SAC-PER (paper MDP) at 0"), "{recipe:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// fig6 with an infeasible SAC-PER point at N = 80.
@@ -185,8 +181,7 @@ fn infeasible_fig7a(dir: &Path) {
 
 #[test]
 fn verdicts_come_from_intervals_over_seeds_and_skip_infeasible_points() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims");
     fig6_fixture(&dir);
     let c = claims(&dir);
     let find = |text: &str| c.iter().find(|c| c.claim.contains(text)).unwrap().clone();
@@ -233,13 +228,11 @@ fn verdicts_come_from_intervals_over_seeds_and_skip_infeasible_points() {
         .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("beats random phase"))
         .unwrap();
     assert_eq!(r.measured, NO_FEASIBLE, "{r:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn infeasible_points_list_their_seeds_feasible_checkpoints() {
-    let dir = std::env::temp_dir().join(format!("aris-infeasible-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-infeasible");
     fig6_fixture(&dir);
     infeasible_fig7a(&dir);
     // Seed 1 at fig6's infeasible N = 80 had one feasible checkpoint of three; seed 2 none.
@@ -267,13 +260,11 @@ fn infeasible_points_list_their_seeds_feasible_checkpoints() {
     assert_eq!(bad[0].seeds[2], (3, 0, 0), "a seed without evaluations");
     let report = crate::report::reproduction(&dir, crate::Budget::Smoke, "../results/", None);
     assert!(report.contains("| 1: 1 / 3, 2: 0 / 2, 3: no evaluations,"), "{report}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn fig4a_is_judged_from_the_committed_curves() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-4a-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-4a");
     // Five seeds of ten points each, 600 steps apart.
     let levels = [
         (Algo::SacPer, 1000.0),
@@ -291,13 +282,11 @@ fn fig4a_is_judged_from_the_committed_curves() {
     let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
     assert_eq!(conv.verdict, None, "6000-step runs cannot test it: {conv:?}");
     assert!(conv.reading.contains("not testable"), "{conv:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn trends_references_censoring_and_repeats_are_judged_as_issue_35_asks() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-35-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-35");
     let (sac, fixed, from) = (SAC_PER.to_string(), FIXED_RIS.to_string(), FROM_HOVER_POINT.to_string());
     // A trend that flattens: the last step straddles 0, the slope over all runs does not.
     let jitter = [-6.0, -3.0, 0.0, 3.0, 6.0];
@@ -343,13 +332,11 @@ fn trends_references_censoring_and_repeats_are_judged_as_issue_35_asks() {
     // Every verdict-bearing comparison is in one family, shown raw and adjusted.
     assert_eq!(family_size(&c), c.iter().map(|c| c.comparisons.len()).sum::<usize>());
     assert!(grows.comparisons[0].evidence().contains("(Holm "), "{grows:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_claim_on_another_figures_runs_is_not_judged_twice() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-repeat-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-repeat");
     let (sac, random) = (SAC_PER.to_string(), RANDOM_PHASE.to_string());
     // fig7a's only point (M = 8) is fig6's N = 200: the same run directories.
     for (id, x) in [(FigureId::Fig6, 200.0), (FigureId::Fig7a, 8.0)] {
@@ -378,13 +365,11 @@ fn a_claim_on_another_figures_runs_is_not_judged_twice() {
     let again = of(FigureId::Fig7a);
     assert_eq!((again.verdict, again.repeats.is_some()), (None, true), "{again:?}");
     assert!(again.reading.contains("its runs are those of fig6"), "{again:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_settling_step_in_the_last_tenth_is_censored() {
-    let dir = std::env::temp_dir().join(format!("aris-claims-censored-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-claims-censored");
     // SAC-PER flat from the start; PPO climbs to its very last point: censored.
     let algos = [Algo::SacPer, Algo::Sac, Algo::Ppo];
     write_curves(&dir, &algos, PAPER_STEPS / 10, |i, seed, k| {
@@ -402,5 +387,4 @@ fn a_settling_step_in_the_last_tenth_is_censored() {
     );
     let ppo = conv.comparisons.iter().find(|k| k.label.starts_with("PPO")).unwrap();
     assert!(!ppo.may_contradict && ppo.may_hold, "{conv:?}");
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -5,7 +5,7 @@ use crate::rows::{FigureRow, write_rows};
 
 #[test]
 fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
-    let dir = std::env::temp_dir().join(format!("aris-arms-{}", std::process::id()));
+    let dir = crate::testing::scratch("aris-arms");
     std::fs::create_dir_all(dir.join("ablation")).unwrap();
     std::fs::write(
         dir.join("ablation/a.csv"),
@@ -52,12 +52,11 @@ fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
         t.contains("| **c1** | `ppo.lr=0.0005 ppo.clip=0.2` | **2.00** | yes | 11 |"),
         "{t}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
-    let dir = std::env::temp_dir().join(format!("aris-generated-{}", std::process::id()));
+    let dir = crate::testing::scratch("aris-generated");
     std::fs::create_dir_all(dir.join("fig6")).unwrap();
     let row = |x: f64, v: f64| FigureRow {
         figure: "fig6".into(),
@@ -141,15 +140,13 @@ fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
     let with_wall = "Budget: quick (see x). Wall time of the generating call: 12 s on this machine (from scratch). \
                      Rest";
     assert_eq!(without_wall_time(with_wall), "Budget: quick (see x). Rest");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_budget_compare_takes_a_budget_variant_built_into_its_own_folder() {
     use crate::figures::{SAC_PER, seeds_csv};
     use crate::rows::SeedRow;
-    let dir = std::env::temp_dir().join(format!("aris-budget-variant-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::testing::scratch("aris-budget-variant");
     for (folder, base) in [("long-w128", 1300.0), ("paper", 1340.0)] {
         let at = dir.join(folder);
         std::fs::create_dir_all(at.join("fig4a")).unwrap();
@@ -188,5 +185,4 @@ fn a_budget_compare_takes_a_budget_variant_built_into_its_own_folder() {
             .to_string();
         assert!(e.contains(bad), "{bad}: {e}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
