@@ -67,6 +67,13 @@ struct Options {
     /// behaviour; not after physics changes); a run being trained is left where it is
     #[arg(long)]
     rekey: bool,
+    /// keep each finished run's results (config.toml, summary.json, evals.csv,
+    /// eval_trajectory.csv: a few KB, no checkpoints) in DIR/{key}, a folder to commit, and
+    /// first take back from there the runs missing under DIR/runs: a figure bigger than one
+    /// sitting on a machine whose run directories do not last is built over several
+    /// (docs/figures.md)
+    #[arg(long, value_name = "DIR")]
+    carry: Option<PathBuf>,
 }
 
 pub fn figure_task(a: FigureArgs) -> TaskResult {
@@ -188,6 +195,14 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
             eprintln!("rekey: left {s}");
         }
     }
+    if let Some(carry) = &o.carry {
+        let c = aris_experiment::figures::carry_runs(&figs, &o.results(), carry, true)?;
+        eprintln!(
+            "carry: {} finished run(s) taken back from {}",
+            c.restored,
+            carry.display()
+        );
+    }
     if let Some(file) = &o.emit {
         let n = emit_jobs(&figs, &o.results(), file, &job_program()?).map_err(Failure::runtime)?;
         println!(
@@ -198,9 +213,26 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     }
     let stop = crate::stop_on_ctrl_c("finishing the current episodes and checkpointing");
     let started = std::time::Instant::now();
+    let built = build(o, &figs, &stop);
+    if let Some(carry) = &o.carry {
+        // Also after a stop or a failure: whatever finished is kept.
+        let c = aris_experiment::figures::carry_runs(&figs, &o.results(), carry, false)?;
+        eprintln!("carry: {} finished run(s) kept in {}", c.saved, carry.display());
+    }
+    built?;
+    let wall = started.elapsed().as_secs_f64();
+    eprintln!("done in {wall:.0} s");
+    if report {
+        write_report(o, Some(wall))?;
+    }
+    Ok(())
+}
+
+/// Trains, evaluates and plots each of `figs` in turn.
+fn build(o: &Options, figs: &[Figure], stop: &std::sync::atomic::AtomicBool) -> TaskResult {
     let log = |m: &str| eprintln!("{m}");
-    for f in &figs {
-        let r = run_figure(f, o.budget, &o.results(), o.jobs, o.collect, &stop, &log).map_err(|e| {
+    for f in figs {
+        let r = run_figure(f, o.budget, &o.results(), o.jobs, o.collect, stop, &log).map_err(|e| {
             if stop.load(Ordering::SeqCst) {
                 eprintln!("{e}");
                 Failure::Interrupted
@@ -216,11 +248,6 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
             r.reused,
             r.png.display()
         );
-    }
-    let wall = started.elapsed().as_secs_f64();
-    eprintln!("done in {wall:.0} s");
-    if report {
-        write_report(o, Some(wall))?;
     }
     Ok(())
 }

@@ -51,6 +51,17 @@ impl RunDir {
     pub fn eval_trajectory_file(&self) -> PathBuf {
         self.0.join(EVAL_TRAJECTORY)
     }
+    /// The files that hold a finished run's results without its checkpoints and metrics: its
+    /// `config.toml`, summary, periodic evaluations and evaluation flight (a few KB together),
+    /// all that a sweep or trajectory figure reads of a run.
+    pub fn result_files(&self) -> [PathBuf; 4] {
+        [
+            self.config_file(),
+            self.summary_file(),
+            self.evals_file(),
+            self.eval_trajectory_file(),
+        ]
+    }
     /// `policy.ckpt` of a policy directory.
     pub fn policy_file(&self) -> PathBuf {
         self.0.join(POLICY)

@@ -192,6 +192,73 @@ pub(crate) fn finished(dir: &Path) -> bool {
     RunDir::new(dir).read_summary().is_ok_and(|s| s.finished)
 }
 
+/// What [`carry_runs`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Carried {
+    /// Runs taken back from the carry folder into `results/runs` (their directory was missing).
+    pub restored: usize,
+    /// Finished runs whose result files were written into the carry folder.
+    pub saved: usize,
+}
+
+/// Keeps the finished runs of `figs` in `carry`, a folder that can be committed, so that a
+/// figure too big for one sitting on a machine whose run directories do not last is built over
+/// several: first every run kept there whose directory under `results/runs` is missing is
+/// copied back (`restore`), then every finished run of the figures has its
+/// [`result_files`](RunDir::result_files) copied into `carry/{key}` (`save`). A restored run
+/// has no checkpoints or metrics: figures reuse it like any finished run, and a convergence
+/// figure, which plots every run's metrics, is refused.
+pub fn carry_runs(figs: &[Figure], results: &Path, carry: &Path, restore: bool) -> Result<Carried, ExpError> {
+    if let Some(f) = figs.iter().find(|f| f.kind == super::FigureKind::Convergence) {
+        return Err(ExpError::Invalid {
+            field: "--carry".into(),
+            value: carry.display().to_string(),
+            rule: format!(
+                "keeps no metrics, which {} plots for every run: build it in one sitting",
+                f.id
+            ),
+        });
+    }
+    let mut out = Carried::default();
+    let copy = |from: &RunDir, to: &RunDir| -> Result<(), ExpError> {
+        std::fs::create_dir_all(to.path()).map_err(|e| ExpError::io(to.path(), e))?;
+        for (a, b) in from.result_files().iter().zip(to.result_files()) {
+            if a.exists() {
+                let bytes = std::fs::read(a).map_err(|e| ExpError::io(a, e))?;
+                write_atomic(&b, &bytes)?;
+            }
+        }
+        Ok(())
+    };
+    if restore && carry.is_dir() {
+        for entry in std::fs::read_dir(carry).map_err(|e| ExpError::io(carry, e))? {
+            let kept = RunDir::new(entry.map_err(|e| ExpError::io(carry, e))?.path());
+            let target = RunDir::new(results.join("runs").join(kept.path().file_name().unwrap_or_default()));
+            if finished(kept.path()) && !target.path().exists() {
+                copy(&kept, &target)?;
+                out.restored += 1;
+            }
+        }
+    }
+    if !restore {
+        let mut seen = std::collections::BTreeSet::new();
+        for c in figs.iter().flat_map(|f| &f.points).filter_map(|p| match &p.source {
+            Source::Runs(configs) => Some(configs),
+            _ => None,
+        }) {
+            for config in c {
+                let dir = run_dir(results, config);
+                let key = run_key(config);
+                if finished(&dir) && seen.insert(key.clone()) {
+                    copy(&RunDir::new(&dir), &RunDir::new(carry.join(key)))?;
+                    out.saved += 1;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// The training runs of `fig` that have not finished, without duplicates.
 pub fn missing_runs(fig: &Figure, results: &Path) -> Vec<(PathBuf, RunConfig)> {
     missing_points(fig, results)

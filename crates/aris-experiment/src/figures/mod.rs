@@ -23,7 +23,7 @@ pub mod plan;
 mod points;
 mod runner;
 
-pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
+pub use cache::{Carried, Rekeyed, carry_runs, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
 pub use catalog::{figure, figure_on};
 pub use edit::{Edit, edited};
 pub use points::{Arm, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source};

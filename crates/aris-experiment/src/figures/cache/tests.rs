@@ -221,3 +221,62 @@ fn reference_evaluations_are_cached_by_what_they_depend_on() {
         first
     );
 }
+
+/// A finished run's result files go into the carry folder and come back into a results folder
+/// that lost its runs, where the figure then finds them finished; a convergence figure, which
+/// would need the metrics, is refused.
+#[test]
+fn carried_runs_come_back_finished() {
+    let results = crate::testing::scratch("aris-carry-results");
+    let carry = crate::testing::scratch("aris-carry-kept");
+    let fig = figure(FigureId::Fig6, Budget::Smoke).unwrap();
+    let missing = missing_runs(&fig, &results);
+    let (dir, config) = missing[0].clone();
+    // One run finished, one interrupted (not kept).
+    let summary = |finished: bool| {
+        format!(
+            r#"{{"scheme":"proposed","algo":"sac-per","seed":1,"steps":600,"target_steps":600,"episodes":10,
+            "finished":{finished},"wall_time_s":1.0,"steps_per_s":600.0,"eval_episodes":2,"eval_seed_base":1000,
+            "mean_sum_rate":900.0,"std_sum_rate":1.0,"mean_return":900.0,"mean_energy_j":8000.0,"mean_violations":0.0}}"#
+        )
+    };
+    let run = RunDir::new(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    run.write_config(&config).unwrap();
+    std::fs::write(run.summary_file(), summary(true)).unwrap();
+    let evals = [crate::rows::EvalPoint {
+        step: 600,
+        ..Default::default()
+    }];
+    write_rows(&run.evals_file(), &evals).unwrap();
+    std::fs::write(run.best_checkpoint_file(), [0u8; 64]).unwrap();
+    let (other, other_config) = missing[1].clone();
+    std::fs::create_dir_all(&other).unwrap();
+    RunDir::new(&other).write_config(&other_config).unwrap();
+    std::fs::write(RunDir::new(&other).summary_file(), summary(false)).unwrap();
+
+    let saved = carry_runs(std::slice::from_ref(&fig), &results, &carry, false).unwrap();
+    assert_eq!(saved, Carried { restored: 0, saved: 1 });
+    let kept = RunDir::new(carry.join(run_key(&config)));
+    assert!(kept.config_file().exists() && kept.summary_file().exists() && kept.evals_file().exists());
+    assert!(!kept.best_checkpoint_file().exists(), "no checkpoints are carried");
+    assert!(
+        !carry.join(run_key(&other_config)).exists(),
+        "an unfinished run is not carried"
+    );
+
+    std::fs::remove_dir_all(results.join("runs")).unwrap();
+    assert_eq!(missing_runs(&fig, &results).len(), missing.len());
+    let back = carry_runs(std::slice::from_ref(&fig), &results, &carry, true).unwrap();
+    assert_eq!(back, Carried { restored: 1, saved: 0 });
+    assert_eq!(missing_runs(&fig, &results).len(), missing.len() - 1);
+    assert!(finished(&dir));
+    assert_eq!(RunDir::new(&dir).read_evals().unwrap()[0].step, 600);
+    // A second restore leaves the run it finds in place.
+    let again = carry_runs(std::slice::from_ref(&fig), &results, &carry, true).unwrap();
+    assert_eq!(again.restored, 0);
+
+    let fig4a = figure(FigureId::Fig4a, Budget::Smoke).unwrap();
+    let e = carry_runs(&[fig4a], &results, &carry, true).unwrap_err().to_string();
+    assert!(e.contains("--carry") && e.contains("fig4a"), "{e}");
+}
