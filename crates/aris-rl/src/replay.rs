@@ -29,6 +29,35 @@ pub struct Batch {
     pub indices: Vec<usize>,
 }
 
+impl Batch {
+    /// `parts` one after the other (a population's minibatches, in member order), reusing this
+    /// batch's buffers.
+    pub fn stack<'a>(&mut self, parts: impl IntoIterator<Item = &'a Batch>) {
+        self.size = 0;
+        for v in [
+            &mut self.obs,
+            &mut self.actions,
+            &mut self.rewards,
+            &mut self.next_obs,
+            &mut self.dones,
+            &mut self.weights,
+        ] {
+            v.clear();
+        }
+        self.indices.clear();
+        for b in parts {
+            self.size += b.size;
+            self.obs.extend_from_slice(&b.obs);
+            self.actions.extend_from_slice(&b.actions);
+            self.rewards.extend_from_slice(&b.rewards);
+            self.next_obs.extend_from_slice(&b.next_obs);
+            self.dones.extend_from_slice(&b.dones);
+            self.weights.extend_from_slice(&b.weights);
+            self.indices.extend_from_slice(&b.indices);
+        }
+    }
+}
+
 /// Ring storage of transitions, one contiguous row per transition
 /// (`obs | action | reward | next_obs | done`), so that gathering a random row touches two or
 /// three cache lines instead of one per field.

@@ -4,7 +4,7 @@
 //! The actor's output u goes through a = tanh u (∂a/∂u = 1 − a²); the pre-activation penalty
 //! λ mean(u²) adds 2λu / (batch · act) to ∂L/∂u.
 
-use super::{HostMlp, Input, Minibatch, Scratch, Tape, critic_input, min_critic};
+use super::{HostMlp, Input, Scratch, Tape, critic_input, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::error::{RlError, check_losses};
@@ -37,7 +37,8 @@ pub(crate) struct FusedDdpg {
 /// Everything an update writes before it reads it (sized on first use).
 #[derive(Clone, Debug, Default)]
 struct Buffers {
-    batch: Minibatch,
+    /// Every member's minibatch, stacked `[S, batch, ·]` in member order.
+    batch: crate::replay::Batch,
     next_action: Vec<f32>,
     action: Vec<f32>,
     x: Vec<f32>,
@@ -104,7 +105,7 @@ impl FusedDdpg {
         let s = self.members();
         let (b, o, a, n) = (core.batch_size, core.obs_dim, core.act_dim, self.critic.nets / s);
         let buf = &mut self.buf;
-        buf.batch.stack(core);
+        buf.batch.stack(core.members.iter().map(|m| &m.batch));
         let mb = &buf.batch;
         let gamma = rates.gamma as f32;
 
@@ -133,7 +134,7 @@ impl FusedDdpg {
         for m in 0..s {
             for r in 0..b {
                 let row = m * b + r;
-                buf.y[row] = mb.rewards[row] + (mb.not_done[row] * min_critic(tq, m, r, n, b).1) * gamma;
+                buf.y[row] = mb.rewards[row] + ((1.0 - mb.dones[row]) * min_critic(tq, m, r, n, b).1) * gamma;
             }
         }
 

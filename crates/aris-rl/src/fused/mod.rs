@@ -18,8 +18,6 @@ pub(crate) mod sac;
 
 pub(crate) use aris_mlp::{HostMlp, Input, Scratch, Tape};
 
-use crate::offpolicy::Core;
-
 /// How a learner computes its gradient step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -38,43 +36,6 @@ impl UpdatePath {
     /// existed, so trained by autodiff.
     pub fn legacy() -> Self {
         UpdatePath::Autodiff
-    }
-}
-
-/// Every member's minibatch, stacked `[S, batch, ·]` on the host.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Minibatch {
-    pub obs: Vec<f32>,
-    pub actions: Vec<f32>,
-    pub next_obs: Vec<f32>,
-    pub rewards: Vec<f32>,
-    /// 1 − done.
-    pub not_done: Vec<f32>,
-    /// The importance weights (1 for uniform replay).
-    pub weights: Vec<f32>,
-}
-
-impl Minibatch {
-    /// The minibatches sampled into `core`'s members, stacked in member order.
-    pub fn stack(&mut self, core: &Core) {
-        for v in [
-            &mut self.obs,
-            &mut self.actions,
-            &mut self.next_obs,
-            &mut self.rewards,
-            &mut self.not_done,
-            &mut self.weights,
-        ] {
-            v.clear();
-        }
-        for m in &core.members {
-            self.obs.extend_from_slice(&m.batch.obs);
-            self.actions.extend_from_slice(&m.batch.actions);
-            self.next_obs.extend_from_slice(&m.batch.next_obs);
-            self.rewards.extend_from_slice(&m.batch.rewards);
-            self.not_done.extend(m.batch.dones.iter().map(|&d| -d + 1.0));
-            self.weights.extend_from_slice(&m.batch.weights);
-        }
     }
 }
 

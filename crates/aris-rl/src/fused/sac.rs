@@ -9,7 +9,7 @@
 //! - ∂ log π/∂u = 2 − 4 sp′(−2u) (= 2 tanh u), ∂ log π/∂ℓ = −1 directly, ∂u/∂μ = 1,
 //!   ∂u/∂ℓ = σ ε, ∂a/∂u = 1 − a²; the clamp passes the gradient where lo ≤ ℓ ≤ hi.
 
-use super::{HostMlp, Input, Minibatch, Scratch, Tape, action_gradient, critic_input, min_critic};
+use super::{HostMlp, Input, Scratch, Tape, action_gradient, critic_input, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::error::{RlError, check_losses};
@@ -132,7 +132,8 @@ pub(crate) struct FusedSac {
 /// Everything an update writes before it reads it (sized on first use).
 #[derive(Clone, Debug, Default)]
 struct Buffers {
-    batch: Minibatch,
+    /// Every member's minibatch, stacked `[S, batch, ·]` in member order.
+    batch: crate::replay::Batch,
     x: Vec<f32>,
     y: Vec<f32>,
     td: Vec<f32>,
@@ -229,7 +230,7 @@ impl FusedSac {
         let alphas64: Vec<f64> = self.log_alpha.iter().map(|&la| (la as f64).exp()).collect();
         let alphas: Vec<f32> = alphas64.iter().map(|&x| x as f32).collect();
         let buf = &mut self.buf;
-        buf.batch.stack(core);
+        buf.batch.stack(core.members.iter().map(|m| &m.batch));
         let mb = &buf.batch;
         let gamma = rates.gamma as f32;
 
@@ -252,7 +253,7 @@ impl FusedSac {
             for r in 0..b {
                 let q = min_critic(tq, m, r, n, b).1;
                 let row = m * b + r;
-                buf.y[row] = mb.rewards[row] + mb.not_done[row] * ((q - buf.head.logp[row] * alphas[m]) * gamma);
+                buf.y[row] = mb.rewards[row] + (1.0 - mb.dones[row]) * ((q - buf.head.logp[row] * alphas[m]) * gamma);
             }
         }
 
