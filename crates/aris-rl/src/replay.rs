@@ -31,8 +31,9 @@ pub struct Batch {
 
 impl Batch {
     /// `parts` one after the other (a population's minibatches, in member order), reusing this
-    /// batch's buffers.
-    pub fn stack<'a>(&mut self, parts: impl IntoIterator<Item = &'a Batch>) {
+    /// batch's buffers. `indices` is left empty: each part's index into its own buffer means
+    /// nothing in the stack (priorities are updated from the parts).
+    pub(crate) fn stack<'a>(&mut self, parts: impl IntoIterator<Item = &'a Batch>) {
         self.size = 0;
         for v in [
             &mut self.obs,
@@ -53,7 +54,6 @@ impl Batch {
             self.next_obs.extend_from_slice(&b.next_obs);
             self.dones.extend_from_slice(&b.dones);
             self.weights.extend_from_slice(&b.weights);
-            self.indices.extend_from_slice(&b.indices);
         }
     }
 }

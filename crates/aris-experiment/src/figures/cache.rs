@@ -247,8 +247,8 @@ pub fn carry_runs(figs: &[Figure], results: &Path, carry: &Path, restore: bool) 
             _ => None,
         }) {
             for config in c {
-                let key = run_key(config);
-                let dir = results.join("runs").join(&key);
+                let dir = run_dir(results, config);
+                let key = dir.file_name().unwrap_or_default().to_owned();
                 if finished(&dir) && seen.insert(key.clone()) {
                     copy(&RunDir::new(&dir), &RunDir::new(carry.join(key)))?;
                     out.saved += 1;
