@@ -57,11 +57,10 @@ impl Edit {
             Edit::Seed(s) => c.run.seed = s,
             Edit::Steps(n) => {
                 // A buffer that held the whole run still does (the long budget's).
-                if c.sac.buffer_size as u64 == c.run.steps {
-                    c.sac.buffer_size = n as usize;
-                }
-                if c.ddpg.buffer_size as u64 == c.run.steps {
-                    c.ddpg.buffer_size = n as usize;
+                for buffer in [&mut c.sac.buffer_size, &mut c.ddpg.buffer_size] {
+                    if *buffer as u64 == c.run.steps {
+                        *buffer = n as usize;
+                    }
                 }
                 c.run.steps = n;
             }

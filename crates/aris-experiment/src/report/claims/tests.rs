@@ -2,6 +2,19 @@
 
 use super::*;
 
+/// The claim whose text holds `what` (the first, whatever its figure).
+fn find(c: &[Claim], what: &str) -> Claim {
+    c.iter().find(|c| c.claim.contains(what)).unwrap().clone()
+}
+
+/// Figure `fig`'s claim whose text holds `what`.
+fn find_at(c: &[Claim], fig: FigureId, what: &str) -> Claim {
+    c.iter()
+        .find(|c| c.figure == fig && c.claim.contains(what))
+        .unwrap()
+        .clone()
+}
+
 fn write(dir: &Path, id: FigureId, rows: &[(&str, f64, &[f64], bool)]) {
     std::fs::create_dir_all(dir.join(id.as_str())).unwrap();
     let mut fig = Vec::new();
@@ -74,7 +87,7 @@ fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
         ],
     );
     let c = claims(&dir);
-    let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
+    let target = find(&c, "0.98×");
     assert_eq!(target.figure, FigureId::Fig4a, "{target:?}");
     assert!(target.measured.contains("1.035"), "{target:?}");
     assert_eq!(target.verdict, Some(Verdict::Holds), "{target:?}");
@@ -88,7 +101,7 @@ fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
         ],
     );
     let c = claims(&dir);
-    let target = c.iter().find(|c| c.claim.contains("0.98×")).unwrap();
+    let target = find(&c, "0.98×");
     assert_eq!(target.figure, FigureId::Fig6, "{target:?}");
 }
 
@@ -120,7 +133,6 @@ fn fig4a_compares_the_evaluated_learners_and_the_recipe_on_feasible_points() {
             ],
         )
     };
-    let find = |c: &[Claim], what: &str| c.iter().find(|c| c.claim.contains(what)).unwrap().clone();
     // SAC-PER above SAC and PPO: holds; DDPG's infeasible point is left out and named.
     fig(1200.0, true);
     let c = claims(&dir);
@@ -184,49 +196,39 @@ fn verdicts_come_from_intervals_over_seeds_and_skip_infeasible_points() {
     let dir = crate::testing::scratch("aris-claims");
     fig6_fixture(&dir);
     let c = claims(&dir);
-    let find = |text: &str| c.iter().find(|c| c.claim.contains(text)).unwrap().clone();
     // 500-520 then 900-960: both steps judged on feasible points only (80 is infeasible).
-    let grows = find("grows with N");
+    let grows = find(&c, "grows with N");
     assert_eq!(grows.verdict, Some(Verdict::Holds), "{grows:?}");
     assert!(grows.reading.contains("infeasible, left out"), "{grows:?}");
     assert!(grows.measured.contains("20 → 40"), "{grows:?}");
     // Against PPO the two feasible points are a tie in probability: not distinguishable.
-    let ppo_claim = find("beats PPO");
+    let ppo_claim = find(&c, "beats PPO");
     assert_eq!(ppo_claim.verdict, Some(Verdict::NotDistinguishable), "{ppo_claim:?}");
     assert!(
         ppo_claim.reading.contains("80"),
         "the infeasible point is named: {ppo_claim:?}"
     );
     // Random phase is beaten at every seed of every point.
-    let random_claim = c
-        .iter()
-        .find(|c| c.figure == FigureId::Fig6 && c.claim.contains("beats random phase"))
-        .unwrap();
+    let random_claim = find_at(&c, FigureId::Fig6, "beats random phase");
     assert_eq!(random_claim.verdict, Some(Verdict::Holds), "{random_claim:?}");
     assert!(
         random_claim.measured.contains("mean over 2 points: 260 [") && random_claim.measured.ends_with("= 1.00"),
         "{random_claim:?}"
     );
     // 930 / 950 = 0.979: the interval straddles 0.98.
-    let target = find("0.98×");
+    let target = find(&c, "0.98×");
     assert!(target.measured.contains("0.979"), "{target:?}");
     assert_eq!(target.verdict, Some(Verdict::NotDistinguishable), "{target:?}");
-    assert_eq!(find("small K").verdict, None, "fig8 is not built");
-    assert_eq!(find("small K").measured, NOT_BUILT);
+    assert_eq!(find(&c, "small K").verdict, None, "fig8 is not built");
+    assert_eq!(find(&c, "small K").measured, NOT_BUILT);
     // A built figure whose points are all infeasible judges nothing and says so (it is
     // not "not built"), naming the points.
     infeasible_fig7a(&dir);
     let c = claims(&dir);
-    let m = c
-        .iter()
-        .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("grows with M"))
-        .unwrap();
+    let m = find_at(&c, FigureId::Fig7a, "grows with M");
     assert_eq!((m.measured.as_str(), m.verdict), (NO_FEASIBLE, None), "{m:?}");
     assert!(m.reading.contains("at 8") && m.reading.contains("at 16"), "{m:?}");
-    let r = c
-        .iter()
-        .find(|c| c.figure == FigureId::Fig7a && c.claim.contains("beats random phase"))
-        .unwrap();
+    let r = find_at(&c, FigureId::Fig7a, "beats random phase");
     assert_eq!(r.measured, NO_FEASIBLE, "{r:?}");
 }
 
@@ -276,10 +278,10 @@ fn fig4a_is_judged_from_the_committed_curves() {
         levels[i].1 * (k as f64 / 10.0) + seed as f64
     });
     let c = claims(&dir);
-    let best = c.iter().find(|c| c.claim.contains("highest return")).unwrap();
+    let best = find(&c, "highest return");
     assert_eq!(best.verdict, Some(Verdict::Holds), "{best:?}");
     assert!(best.measured.contains("SAC-PER − SAC: 100 ["), "{best:?}");
-    let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
+    let conv = find(&c, "converges first");
     assert_eq!(conv.verdict, None, "6000-step runs cannot test it: {conv:?}");
     assert!(conv.reading.contains("not testable"), "{conv:?}");
 }
@@ -308,26 +310,20 @@ fn trends_references_censoring_and_repeats_are_judged_as_issue_35_asks() {
         ],
     );
     let c = claims(&dir);
-    let find = |fig: FigureId, text: &str| {
-        c.iter()
-            .find(|c| c.figure == fig && c.claim.contains(text))
-            .unwrap()
-            .clone()
-    };
-    let grows = find(FigureId::Fig6, "grows with N");
+    let grows = find_at(&c, FigureId::Fig6, "grows with N");
     assert_eq!(grows.verdict, Some(Verdict::Holds), "{grows:?}");
     assert!(
         grows.measured.contains("80 → 200: 2 [-"),
         "the last step straddles 0: {grows:?}"
     );
     assert!(grows.measured.contains("Kendall τ"), "{grows:?}");
-    let paper = find(FigureId::Fig6, "beats the fixed RIS");
+    let paper = find_at(&c, FigureId::Fig6, "beats the fixed RIS");
     let mean = &paper.comparisons[0].test.effect;
     assert!(
         mean.low < mean.estimate && mean.estimate < mean.high,
         "never zero-width: {paper:?}"
     );
-    let same_start = find(FigureId::Fig6, "from the same start");
+    let same_start = find_at(&c, FigureId::Fig6, "from the same start");
     assert_eq!(same_start.verdict, Some(Verdict::Holds), "{same_start:?}");
     // Every verdict-bearing comparison is in one family, shown raw and adjusted.
     assert_eq!(family_size(&c), c.iter().map(|c| c.comparisons.len()).sum::<usize>());
@@ -355,12 +351,7 @@ fn a_claim_on_another_figures_runs_is_not_judged_twice() {
         crate::rows::write_rows(&seeds_csv(&dir, id), &seeds).unwrap();
     }
     let c = claims(&dir);
-    let of = |fig: FigureId| {
-        c.iter()
-            .find(|c| c.figure == fig && c.claim.contains("beats random phase"))
-            .unwrap()
-            .clone()
-    };
+    let of = |fig: FigureId| find_at(&c, fig, "beats random phase");
     assert_eq!(of(FigureId::Fig6).verdict, Some(Verdict::Holds));
     let again = of(FigureId::Fig7a);
     assert_eq!((again.verdict, again.repeats.is_some()), (None, true), "{again:?}");
@@ -380,7 +371,7 @@ fn a_settling_step_in_the_last_tenth_is_censored() {
         }) + seed as f64
     });
     let c = claims(&dir);
-    let conv = c.iter().find(|c| c.claim.contains("converges first")).unwrap();
+    let conv = find(&c, "converges first");
     assert!(
         conv.measured.contains("PPO at ≥ 150000 (5 of 5 seeds censored)"),
         "{conv:?}"

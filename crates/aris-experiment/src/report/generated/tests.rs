@@ -14,11 +14,7 @@ fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
          p20,15,1242.7,1201.5,1279.1,1062.9,0,0.9849,55.3,-10.0,119.4,135\n",
     )
     .unwrap();
-    let t = refresh(
-        "<!-- generated: arms-table ablation/a.csv -->\n<!-- end generated -->",
-        &dir,
-    )
-    .unwrap();
+    let t = generate("arms-table ablation/a.csv", &dir).unwrap();
     assert!(
         t.contains("| base | 15 | 1187.4 [1134.6, 1239.7] | 1032.7 | 0 | 0.9410 |  | 117 |"),
         "{t}"
@@ -28,12 +24,7 @@ fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
         "{t}"
     );
     std::fs::write(dir.join("ablation/b.csv"), "arm,seeds\nx,1\n").unwrap();
-    let e = refresh(
-        "<!-- generated: arms-table ablation/b.csv -->\n<!-- end generated -->",
-        &dir,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = generate("arms-table ablation/b.csv", &dir).unwrap_err().to_string();
     assert!(e.contains("b.csv") && e.contains("mean"), "{e}");
     // A tuning.csv: the recipe named, the chosen candidate in bold.
     std::fs::write(
@@ -42,11 +33,7 @@ fn an_arms_table_renders_the_compare_arms_csv_and_names_a_missing_column() {
          0,\"\",1.0,1.0,0.00,1.00,true,10,false\n1,\"ppo.lr=0.0005 ppo.clip=0.2\",2.0,2.0,0.00,2.00,true,11,true\n",
     )
     .unwrap();
-    let t = refresh(
-        "<!-- generated: tuning-table ablation/tuning.csv -->\n<!-- end generated -->",
-        &dir,
-    )
-    .unwrap();
+    let t = generate("tuning-table ablation/tuning.csv", &dir).unwrap();
     assert!(t.contains("| c0 | (the recipe) | 1.00 | yes | 10 |"), "{t}");
     assert!(
         t.contains("| **c1** | `ppo.lr=0.0005 ppo.clip=0.2` | **2.00** | yes | 11 |"),
@@ -81,11 +68,7 @@ fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
     // `budget=paper` reads the figure built under results/paper instead.
     std::fs::create_dir_all(dir.join("paper/fig6")).unwrap();
     write_rows(&figure_csv(&dir.join("paper"), FigureId::Fig6), &[row(40.0, 700.0)]).unwrap();
-    let paper = refresh(
-        "<!-- generated: figure-table fig6 x=40 budget=paper -->\n<!-- end generated -->",
-        &dir,
-    )
-    .unwrap();
+    let paper = generate("figure-table fig6 x=40 budget=paper", &dir).unwrap();
     assert!(paper.contains("| 40 | 700.0 [700.0, 700.0] |"), "{paper}");
     assert!(!paper.contains("600.0"), "{paper}");
     // `figure-seeds`: each series' seeds in seed order, an infeasible one marked.
@@ -114,11 +97,7 @@ fn blocks_are_rewritten_from_the_results_and_the_rest_is_kept() {
         &[seed(2, 710.25, false, 1200.0), seed(1, 690.0, true, 1100.4)],
     )
     .unwrap();
-    let seeds = refresh(
-        "<!-- generated: figure-seeds fig6 budget=paper -->\n<!-- end generated -->",
-        &dir,
-    )
-    .unwrap();
+    let seeds = generate("figure-seeds fig6 budget=paper", &dir).unwrap();
     assert!(
         seeds.contains("| SAC-PER | 40 | 1: 690.0, 2: 710.2 (infeasible) | 1100–1200 |"),
         "{seeds}"
