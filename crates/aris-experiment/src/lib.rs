@@ -30,6 +30,8 @@ pub mod stopping;
 mod tables;
 #[cfg(test)]
 mod testing {
+    use crate::FigureId;
+    use crate::rows::{FigureRow, SeedRow};
     use std::path::{Path, PathBuf};
 
     /// A fresh, empty folder `{temp}/{name}-{pid}` for one test, removed when the test passes
@@ -63,6 +65,43 @@ mod testing {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("a scratch folder in the temporary directory");
         Scratch(dir)
+    }
+
+    /// Figure `id`'s CSVs under `dir`: for each `(series, x, values, feasible)` a point (a
+    /// reference where `values` holds one value) and, with more than one value, a seed row each.
+    pub(crate) fn write_figure(dir: &Path, id: FigureId, rows: &[(&str, f64, &[f64], bool)]) {
+        std::fs::create_dir_all(dir.join(id.as_str())).unwrap();
+        let mut fig = Vec::new();
+        let mut seeds = Vec::new();
+        for &(series, x, values, feasible) in rows {
+            let ci = crate::stats::mean_interval(values);
+            fig.push(FigureRow {
+                figure: id.to_string(),
+                series: series.into(),
+                x,
+                mean_sum_rate: ci.estimate,
+                ci_low: ci.low,
+                ci_high: ci.high,
+                seeds: if values.len() > 1 { values.len() } else { 0 },
+                feasible,
+                ..Default::default()
+            });
+            if values.len() > 1 {
+                for (k, &v) in values.iter().enumerate() {
+                    seeds.push(SeedRow {
+                        figure: id.to_string(),
+                        series: series.into(),
+                        x,
+                        seed: k as u64 + 1,
+                        mean_sum_rate: v,
+                        feasible,
+                        ..Default::default()
+                    });
+                }
+            }
+        }
+        crate::rows::write_rows(&crate::figures::figure_csv(dir, id), &fig).unwrap();
+        crate::rows::write_rows(&crate::figures::seeds_csv(dir, id), &seeds).unwrap();
     }
 }
 pub mod tune;

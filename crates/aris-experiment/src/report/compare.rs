@@ -202,10 +202,17 @@ pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&st
     // Each side's verdict with its comparisons' raw and Holm-adjusted p-values: the two
     // sides' families (every verdict-bearing comparison of their own folder's figures) need
     // not be of one size, so the raw p-values are what compares across them.
+    // A claim that one side judges on another figure (the 0.98× target moves to fig6 once fig6
+    // is built beside fig4a) keeps its row, with the figure that side judged it on.
     let side = |c: &super::Claim| {
         let v = c.verdict.map_or("—", |v| v.text());
+        let on = if c.figure == id {
+            String::new()
+        } else {
+            format!(", judged on {}", c.figure)
+        };
         if c.comparisons.is_empty() {
-            return v.to_string();
+            return format!("{v}{on}");
         }
         let ps: Vec<String> = c
             .comparisons
@@ -218,13 +225,13 @@ pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&st
                 )
             })
             .collect();
-        format!("{v} ({})", ps.join("; "))
+        format!("{v} ({}){on}", ps.join("; "))
     };
     let (ca, cb) = (super::claims(a), super::claims(b));
     s += &format!(
         "\n| {id} claim | {na}: verdict (p / Holm p) | {nb}: verdict (p / Holm p) | agree |\n|---|---|---|---|\n"
     );
-    for (x, y) in ca.iter().zip(&cb).filter(|(x, _)| x.figure == id) {
+    for (x, y) in ca.iter().zip(&cb).filter(|(x, y)| x.figure == id || y.figure == id) {
         s += &format!(
             "| {} | {} | {} | {} |\n",
             x.claim,

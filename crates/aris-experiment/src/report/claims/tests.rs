@@ -15,40 +15,7 @@ fn find_at(c: &[Claim], fig: FigureId, what: &str) -> Claim {
         .clone()
 }
 
-fn write(dir: &Path, id: FigureId, rows: &[(&str, f64, &[f64], bool)]) {
-    std::fs::create_dir_all(dir.join(id.as_str())).unwrap();
-    let mut fig = Vec::new();
-    let mut seeds = Vec::new();
-    for &(series, x, values, feasible) in rows {
-        let ci = stats::mean_interval(values);
-        fig.push(FigureRow {
-            figure: id.to_string(),
-            series: series.into(),
-            x,
-            mean_sum_rate: ci.estimate,
-            ci_low: ci.low,
-            ci_high: ci.high,
-            seeds: if values.len() > 1 { values.len() } else { 0 },
-            feasible,
-            ..Default::default()
-        });
-        if values.len() > 1 {
-            for (k, &v) in values.iter().enumerate() {
-                seeds.push(SeedRow {
-                    figure: id.to_string(),
-                    series: series.into(),
-                    x,
-                    seed: k as u64 + 1,
-                    mean_sum_rate: v,
-                    feasible,
-                    ..Default::default()
-                });
-            }
-        }
-    }
-    crate::rows::write_rows(&figure_csv(dir, id), &fig).unwrap();
-    crate::rows::write_rows(&seeds_csv(dir, id), &seeds).unwrap();
-}
+use crate::testing::write_figure as write;
 
 /// fig4a's curves: for each of `algos`, seeds 1-5 of ten points `every` steps apart, the
 /// k-th (1-10) returning `level(algo index, seed, k)`.
