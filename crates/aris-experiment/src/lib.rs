@@ -103,6 +103,14 @@ mod testing {
         crate::rows::write_rows(&crate::figures::figure_csv(dir, id), &fig).unwrap();
         crate::rows::write_rows(&crate::figures::seeds_csv(dir, id), &seeds).unwrap();
     }
+
+    /// The 0.98× target's point (SAC-PER with searched phases and go-to-best) as figure `id`'s
+    /// CSVs at `x`: the learned series' seeds `sac`, the reference's one value `gtb`.
+    pub(crate) fn write_target_point(dir: &Path, id: FigureId, x: f64, sac: &[f64], gtb: f64) {
+        let reference = crate::figures::Series::Reference(aris_env::references::Reference::GoToBest);
+        let names = (crate::figures::SAC_PER.to_string(), reference.to_string());
+        write_figure(dir, id, &[(&names.0, x, sac, true), (&names.1, x, &[gtb], true)]);
+    }
 }
 pub mod tune;
 

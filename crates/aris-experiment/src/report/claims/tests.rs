@@ -15,7 +15,7 @@ fn find_at(c: &[Claim], fig: FigureId, what: &str) -> Claim {
         .clone()
 }
 
-use crate::testing::write_figure as write;
+use crate::testing::{write_figure as write, write_target_point};
 
 /// fig4a's curves: for each of `algos`, seeds 1-5 of ten points `every` steps apart, the
 /// k-th (1-10) returning `level(algo index, seed, k)`.
@@ -44,14 +44,12 @@ fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
     // The paper budget builds fig4a alone: its searched-phase series and go-to-best are the
     // target's point.
     let dir = crate::testing::scratch("aris-claims-target");
-    let (sac, gtb) = (SAC_PER.to_string(), GO_TO_BEST.to_string());
-    write(
+    write_target_point(
         &dir,
         FigureId::Fig4a,
-        &[
-            (&sac, 0.0, &[2050.0, 2080.0, 2070.0, 2060.0, 2090.0], true),
-            (&gtb, 0.0, &[2000.0], true),
-        ],
+        0.0,
+        &[2050.0, 2080.0, 2070.0, 2060.0, 2090.0],
+        2000.0,
     );
     let c = claims(&dir);
     let target = find(&c, "0.98×");
@@ -59,14 +57,7 @@ fn the_target_is_judged_on_fig4a_where_fig6_is_not_built() {
     assert!(target.measured.contains("1.035"), "{target:?}");
     assert_eq!(target.verdict, Some(Verdict::Holds), "{target:?}");
     // With fig6 built beside it, fig6 judges it.
-    write(
-        &dir,
-        FigureId::Fig6,
-        &[
-            (&sac, 40.0, &[930.0, 940.0, 920.0, 935.0, 925.0], true),
-            (&gtb, 40.0, &[950.0], true),
-        ],
-    );
+    write_target_point(&dir, FigureId::Fig6, 40.0, &[930.0, 940.0, 920.0, 935.0, 925.0], 950.0);
     let c = claims(&dir);
     let target = find(&c, "0.98×");
     assert_eq!(target.figure, FigureId::Fig6, "{target:?}");

@@ -170,26 +170,14 @@ fn a_budget_compare_takes_a_budget_variant_built_into_its_own_folder() {
 fn a_budget_compare_keeps_a_claim_one_side_judges_on_another_figure() {
     // The 0.98× target is judged on fig6's N = 40 point where fig6 is built, on fig4a where
     // it is not: the row stays, and says which figure the side judged it on.
-    use crate::figures::{SAC_PER, Series};
-    use crate::testing::write_figure;
-    use aris_env::references::Reference;
+    use crate::testing::write_target_point;
     let dir = crate::testing::scratch("aris-budget-moved");
-    let (sac, gtb) = (SAC_PER.to_string(), Series::Reference(Reference::GoToBest).to_string());
-    let fig4a = [
-        (sac.as_str(), 0.0, &[2050.0, 2080.0, 2070.0, 2060.0, 2090.0][..], true),
-        (gtb.as_str(), 0.0, &[2000.0][..], true),
-    ];
     for folder in ["long", "paper"] {
-        write_figure(&dir.join(folder), FigureId::Fig4a, &fig4a);
+        let seeds = [2050.0, 2080.0, 2070.0, 2060.0, 2090.0];
+        write_target_point(&dir.join(folder), FigureId::Fig4a, 0.0, &seeds, 2000.0);
     }
-    write_figure(
-        &dir.join("long"),
-        FigureId::Fig6,
-        &[
-            (&sac, 40.0, &[2030.0, 2110.0, 2080.0, 2120.0, 2060.0], true),
-            (&gtb, 40.0, &[2000.0], true),
-        ],
-    );
+    let seeds = [2030.0, 2110.0, 2080.0, 2120.0, 2060.0];
+    write_target_point(&dir.join("long"), FigureId::Fig6, 40.0, &seeds, 2000.0);
     let t = generate("budget-compare fig4a long paper", &dir).unwrap();
     let row = t.lines().find(|l| l.contains("0.98×")).unwrap_or_else(|| panic!("{t}"));
     assert!(row.contains(", judged on fig6 |"), "{row}");
