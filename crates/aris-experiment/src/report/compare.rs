@@ -232,6 +232,8 @@ pub(crate) fn budget_compare(id: FigureId, (na, a): (&str, &Path), (nb, b): (&st
         "\n| {id} claim | {na}: verdict (p / Holm p) | {nb}: verdict (p / Holm p) | agree |\n|---|---|---|---|\n"
     );
     for (x, y) in ca.iter().zip(&cb).filter(|(x, y)| x.figure == id || y.figure == id) {
+        // `claims` lists every claim in one order, built or not, so the two sides pair by place.
+        debug_assert_eq!(x.claim, y.claim, "the two budgets' claims pair by place");
         s += &format!(
             "| {} | {} | {} | {} |\n",
             x.claim,
