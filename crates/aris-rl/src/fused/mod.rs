@@ -7,7 +7,9 @@
 //! copies their values here when it is built or loaded (`aris_mlp::HostMlp`), trains them here, and
 //! writes them back into its modules only to save them. The autodiff update (burn's backward
 //! pass) is the other [`UpdatePath`], and the reference the tests hold this one to
-//! (`tests/fused.rs`: the same batch gives every parameter and loss within 1e-5).
+//! (the unit tests `the_fused_update_equals_burns_autodiff` of `sac.rs` and `ddpg.rs`: the same
+//! batch gives every parameter and loss within 1e-5). What SAC's and DDPG's updates share is
+//! [`step`]: the stacked minibatch, the critics' regression, the backward passes, the steps.
 //!
 //! Its sums are its own (`aris_mlp::matmul`'s order, the same on every CPU), so a run on
 //! the fused path is another trajectory than the same seed on the autodiff path: the path is
@@ -15,6 +17,7 @@
 
 pub(crate) mod ddpg;
 pub(crate) mod sac;
+mod step;
 
 pub(crate) use aris_mlp::{HostMlp, Input, Scratch, Tape};
 

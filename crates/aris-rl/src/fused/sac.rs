@@ -9,11 +9,11 @@
 //! - ∂ log π/∂u = 2 − 4 sp′(−2u) (= 2 tanh u), ∂ log π/∂ℓ = −1 directly, ∂u/∂μ = 1,
 //!   ∂u/∂ℓ = σ ε, ∂a/∂u = 1 − a²; the clamp passes the gradient where lo ≤ ℓ ≤ hi.
 
-use super::{HostMlp, Input, Scratch, Tape, action_gradient, critic_input, min_critic};
+use super::step::{Step, track};
+use super::{HostMlp, Input, action_gradient, min_critic};
 use crate::UpdateMetrics;
 use crate::adam::Adam;
 use crate::error::{RlError, check_losses};
-use crate::nets::polyak;
 use crate::offpolicy::Core;
 
 /// burn's softplus (threshold 20: the identity above it) and its derivative.
@@ -126,29 +126,11 @@ pub(crate) struct FusedSac {
     pub log_std: (f64, f64),
     pub obs_dim: usize,
     pub act_dim: usize,
-    buf: Buffers,
-}
-
-/// Everything an update writes before it reads it (sized on first use).
-#[derive(Clone, Debug, Default)]
-struct Buffers {
-    /// Every member's minibatch, stacked `[S, batch, ·]` in member order.
-    batch: crate::replay::Batch,
-    x: Vec<f32>,
-    y: Vec<f32>,
-    td: Vec<f32>,
-    /// The smaller critic's estimate per row (`train/q_mean`).
-    q_min: Vec<f32>,
-    dq: Vec<f32>,
-    dx: Vec<f32>,
+    step: Step,
+    head: Head,
+    /// ∂L/∂a of the actions, then ∂L/∂(the actor's output).
     d_action: Vec<f32>,
     d_out: Vec<f32>,
-    actor_tape: Tape,
-    critic_tape: Tape,
-    head: Head,
-    actor_grads: Vec<Vec<f32>>,
-    critic_grads: Vec<Vec<f32>>,
-    scratch: Scratch,
 }
 
 impl FusedSac {
@@ -156,12 +138,11 @@ impl FusedSac {
     pub fn new(actor: HostMlp, critic: HostMlp, target: HostMlp, log_alpha: Vec<f32>, log_std: (f64, f64)) -> Self {
         let obs_dim = actor.sizes[0];
         let act_dim = actor.sizes[actor.sizes.len() - 1] / 2;
-        let buf = Buffers {
-            actor_grads: vec![Vec::new(); actor.params.len()],
-            critic_grads: vec![Vec::new(); critic.params.len()],
-            ..Buffers::default()
-        };
         Self {
+            step: Step::new(&actor, &critic),
+            head: Head::default(),
+            d_action: Vec::new(),
+            d_out: Vec::new(),
             actor,
             critic,
             target,
@@ -169,7 +150,6 @@ impl FusedSac {
             log_std,
             obs_dim,
             act_dim,
-            buf,
         }
     }
 
@@ -188,13 +168,13 @@ impl FusedSac {
     /// [−1, 1].
     pub fn act(&mut self, obs: &[f32], eps: Option<&[f32]>, out: &mut [f32]) {
         let (s, a) = (self.members(), self.act_dim);
-        let tape = &mut self.buf.actor_tape;
+        let tape = &mut self.step.actor_tape;
         self.actor.forward(Input { data: obs, share: 1 }, 1, tape);
         let trunk = tape.output();
         match eps {
             Some(eps) => {
-                self.buf.head.eval(trunk, eps, a, self.log_std, s);
-                for (d, &x) in out.iter_mut().zip(&self.buf.head.action) {
+                self.head.eval(trunk, eps, a, self.log_std, s);
+                for (d, &x) in out.iter_mut().zip(&self.head.action) {
                     *d = x.clamp(-1.0, 1.0);
                 }
             }
@@ -229,129 +209,46 @@ impl FusedSac {
         );
         let alphas64: Vec<f64> = self.log_alpha.iter().map(|&la| (la as f64).exp()).collect();
         let alphas: Vec<f32> = alphas64.iter().map(|&x| x as f32).collect();
-        let buf = &mut self.buf;
-        buf.batch.stack(core.members.iter().map(|m| &m.batch));
-        let mb = &buf.batch;
-        let gamma = rates.gamma as f32;
+        let (step, head) = (&mut self.step, &mut self.head);
+        step.begin(core, s, n, o, a);
 
         // Target: y = r + γ (1 − d) (min_k Q'_k(s', a') − α log π(a'|s')).
-        self.actor.forward(
-            Input {
-                data: &mb.next_obs,
-                share: 1,
-            },
-            b,
-            &mut buf.actor_tape,
-        );
-        buf.head.eval(buf.actor_tape.output(), eps_next, a, self.log_std, s * b);
-        critic_input(&mut buf.x, &mb.next_obs, &buf.head.action, o, a);
-        self.target
-            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
-        let tq = buf.critic_tape.output();
-        buf.y.resize(s * b, 0.0);
-        for m in 0..s {
-            for r in 0..b {
-                let q = min_critic(tq, m, r, n, b).1;
-                let row = m * b + r;
-                buf.y[row] = mb.rewards[row] + (1.0 - mb.dones[row]) * ((q - buf.head.logp[row] * alphas[m]) * gamma);
-            }
-        }
+        let trunk = step.actor_forward(&self.actor, true);
+        head.eval(trunk, eps_next, a, self.log_std, s * b);
+        step.critic_forward(&self.target, true, Some(&head.action));
+        step.targets(rates.gamma, Some((&head.logp, &alphas)));
 
         // Critics: ½ Σ_k mean_rows(w (Q_k − y)²), w the importance weights.
-        critic_input(&mut buf.x, &mb.obs, &mb.actions, o, a);
-        self.critic
-            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
-        let q = buf.critic_tape.output();
-        buf.dq.resize(s * n * b, 0.0);
-        buf.td.resize(s * b, 0.0);
-        buf.q_min.resize(s * b, 0.0);
-        let mut critic_values = vec![0.0f64; s];
-        for m in 0..s {
-            let mut sum = 0.0f32;
-            for r in 0..b {
-                let row = m * b + r;
-                let (w, y) = (mb.weights[row], buf.y[row]);
-                let (mut sq, mut abs) = (0.0f32, 0.0f32);
-                for k in 0..n {
-                    let d = q[(m * n + k) * b + r] - y;
-                    sq += d * d;
-                    abs += d.abs();
-                    buf.dq[(m * n + k) * b + r] = w * d / b as f32;
-                }
-                sum += sq * w;
-                buf.td[row] = abs * 0.5;
-                buf.q_min[row] = min_critic(q, m, r, n, b).1;
-            }
-            critic_values[m] = ((sum / b as f32) * 0.5) as f64;
-        }
-        check_losses("train/critic_loss", &critic_values, core.steps())?;
-        let x = Input { data: &buf.x, share: n };
-        self.critic.backward(
-            x,
-            &buf.critic_tape,
-            &buf.dq,
-            Some(&mut buf.critic_grads),
-            None,
-            &mut buf.scratch,
-        );
-        opt.critic
-            .step_host(rates.lr_critic, &mut self.critic.params, &buf.critic_grads);
-        core.update_priorities(&buf.td);
+        let critic_values = step.regress_critics(&mut self.critic, opt.critic, rates.lr_critic, 0.5, core.steps())?;
+        core.update_priorities(&step.td);
 
         // Actor: mean_rows(α log π(a|s) − min_k Q_k(s, a)), through the updated critics.
-        self.actor.forward(
-            Input {
-                data: &mb.obs,
-                share: 1,
-            },
-            b,
-            &mut buf.actor_tape,
-        );
-        buf.head.eval(buf.actor_tape.output(), eps_now, a, self.log_std, s * b);
-        critic_input(&mut buf.x, &mb.obs, &buf.head.action, o, a);
-        self.critic
-            .forward(Input { data: &buf.x, share: n }, b, &mut buf.critic_tape);
-        let q = buf.critic_tape.output();
+        let trunk = step.actor_forward(&self.actor, false);
+        head.eval(trunk, eps_now, a, self.log_std, s * b);
+        step.critic_forward(&self.critic, false, Some(&head.action));
+        let (_, q, dq) = step.actor_loss();
         let mut actor_values = vec![0.0f64; s];
-        buf.dq.fill(0.0);
         for m in 0..s {
             let mut sum = 0.0f32;
             for r in 0..b {
                 let (k, p) = min_critic(q, m, r, n, b);
-                sum += buf.head.logp[m * b + r] * alphas[m] - p;
-                buf.dq[(m * n + k) * b + r] = -1.0 / b as f32;
+                sum += head.logp[m * b + r] * alphas[m] - p;
+                dq[(m * n + k) * b + r] = -1.0 / b as f32;
             }
             actor_values[m] = (sum / b as f32) as f64;
         }
         check_losses("train/actor_loss", &actor_values, core.steps())?;
-        buf.dx.resize(s * n * b * (o + a), 0.0);
-        let x = Input { data: &buf.x, share: n };
-        self.critic
-            .backward(x, &buf.critic_tape, &buf.dq, None, Some(&mut buf.dx), &mut buf.scratch);
-        action_gradient(&buf.dx, s, n, b, o, a, &mut buf.d_action);
-        buf.d_out.resize(s * b * 2 * a, 0.0);
-        buf.head
-            .backward(&buf.d_action, |row| alphas[row / b] / b as f32, a, &mut buf.d_out);
-        let obs = Input {
-            data: &mb.obs,
-            share: 1,
-        };
-        self.actor.backward(
-            obs,
-            &buf.actor_tape,
-            &buf.d_out,
-            Some(&mut buf.actor_grads),
-            None,
-            &mut buf.scratch,
-        );
-        opt.actor
-            .step_host(rates.lr_actor, &mut self.actor.params, &buf.actor_grads);
+        step.critic_input_gradient(&self.critic);
+        action_gradient(&step.dx, s, n, b, o, a, &mut self.d_action);
+        self.d_out.resize(s * b * 2 * a, 0.0);
+        head.backward(&self.d_action, |row| alphas[row / b] / b as f32, a, &mut self.d_out);
+        step.step_actor(&mut self.actor, &self.d_out, opt.actor, rates.lr_actor);
 
         // Temperature: −log α (mean log π + H_target), log π detached, per member.
         let mut neg_gaps = vec![0.0f32; s];
         let mut alpha_values = vec![0.0f64; s];
         for m in 0..s {
-            let mean = buf.head.logp[m * b..(m + 1) * b].iter().sum::<f32>() / b as f32;
+            let mean = head.logp[m * b..(m + 1) * b].iter().sum::<f32>() / b as f32;
             neg_gaps[m] = (-(mean as f64 + rates.target_entropy)) as f32;
             alpha_values[m] = (self.log_alpha[m] * neg_gaps[m]) as f64;
         }
@@ -359,21 +256,13 @@ impl FusedSac {
         opt.alpha
             .step_host(rates.lr_alpha, std::slice::from_mut(&mut self.log_alpha), &[neg_gaps]);
 
-        let (keep, take) = ((1.0 - rates.tau) as f32, rates.tau as f32);
-        for (t, c) in self.target.params.iter_mut().zip(&self.critic.params) {
-            polyak(t, c, keep, take);
-        }
-        Ok((0..s)
-            .map(|m| {
-                UpdateMetrics {
-                    critic_loss: critic_values[m],
-                    actor_loss: actor_values[m],
-                    ent_coef: alphas64[m],
-                    ent_coef_loss: alpha_values[m],
-                    ..UpdateMetrics::default()
-                }
-                .with_values(&self.buf.q_min[m * b..(m + 1) * b], &self.buf.td[m * b..(m + 1) * b])
-            })
-            .collect())
+        track(&mut self.target, &self.critic, rates.tau);
+        Ok(step.metrics(|m| UpdateMetrics {
+            critic_loss: critic_values[m],
+            actor_loss: actor_values[m],
+            ent_coef: alphas64[m],
+            ent_coef_loss: alpha_values[m],
+            ..UpdateMetrics::default()
+        }))
     }
 }
