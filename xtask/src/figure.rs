@@ -96,7 +96,7 @@ fn plan(o: &Options) -> TaskResult {
     let figs = figures(o, &FigureId::ALL)?;
     let speeds = Speeds::read(&crate::root().join(SPEED_SOURCE)).map_err(Failure::runtime)?;
     let past = PastCosts::read(&o.results());
-    let rows = plan(&figs, &o.results(), &speeds, &past);
+    let rows = plan(&figs, &o.results(), o.carry.as_deref(), &speeds, &past);
     println!("| figure | runs missing | costed from the seed tables | estimated core-hours |\n|---|---|---|---|");
     for r in &rows {
         println!(
@@ -125,6 +125,9 @@ fn plan(o: &Options) -> TaskResult {
     }
     if let Some(r) = &o.results_dir {
         b += &format!(" --results {}", r.display());
+    }
+    if let Some(c) = &o.carry {
+        b += &format!(" --carry {}", c.display());
     }
     for set in &o.sets {
         b += &format!(" --set '{set}'");

@@ -67,6 +67,19 @@ mod testing {
         Scratch(dir)
     }
 
+    /// A `summary.json` in run directory `dir` (created): a smoke-sized run's, `finished` or
+    /// interrupted.
+    pub(crate) fn write_summary(dir: &Path, finished: bool) {
+        let summary = format!(
+            r#"{{"scheme":"proposed","algo":"sac-per","seed":1,"steps":600,"target_steps":600,"episodes":10,
+            "finished":{finished},"wall_time_s":1.0,"steps_per_s":600.0,"eval_episodes":2,"eval_seed_base":1000,
+            "mean_sum_rate":900.0,"std_sum_rate":1.0,"mean_return":900.0,"mean_energy_j":8000.0,"mean_violations":0.0}}"#
+        );
+        let run = crate::RunDir::new(dir);
+        std::fs::create_dir_all(dir).expect("a run directory");
+        std::fs::write(run.summary_file(), summary).expect("summary.json");
+    }
+
     /// Figure `id`'s CSVs under `dir`: for each `(series, x, values, feasible)` a point (a
     /// reference where `values` holds one value) and, with more than one value, a seed row each.
     pub(crate) fn write_figure(dir: &Path, id: FigureId, rows: &[(&str, f64, &[f64], bool)]) {

@@ -1,7 +1,7 @@
 //! The cost of what is missing, before the spend (`cargo xtask reproduce --plan`): per figure
 //! the runs still to train and their estimated core-hours from measured training speeds.
 
-use super::cache::missing_points;
+use super::cache::{finished, missing_points};
 use super::points::{Figure, FigureId};
 use super::seeds_csv;
 use crate::config::{Algo, RunConfig};
@@ -144,14 +144,16 @@ pub struct PlanRow {
     pub from_tables: usize,
 }
 
-/// Per figure, the runs still missing under `results` (each counted once, by the first figure
-/// that needs it) and their estimated core-hours: a run the committed seed tables record under
+/// Per figure, the runs still missing under `results` and, where given, the carry folder
+/// (`--carry`: a run kept there finished is not missing; each run counted once, by the first
+/// figure that needs it) and their estimated core-hours: a run the committed seed tables record under
 /// the same key (the same configuration, so the same code paths: update path, phase search)
 /// costs what it took then (the phase search's cost depends on the flight and the channel,
 /// which no benchmark row captures), any other from `speeds`. A table row of another key (a
 /// run of an earlier configuration, such as the autodiff update or issue 21's search) does not
 /// cost a run of this one.
-pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds, past: &PastCosts) -> Vec<PlanRow> {
+pub fn plan(figs: &[Figure], results: &Path, carry: Option<&Path>, speeds: &Speeds, past: &PastCosts) -> Vec<PlanRow> {
+    let carried = |dir: &Path| carry.is_some_and(|c| finished(&c.join(dir.file_name().unwrap_or_default())));
     let mut seen = BTreeSet::new();
     figs.iter()
         .map(|f| {
@@ -166,7 +168,7 @@ pub fn plan(figs: &[Figure], results: &Path, speeds: &Speeds, past: &PastCosts) 
                     .strip_prefix(results)
                     .map(|d| d.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                if !seen.insert(dir) {
+                if carried(&dir) || !seen.insert(dir) {
                     continue;
                 }
                 row.runs += 1;
@@ -217,11 +219,27 @@ mod tests {
             figure(FigureId::Fig4a, Budget::Smoke).unwrap(),
             figure(FigureId::Fig4c, Budget::Smoke).unwrap(),
         ];
-        let rows = plan(&figs, &empty, &speeds, &PastCosts::default());
-        assert_eq!(rows[0].runs, missing_runs(&figs[0], &empty).len());
+        let rows = plan(&figs, &empty, None, &speeds, &PastCosts::default());
+        let missing = missing_runs(&figs[0], &empty);
+        assert_eq!(rows[0].runs, missing.len());
         assert_eq!(rows[1].runs, 0, "fig4c's seeds are fig4a's SAC-PER runs");
         assert!(rows[0].core_hours > 0.0);
         assert_eq!(rows[0].from_tables, 0);
+
+        // A run kept finished in the carry folder is not missing; an unfinished one is.
+        let carry = empty.join("carried");
+        let keep = |dir: &Path, finished: bool| {
+            crate::testing::write_summary(&carry.join(dir.file_name().unwrap()), finished);
+        };
+        keep(&missing[0].0, true);
+        keep(&missing[1].0, false);
+        let rows = plan(&figs, &empty, Some(&carry), &speeds, &PastCosts::default());
+        assert_eq!(
+            rows[0].runs,
+            missing.len() - 1,
+            "the finished carried run is not missing"
+        );
+        let _ = std::fs::remove_dir_all(&empty);
     }
 
     #[test]
@@ -263,7 +281,7 @@ mod tests {
             search_extra_s: 1.0,
             search_m16_factor: 1.0,
         };
-        let row = &plan(std::slice::from_ref(&fig), &empty, &speeds, &past)[0];
+        let row = &plan(std::slice::from_ref(&fig), &empty, None, &speeds, &past)[0];
         assert_eq!(row.from_tables, 3, "{row:?}");
         assert!(row.runs > 3);
         std::fs::remove_dir_all(&dir).unwrap();
@@ -282,7 +300,7 @@ mod tests {
         let speeds = Speeds::read(&root.join(SPEED_SOURCE)).unwrap();
         let fig = figure(FigureId::Fig7a, Budget::Quick).unwrap();
         let empty = std::env::temp_dir().join(format!("aris-plan-fig7a-{}", std::process::id()));
-        let planned = plan(std::slice::from_ref(&fig), &empty, &speeds, &PastCosts::default())[0].clone();
+        let planned = plan(std::slice::from_ref(&fig), &empty, None, &speeds, &PastCosts::default())[0].clone();
         let text = std::fs::read_to_string(root.join("results/bench/fig7a-rebuild-2026-12-18.csv")).unwrap();
         let mut lines = text.lines();
         let head: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -233,17 +233,9 @@ fn carried_runs_come_back_finished() {
     let missing = missing_runs(&fig, &results);
     let (dir, config) = missing[0].clone();
     // One run finished, one interrupted (not kept).
-    let summary = |finished: bool| {
-        format!(
-            r#"{{"scheme":"proposed","algo":"sac-per","seed":1,"steps":600,"target_steps":600,"episodes":10,
-            "finished":{finished},"wall_time_s":1.0,"steps_per_s":600.0,"eval_episodes":2,"eval_seed_base":1000,
-            "mean_sum_rate":900.0,"std_sum_rate":1.0,"mean_return":900.0,"mean_energy_j":8000.0,"mean_violations":0.0}}"#
-        )
-    };
     let run = RunDir::new(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    crate::testing::write_summary(&dir, true);
     run.write_config(&config).unwrap();
-    std::fs::write(run.summary_file(), summary(true)).unwrap();
     let evals = [crate::rows::EvalPoint {
         step: 600,
         ..Default::default()
@@ -251,9 +243,8 @@ fn carried_runs_come_back_finished() {
     write_rows(&run.evals_file(), &evals).unwrap();
     std::fs::write(run.best_checkpoint_file(), [0u8; 64]).unwrap();
     let (other, other_config) = missing[1].clone();
-    std::fs::create_dir_all(&other).unwrap();
+    crate::testing::write_summary(&other, false);
     RunDir::new(&other).write_config(&other_config).unwrap();
-    std::fs::write(RunDir::new(&other).summary_file(), summary(false)).unwrap();
 
     let saved = carry_runs(std::slice::from_ref(&fig), &results, &carry, false).unwrap();
     assert_eq!(saved, Carried { restored: 0, saved: 1 });
