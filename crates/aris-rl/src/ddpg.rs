@@ -525,7 +525,7 @@ impl Learner for DdpgLearner {
 mod tests {
     use super::*;
     use crate::Backend;
-    use crate::fused::testing::{assert_close, fill_random};
+    use crate::fused::testing::{assert_acts_alike, assert_close, assert_grads_close, fill_random};
 
     /// A population of two on `update`, its buffers filled with the same random transitions.
     fn filled(update: UpdatePath, td3: bool) -> Ddpg {
@@ -569,15 +569,12 @@ mod tests {
                 let want = auto.train_step().unwrap();
                 let got = fused.train_step().unwrap();
                 crate::fused::testing::assert_metrics_close(&got, &want, &format!("td3 {td3} round {round}"));
-                for (opt_f, opt_a, name) in [
-                    (&fused.learner.opt_critic, &auto.learner.opt_critic, "critic"),
-                    (&fused.learner.opt_actor, &auto.learner.opt_actor, "actor"),
-                ] {
-                    assert_eq!(opt_f.last_grads.len(), opt_a.last_grads.len(), "{name}");
-                    for (j, (g, w)) in opt_f.last_grads.iter().zip(&opt_a.last_grads).enumerate() {
-                        assert_close(g, w, &format!("td3 {td3} round {round}: {name} parameter {j}"));
-                    }
-                }
+                let (f, a) = (&fused.learner, &auto.learner);
+                let optimizers = [
+                    (&f.opt_critic, &a.opt_critic, "critic"),
+                    (&f.opt_actor, &a.opt_actor, "actor"),
+                ];
+                assert_grads_close(&optimizers, &format!("td3 {td3} round {round}"));
                 // The targets moved alike.
                 let (_, _, ta, tc) = fused.learner.modules();
                 for (f, a, what) in [
@@ -599,15 +596,7 @@ mod tests {
             }
             fused.learner.actor = auto.learner.actor.clone();
             fused.learner.refresh_fused();
-            let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
-            for deterministic in [true, false] {
-                let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
-                let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
-                fused.learner.act(&mut fused.core, &obs, deterministic, &mut x);
-                auto.learner.act(&mut auto.core, &obs, deterministic, &mut y);
-                assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
-                (fused.core.members, auto.core.members) = (mf, ma);
-            }
+            assert_acts_alike(&mut fused, &mut auto);
         }
     }
 }

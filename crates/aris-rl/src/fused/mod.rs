@@ -86,6 +86,7 @@ pub(crate) fn action_gradient(dx: &[f32], s: usize, n: usize, b: usize, o: usize
 /// What the tests comparing the two update paths share.
 #[cfg(test)]
 pub(crate) mod testing {
+    use crate::offpolicy::{Learner, OffPolicy};
     use crate::{Population, Transition};
     use rand::{Rng, SeedableRng};
 
@@ -129,6 +130,32 @@ pub(crate) mod testing {
                     "{context} {what}: {x} vs {y}"
                 );
             }
+        }
+    }
+
+    /// The gradients each pair of optimizers `(fused, autodiff, name)` last stepped with, every
+    /// parameter's within 1e-5 ([`assert_close`]); `context` names the round in a failure.
+    pub fn assert_grads_close(pairs: &[(&crate::adam::Adam, &crate::adam::Adam, &str)], context: &str) {
+        for (fused, auto, name) in pairs {
+            assert_eq!(fused.last_grads.len(), auto.last_grads.len(), "{name}");
+            for (j, (g, w)) in fused.last_grads.iter().zip(&auto.last_grads).enumerate() {
+                assert_close(g, w, &format!("{context}: {name} parameter {j}"));
+            }
+        }
+    }
+
+    /// A population of two (observations of 5, actions of 2) acts alike on both paths,
+    /// stochastic and deterministic, from the same state (each member's generator restored
+    /// after).
+    pub fn assert_acts_alike<L: Learner>(fused: &mut OffPolicy<L>, auto: &mut OffPolicy<L>) {
+        let obs: Vec<f32> = (0..10).map(|i| (i as f32 * 0.7).sin()).collect();
+        for deterministic in [true, false] {
+            let (mut x, mut y) = ([0.0f32; 4], [0.0f32; 4]);
+            let (mf, ma) = (fused.core.members.clone(), auto.core.members.clone());
+            fused.learner.act(&mut fused.core, &obs, deterministic, &mut x);
+            auto.learner.act(&mut auto.core, &obs, deterministic, &mut y);
+            assert_close(&x, &y, &format!("actions (deterministic: {deterministic})"));
+            (fused.core.members, auto.core.members) = (mf, ma);
         }
     }
 
