@@ -22,17 +22,7 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
              evaluations earlier calls finished; [figures.md](figures.md) gives the time from scratch)."
         );
     }
-    // Training time of every run the figures use, from the committed seed rows.
-    let past = crate::figures::plan::PastCosts::read(results);
-    if past.runs() > 0 {
-        s += &format!(
-            " The figures use {} distinct training runs, whose training took {:.1} core-hours (each population's \
-             wall time counted once, one core per population; `--jobs 2` runs two at a time), plus the \
-             references' evaluations.",
-            past.runs(),
-            past.core_seconds() / 3600.0
-        );
-    }
+    s += &training_cost(results);
     // The long budget's figures lead where they exist beside these (`--results {results}/long`).
     let long = results.join(Budget::Long.name());
     if budget != Budget::Long {
@@ -61,6 +51,22 @@ pub fn reproduction(results: &Path, budget: Budget, image_prefix: &str, wall_s: 
         );
     }
     s
+}
+
+/// The training time of every run the figures under `results` use, from their committed seed
+/// rows (a sentence with a leading space; empty where there are none).
+fn training_cost(results: &Path) -> String {
+    let past = crate::figures::plan::PastCosts::read(results);
+    if past.runs() == 0 {
+        return String::new();
+    }
+    format!(
+        " The figures use {} distinct training runs, whose training took {:.1} core-hours (each population's \
+         wall time counted once, one core per population; `--jobs 2` runs two at a time; measured beside \
+         other work, so an upper bound), plus the references' evaluations.",
+        past.runs(),
+        past.core_seconds() / 3600.0
+    )
 }
 
 /// The infeasible points of the figures under `results`, with each infeasible seed's periodic
@@ -110,8 +116,9 @@ fn beside(dir: &Path, budget: Budget, image_prefix: &str, what: &str) -> String 
         // The path as the header names `results/` (the report's text does not depend on where
         // the checkout lies).
         "\n## At the {name} budget: {}\n\nBuilt with `cargo xtask figure ID --budget {name} --results results/{name}` \
-         ({what}). The claims these figures can judge (adjusted as their own family):\n\n",
+         ({what}).{} The claims these figures can judge (adjusted as their own family):\n\n",
         built.iter().map(|id| id.as_str()).collect::<Vec<_>>().join(", "),
+        training_cost(dir),
     );
     let all = claims(dir);
     let judged: Vec<Claim> = all
@@ -300,6 +307,33 @@ mod tests {
         let paper = &text[text.find("## At the paper budget: fig6").expect("paper section")..];
         assert!(paper.contains("![fig6](../results/paper/fig6/fig6.png)"), "{paper}");
         assert!(!paper.contains("Not built yet"), "{paper}");
+        assert!(
+            !paper.contains("distinct training runs"),
+            "no seed table, no cost: {paper}"
+        );
+        // The section states what its runs cost: a population of two that took 2 h on its core
+        // (each member carries the population's wall time) and a run alone of 1 h.
+        let seed = |seed: u64, source: &str, wall_time_s: f64| crate::rows::SeedRow {
+            figure: "fig6".into(),
+            series: SAC_PER.to_string(),
+            x: 20.0,
+            seed,
+            source: source.into(),
+            wall_time_s,
+            ..Default::default()
+        };
+        let seeds = [
+            seed(1, "runs/a", 7200.0),
+            seed(2, "runs/b", 7200.0),
+            seed(3, "runs/c", 3600.0),
+        ];
+        write_rows(&crate::figures::seeds_csv(&dir.join("paper"), FigureId::Fig6), &seeds).unwrap();
+        let text = reproduction(&dir, Budget::Quick, "../results/", None);
+        let paper = &text[text.find("## At the paper budget: fig6").expect("paper section")..];
+        assert!(
+            paper.contains("The figures use 3 distinct training runs, whose training took 3.0 core-hours"),
+            "{paper}"
+        );
         // The text names the results as the header does, not where this checkout lies.
         assert!(paper.contains("--results results/paper`"), "{paper}");
         assert!(!text.contains(&*dir.to_string_lossy()), "{paper}");
