@@ -294,6 +294,12 @@ pub struct Summary {
     /// last summary) written before runs recorded it.
     #[serde(default = "unrecorded")]
     pub kernel_path: String,
+    /// The committed table this summary was rebuilt from (`fig8/fig8_seeds.csv`), for a run
+    /// whose directory was lost ([`recover_from_tables`](crate::figures::recover_from_tables)):
+    /// its evaluation is the table's row (the chosen policy's) and what the table does not keep
+    /// is 0. Absent for a run trained here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovered_from: Option<String>,
 }
 
 fn one() -> usize {

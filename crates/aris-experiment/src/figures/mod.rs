@@ -14,16 +14,19 @@
 //! - `points` (what a figure is made of: [`Series`], [`Point`], [`Source`], [`FigureId`]) and
 //!   `edit` ([`Edit`]) are the catalog's vocabulary.
 //!
-//! The modules import one way: points, edit ← catalog ← cache ← runner.
+//! The modules import one way: points, edit ← catalog ← cache ← runner ← carry (runs kept
+//! over sittings) ← plan (the cost of what is missing).
 
 mod cache;
+mod carry;
 mod catalog;
 mod edit;
 pub mod plan;
 mod points;
 mod runner;
 
-pub use cache::{Carried, Rekeyed, carry_runs, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
+pub use cache::{Rekeyed, emit_jobs, missing_runs, reference_cache, rekey_runs, run_dir, run_key};
+pub use carry::{Carried, carry_runs, recover_from_tables};
 pub use catalog::{figure, figure_on};
 pub use edit::{Edit, edited};
 pub use points::{Arm, FIGURE_REFERENCES, Figure, FigureId, FigureKind, Point, SAC_PER, SAC_PER_FIXED, Series, Source};

@@ -1,7 +1,8 @@
 //! The cost of what is missing, before the spend (`cargo xtask reproduce --plan`): per figure
 //! the runs still to train and their estimated core-hours from measured training speeds.
 
-use super::cache::{finished, missing_points};
+use super::cache::{finished, missing_points, run_key};
+use super::carry::recorded_runs;
 use super::points::{Figure, FigureId};
 use super::seeds_csv;
 use crate::config::{Algo, RunConfig};
@@ -145,8 +146,9 @@ pub struct PlanRow {
 }
 
 /// Per figure, the runs still missing under `results` and, where given, the carry folder
-/// (`--carry`: a run kept there finished is not missing; each run counted once, by the first
-/// figure that needs it) and their estimated core-hours: a run the committed seed tables record under
+/// (`--carry`: a run kept there finished is not missing, nor one a sweep's committed tables
+/// record, which `--carry` rebuilds from them; each run counted once, by the first figure that
+/// needs it) and their estimated core-hours: a run the committed seed tables record under
 /// the same key (the same configuration, so the same code paths: update path, phase search)
 /// costs what it took then (the phase search's cost depends on the flight and the channel,
 /// which no benchmark row captures), any other from `speeds`. A table row of another key (a
@@ -163,7 +165,14 @@ pub fn plan(figs: &[Figure], results: &Path, carry: Option<&Path>, speeds: &Spee
                 core_hours: 0.0,
                 from_tables: 0,
             };
+            let recorded: BTreeSet<String> = match carry {
+                Some(_) => recorded_runs(f, results).into_iter().map(|(c, _)| run_key(c)).collect(),
+                None => BTreeSet::new(),
+            };
             for (dir, c, _) in missing_points(f, results) {
+                if recorded.contains(&run_key(c)) {
+                    continue;
+                }
                 let source = dir
                     .strip_prefix(results)
                     .map(|d| d.to_string_lossy().into_owned())

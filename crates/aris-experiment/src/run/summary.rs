@@ -6,7 +6,7 @@ use crate::config::{EVAL_SEED_BASE, RunConfig};
 use crate::error::ExpError;
 use crate::plot;
 use crate::policy_eval::{eval_seeds, evaluate_on_seeds, evaluate_policy};
-use crate::rows::{EvalPoint, MetricsRow, TrajectoryRow, write_rows};
+use crate::rows::{EvalPoint, MetricsRow, SeedRow, TrajectoryRow, write_rows};
 use crate::run_dir::{BestSummary, RunDir, Summary, UNRECORDED, read_summary};
 use crate::tables::write_atomic;
 use aris_rl::{AnyAgent, Population};
@@ -23,7 +23,7 @@ pub(crate) fn merge_kernel_paths(recorded: Option<&str>, now: &str) -> String {
 
 impl Summary {
     /// The summary of a run that has not trained yet.
-    pub(super) fn empty(config: &RunConfig) -> Self {
+    pub(crate) fn empty(config: &RunConfig) -> Self {
         Summary {
             scheme: config.env.scheme.name.to_string(),
             algo: config.run.algo.name().into(),
@@ -44,6 +44,33 @@ impl Summary {
             best: None,
             population: 1,
             kernel_path: UNRECORDED.into(),
+            recovered_from: None,
+        }
+    }
+
+    /// The summary of `config`'s run as a figure's seed table `table` records it (`row`, one
+    /// of `population` runs trained together): the row's evaluation as the run's, nothing of
+    /// what the table does not keep.
+    pub(crate) fn from_seed_row(config: &RunConfig, row: &SeedRow, population: usize, table: String) -> Self {
+        Summary {
+            steps: row.steps,
+            finished: row.steps >= config.run.steps,
+            wall_time_s: row.wall_time_s,
+            steps_per_s: if row.wall_time_s > 0.0 {
+                row.steps as f64 / row.wall_time_s
+            } else {
+                0.0
+            },
+            eval_episodes: row.episodes,
+            mean_sum_rate: row.mean_sum_rate,
+            std_sum_rate: row.std_sum_rate,
+            mean_return: row.mean_return,
+            mean_energy_j: row.mean_energy_j,
+            mean_violations: row.mean_violations,
+            population,
+            kernel_path: row.kernel_path.clone(),
+            recovered_from: Some(table),
+            ..Summary::empty(config)
         }
     }
 }
@@ -138,6 +165,7 @@ pub(super) fn finish(
         best,
         population,
         kernel_path,
+        recovered_from: None,
     };
     RunDir::new(run_dir).write_summary(&summary)?;
     Ok(summary)
