@@ -108,6 +108,18 @@ fn plan(o: &Options) -> TaskResult {
         (a.0 + r.runs, a.1 + r.from_tables, a.2 + r.core_hours)
     });
     println!("| all | {runs} | {tables} | {hours:.2} |");
+    let trained: Vec<&str> = rows
+        .iter()
+        .filter(|r| r.runs > 0 && r.from_tables == r.runs)
+        .map(|r| r.figure.as_str())
+        .collect();
+    if !trained.is_empty() {
+        println!(
+            "\n{}: every run missing here was trained before (the committed seed tables record it), so their \
+             committed files hold these runs already; only rebuilding those figures trains them again.",
+            trained.join(", ")
+        );
+    }
     println!(
         "\nA run the committed seed tables ({}/ID/ID_seeds.csv) record under the same key (the same \
          configuration, so the same update path and phase search) costs what it took then (a population's wall \
