@@ -213,9 +213,10 @@ fn run(o: &Options, ids: &[FigureId], report: bool) -> TaskResult {
     if let Some(carry) = &o.carry {
         let c = aris_experiment::figures::carry_runs(&figs, &o.results(), carry, true)?;
         eprintln!(
-            "carry: {} finished run(s) taken back from {}",
+            "carry: {} finished run(s) taken back from {} ({} of them first rebuilt there from the committed tables)",
             c.restored,
-            carry.display()
+            carry.display(),
+            c.recovered
         );
     }
     if let Some(file) = &o.emit {
