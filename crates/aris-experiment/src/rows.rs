@@ -299,6 +299,16 @@ pub struct CurveRow {
     pub smoothed_return: f64,
 }
 
+/// How many runs share each wall time, keyed by its bits: a population's members carry its wall
+/// time bit for bit, so this is the size of the population a seed row's run trained in.
+pub(crate) fn population_sizes(walls: impl IntoIterator<Item = f64>) -> std::collections::BTreeMap<u64, usize> {
+    let mut members = std::collections::BTreeMap::new();
+    for w in walls {
+        *members.entry(w.to_bits()).or_default() += 1;
+    }
+    members
+}
+
 /// One periodic evaluation of a training seed of a figure's point (`results/{id}/{id}_evals.csv`):
 /// its run's `evals.csv` row ([`EvalPoint`], on the selection seeds), keyed like [`SeedRow`], so
 /// that the report can say of an infeasible seed whether any of its checkpoints was feasible.

@@ -7,7 +7,7 @@ use super::points::{Figure, FigureKind, Source};
 use super::runner::{evals_csv, seeds_csv};
 use crate::config::RunConfig;
 use crate::error::ExpError;
-use crate::rows::{EvalPoint, SeedEvalRow, SeedRow, read_rows, write_rows};
+use crate::rows::{EvalPoint, SeedEvalRow, SeedRow, population_sizes, read_rows, write_rows};
 use crate::run::Summary;
 use crate::run_dir::RunDir;
 use crate::tables::write_atomic;
@@ -109,11 +109,7 @@ pub fn recover_from_tables(figs: &[Figure], results: &Path, carry: &Path) -> Res
         let table = seeds_csv(results, fig.id);
         let from = table.strip_prefix(results).unwrap_or(&table).display().to_string();
         let evals: Vec<SeedEvalRow> = read_rows(&evals_csv(results, fig.id)).unwrap_or_default();
-        // A population's members carry its wall time bit for bit (as `PastCosts` counts them).
-        let mut members: BTreeMap<u64, usize> = BTreeMap::new();
-        for (_, row) in &recorded {
-            *members.entry(row.wall_time_s.to_bits()).or_default() += 1;
-        }
+        let members = population_sizes(recorded.iter().map(|(_, row)| row.wall_time_s));
         for (config, row) in &recorded {
             let kept = RunDir::new(carry.join(run_key(config)));
             if finished(&run_dir(results, config)) || finished(kept.path()) {

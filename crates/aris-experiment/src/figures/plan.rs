@@ -7,7 +7,7 @@ use super::points::{Figure, FigureId};
 use super::seeds_csv;
 use crate::config::{Algo, RunConfig};
 use crate::error::ExpError;
-use crate::rows::{SeedRow, read_rows};
+use crate::rows::{SeedRow, population_sizes, read_rows};
 use aris_env::PhaseDesign;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -102,10 +102,7 @@ impl PastCosts {
             .collect();
         // Distinct runs, then the members of each population (equal wall times).
         let walls: BTreeMap<&str, f64> = rows.iter().map(|r| (r.source.as_str(), r.wall_time_s)).collect();
-        let mut members: BTreeMap<u64, usize> = BTreeMap::new();
-        for w in walls.values() {
-            *members.entry(w.to_bits()).or_default() += 1;
-        }
+        let members = population_sizes(walls.values().copied());
         let share = |w: f64| w / members[&w.to_bits()] as f64;
         let mut costs = Self::default();
         for (src, &w) in &walls {
