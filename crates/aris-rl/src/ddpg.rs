@@ -348,16 +348,11 @@ impl DdpgLearner {
             self.target_actor = soft_update(self.target_actor.clone(), &self.actor, tau);
             self.target_critic = soft_update(self.target_critic.clone(), &self.critic, tau);
         }
-        Ok((0..s)
-            .map(|i| {
-                UpdateMetrics {
-                    critic_loss: critic_values[i],
-                    actor_loss: self.last_actor_loss[i],
-                    ..UpdateMetrics::default()
-                }
-                .with_values(&q_min[i * b..(i + 1) * b], &td[i * b..(i + 1) * b])
-            })
-            .collect())
+        Ok(UpdateMetrics::per_member(&q_min, &td, b, |i| UpdateMetrics {
+            critic_loss: critic_values[i],
+            actor_loss: self.last_actor_loss[i],
+            ..UpdateMetrics::default()
+        }))
     }
 }
 

@@ -383,18 +383,13 @@ impl SacLearner {
             self.config.tau,
         );
         core.updates += 1;
-        Ok((0..s)
-            .map(|i| {
-                UpdateMetrics {
-                    critic_loss: critic_values[i],
-                    actor_loss: actor_values[i],
-                    ent_coef: alphas[i],
-                    ent_coef_loss: alpha_values[i],
-                    ..UpdateMetrics::default()
-                }
-                .with_values(&q_min[i * b..(i + 1) * b], &td[i * b..(i + 1) * b])
-            })
-            .collect())
+        Ok(UpdateMetrics::per_member(&q_min, &td, b, |i| UpdateMetrics {
+            critic_loss: critic_values[i],
+            actor_loss: actor_values[i],
+            ent_coef: alphas[i],
+            ent_coef_loss: alpha_values[i],
+            ..UpdateMetrics::default()
+        }))
     }
 }
 

@@ -39,6 +39,15 @@ impl UpdateMetrics {
             ..self
         }
     }
+
+    /// Every member's metrics of one update: `losses(m)` with the value diagnostics of member
+    /// m's `b` rows of `q` and `td` (`[S, b]`, member order).
+    pub(crate) fn per_member(q: &[f32], td: &[f32], b: usize, losses: impl Fn(usize) -> Self) -> Vec<Self> {
+        let rows = |m: usize| m * b..(m + 1) * b;
+        (0..q.len() / b.max(1))
+            .map(|m| losses(m).with_values(&q[rows(m)], &td[rows(m)]))
+            .collect()
+    }
 }
 
 /// One environment step as an agent records it.

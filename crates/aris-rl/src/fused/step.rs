@@ -185,10 +185,7 @@ impl Step {
     /// Each member's metrics: `losses(m)` with the value diagnostics of this update.
     pub fn metrics(&self, losses: impl Fn(usize) -> UpdateMetrics) -> Vec<UpdateMetrics> {
         let (s, b, ..) = self.dims;
-        let rows = |m: usize| m * b..(m + 1) * b;
-        (0..s)
-            .map(|m| losses(m).with_values(&self.q_min[rows(m)], &self.td[rows(m)]))
-            .collect()
+        UpdateMetrics::per_member(&self.q_min[..s * b], &self.td[..s * b], b, losses)
     }
 }
 
