@@ -43,6 +43,7 @@ impl UpdateMetrics {
     /// Every member's metrics of one update: `losses(m)` with the value diagnostics of member
     /// m's `b` rows of `q` and `td` (`[S, b]`, member order).
     pub(crate) fn per_member(q: &[f32], td: &[f32], b: usize, losses: impl Fn(usize) -> Self) -> Vec<Self> {
+        debug_assert_eq!(q.len(), td.len(), "one TD error per Q value");
         let rows = |m: usize| m * b..(m + 1) * b;
         (0..q.len() / b.max(1))
             .map(|m| losses(m).with_values(&q[rows(m)], &td[rows(m)]))
